@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(fluid LANGUAGES C CXX
+        DESCRIPTION "Real-time SPH fluid with height-map collision (GraphiCon 2012 method)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings as errors in CI builds (CI=true in the environment) or on request.
+if(DEFINED ENV{CI} AND "$ENV{CI}" STREQUAL "true")
+  set(_werror_default ON)
+else()
+  set(_werror_default OFF)
+endif()
+option(FLUID_WERROR "Treat warnings as errors" ${_werror_default})
+option(FLUID_BUILD_TESTS "Build the Catch2 tests" ON)
+option(FLUID_BUILD_VULKAN "Build the Vulkan backend" ON)
+
+function(fluid_warnings target)
+  if(MSVC)
+    target_compile_options(${target} PRIVATE /W4 $<$<BOOL:${FLUID_WERROR}>:/WX>)
+  else()
+    # -Wrestrict: GCC 12 false positives inside std::string at -O3 (GCC PR 105651).
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+                           $<$<BOOL:${FLUID_WERROR}>:-Werror>)
+  endif()
+endfunction()
+
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+if(FLUID_BUILD_VULKAN)
+  add_subdirectory(shaders_glsl)
+  add_subdirectory(backend_vulkan)
+endif()
+add_subdirectory(apps)
+if(FLUID_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

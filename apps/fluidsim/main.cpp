@@ -1,0 +1,44 @@
+// fluidsim - the command-line simulator.
+//   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR]
+#include "backends.h"
+#include "fluid/plan.h"
+#include "fluid/scene.h"
+#if FLUID_HAVE_VULKAN
+#include "fluid/vulkan_backend.h"
+#endif
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+namespace fluid {
+int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
+                std::optional<double> time, const std::string& out_dir, bool validation, int device);
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{"fluidsim: SPH liquid with height-map collision (GraphiCon 2012 method)"};
+  app.require_subcommand(1);
+
+  std::string scene, backend = "vulkan", out;
+  std::optional<std::uint64_t> steps;
+  std::optional<double> time;
+  bool validation = false;
+  int device = -1;
+  auto* run = app.add_subcommand("run", "simulate a scene and write its outputs");
+  run->add_option("scene", scene, "scene file (JSON)")->required();
+  run->add_option("--backend", backend, "cpu (double-precision reference) or vulkan")
+      ->check(CLI::IsMember(fluid::backend_names()));
+  auto* o_steps = run->add_option("--steps", steps, "number of time steps to run")->check(CLI::PositiveNumber);
+  run->add_option("--time", time, "simulated seconds to run (default: the scene's time.duration)")
+      ->check(CLI::PositiveNumber)
+      ->excludes(o_steps);
+  run->add_option("--out", out, "output folder (default: out/<scene name>)");
+  run->add_flag("--validation", validation, "Vulkan: enable the Khronos validation layer");
+  run->add_option("--device", device, "Vulkan: physical device index (default: the best)");
+
+  CLI11_PARSE(app, argc, argv);
+  if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device);
+  return 2;
+}

@@ -1,0 +1,18 @@
+# backend_vulkan: lowers the core's Plan to Vulkan compute, through volk (no link-time loader).
+find_package(Vulkan REQUIRED)  # headers only; volk loads libvulkan at run time
+find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
+find_file(VOLK_SOURCE volk.c PATHS ${VOLK_INCLUDE_DIR} NO_DEFAULT_PATH REQUIRED)
+
+add_library(fluid_volk STATIC ${VOLK_SOURCE})
+target_include_directories(fluid_volk PUBLIC ${VOLK_INCLUDE_DIR})
+target_compile_definitions(fluid_volk PUBLIC VK_NO_PROTOTYPES)
+target_link_libraries(fluid_volk PUBLIC Vulkan::Headers ${CMAKE_DL_LIBS})
+
+add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vk_check.cpp)
+target_include_directories(fluid_vulkan PUBLIC include)
+target_link_libraries(fluid_vulkan PUBLIC fluid_core PRIVATE fluid_volk fluid_shaders_glsl)
+fluid_warnings(fluid_vulkan)
+# `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-initialises the rest on purpose.
+if(NOT MSVC)
+  target_compile_options(fluid_vulkan PRIVATE -Wno-missing-field-initializers)
+endif()

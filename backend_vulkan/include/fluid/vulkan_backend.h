@@ -1,0 +1,74 @@
+// vulkan_backend.h - lowers a Plan to Vulkan compute: buffers, descriptor sets and one compute
+// pipeline per pass, a barrier between passes, GPU timestamps per pass. Loaded through volk, so
+// the binary runs (and reports a clear error) on machines without a Vulkan loader or device.
+#pragma once
+
+#include "fluid/backend.h"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fluid {
+
+class VulkanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// No Vulkan loader, no instance, or no device with a compute queue.
+class NoVulkanDeviceError : public VulkanError {
+ public:
+  using VulkanError::VulkanError;
+};
+
+// The scene's buffers do not fit the device's limits or memory; thrown before anything is
+// allocated.
+class DeviceCapacityError : public VulkanError {
+ public:
+  using VulkanError::VulkanError;
+};
+
+// Which compiled shader tree to run.
+enum class ShaderSet { Glsl };
+
+struct VulkanOptions {
+  bool validation = false;  // enable VK_LAYER_KHRONOS_validation and collect its messages
+  int device_index = -1;    // physical device to use; -1 picks discrete > integrated > others
+  ShaderSet shaders = ShaderSet::Glsl;
+  double timeout_s = 120.0;  // a submission not done by then is an error, not a hang
+};
+
+// The embedded SPIR-V of each shader set (generated at build time).
+std::span<const std::uint32_t> glsl_spirv(ShaderId id);
+
+class VulkanBackend final : public Backend {
+ public:
+  VulkanBackend(Plan plan, const VulkanOptions& options = {});
+  ~VulkanBackend() override;
+  VulkanBackend(const VulkanBackend&) = delete;
+  VulkanBackend& operator=(const VulkanBackend&) = delete;
+
+  std::string name() const override { return "vulkan"; }
+  std::string device_name() const override;
+  const Plan& plan() const override;
+  void set_state(const State& state) override;
+  State get_state() override;
+  Snapshot snapshot() override;
+  void run_passes(std::size_t begin, std::size_t end) override;
+  double step() override;
+  std::vector<PassTiming> pass_timings() const override;
+  void reset_timings() override;
+
+  // Every message the validation layer sent since construction (empty without validation).
+  std::vector<std::string> validation_messages() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fluid

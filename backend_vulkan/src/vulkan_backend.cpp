@@ -1,0 +1,596 @@
+// vulkan_backend.cpp - lowering of a Plan to Vulkan compute.
+//
+// Resources come from the plan's buffer list, pipelines and descriptor sets from its pass list;
+// nothing here knows the method. The step's command buffer is recorded once and resubmitted:
+// per pass, a timestamp, the dispatch, a timestamp, and one compute-to-compute memory barrier.
+#include "fluid/vulkan_backend.h"
+
+#include "fluid/layout.h"
+#include "vk_check.h"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <mutex>
+#include <optional>
+
+namespace fluid {
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+const char* device_type_name(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+int device_preference(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+  }
+}
+
+const std::string kNoDeviceHint =
+    "; run with --backend cpu for the CPU reference, or install a Vulkan driver (on Debian, "
+    "the package mesa-vulkan-drivers provides lavapipe, a software Vulkan device)";
+
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceSize size = 0;
+  void* mapped = nullptr;
+};
+
+struct Pipeline {
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+};
+
+}  // namespace
+
+struct VulkanBackend::Impl {
+  Plan plan;
+  VulkanOptions options;
+
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties props{};
+  VkPhysicalDeviceMemoryProperties mem_props{};
+  std::uint32_t queue_family = 0;
+  std::uint32_t timestamp_bits = 0;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VkCommandBuffer step_cmd = VK_NULL_HANDLE;
+  VkCommandBuffer once_cmd = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  VkQueryPool queries = VK_NULL_HANDLE;
+  VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
+
+  std::array<Buffer, kBufferIdCount> buffers{};
+  Buffer staging;   // host-visible, as large as the largest buffer
+  Buffer step_out;  // host-visible copy of the step scalars, written at the end of each step
+  std::vector<VkShaderModule> modules;
+  std::vector<Pipeline> pipelines;  // one per pass
+  std::vector<PassTiming> timings;
+
+  mutable std::mutex messages_mutex;
+  std::vector<std::string> messages;
+
+  Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
+    for (const auto& pass : plan.passes) timings.push_back({pass.name, 0.0, 0});
+    create_instance();
+    pick_device();
+    check_capacity();
+    create_device();
+    create_buffers();
+    create_pipelines();
+    record_step();
+  }
+
+  ~Impl() {
+    if (device) {
+      vkDeviceWaitIdle(device);
+      for (auto& p : pipelines) {
+        vkDestroyPipeline(device, p.pipeline, nullptr);
+        vkDestroyPipelineLayout(device, p.layout, nullptr);
+        vkDestroyDescriptorSetLayout(device, p.set_layout, nullptr);
+      }
+      for (auto m : modules) vkDestroyShaderModule(device, m, nullptr);
+      vkDestroyDescriptorPool(device, descriptor_pool, nullptr);
+      for (auto& b : buffers) destroy(b);
+      destroy(staging);
+      destroy(step_out);
+      vkDestroyQueryPool(device, queries, nullptr);
+      vkDestroyFence(device, fence, nullptr);
+      vkDestroyCommandPool(device, pool, nullptr);
+      vkDestroyDevice(device, nullptr);
+    }
+    if (messenger) vkDestroyDebugUtilsMessengerEXT(instance, messenger, nullptr);
+    if (instance) vkDestroyInstance(instance, nullptr);
+  }
+
+  // ---- instance and device ------------------------------------------------------------------
+
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const char* level = severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "error" : "warning";
+    std::string msg = std::string("[validation ") + level + "] " + (data && data->pMessage ? data->pMessage : "");
+    std::fprintf(stderr, "%s\n", msg.c_str());
+    std::lock_guard lock(self->messages_mutex);
+    self->messages.push_back(std::move(msg));
+    return VK_FALSE;
+  }
+
+  void create_instance() {
+    if (volkInitialize() != VK_SUCCESS)
+      throw NoVulkanDeviceError("no Vulkan loader found (libvulkan.so.1 could not be loaded)" + kNoDeviceHint);
+
+    std::vector<const char*> layers, extensions;
+    std::uint32_t n = 0;
+    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr));
+    std::vector<VkExtensionProperties> available(n);
+    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, available.data()));
+    const auto has_ext = [&](const char* name) {
+      return std::any_of(available.begin(), available.end(),
+                         [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+    };
+    VkInstanceCreateFlags flags = 0;
+    if (has_ext(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
+      extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
+      flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
+    }
+    if (options.validation) {
+      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
+      std::vector<VkLayerProperties> lp(n);
+      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, lp.data()));
+      const bool found = std::any_of(lp.begin(), lp.end(), [](const VkLayerProperties& l) {
+        return std::strcmp(l.layerName, kValidationLayer) == 0;
+      });
+      if (!found)
+        throw VulkanError(std::string("validation was requested but ") + kValidationLayer +
+                          " is not installed (Debian package vulkan-validationlayers)");
+      layers.push_back(kValidationLayer);
+      extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    }
+
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "fluidsim";
+    app.pEngineName = "fluid";
+    app.apiVersion = VK_API_VERSION_1_1;
+    VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    dbg.pfnUserCallback = &Impl::on_message;
+    dbg.pUserData = this;
+
+    VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    ci.pNext = options.validation ? &dbg : nullptr;  // also covers instance creation itself
+    ci.flags = flags;
+    ci.pApplicationInfo = &app;
+    ci.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
+    ci.ppEnabledLayerNames = layers.data();
+    ci.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+    ci.ppEnabledExtensionNames = extensions.data();
+    const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+      throw NoVulkanDeviceError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)" +
+                                kNoDeviceHint);
+    VK_CHECK(r);
+    volkLoadInstanceOnly(instance);
+    if (options.validation) VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance, &dbg, nullptr, &messenger));
+  }
+
+  void pick_device() {
+    std::uint32_t n = 0;
+    VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
+    std::vector<VkPhysicalDevice> devices(n);
+    VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
+    if (devices.empty()) throw NoVulkanDeviceError("no Vulkan device found" + kNoDeviceHint);
+    if (options.device_index >= static_cast<int>(devices.size()))
+      throw NoVulkanDeviceError("Vulkan device index " + std::to_string(options.device_index) + " requested, but only " +
+                                std::to_string(devices.size()) + " device(s) exist");
+    int best_score = -1;
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      if (options.device_index >= 0 && static_cast<int>(i) != options.device_index) continue;
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(devices[i], &p);
+      std::uint32_t qn = 0;
+      vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, nullptr);
+      std::vector<VkQueueFamilyProperties> qf(qn);
+      vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
+      for (std::uint32_t q = 0; q < qn; ++q) {
+        if (!(qf[q].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
+        const int score = device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
+        if (score > best_score) {
+          best_score = score;
+          physical = devices[i];
+          props = p;
+          queue_family = q;
+          timestamp_bits = qf[q].timestampValidBits;
+        }
+        break;
+      }
+    }
+    if (!physical) throw NoVulkanDeviceError("no Vulkan device has a compute queue" + kNoDeviceHint);
+    vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
+  }
+
+  // The scene must fit the device: checked against its limits before anything is allocated.
+  void check_capacity() const {
+    VkDeviceSize total = 0;
+    for (const auto& b : plan.buffers) {
+      const VkDeviceSize limit = b.uniform ? props.limits.maxUniformBufferRange : props.limits.maxStorageBufferRange;
+      if (b.bytes() > limit)
+        throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': buffer '" +
+                                  b.name + "' needs " + std::to_string(b.bytes()) + " bytes, the device allows " +
+                                  std::to_string(limit) + " per buffer (fewer particles or a coarser grid)");
+      total += b.bytes();
+    }
+    VkDeviceSize heap = 0;
+    for (std::uint32_t i = 0; i < mem_props.memoryHeapCount; ++i)
+      if (mem_props.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+        heap = std::max(heap, mem_props.memoryHeaps[i].size);
+    if (heap > 0 && total > heap)
+      throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': it needs " +
+                                std::to_string(total) + " bytes of buffers, the device heap holds " +
+                                std::to_string(heap));
+    for (const auto& pass : plan.passes) {
+      const std::uint64_t groups = plan.groups(pass);
+      if (groups > props.limits.maxComputeWorkGroupCount[0])
+        throw DeviceCapacityError("scene too large for the device: pass '" + pass.name + "' needs " +
+                                  std::to_string(groups) + " work groups, the device allows " +
+                                  std::to_string(props.limits.maxComputeWorkGroupCount[0]));
+    }
+  }
+
+  void create_device() {
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    q.queueFamilyIndex = queue_family;
+    q.queueCount = 1;
+    q.pQueuePriorities = &priority;
+    VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    ci.queueCreateInfoCount = 1;
+    ci.pQueueCreateInfos = &q;
+    VK_CHECK(vkCreateDevice(physical, &ci, nullptr, &device));
+    volkLoadDevice(device);
+    vkGetDeviceQueue(device, queue_family, 0, &queue);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pci.queueFamilyIndex = queue_family;
+    VK_CHECK(vkCreateCommandPool(device, &pci, nullptr, &pool));
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = pool;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VK_CHECK(vkAllocateCommandBuffers(device, &ai, &step_cmd));
+    VK_CHECK(vkAllocateCommandBuffers(device, &ai, &once_cmd));
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VK_CHECK(vkCreateFence(device, &fci, nullptr, &fence));
+    if (timestamp_bits > 0) {
+      VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      qci.queryCount = static_cast<std::uint32_t>(2 * plan.passes.size());
+      VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &queries));
+    }
+  }
+
+  // ---- buffers ----------------------------------------------------------------------------------
+
+  std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const {
+    for (std::uint32_t i = 0; i < mem_props.memoryTypeCount; ++i)
+      if ((bits & (1u << i)) && (mem_props.memoryTypes[i].propertyFlags & want) == want) return i;
+    throw VulkanError("no Vulkan memory type with the required properties");
+  }
+
+  Buffer make_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) {
+    Buffer b;
+    b.size = std::max<VkDeviceSize>(size, 4);
+    VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    ci.size = b.size;
+    ci.usage = usage;
+    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VK_CHECK(vkCreateBuffer(device, &ci, nullptr, &b.buffer));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device, b.buffer, &req);
+    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    ai.allocationSize = req.size;
+    ai.memoryTypeIndex = memory_type(req.memoryTypeBits, host_visible ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                                        VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
+                                                                     : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    const VkResult r = vkAllocateMemory(device, &ai, nullptr, &b.memory);
+    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
+      throw DeviceCapacityError("scene too large for the device: allocating " + std::to_string(req.size) +
+                                " bytes failed with " + vk::result_name(r));
+    VK_CHECK(r);
+    VK_CHECK(vkBindBufferMemory(device, b.buffer, b.memory, 0));
+    if (host_visible) VK_CHECK(vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    return b;
+  }
+
+  void destroy(Buffer& b) {
+    if (b.buffer) vkDestroyBuffer(device, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(device, b.memory, nullptr);
+    b = {};
+  }
+
+  void create_buffers() {
+    VkDeviceSize largest = 0;
+    for (const auto& d : plan.buffers) {
+      const VkBufferUsageFlags usage = (d.uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
+                                       VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+      buffers[static_cast<std::size_t>(d.id)] = make_buffer(d.bytes(), usage, false);
+      largest = std::max<VkDeviceSize>(largest, d.bytes());
+    }
+    staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    step_out = make_buffer(sizeof(gpu::StepState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    set_state(State{});
+  }
+
+  Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
+
+  // ---- pipelines --------------------------------------------------------------------------------
+
+  VkShaderModule module_for(ShaderId id) {
+    const auto code = glsl_spirv(id);
+    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    ci.codeSize = code.size_bytes();
+    ci.pCode = code.data();
+    VkShaderModule m;
+    VK_CHECK(vkCreateShaderModule(device, &ci, nullptr, &m));
+    modules.push_back(m);
+    return m;
+  }
+
+  void create_pipelines() {
+    std::uint32_t n_uniform = 0, n_storage = 0;
+    for (const auto& pass : plan.passes)
+      for (const auto& b : pass.bindings) (b.access == Access::Uniform ? n_uniform : n_storage) += 1;
+    const std::array<VkDescriptorPoolSize, 2> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, std::max(1u, n_uniform)},
+                                                     {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, n_storage)}}};
+    VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pci.maxSets = static_cast<std::uint32_t>(plan.passes.size());
+    pci.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+    pci.pPoolSizes = sizes.data();
+    VK_CHECK(vkCreateDescriptorPool(device, &pci, nullptr, &descriptor_pool));
+
+    for (const auto& pass : plan.passes) {
+      Pipeline p;
+      std::vector<VkDescriptorSetLayoutBinding> lb;
+      for (const auto& b : pass.bindings)
+        lb.push_back({b.slot,
+                      b.access == Access::Uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                      1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+      VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+      lci.bindingCount = static_cast<std::uint32_t>(lb.size());
+      lci.pBindings = lb.data();
+      VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &p.set_layout));
+      VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+      plci.setLayoutCount = 1;
+      plci.pSetLayouts = &p.set_layout;
+      VK_CHECK(vkCreatePipelineLayout(device, &plci, nullptr, &p.layout));
+
+      VkComputePipelineCreateInfo cci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+      cci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+      cci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+      cci.stage.module = module_for(pass.shader);
+      cci.stage.pName = "main";
+      cci.layout = p.layout;
+      VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &cci, nullptr, &p.pipeline));
+
+      VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+      ai.descriptorPool = descriptor_pool;
+      ai.descriptorSetCount = 1;
+      ai.pSetLayouts = &p.set_layout;
+      VK_CHECK(vkAllocateDescriptorSets(device, &ai, &p.set));
+      std::vector<VkDescriptorBufferInfo> infos;
+      infos.reserve(pass.bindings.size());
+      std::vector<VkWriteDescriptorSet> writes;
+      for (std::size_t i = 0; i < pass.bindings.size(); ++i) {
+        const auto& b = pass.bindings[i];
+        infos.push_back({buf(b.buffer).buffer, 0, VK_WHOLE_SIZE});
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstSet = p.set;
+        w.dstBinding = b.slot;
+        w.descriptorCount = 1;
+        w.descriptorType = lb[i].descriptorType;
+        w.pBufferInfo = &infos.back();
+        writes.push_back(w);
+      }
+      vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+      pipelines.push_back(p);
+    }
+  }
+
+  // ---- command recording ------------------------------------------------------------------------
+
+  static void compute_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,
+                              VkPipelineStageFlags dst, VkAccessFlags dst_access) {
+    VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    mb.srcAccessMask = src_access;
+    mb.dstAccessMask = dst_access;
+    vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  }
+
+  void record_passes(VkCommandBuffer cmd, std::size_t begin, std::size_t end) {
+    if (queries) vkCmdResetQueryPool(cmd, queries, 0, static_cast<std::uint32_t>(2 * plan.passes.size()));
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto& pass = plan.passes[i];
+      const auto& p = pipelines[i];
+      const auto q = static_cast<std::uint32_t>(2 * i);
+      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
+      vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
+      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q + 1);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+    }
+    // The step scalars to host-visible memory, so that step() can return dt without a transfer.
+    VkBufferCopy region{0, 0, sizeof(gpu::StepState)};
+    vkCmdCopyBuffer(cmd, buf(BufferId::Step).buffer, step_out.buffer, 1, &region);
+    compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                    VK_ACCESS_HOST_READ_BIT);
+  }
+
+  void record_step() {
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    VK_CHECK(vkBeginCommandBuffer(step_cmd, &bi));
+    record_passes(step_cmd, 0, plan.passes.size());
+    VK_CHECK(vkEndCommandBuffer(step_cmd));
+  }
+
+  void submit_and_wait(VkCommandBuffer cmd) {
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    VK_CHECK(vkResetFences(device, 1, &fence));
+    VK_CHECK(vkQueueSubmit(queue, 1, &si, fence));
+    const auto timeout_ns = static_cast<std::uint64_t>(options.timeout_s * 1e9);
+    const VkResult r = vkWaitForFences(device, 1, &fence, VK_TRUE, timeout_ns);
+    if (r == VK_TIMEOUT)
+      throw VulkanError("the GPU did not finish a submission within " + std::to_string(options.timeout_s) +
+                        " s (device '" + std::string(props.deviceName) + "')");
+    VK_CHECK(r);
+  }
+
+  // Records a one-off command buffer, submits it and waits.
+  template <class F>
+  void run_once(F&& record) {
+    VK_CHECK(vkResetCommandBuffer(once_cmd, 0));
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(once_cmd, &bi));
+    record(once_cmd);
+    VK_CHECK(vkEndCommandBuffer(once_cmd));
+    submit_and_wait(once_cmd);
+  }
+
+  void collect_timings(std::size_t begin, std::size_t end) {
+    if (!queries || begin >= end) return;
+    const auto count = static_cast<std::uint32_t>(2 * (end - begin));
+    std::vector<std::uint64_t> ts(count);
+    VK_CHECK(vkGetQueryPoolResults(device, queries, static_cast<std::uint32_t>(2 * begin), count,
+                                   ts.size() * sizeof(std::uint64_t), ts.data(), sizeof(std::uint64_t),
+                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    const std::uint64_t mask = timestamp_bits >= 64 ? ~0ull : ((1ull << timestamp_bits) - 1);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::uint64_t t0 = ts[2 * (i - begin)] & mask, t1 = ts[2 * (i - begin) + 1] & mask;
+      const std::uint64_t ticks = (t1 - t0) & mask;  // modulo the valid bits: survives a wrap
+      timings[i].total_ms += static_cast<double>(ticks) * props.limits.timestampPeriod * 1e-6;
+      timings[i].runs += 1;
+    }
+  }
+
+  // ---- transfers --------------------------------------------------------------------------------
+
+  void upload(BufferId id, const std::vector<std::byte>& bytes) {
+    if (bytes.empty()) return;
+    std::memcpy(staging.mapped, bytes.data(), bytes.size());
+    run_once([&](VkCommandBuffer cmd) {
+      VkBufferCopy region{0, 0, bytes.size()};
+      vkCmdCopyBuffer(cmd, staging.buffer, buf(id).buffer, 1, &region);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_UNIFORM_READ_BIT);
+    });
+  }
+
+  std::vector<std::byte> download(BufferId id) {
+    const VkDeviceSize size = plan.buffer(id).bytes();
+    std::vector<std::byte> out(size);
+    if (size == 0) return out;
+    run_once([&](VkCommandBuffer cmd) {
+      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+      VkBufferCopy region{0, 0, size};
+      vkCmdCopyBuffer(cmd, buf(id).buffer, staging.buffer, 1, &region);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                      VK_ACCESS_HOST_READ_BIT);
+    });
+    std::memcpy(out.data(), staging.mapped, size);
+    return out;
+  }
+
+  void set_state(const State& s) {
+    for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
+  }
+
+  double last_dt() const {
+    gpu::StepState st;
+    std::memcpy(&st, step_out.mapped, sizeof(st));
+    return st.dt;
+  }
+};
+
+VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
+    : impl_(std::make_unique<Impl>(std::move(plan), options)) {}
+VulkanBackend::~VulkanBackend() = default;
+
+std::string VulkanBackend::device_name() const {
+  const auto& p = impl_->props;
+  return std::string(p.deviceName) + " (" + device_type_name(p.deviceType) + ", Vulkan " +
+         std::to_string(VK_API_VERSION_MAJOR(p.apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(p.apiVersion)) +
+         ")";
+}
+
+const Plan& VulkanBackend::plan() const { return impl_->plan; }
+void VulkanBackend::set_state(const State& state) { impl_->set_state(state); }
+
+State VulkanBackend::get_state() {
+  State s;
+  for (const auto& d : impl_->plan.buffers) unpack_buffer(impl_->plan, d.id, impl_->download(d.id), s);
+  return s;
+}
+
+Snapshot VulkanBackend::snapshot() {
+  State s;
+  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
+    unpack_buffer(impl_->plan, id, impl_->download(id), s);
+  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+}
+
+void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
+  end = std::min(end, impl_->plan.passes.size());
+  if (begin >= end) return;
+  impl_->run_once([&](VkCommandBuffer cmd) { impl_->record_passes(cmd, begin, end); });
+  impl_->collect_timings(begin, end);
+}
+
+double VulkanBackend::step() {
+  impl_->submit_and_wait(impl_->step_cmd);
+  impl_->collect_timings(0, impl_->plan.passes.size());
+  return impl_->last_dt();
+}
+
+std::vector<PassTiming> VulkanBackend::pass_timings() const { return impl_->timings; }
+void VulkanBackend::reset_timings() {
+  for (auto& t : impl_->timings) t.total_ms = 0.0, t.runs = 0;
+}
+
+std::vector<std::string> VulkanBackend::validation_messages() const {
+  std::lock_guard lock(impl_->messages_mutex);
+  return impl_->messages;
+}
+
+}  // namespace fluid

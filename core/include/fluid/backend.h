@@ -1,0 +1,58 @@
+// backend.h - what every backend (cpu, vulkan, ...) offers: lower a Plan, run it, read it back.
+#pragma once
+
+#include "fluid/plan.h"
+#include "fluid/state.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fluid {
+
+struct PassTiming {
+  std::string name;
+  double total_ms = 0.0;  // summed over all runs of the pass (GPU timestamps on GPU backends)
+  std::uint64_t runs = 0;
+  double mean_ms() const { return runs ? total_ms / static_cast<double>(runs) : 0.0; }
+};
+
+// What the outputs need after a step: the particle state and its density and pressure
+// (index i of each refers to the same particle: the density pass ran on sorted[i], and the
+// integration wrote sorted[i] to particles[i]).
+struct Snapshot {
+  std::vector<Particle> particles;
+  std::vector<double> density;
+  std::vector<double> pressure;
+  StepScalars step;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string name() const = 0;
+  virtual std::string device_name() const = 0;
+  virtual const Plan& plan() const = 0;
+
+  // Replace every buffer by the given state. Arrays left empty are zero-filled; arrays that are
+  // present must have the plan's sizes.
+  virtual void set_state(const State& state) = 0;
+  // Read every buffer back.
+  virtual State get_state() = 0;
+  // Read back only what the outputs need.
+  virtual Snapshot snapshot() = 0;
+
+  // Run passes [begin, end) of the plan once, in order.
+  virtual void run_passes(std::size_t begin, std::size_t end) = 0;
+  // One full time step; returns the dt it used.
+  virtual double step() = 0;
+
+  // Per-pass timings accumulated since construction or the last reset_timings().
+  virtual std::vector<PassTiming> pass_timings() const = 0;
+  virtual void reset_timings() = 0;
+};
+
+// A state holding only the particles, as a backend's set_state() takes it at the start of a run.
+State initial_state(std::vector<Particle> particles);
+
+}  // namespace fluid

@@ -1,0 +1,50 @@
+// cpu_backend.h - the double-precision CPU reference of every pass: the ground truth.
+#pragma once
+
+#include "fluid/backend.h"
+
+#include <chrono>
+
+namespace fluid {
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(Plan plan);
+
+  std::string name() const override { return "cpu"; }
+  std::string device_name() const override;
+  const Plan& plan() const override { return plan_; }
+  void set_state(const State& state) override;
+  State get_state() override { return state_; }
+  Snapshot snapshot() override;
+  void run_passes(std::size_t begin, std::size_t end) override;
+  double step() override;
+  std::vector<PassTiming> pass_timings() const override { return timings_; }
+  void reset_timings() override;
+
+  // The reference also answers the neighbour question directly, for tests.
+  std::uint32_t cell_index(const glm::dvec3& x) const;
+
+ private:
+  void run_pass(const PassDesc& pass);
+  void grid_clear();
+  void grid_count();
+  void scan_local();
+  void scan_blocks();
+  void scan_add();
+  void grid_scatter();
+  void density();
+  void forces();
+  void timestep();
+  void integrate();
+  void wall_collision();
+
+  template <class F>
+  void for_neighbours(const glm::dvec3& x, F&& f) const;
+
+  Plan plan_;
+  State state_;
+  std::vector<PassTiming> timings_;
+};
+
+}  // namespace fluid

@@ -1,0 +1,114 @@
+// interop.h - the one header shared by C++, GLSL and (later) HLSL.
+//
+// It holds everything the host and the shaders must agree on: struct layouts, binding slots,
+// thread-group sizes and flag bits. Layout rules that keep all three languages identical:
+//   * structs contain only 4-byte scalars and 16-byte vectors (float4/uint4), and every vector
+//     starts at a 16-byte offset, so C++, GLSL std140/std430 and HLSL cbuffer/StructuredBuffer
+//     packing coincide;
+//   * a float3 is always followed by a 4-byte scalar, so it never straddles a 16-byte boundary.
+// The static_asserts at the end check the C++ side.
+#ifndef FLUID_INTEROP_H
+#define FLUID_INTEROP_H
+
+#if defined(__cplusplus)
+#include <cstdint>
+namespace fluid::gpu {
+using uint = std::uint32_t;
+struct float3 { float x, y, z; };
+struct float4 { float x, y, z, w; };
+struct uint4 { uint x, y, z, w; };
+#define FLUID_CONST(type, name, value) inline constexpr type name = value
+#elif defined(FLUID_GLSL)
+#define float3 vec3
+#define float4 vec4
+#define uint4 uvec4
+#define FLUID_CONST(type, name, value) const type name = value
+#elif defined(FLUID_HLSL)
+#define FLUID_CONST(type, name, value) static const type name = value
+#else
+#error "interop.h: define FLUID_GLSL or FLUID_HLSL when including from a shader"
+#endif
+
+// ---- thread-group sizes ---------------------------------------------------------------------
+// Also the local_size/numthreads of each shader, so that a pass description and its shader
+// cannot disagree.
+#define FLUID_GROUP_PARTICLES 128  // passes with one thread per particle
+#define FLUID_GROUP_CELLS 256      // passes with one thread per grid cell
+#define FLUID_SCAN_BLOCK 256       // cells per block of the prefix sum (= its group size)
+#define FLUID_GROUP_SINGLE 1       // the time-step pass: one thread
+
+// ---- binding slots --------------------------------------------------------------------------
+// One number per buffer: the SPIR-V binding in set 0, and the HLSL register index (b for the
+// parameters, t for read-only, u for read-write buffers).
+#define FLUID_SLOT_PARAMS 0       // SimParams, uniform / cbuffer
+#define FLUID_SLOT_PARTICLES 1    // Particle[n]: state, in the cell order of the last step
+#define FLUID_SLOT_SORTED 2       // Particle[n]: state reordered by cell (grid scatter output)
+#define FLUID_SLOT_CELL_OF 3      // uint[n]: cell index of particles[i]
+#define FLUID_SLOT_RANK 4         // uint[n]: rank of particles[i] within its cell
+#define FLUID_SLOT_CELL_COUNT 5   // uint[cells]: particles per cell
+#define FLUID_SLOT_CELL_START 6   // uint[cells]: exclusive prefix sum of cell_count
+#define FLUID_SLOT_BLOCK_SUMS 7   // uint[scan blocks]: per-block totals of the prefix sum
+#define FLUID_SLOT_DENSITY 8      // float[n]: rho of sorted[i]
+#define FLUID_SLOT_PRESSURE 9     // float[n]: p of sorted[i]
+#define FLUID_SLOT_ACCEL 10       // float4[n]: acceleration of sorted[i] (xyz)
+#define FLUID_SLOT_STEP 11        // StepState: maxima and the step's dt
+
+// ---- flag bits of SimParams.flags -----------------------------------------------------------
+#define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
+#define FLUID_FLAG_CLAMP_PRESSURE 2u  // p = k max(rho - rho_0, 0), else eq. (12) as it stands
+
+// Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host
+// (in double, then rounded) so that every backend uses the same numbers.
+struct SimParams {
+  float4 domain_min;  // xyz: lower corner of the box; w: unused
+  float4 domain_max;  // xyz: upper corner of the box; w: unused
+  float4 gravity;     // xyz: m/s^2; w: unused
+  uint4 grid_dims;    // xyz: cells per axis; w: total cells
+  float cell_size;    // >= h, so that neighbours lie in the 27 surrounding cells
+  uint n_particles;
+  uint n_scan_blocks;  // ceil(cells / FLUID_SCAN_BLOCK)
+  uint flags;          // FLUID_FLAG_*
+  float h;             // smoothing radius
+  float h2;
+  float mass;          // particle mass = rest_density * spacing^3
+  float rest_density;  // rho_0
+  float stiffness;     // k of eq. (12)
+  float viscosity;     // mu of eq. (14)
+  float collision_c;   // c in [1, 2] of the reflection
+  float cfl;           // lambda of the CFL and force bounds
+  // Kernel coefficients in scaled form, so that no power of h beyond h^5 meets a float:
+  // W_poly6 = poly6_scaled (1 - |r|^2/h^2)^3, |grad W_spiky| = spiky_scaled (1 - |r|/h)^2,
+  // lap W_visc = visc_scaled (1 - |r|/h).
+  float poly6_scaled;  // 315 / (64 pi h^3)
+  float spiky_scaled;  // 45 / (pi h^4)
+  float visc_scaled;   // 45 / (pi h^5)
+  float sound_speed;      // c_s = sqrt(k)
+  float dt_fixed;         // time.dt (when not adaptive)
+  float dt_max;           // upper bound of the adaptive step
+  float visc_lambda;      // constant of the viscous bound dt <= visc_lambda h^2 rho_0 / mu
+  float inv_h;            // 1 / h
+};
+
+// Per-step scalars, written on the device.
+struct StepState {
+  uint max_speed_bits;  // max |v| over particles, as float bits (non-negative floats order as uints)
+  uint max_accel_bits;  // max |a|, likewise
+  float dt;             // the step's dt, written by the time-step pass
+  uint pad0;
+};
+
+struct Particle {
+  float3 position;
+  uint id;  // stable identity across the per-step reordering
+  float3 velocity;
+  float pad0;
+};
+
+#if defined(__cplusplus)
+static_assert(sizeof(SimParams) == 144);
+static_assert(sizeof(StepState) == 16);
+static_assert(sizeof(Particle) == 32);
+}  // namespace fluid::gpu
+#endif
+
+#endif  // FLUID_INTEROP_H

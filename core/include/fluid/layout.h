@@ -1,0 +1,18 @@
+// layout.h - packing the double-precision host State into the device buffers of interop.h and
+// back. Shared by every GPU backend, so that they differ only in how they move the bytes.
+#pragma once
+
+#include "fluid/plan.h"
+#include "fluid/state.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace fluid {
+
+// The bytes of one buffer of the plan for a state (zeros where the state's array is empty).
+std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, BufferId id);
+// Overwrite the state's array for one buffer from the device bytes.
+void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& bytes, State& state);
+
+}  // namespace fluid

@@ -1,0 +1,121 @@
+// plan.h - the SPH step as data: buffers and passes that a backend lowers.
+//
+// The core assembles, for a scene, the list of buffers and the ordered list of passes of one
+// time step. Each pass names its shader, its thread-group size, what it is dispatched over and
+// every buffer it reads or writes with the binding slot of interop.h. Backends create their
+// resources and pipelines from this description and do not know the method.
+#pragma once
+
+#include "fluid/interop.h"
+#include "fluid/scene.h"
+#include "fluid/state.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fluid {
+
+// Constants of the adaptive time step (METHOD.md §1), documented in the README:
+//   dt = min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), kViscLambda h^2 rho_0 / mu, kDtMax)
+inline constexpr double kViscLambda = 0.125;  // viscous (diffusion) bound constant
+inline constexpr double kDtMax = 5e-3;        // s, upper bound on any adaptive step
+
+enum class BufferId : std::uint32_t {
+  Params,
+  Particles,
+  Sorted,
+  CellOf,
+  Rank,
+  CellCount,
+  CellStart,
+  BlockSums,
+  Density,
+  Pressure,
+  Accel,
+  Step,
+};
+inline constexpr std::size_t kBufferIdCount = 12;
+
+enum class ShaderId : std::uint32_t {
+  GridClear,
+  GridCount,
+  ScanLocal,
+  ScanBlocks,
+  ScanAdd,
+  GridScatter,
+  Density,
+  Forces,
+  Timestep,
+  Integrate,
+  WallCollision,
+};
+inline constexpr std::size_t kShaderIdCount = 11;
+
+// The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
+const char* shader_stem(ShaderId id);
+
+enum class Access : std::uint32_t { Uniform, Read, ReadWrite };
+
+// What a pass is dispatched over: one thread per element of that domain.
+enum class Domain : std::uint32_t { Particles, Cells, ScanBlocks, Single };
+
+struct Binding {
+  std::uint32_t slot;  // SPIR-V binding (set 0) and HLSL register index
+  BufferId buffer;
+  Access access;
+};
+
+struct PassDesc {
+  std::string name;    // e.g. "density"
+  ShaderId shader;
+  std::uint32_t group_size;  // must equal the shader's local size
+  Domain domain;
+  std::vector<Binding> bindings;
+  std::string method;  // what the pass computes, citing METHOD.md
+};
+
+struct BufferDesc {
+  BufferId id;
+  std::string name;
+  std::uint32_t element_size;  // bytes
+  std::uint64_t count;         // elements
+  bool uniform = false;        // the parameter block; all others are storage buffers
+  std::uint64_t bytes() const { return element_size * count; }
+};
+
+// The uniform grid of the neighbour search: cells of size >= h covering the domain.
+struct Grid {
+  glm::dvec3 origin{0.0};
+  double cell_size = 0.0;
+  glm::uvec3 dims{1u};
+  std::uint32_t cells() const { return dims.x * dims.y * dims.z; }
+  std::uint32_t scan_blocks() const {
+    return (cells() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK;
+  }
+};
+
+struct Plan {
+  Scene scene;
+  Grid grid;
+  std::uint32_t n_particles = 0;
+  gpu::SimParams params{};  // the uniform block, as uploaded to the device
+  std::vector<BufferDesc> buffers;
+  std::vector<PassDesc> passes;  // one time step, in order
+
+  const BufferDesc& buffer(BufferId id) const;
+  std::uint64_t threads(Domain d) const;  // elements of a dispatch domain
+  std::uint32_t groups(const PassDesc& p) const;
+  std::size_t pass_index(const std::string& name) const;  // throws if absent
+  std::uint64_t device_bytes() const;
+};
+
+Grid make_grid(const Scene& scene);
+// Particles on the lattice of each block, ids in order.
+std::vector<Particle> seed_particles(const Scene& scene);
+// Builds the plan for a scene with n_particles (the seeded count, or a capacity).
+Plan build_plan(const Scene& scene, std::uint32_t n_particles);
+
+}  // namespace fluid

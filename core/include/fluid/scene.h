@@ -1,0 +1,80 @@
+// scene.h - a simulation scene: what the JSON scene file describes, validated, in SI units.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fluid {
+
+// Thrown for any invalid scene; the message names the field, the value and what is allowed.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Box {
+  glm::dvec3 min{0.0};
+  glm::dvec3 max{0.0};
+};
+
+struct FluidParams {
+  double rest_density = 1000.0;  // rho_0, kg/m^3
+  double stiffness = 1000.0;     // k of eq. (12), p = k (rho - rho_0), m^2/s^2
+  double viscosity = 0.1;        // mu of eq. (14), Pa s
+  double spacing = 0.02;         // initial particle spacing, m
+  double smoothing_ratio = 2.0;  // h = smoothing_ratio * spacing
+  // p = k max(rho - rho_0, 0) instead of eq. (12)'s k (rho - rho_0): without boundary particles,
+  // particles at walls and at the free surface have a density deficit, and the negative pressure
+  // of eq. (12) pulls them into clumps (tensile instability). On by default; false gives eq. (12).
+  bool clamp_negative_pressure = true;
+};
+
+struct TimeParams {
+  double duration = 1.0;     // simulated seconds
+  std::optional<double> dt;  // fixed step, s; when absent the step is adaptive
+  double cfl = 0.4;          // lambda of the CFL and force bounds (adaptive step)
+};
+
+struct OutputParams {
+  double every = 0.02;    // simulated seconds between outputs
+  bool particles = true;  // write a PLY snapshot per output
+};
+
+struct Scene {
+  std::string name;  // from the file name, or "scene"
+  Box domain;
+  glm::dvec3 gravity{0.0, -9.81, 0.0};
+  FluidParams fluid;
+  std::vector<Box> blocks;  // boxes filled with particles at the spacing
+  TimeParams time;
+  double collision_coefficient = 1.0;  // the paper's c in [1, 2]
+  OutputParams output;
+
+  double h() const { return fluid.smoothing_ratio * fluid.spacing; }
+  double particle_mass() const {
+    return fluid.rest_density * fluid.spacing * fluid.spacing * fluid.spacing;
+  }
+};
+
+// Parse and validate a scene from JSON text; `source` names it in error messages.
+Scene parse_scene(const std::string& json_text, const std::string& source = "scene");
+// Read and parse a scene file; a missing or unreadable file is a SceneError.
+Scene load_scene(const std::string& path);
+// Check the ranges and consistency of a scene built in code (parse_scene calls it too).
+void validate_scene(const Scene& scene);
+
+// Limits of the scene format, shared by validation and its messages.
+struct SceneLimits {
+  static constexpr double min_smoothing_ratio = 1.0;
+  static constexpr double max_smoothing_ratio = 4.0;
+  static constexpr double min_cfl = 1e-3;
+  static constexpr double max_cfl = 1.0;
+  static constexpr std::size_t max_particles = 1u << 24;  // 16.7M, far above any device here
+  static constexpr std::size_t max_cells = 1u << 26;
+};
+
+}  // namespace fluid

@@ -1,0 +1,40 @@
+// state.h - the host-side copy of every buffer of the SPH step, in double precision.
+//
+// The CPU reference computes on it directly; GPU backends convert to and from it when a state is
+// uploaded or read back. Tests use it to hand one backend's state to another and compare.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace fluid {
+
+struct Particle {
+  glm::dvec3 position{0.0};
+  std::uint32_t id = 0;
+  glm::dvec3 velocity{0.0};
+};
+
+struct StepScalars {
+  double max_speed = 0.0;  // max |v| seen by the forces pass
+  double max_accel = 0.0;  // max |a| computed by the forces pass
+  double dt = 0.0;         // dt chosen by the time-step pass
+};
+
+struct State {
+  std::vector<Particle> particles;  // the state, in the cell order of the last step
+  std::vector<Particle> sorted;     // particles reordered by cell
+  std::vector<std::uint32_t> cell_of;     // cell of particles[i]
+  std::vector<std::uint32_t> rank;        // rank of particles[i] within its cell
+  std::vector<std::uint32_t> cell_count;  // particles per cell
+  std::vector<std::uint32_t> cell_start;  // exclusive prefix sum of cell_count
+  std::vector<std::uint32_t> block_sums;  // per-block totals of the prefix sum
+  std::vector<double> density;            // of sorted[i]
+  std::vector<double> pressure;           // of sorted[i]
+  std::vector<glm::dvec3> accel;          // of sorted[i]
+  StepScalars step;
+};
+
+}  // namespace fluid

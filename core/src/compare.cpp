@@ -1,0 +1,120 @@
+#include "fluid/compare.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace fluid {
+
+namespace {
+
+FieldDiff diff_scalars(const std::string& name, const std::vector<double>& ref, const std::vector<double>& got) {
+  if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
+  FieldDiff d{name, 0.0, 0.0, 0, ref.size()};
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double e = std::abs(got[i] - ref[i]);
+    d.max_abs = std::isnan(e) ? INFINITY : std::max(d.max_abs, e);
+    d.scale = std::max(d.scale, std::abs(ref[i]));
+  }
+  return d;
+}
+
+FieldDiff diff_vectors(const std::string& name, const std::vector<glm::dvec3>& ref, const std::vector<glm::dvec3>& got) {
+  if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
+  FieldDiff d{name, 0.0, 0.0, 0, ref.size()};
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double e = glm::length(got[i] - ref[i]);
+    d.max_abs = std::isnan(e) ? INFINITY : std::max(d.max_abs, e);
+    d.scale = std::max(d.scale, glm::length(ref[i]));
+  }
+  return d;
+}
+
+FieldDiff diff_uints(const std::string& name, const std::vector<std::uint32_t>& ref,
+                     const std::vector<std::uint32_t>& got) {
+  if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
+  FieldDiff d{name, 0.0, 0.0, 0, ref.size()};
+  for (std::size_t i = 0; i < ref.size(); ++i) d.mismatches += ref[i] != got[i];
+  return d;
+}
+
+void diff_particles(const std::string& name, const std::vector<Particle>& ref, const std::vector<Particle>& got,
+                    std::vector<FieldDiff>& out) {
+  if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
+  std::vector<glm::dvec3> rx, gx, rv, gv;
+  std::vector<std::uint32_t> ri, gi;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    rx.push_back(ref[i].position), gx.push_back(got[i].position);
+    rv.push_back(ref[i].velocity), gv.push_back(got[i].velocity);
+    ri.push_back(ref[i].id), gi.push_back(got[i].id);
+  }
+  out.push_back(diff_vectors(name + ".position", rx, gx));
+  out.push_back(diff_vectors(name + ".velocity", rv, gv));
+  out.push_back(diff_uints(name + ".id", ri, gi));
+}
+
+}  // namespace
+
+std::vector<Particle> sort_by_id(std::vector<Particle> v) {
+  std::sort(v.begin(), v.end(), [](const Particle& a, const Particle& b) { return a.id < b.id; });
+  return v;
+}
+
+std::vector<FieldDiff> diff_particles_by_id(const std::string& name, std::vector<Particle> ref,
+                                            std::vector<Particle> got) {
+  std::vector<FieldDiff> out;
+  diff_particles(name, sort_by_id(std::move(ref)), sort_by_id(std::move(got)), out);
+  return out;
+}
+
+std::size_t invalid_rank_cells(const State& s) {
+  std::vector<std::vector<std::uint32_t>> ranks(s.cell_count.size());
+  for (std::size_t i = 0; i < s.cell_of.size(); ++i) {
+    if (s.cell_of[i] >= ranks.size()) return s.cell_of.size();
+    ranks[s.cell_of[i]].push_back(s.rank[i]);
+  }
+  std::size_t bad = 0;
+  for (std::size_t c = 0; c < ranks.size(); ++c) {
+    auto& r = ranks[c];
+    std::sort(r.begin(), r.end());
+    bool ok = r.size() == s.cell_count[c];
+    for (std::size_t k = 0; ok && k < r.size(); ++k) ok = r[k] == k;
+    bad += !ok;
+  }
+  return bad;
+}
+
+std::vector<FieldDiff> diff_pass_outputs(const PassDesc& pass, const State& ref, const State& got) {
+  std::vector<FieldDiff> out;
+  for (const Binding& b : pass.bindings) {
+    if (b.access != Access::ReadWrite) continue;
+    switch (b.buffer) {
+      case BufferId::Particles: diff_particles("particles", ref.particles, got.particles, out); break;
+      case BufferId::Sorted: diff_particles("sorted", ref.sorted, got.sorted, out); break;
+      case BufferId::CellOf: out.push_back(diff_uints("cell_of", ref.cell_of, got.cell_of)); break;
+      case BufferId::Rank: {
+        // Any permutation within a cell is a valid rank: count the cells where it is not one.
+        FieldDiff d{"rank (invalid cells)", 0.0, 0.0, invalid_rank_cells(got), got.cell_count.size()};
+        out.push_back(d);
+        break;
+      }
+      case BufferId::CellCount: out.push_back(diff_uints("cell_count", ref.cell_count, got.cell_count)); break;
+      case BufferId::CellStart: out.push_back(diff_uints("cell_start", ref.cell_start, got.cell_start)); break;
+      case BufferId::BlockSums: out.push_back(diff_uints("block_sums", ref.block_sums, got.block_sums)); break;
+      case BufferId::Density: out.push_back(diff_scalars("density", ref.density, got.density)); break;
+      case BufferId::Pressure: out.push_back(diff_scalars("pressure", ref.pressure, got.pressure)); break;
+      case BufferId::Accel: out.push_back(diff_vectors("accel", ref.accel, got.accel)); break;
+      case BufferId::Step:
+        out.push_back(diff_scalars("step.max_speed", {ref.step.max_speed}, {got.step.max_speed}));
+        out.push_back(diff_scalars("step.max_accel", {ref.step.max_accel}, {got.step.max_accel}));
+        out.push_back(diff_scalars("step.dt", {ref.step.dt}, {got.step.dt}));
+        break;
+      case BufferId::Params: break;
+    }
+  }
+  return out;
+}
+
+}  // namespace fluid

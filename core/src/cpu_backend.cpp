@@ -1,0 +1,280 @@
+// cpu_backend.cpp - the double-precision reference of every pass of the plan.
+//
+// Each pass below does what its shader in shaders_glsl/ does, in the same order and over the
+// same buffers, but in double and sequentially where the GPU uses atomics (so ranks within a
+// cell follow particle order here, and may be any permutation on a GPU).
+#include "fluid/cpu_backend.h"
+
+#include "fluid/kernels.h"
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+namespace fluid {
+
+namespace {
+
+template <class T>
+void fit(std::vector<T>& v, std::size_t n, const char* what) {
+  if (v.empty()) {
+    v.assign(n, T{});
+  } else if (v.size() != n) {
+    throw std::invalid_argument(std::string("set_state: buffer '") + what + "' has " +
+                                std::to_string(v.size()) + " elements, the plan needs " +
+                                std::to_string(n));
+  }
+}
+
+}  // namespace
+
+CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)) {
+  for (const auto& p : plan_.passes) timings_.push_back({p.name, 0.0, 0});
+  set_state(State{});
+}
+
+std::string CpuBackend::device_name() const {
+  return "CPU reference (double, " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+         " threads)";
+}
+
+void CpuBackend::set_state(const State& s) {
+  state_ = s;
+  const std::size_t n = plan_.n_particles, cells = plan_.grid.cells();
+  fit(state_.particles, n, "particles");
+  fit(state_.sorted, n, "sorted");
+  fit(state_.cell_of, n, "cell_of");
+  fit(state_.rank, n, "rank");
+  fit(state_.cell_count, cells, "cell_count");
+  fit(state_.cell_start, cells, "cell_start");
+  fit(state_.block_sums, plan_.grid.scan_blocks(), "block_sums");
+  fit(state_.density, n, "density");
+  fit(state_.pressure, n, "pressure");
+  fit(state_.accel, n, "accel");
+}
+
+Snapshot CpuBackend::snapshot() {
+  return {state_.particles, state_.density, state_.pressure, state_.step};
+}
+
+void CpuBackend::reset_timings() {
+  for (auto& t : timings_) t.total_ms = 0.0, t.runs = 0;
+}
+
+void CpuBackend::run_passes(std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end && i < plan_.passes.size(); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run_pass(plan_.passes[i]);
+    const auto t1 = std::chrono::steady_clock::now();
+    timings_[i].total_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    timings_[i].runs += 1;
+  }
+}
+
+double CpuBackend::step() {
+  run_passes(0, plan_.passes.size());
+  return state_.step.dt;
+}
+
+void CpuBackend::run_pass(const PassDesc& pass) {
+  switch (pass.shader) {
+    case ShaderId::GridClear: return grid_clear();
+    case ShaderId::GridCount: return grid_count();
+    case ShaderId::ScanLocal: return scan_local();
+    case ShaderId::ScanBlocks: return scan_blocks();
+    case ShaderId::ScanAdd: return scan_add();
+    case ShaderId::GridScatter: return grid_scatter();
+    case ShaderId::Density: return density();
+    case ShaderId::Forces: return forces();
+    case ShaderId::Timestep: return timestep();
+    case ShaderId::Integrate: return integrate();
+    case ShaderId::WallCollision: return wall_collision();
+  }
+  throw std::logic_error("cpu backend: pass '" + pass.name + "' has an unknown shader");
+}
+
+std::uint32_t CpuBackend::cell_index(const glm::dvec3& x) const {
+  const Grid& g = plan_.grid;
+  const glm::dvec3 c = glm::floor((x - g.origin) / g.cell_size);
+  const glm::ivec3 max = glm::ivec3(g.dims) - 1;
+  // Particles are inside the domain after wall collision; clamping keeps a NaN or a stray one
+  // in a valid cell rather than out of bounds. NaN compares false, so it lands in cell 0.
+  glm::ivec3 ci(0);
+  for (int a = 0; a < 3; ++a) ci[a] = c[a] >= 0.0 ? std::min(static_cast<int>(std::min(c[a], 1e9)), max[a]) : 0;
+  return static_cast<std::uint32_t>(ci.x + g.dims.x * (ci.y + g.dims.y * ci.z));
+}
+
+// ---- grid build by counting sort --------------------------------------------------------------
+
+void CpuBackend::grid_clear() {
+  std::fill(state_.cell_count.begin(), state_.cell_count.end(), 0u);
+  state_.step.max_speed = 0.0;
+  state_.step.max_accel = 0.0;
+}
+
+void CpuBackend::grid_count() {
+  for (std::size_t i = 0; i < state_.particles.size(); ++i) {
+    const std::uint32_t c = cell_index(state_.particles[i].position);
+    state_.cell_of[i] = c;
+    state_.rank[i] = state_.cell_count[c]++;
+  }
+}
+
+void CpuBackend::scan_local() {
+  const std::size_t cells = state_.cell_count.size();
+  for (std::size_t b = 0; b < state_.block_sums.size(); ++b) {
+    std::uint32_t sum = 0;
+    for (std::size_t i = b * FLUID_SCAN_BLOCK; i < std::min(cells, (b + 1) * FLUID_SCAN_BLOCK); ++i) {
+      state_.cell_start[i] = sum;
+      sum += state_.cell_count[i];
+    }
+    state_.block_sums[b] = sum;
+  }
+}
+
+void CpuBackend::scan_blocks() {
+  std::uint32_t sum = 0;
+  for (auto& s : state_.block_sums) {
+    const std::uint32_t v = s;
+    s = sum;
+    sum += v;
+  }
+}
+
+void CpuBackend::scan_add() {
+  for (std::size_t i = 0; i < state_.cell_start.size(); ++i)
+    state_.cell_start[i] += state_.block_sums[i / FLUID_SCAN_BLOCK];
+}
+
+void CpuBackend::grid_scatter() {
+  for (std::size_t i = 0; i < state_.particles.size(); ++i)
+    state_.sorted[state_.cell_start[state_.cell_of[i]] + state_.rank[i]] = state_.particles[i];
+}
+
+template <class F>
+void CpuBackend::for_neighbours(const glm::dvec3& x, F&& f) const {
+  const Grid& g = plan_.grid;
+  const std::uint32_t c = cell_index(x);
+  const int cx = static_cast<int>(c % g.dims.x), cy = static_cast<int>((c / g.dims.x) % g.dims.y),
+            cz = static_cast<int>(c / (g.dims.x * g.dims.y));
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = cx + dx, ny = cy + dy, nz = cz + dz;
+        if (nx < 0 || ny < 0 || nz < 0 || nx >= static_cast<int>(g.dims.x) ||
+            ny >= static_cast<int>(g.dims.y) || nz >= static_cast<int>(g.dims.z))
+          continue;
+        const std::uint32_t n = static_cast<std::uint32_t>(nx + g.dims.x * (ny + g.dims.y * nz));
+        const std::uint32_t start = state_.cell_start[n], end = start + state_.cell_count[n];
+        for (std::uint32_t j = start; j < end; ++j) f(j);
+      }
+}
+
+// ---- SPH ---------------------------------------------------------------------------------------
+
+// rho_i = sum_j m W_poly6(x_i - x_j, h), p_i = k (rho_i - rho_0)   (METHOD.md §1, eq. 12),
+// with negative p clamped to 0 when fluid.clamp_negative_pressure is set.
+void CpuBackend::density() {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), m = sc.particle_mass();
+  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const glm::dvec3 xi = state_.sorted[i].position;
+    double rho = 0.0;
+    for_neighbours(xi, [&](std::uint32_t j) {
+      const glm::dvec3 r = xi - state_.sorted[j].position;
+      rho += m * kernels::poly6(glm::dot(r, r), h);
+    });
+    state_.density[i] = rho;
+    const double excess = rho - sc.fluid.rest_density;
+    state_.pressure[i] = sc.fluid.stiffness * (sc.fluid.clamp_negative_pressure ? std::max(excess, 0.0) : excess);
+  }
+}
+
+// f_i^p = -sum_j m (p_i + p_j) / (2 rho_j) grad W_spiky     (eq. 11)
+// f_i^v = mu sum_j m (v_j - v_i) / rho_j lap W_visc         (eq. 14)
+// a_i = (f_i^p + f_i^v) / rho_i + g
+void CpuBackend::forces() {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity;
+  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+  double max_speed = 0.0, max_accel = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_speed, max_accel)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const Particle& pi = state_.sorted[i];
+    const double rho_i = state_.density[i], p_i = state_.pressure[i];
+    glm::dvec3 fp(0.0), fv(0.0);
+    for_neighbours(pi.position, [&](std::uint32_t j) {
+      if (j == static_cast<std::uint32_t>(i)) return;
+      const glm::dvec3 r = pi.position - state_.sorted[j].position;
+      const double len = glm::length(r);
+      if (len >= h) return;
+      const double rho_j = state_.density[j];
+      fp -= m * (p_i + state_.pressure[j]) / (2.0 * rho_j) * kernels::spiky_grad(r, h);
+      if (mu > 0.0)
+        fv += mu * m * (state_.sorted[j].velocity - pi.velocity) / rho_j * kernels::visc_lap(len, h);
+    });
+    const glm::dvec3 a = (fp + fv) / rho_i + sc.gravity;
+    state_.accel[i] = a;
+    max_speed = std::max(max_speed, glm::length(pi.velocity));
+    max_accel = std::max(max_accel, glm::length(a));
+  }
+  state_.step.max_speed = std::max(state_.step.max_speed, max_speed);
+  state_.step.max_accel = std::max(state_.step.max_accel, max_accel);
+}
+
+// dt = time.dt, or min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), lambda_v h^2 rho_0 / mu, dt_max)
+void CpuBackend::timestep() {
+  const Scene& sc = plan_.scene;
+  if (sc.time.dt) {
+    state_.step.dt = *sc.time.dt;
+    return;
+  }
+  const double h = sc.h(), lambda = sc.time.cfl;
+  double dt = std::min(kDtMax, lambda * h / (std::sqrt(sc.fluid.stiffness) + state_.step.max_speed));
+  if (state_.step.max_accel > 0.0) dt = std::min(dt, lambda * std::sqrt(h / state_.step.max_accel));
+  if (sc.fluid.viscosity > 0.0)
+    dt = std::min(dt, kViscLambda * h * h * sc.fluid.rest_density / sc.fluid.viscosity);
+  state_.step.dt = dt;
+}
+
+// Semi-implicit (symplectic) Euler: v += a dt, then x += v dt; the result keeps the cell order.
+void CpuBackend::integrate() {
+  const double dt = state_.step.dt;
+  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Particle p = state_.sorted[i];
+    p.velocity += state_.accel[i] * dt;
+    p.position += p.velocity * dt;
+    state_.particles[i] = p;
+  }
+}
+
+// Reflection off the box walls (METHOD.md §2 with the wall as the surface): for a wall with
+// inward normal n crossed at C, x' = x + c ((C - x) . n) n and v' = v - c (v . n) n if v . n < 0.
+void CpuBackend::wall_collision() {
+  const Scene& sc = plan_.scene;
+  const double c = sc.collision_coefficient;
+  const glm::dvec3 lo = sc.domain.min, hi = sc.domain.max;
+  for (Particle& p : state_.particles) {
+    for (int a = 0; a < 3; ++a) {
+      if (p.position[a] < lo[a]) {
+        p.position[a] += c * (lo[a] - p.position[a]);
+        if (p.velocity[a] < 0.0) p.velocity[a] -= c * p.velocity[a];
+      } else if (p.position[a] > hi[a]) {
+        p.position[a] += c * (hi[a] - p.position[a]);
+        if (p.velocity[a] > 0.0) p.velocity[a] -= c * p.velocity[a];
+      }
+      // An elastic bounce can overshoot the opposite wall in a box thinner than one step's travel.
+      p.position[a] = std::clamp(p.position[a], lo[a], hi[a]);
+    }
+  }
+}
+
+}  // namespace fluid

@@ -1,0 +1,217 @@
+// plan.cpp - assembles the buffers and the pass list of one SPH time step for a scene.
+#include "fluid/plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace fluid {
+
+const char* shader_stem(ShaderId id) {
+  switch (id) {
+    case ShaderId::GridClear: return "grid_clear";
+    case ShaderId::GridCount: return "grid_count";
+    case ShaderId::ScanLocal: return "scan_local";
+    case ShaderId::ScanBlocks: return "scan_blocks";
+    case ShaderId::ScanAdd: return "scan_add";
+    case ShaderId::GridScatter: return "grid_scatter";
+    case ShaderId::Density: return "density";
+    case ShaderId::Forces: return "forces";
+    case ShaderId::Timestep: return "timestep";
+    case ShaderId::Integrate: return "integrate";
+    case ShaderId::WallCollision: return "wall_collision";
+  }
+  throw std::logic_error("shader_stem: unknown shader id");
+}
+
+Grid make_grid(const Scene& scene) {
+  Grid g;
+  g.origin = scene.domain.min;
+  const glm::dvec3 extent = scene.domain.max - scene.domain.min;
+  const double h = scene.h();
+  // Whole cells of size >= h: floor(extent / h) cells per axis, at least one.
+  for (int a = 0; a < 3; ++a) {
+    g.dims[a] = static_cast<unsigned>(std::max(1.0, std::floor(extent[a] / h)));
+  }
+  // One cubic cell size for all axes: the largest of extent/dims, so that every axis is covered
+  // and every cell is at least h wide.
+  g.cell_size = std::max({extent.x / g.dims.x, extent.y / g.dims.y, extent.z / g.dims.z});
+  return g;
+}
+
+std::vector<Particle> seed_particles(const Scene& scene) {
+  std::vector<Particle> out;
+  const double s = scene.fluid.spacing;
+  for (const Box& b : scene.blocks) {
+    // Lattice points at min + s (i + 1/2) that lie inside the block.
+    const glm::dvec3 extent = b.max - b.min;
+    const auto n = [&](int a) { return static_cast<std::uint32_t>(std::floor(extent[a] / s + 1e-9)); };
+    const std::uint32_t nx = n(0), ny = n(1), nz = n(2);
+    for (std::uint32_t k = 0; k < nz; ++k)
+      for (std::uint32_t j = 0; j < ny; ++j)
+        for (std::uint32_t i = 0; i < nx; ++i) {
+          Particle p;
+          p.position = b.min + s * (glm::dvec3(i, j, k) + 0.5);
+          p.id = static_cast<std::uint32_t>(out.size());
+          out.push_back(p);
+        }
+  }
+  return out;
+}
+
+namespace {
+
+gpu::float4 f4(const glm::dvec3& v) {
+  return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z), 0.0f};
+}
+
+gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n) {
+  const double h = scene.h();
+  const double pi = std::numbers::pi;
+  gpu::SimParams p{};
+  p.domain_min = f4(scene.domain.min);
+  p.domain_max = f4(scene.domain.max);
+  p.gravity = f4(scene.gravity);
+  p.grid_dims = {grid.dims.x, grid.dims.y, grid.dims.z, grid.cells()};
+  p.cell_size = static_cast<float>(grid.cell_size);
+  p.n_particles = n;
+  p.n_scan_blocks = grid.scan_blocks();
+  p.flags = (scene.time.dt ? 0u : FLUID_FLAG_ADAPTIVE_DT) |
+            (scene.fluid.clamp_negative_pressure ? FLUID_FLAG_CLAMP_PRESSURE : 0u);
+  p.h = static_cast<float>(h);
+  p.h2 = static_cast<float>(h * h);
+  p.mass = static_cast<float>(scene.particle_mass());
+  p.rest_density = static_cast<float>(scene.fluid.rest_density);
+  p.stiffness = static_cast<float>(scene.fluid.stiffness);
+  p.viscosity = static_cast<float>(scene.fluid.viscosity);
+  p.collision_c = static_cast<float>(scene.collision_coefficient);
+  p.cfl = static_cast<float>(scene.time.cfl);
+  p.poly6_scaled = static_cast<float>(315.0 / (64.0 * pi * h * h * h));
+  p.spiky_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 4)));
+  p.visc_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 5)));
+  p.inv_h = static_cast<float>(1.0 / h);
+  p.sound_speed = static_cast<float>(std::sqrt(scene.fluid.stiffness));
+  p.dt_fixed = static_cast<float>(scene.time.dt.value_or(0.0));
+  p.dt_max = static_cast<float>(kDtMax);
+  p.visc_lambda = static_cast<float>(kViscLambda);
+  return p;
+}
+
+Binding u(BufferId b) { return {0, b, Access::Uniform}; }
+Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
+Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
+
+}  // namespace
+
+Plan build_plan(const Scene& scene, std::uint32_t n_particles) {
+  if (n_particles == 0) throw SceneError("scene has no particles: 'blocks' must hold at least one particle");
+  Plan plan;
+  plan.scene = scene;
+  plan.grid = make_grid(scene);
+  plan.n_particles = n_particles;
+  plan.params = make_params(scene, plan.grid, n_particles);
+
+  const std::uint64_t n = n_particles, cells = plan.grid.cells(), blocks = plan.grid.scan_blocks();
+  using B = BufferId;
+  plan.buffers = {
+      {B::Params, "params", sizeof(gpu::SimParams), 1, true},
+      {B::Particles, "particles", sizeof(gpu::Particle), n},
+      {B::Sorted, "sorted", sizeof(gpu::Particle), n},
+      {B::CellOf, "cell_of", 4, n},
+      {B::Rank, "rank", 4, n},
+      {B::CellCount, "cell_count", 4, cells},
+      {B::CellStart, "cell_start", 4, cells},
+      {B::BlockSums, "block_sums", 4, blocks},
+      {B::Density, "density", 4, n},
+      {B::Pressure, "pressure", 4, n},
+      {B::Accel, "accel", sizeof(gpu::float4), n},
+      {B::Step, "step", sizeof(gpu::StepState), 1},
+  };
+
+  constexpr std::uint32_t P = FLUID_GROUP_PARTICLES, C = FLUID_GROUP_CELLS, S = FLUID_SCAN_BLOCK;
+  using D = Domain;
+  // clang-format off
+  plan.passes = {
+    // Uniform grid of cell size >= h by counting sort (METHOD.md §1: neighbours within h lie in
+    // the 27 surrounding cells).
+    {"grid_clear", ShaderId::GridClear, C, D::Cells,
+     {u(B::Params), w(FLUID_SLOT_CELL_COUNT, B::CellCount), w(FLUID_SLOT_STEP, B::Step)},
+     "zero the per-cell counts and the step maxima"},
+    {"grid_count", ShaderId::GridCount, P, D::Particles,
+     {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), w(FLUID_SLOT_CELL_OF, B::CellOf),
+      w(FLUID_SLOT_RANK, B::Rank), w(FLUID_SLOT_CELL_COUNT, B::CellCount)},
+     "cell of each particle; atomic count per cell gives its rank within the cell"},
+    {"scan_local", ShaderId::ScanLocal, S, D::ScanBlocks,
+     {u(B::Params), r(FLUID_SLOT_CELL_COUNT, B::CellCount), w(FLUID_SLOT_CELL_START, B::CellStart),
+      w(FLUID_SLOT_BLOCK_SUMS, B::BlockSums)},
+     "exclusive prefix sum of the counts within blocks of cells"},
+    {"scan_blocks", ShaderId::ScanBlocks, S, D::Single,
+     {u(B::Params), w(FLUID_SLOT_BLOCK_SUMS, B::BlockSums)},
+     "exclusive prefix sum of the block totals (one group)"},
+    {"scan_add", ShaderId::ScanAdd, C, D::Cells,
+     {u(B::Params), r(FLUID_SLOT_BLOCK_SUMS, B::BlockSums), w(FLUID_SLOT_CELL_START, B::CellStart)},
+     "add each block's offset: cell_start = first particle of each cell"},
+    {"grid_scatter", ShaderId::GridScatter, P, D::Particles,
+     {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_CELL_OF, B::CellOf),
+      r(FLUID_SLOT_RANK, B::Rank), r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_SORTED, B::Sorted)},
+     "reorder particles by cell for locality of the neighbour loops"},
+    // SPH (METHOD.md §1).
+    {"density", ShaderId::Density, P, D::Particles,
+     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
+      r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_DENSITY, B::Density), w(FLUID_SLOT_PRESSURE, B::Pressure)},
+     "rho_i = sum_j m W_poly6; p_i = k (rho_i - rho_0), eq. (12)"},
+    {"forces", ShaderId::Forces, P, D::Particles,
+     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
+      r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density), r(FLUID_SLOT_PRESSURE, B::Pressure),
+      w(FLUID_SLOT_ACCEL, B::Accel), w(FLUID_SLOT_STEP, B::Step)},
+     "pressure force eq. (11) with grad W_spiky, viscosity eq. (14) with lap W_visc; a = f / rho + g"},
+    {"timestep", ShaderId::Timestep, FLUID_GROUP_SINGLE, D::Single,
+     {u(B::Params), w(FLUID_SLOT_STEP, B::Step)},
+     "dt = time.dt, or min of the CFL, force and viscous bounds"},
+    {"integrate", ShaderId::Integrate, P, D::Particles,
+     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_ACCEL, B::Accel), r(FLUID_SLOT_STEP, B::Step),
+      w(FLUID_SLOT_PARTICLES, B::Particles)},
+     "semi-implicit Euler: v += a dt, x += v dt"},
+    {"wall_collision", ShaderId::WallCollision, P, D::Particles,
+     {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles)},
+     "reflection off the domain walls with coefficient c (METHOD.md §2)"},
+  };
+  // clang-format on
+  return plan;
+}
+
+const BufferDesc& Plan::buffer(BufferId id) const {
+  for (const auto& b : buffers)
+    if (b.id == id) return b;
+  throw std::logic_error("plan has no such buffer");
+}
+
+std::uint64_t Plan::threads(Domain d) const {
+  switch (d) {
+    case Domain::Particles: return n_particles;
+    case Domain::Cells: return grid.cells();
+    case Domain::ScanBlocks: return static_cast<std::uint64_t>(grid.scan_blocks()) * FLUID_SCAN_BLOCK;
+    case Domain::Single: return 1;
+  }
+  return 0;
+}
+
+std::uint32_t Plan::groups(const PassDesc& p) const {
+  if (p.domain == Domain::Single) return 1;
+  return static_cast<std::uint32_t>((threads(p.domain) + p.group_size - 1) / p.group_size);
+}
+
+std::size_t Plan::pass_index(const std::string& name) const {
+  for (std::size_t i = 0; i < passes.size(); ++i)
+    if (passes[i].name == name) return i;
+  throw std::logic_error("plan has no pass named " + name);
+}
+
+std::uint64_t Plan::device_bytes() const {
+  std::uint64_t total = 0;
+  for (const auto& b : buffers) total += b.bytes();
+  return total;
+}
+
+}  // namespace fluid

@@ -1,0 +1,119 @@
+// state.cpp - the host State and its device layout (interop.h).
+#include "fluid/backend.h"
+#include "fluid/layout.h"
+
+#include <bit>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace fluid {
+
+State initial_state(std::vector<Particle> particles) {
+  State s;
+  s.particles = std::move(particles);
+  return s;
+}
+
+namespace {
+
+gpu::Particle to_gpu(const Particle& p) {
+  return {{static_cast<float>(p.position.x), static_cast<float>(p.position.y), static_cast<float>(p.position.z)},
+          p.id,
+          {static_cast<float>(p.velocity.x), static_cast<float>(p.velocity.y), static_cast<float>(p.velocity.z)},
+          0.0f};
+}
+
+Particle from_gpu(const gpu::Particle& p) {
+  return {{p.position.x, p.position.y, p.position.z}, p.id, {p.velocity.x, p.velocity.y, p.velocity.z}};
+}
+
+template <class Dev, class Host, class F>
+void pack(std::vector<std::byte>& out, const std::vector<Host>& v, F&& conv) {
+  if (v.empty()) return;  // already zero-filled
+  if (v.size() * sizeof(Dev) != out.size())
+    throw std::invalid_argument("pack_buffer: state array of " + std::to_string(v.size()) +
+                                " elements does not match the plan's buffer of " +
+                                std::to_string(out.size() / sizeof(Dev)));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Dev d = conv(v[i]);
+    std::memcpy(out.data() + i * sizeof(Dev), &d, sizeof(Dev));
+  }
+}
+
+template <class Dev, class Host, class F>
+void unpack(const std::vector<std::byte>& in, std::vector<Host>& v, F&& conv) {
+  v.resize(in.size() / sizeof(Dev));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    Dev d;
+    std::memcpy(&d, in.data() + i * sizeof(Dev), sizeof(Dev));
+    v[i] = conv(d);
+  }
+}
+
+const auto same_u32 = [](std::uint32_t x) { return x; };
+const auto to_f32 = [](double x) { return static_cast<float>(x); };
+const auto from_f32 = [](float x) { return static_cast<double>(x); };
+
+template <class S>  // State or const State
+auto uint_array(S& s, BufferId id) -> decltype(&s.cell_of) {
+  switch (id) {
+    case BufferId::CellOf: return &s.cell_of;
+    case BufferId::Rank: return &s.rank;
+    case BufferId::CellCount: return &s.cell_count;
+    case BufferId::CellStart: return &s.cell_start;
+    case BufferId::BlockSums: return &s.block_sums;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
+std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id) {
+  std::vector<std::byte> out(plan.buffer(id).bytes(), std::byte{0});
+  switch (id) {
+    case BufferId::Params: std::memcpy(out.data(), &plan.params, sizeof(plan.params)); break;
+    case BufferId::Particles: pack<gpu::Particle>(out, s.particles, to_gpu); break;
+    case BufferId::Sorted: pack<gpu::Particle>(out, s.sorted, to_gpu); break;
+    case BufferId::Density: pack<float>(out, s.density, to_f32); break;
+    case BufferId::Pressure: pack<float>(out, s.pressure, to_f32); break;
+    case BufferId::Accel:
+      pack<gpu::float4>(out, s.accel, [](const glm::dvec3& a) {
+        return gpu::float4{static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), 0.0f};
+      });
+      break;
+    case BufferId::Step: {
+      const gpu::StepState st{std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_speed)),
+                              std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_accel)),
+                              static_cast<float>(s.step.dt), 0u};
+      std::memcpy(out.data(), &st, sizeof(st));
+      break;
+    }
+    default: pack<std::uint32_t>(out, *uint_array(s, id), same_u32); break;
+  }
+  return out;
+}
+
+void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& in, State& s) {
+  if (in.size() != plan.buffer(id).bytes())
+    throw std::invalid_argument("unpack_buffer: " + plan.buffer(id).name + " has the wrong size");
+  switch (id) {
+    case BufferId::Params: break;
+    case BufferId::Particles: unpack<gpu::Particle>(in, s.particles, from_gpu); break;
+    case BufferId::Sorted: unpack<gpu::Particle>(in, s.sorted, from_gpu); break;
+    case BufferId::Density: unpack<float>(in, s.density, from_f32); break;
+    case BufferId::Pressure: unpack<float>(in, s.pressure, from_f32); break;
+    case BufferId::Accel:
+      unpack<gpu::float4>(in, s.accel, [](const gpu::float4& a) { return glm::dvec3(a.x, a.y, a.z); });
+      break;
+    case BufferId::Step: {
+      gpu::StepState st;
+      std::memcpy(&st, in.data(), sizeof(st));
+      s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
+      break;
+    }
+    default: unpack<std::uint32_t>(in, *uint_array(s, id), same_u32); break;
+  }
+}
+
+}  // namespace fluid

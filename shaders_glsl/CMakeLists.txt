@@ -1,0 +1,8 @@
+include(${CMAKE_SOURCE_DIR}/cmake/FluidShaders.cmake)
+fluid_embed_spirv(
+  TARGET fluid_shaders_glsl
+  FUNCTION glsl_spirv
+  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/core/include
+  SOURCES
+    grid_clear.comp grid_count.comp scan_local.comp scan_blocks.comp scan_add.comp
+    grid_scatter.comp density.comp forces.comp timestep.comp integrate.comp wall_collision.comp)

@@ -1,0 +1,389 @@
+// test_scene.cpp - scene parsing: fields, defaults and every rejection naming its field.
+#include "fluid/scene.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+using fluid::Scene;
+using fluid::SceneError;
+using Catch::Contains;
+using Catch::StartsWith;
+using json = nlohmann::json;
+
+namespace {
+
+// A valid scene with every field given; tests change one thing at a time.
+json full_scene() {
+  return json::parse(R"({
+    "name": "full",
+    "description": "every field",
+    "domain": {"min": [0, 0, 0], "max": [1, 0.5, 0.4]},
+    "gravity": [0, -9.8, 0.5],
+    "fluid": {"rest_density": 998, "stiffness": 2000, "viscosity": 0.05, "spacing": 0.02, "smoothing_ratio": 2.5,
+              "clamp_negative_pressure": false},
+    "blocks": [{"min": [0, 0, 0], "max": [0.2, 0.2, 0.2]}, {"min": [0.5, 0, 0], "max": [0.6, 0.1, 0.1]}],
+    "time": {"duration": 1.5, "dt": 2e-4},
+    "collision": {"coefficient": 1.5},
+    "output": {"every": 0.05, "particles": false}
+  })");
+}
+
+json minimal_scene() {
+  return json::parse(R"({
+    "domain": {"min": [0, 0, 0], "max": [1, 1, 1]},
+    "fluid": {"spacing": 0.05},
+    "blocks": [{"min": [0, 0, 0], "max": [0.5, 0.5, 0.5]}],
+    "time": {"duration": 2}
+  })");
+}
+
+Scene parse(const json& j) { return fluid::parse_scene(j.dump(), "test.json"); }
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    std::random_device rd;
+    path = std::filesystem::temp_directory_path() / ("fluid_test_scene_" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+}  // namespace
+
+TEST_CASE("a scene with every field parses", "[scene]") {
+  const Scene s = parse(full_scene());
+  CHECK(s.name == "full");
+  CHECK(s.domain.min == glm::dvec3(0, 0, 0));
+  CHECK(s.domain.max == glm::dvec3(1, 0.5, 0.4));
+  CHECK(s.gravity == glm::dvec3(0, -9.8, 0.5));
+  CHECK(s.fluid.rest_density == 998);
+  CHECK(s.fluid.stiffness == 2000);
+  CHECK(s.fluid.viscosity == 0.05);
+  CHECK(s.fluid.spacing == 0.02);
+  CHECK(s.fluid.smoothing_ratio == 2.5);
+  CHECK_FALSE(s.fluid.clamp_negative_pressure);
+  REQUIRE(s.blocks.size() == 2);
+  CHECK(s.blocks[1].min == glm::dvec3(0.5, 0, 0));
+  CHECK(s.blocks[1].max == glm::dvec3(0.6, 0.1, 0.1));
+  CHECK(s.time.duration == 1.5);
+  REQUIRE(s.time.dt.has_value());
+  CHECK(*s.time.dt == 2e-4);
+  CHECK(s.collision_coefficient == 1.5);
+  CHECK(s.output.every == 0.05);
+  CHECK_FALSE(s.output.particles);
+  CHECK(s.h() == Approx(0.05));
+  CHECK(s.particle_mass() == Approx(998 * 0.02 * 0.02 * 0.02));
+}
+
+TEST_CASE("optional fields take their defaults", "[scene]") {
+  const Scene s = parse(minimal_scene());
+  const fluid::FluidParams f;
+  CHECK(s.name == "test.json");
+  CHECK(s.gravity == glm::dvec3(0, -9.81, 0));
+  CHECK(s.fluid.rest_density == f.rest_density);
+  CHECK(s.fluid.stiffness == f.stiffness);
+  CHECK(s.fluid.viscosity == f.viscosity);
+  CHECK(s.fluid.smoothing_ratio == f.smoothing_ratio);
+  CHECK(s.fluid.clamp_negative_pressure == f.clamp_negative_pressure);
+  CHECK(s.fluid.spacing == 0.05);
+  CHECK_FALSE(s.time.dt.has_value());
+  CHECK(s.time.cfl == 0.4);
+  CHECK(s.time.duration == 2);
+  CHECK(s.collision_coefficient == 1.0);
+  CHECK(s.output.every == 0.02);
+  CHECK(s.output.particles);
+
+  json j = minimal_scene();
+  j["time"]["cfl"] = 0.25;
+  const Scene a = parse(j);
+  CHECK_FALSE(a.time.dt.has_value());
+  CHECK(a.time.cfl == 0.25);
+  CHECK(fluid::parse_scene(minimal_scene().dump()).name == "scene");
+}
+
+TEST_CASE("load_scene reads the dam break scene", "[scene]") {
+  const std::string path = FLUID_SOURCE_DIR "/scenes/dam_break.json";
+  const Scene s = fluid::load_scene(path);
+  CHECK(s.name == "dam_break");
+  CHECK_FALSE(s.blocks.empty());
+  CHECK(s.fluid.spacing > 0);
+  CHECK_NOTHROW(fluid::validate_scene(s));
+}
+
+TEST_CASE("load_scene names the scene after the file and errors after the path", "[scene]") {
+  TempDir dir;
+  const std::string path = (dir.path / "my_scene.json").string();
+  {
+    std::ofstream(path) << minimal_scene().dump(2);
+  }
+  CHECK(fluid::load_scene(path).name == "my_scene");
+
+  json j = minimal_scene();
+  j["fluid"]["spacing"] = -1;
+  {
+    std::ofstream(path) << j.dump(2);
+  }
+  REQUIRE_THROWS_WITH(fluid::load_scene(path), StartsWith(path) && Contains("fluid.spacing"));
+}
+
+TEST_CASE("a missing scene file names the path and the reason", "[scene]") {
+  TempDir dir;
+  const std::string path = (dir.path / "nope.json").string();
+  REQUIRE_THROWS_AS(fluid::load_scene(path), SceneError);
+  REQUIRE_THROWS_WITH(fluid::load_scene(path), Contains(path) && Contains("No such file"));
+  REQUIRE_THROWS_WITH(fluid::load_scene(dir.path.string()), Contains(dir.path.string()) && Contains("directory"));
+}
+
+TEST_CASE("malformed JSON reports the position", "[scene]") {
+  const std::string text = "{\n  \"domain\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1]},\n  \"fluid\": {\"spacing\": 0.05,}\n}";
+  REQUIRE_THROWS_AS(fluid::parse_scene(text, "bad.json"), SceneError);
+  REQUIRE_THROWS_WITH(fluid::parse_scene(text, "bad.json"), StartsWith("bad.json") && Contains("line 3"));
+  REQUIRE_THROWS_WITH(fluid::parse_scene("", "empty.json"), StartsWith("empty.json") && Contains("JSON"));
+  REQUIRE_THROWS_WITH(fluid::parse_scene("[1, 2]", "arr.json"), Contains("expected an object"));
+}
+
+TEST_CASE("a field given twice is rejected", "[scene]") {
+  const std::string text = R"({"domain": {"min": [0,0,0], "max": [1,1,1]}, "fluid": {"spacing": 0.05, "spacing": 0.1},
+    "blocks": [{"min": [0,0,0], "max": [0.5,0.5,0.5]}], "time": {"duration": 1}})";
+  REQUIRE_THROWS_WITH(fluid::parse_scene(text, "dup.json"), Contains("fluid.spacing") && Contains("twice"));
+  const std::string nested = R"({"domain": {"min": [0,0,0], "max": [1,1,1]}, "fluid": {"spacing": 0.05},
+    "blocks": [{"min": [0,0,0], "max": [0.5,0.5,0.5]}, {"min": [0.6,0,0], "max": [0.9,0.5,0.5], "min": [0,0,0]}],
+    "time": {"duration": 1}})";
+  REQUIRE_THROWS_WITH(fluid::parse_scene(nested, "dup.json"), Contains("blocks[1].min") && Contains("twice"));
+}
+
+TEST_CASE("unknown fields are rejected with the allowed ones listed", "[scene]") {
+  json j = full_scene();
+  j["colour"] = "blue";
+  REQUIRE_THROWS_WITH(parse(j), StartsWith("test.json") && Contains("colour") && Contains("unknown") &&
+                                    Contains("domain") && Contains("blocks"));
+
+  j = full_scene();
+  j["fluid"]["spaceing"] = 0.02;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.spaceing") && Contains("spacing") && Contains("smoothing_ratio"));
+
+  j = full_scene();
+  j["blocks"][1]["centre"] = {0, 0, 0};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[1].centre"));
+
+  j = full_scene();
+  j["output"]["format"] = "vtk";
+  REQUIRE_THROWS_WITH(parse(j), Contains("output.format"));
+}
+
+TEST_CASE("missing required fields are named", "[scene]") {
+  for (const char* key : {"domain", "fluid", "blocks", "time"}) {
+    json j = full_scene();
+    j.erase(key);
+    REQUIRE_THROWS_WITH(parse(j), Contains(key) && Contains("missing"));
+  }
+  json j = full_scene();
+  j["time"].erase("duration");
+  REQUIRE_THROWS_WITH(parse(j), Contains("time.duration") && Contains("missing"));
+  j = full_scene();
+  j["domain"].erase("max");
+  REQUIRE_THROWS_WITH(parse(j), Contains("domain.max"));
+}
+
+TEST_CASE("spacing must be positive", "[scene]") {
+  for (double v : {-0.02, 0.0}) {
+    json j = full_scene();
+    j["fluid"]["spacing"] = v;
+    REQUIRE_THROWS_AS(parse(j), SceneError);
+    REQUIRE_THROWS_WITH(parse(j), StartsWith("test.json") && Contains("fluid.spacing") && Contains("> 0"));
+  }
+  json j = full_scene();
+  j["fluid"]["spacing"] = -0.02;
+  REQUIRE_THROWS_WITH(parse(j), Contains("-0.02"));
+}
+
+TEST_CASE("rest density must be positive", "[scene]") {
+  for (double v : {-1000.0, 0.0}) {
+    json j = full_scene();
+    j["fluid"]["rest_density"] = v;
+    REQUIRE_THROWS_WITH(parse(j), Contains("fluid.rest_density") && Contains("> 0"));
+  }
+}
+
+TEST_CASE("other fluid parameters are range-checked", "[scene]") {
+  json j = full_scene();
+  j["fluid"]["stiffness"] = 0;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.stiffness"));
+  j["fluid"]["stiffness"] = 1e10;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.stiffness") && Contains("1e+09"));
+  j = full_scene();
+  j["fluid"]["viscosity"] = -0.1;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.viscosity") && Contains(">= 0"));
+  j["fluid"]["viscosity"] = 0;
+  CHECK_NOTHROW(parse(j));
+  for (double v : {0.5, 4.5}) {
+    j = full_scene();
+    j["fluid"]["smoothing_ratio"] = v;
+    REQUIRE_THROWS_WITH(parse(j), Contains("fluid.smoothing_ratio") && Contains("[1, 4]"));
+  }
+}
+
+TEST_CASE("duration, dt and cfl are range-checked", "[scene]") {
+  for (double v : {0.0, -1.0}) {
+    json j = full_scene();
+    j["time"]["duration"] = v;
+    REQUIRE_THROWS_WITH(parse(j), Contains("time.duration") && Contains("> 0"));
+  }
+  json j = full_scene();
+  j["time"]["dt"] = 0;
+  REQUIRE_THROWS_WITH(parse(j), Contains("time.dt"));
+  j = minimal_scene();
+  for (double v : {0.0, 1.5}) {
+    j["time"]["cfl"] = v;
+    REQUIRE_THROWS_WITH(parse(j), Contains("time.cfl") && Contains("[0.001, 1]"));
+  }
+  j = full_scene();
+  j["output"]["every"] = 0;
+  REQUIRE_THROWS_WITH(parse(j), Contains("output.every"));
+}
+
+TEST_CASE("dt and cfl are mutually exclusive", "[scene]") {
+  json j = full_scene();
+  j["time"]["cfl"] = 0.4;
+  REQUIRE_THROWS_WITH(parse(j), Contains("time.dt") && Contains("time.cfl") && Contains("exclusive"));
+}
+
+TEST_CASE("collision coefficient must lie in [1, 2]", "[scene]") {
+  for (double v : {0.5, 2.5}) {
+    json j = full_scene();
+    j["collision"]["coefficient"] = v;
+    REQUIRE_THROWS_WITH(parse(j), Contains("collision.coefficient") && Contains("[1, 2]"));
+  }
+  for (double v : {1.0, 2.0}) {
+    json j = full_scene();
+    j["collision"]["coefficient"] = v;
+    CHECK(parse(j).collision_coefficient == v);
+  }
+}
+
+TEST_CASE("the domain must have positive extent", "[scene]") {
+  json j = full_scene();
+  j["domain"]["max"] = {1, 0, 0.4};
+  REQUIRE_THROWS_WITH(parse(j), Contains("domain") && Contains("on y"));
+}
+
+TEST_CASE("blocks must lie inside the domain", "[scene]") {
+  json j = full_scene();
+  j["blocks"][1]["max"] = {1.2, 0.1, 0.1};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[1]") && Contains("outside the domain"));
+
+  // Exactly on the boundary is allowed.
+  j = full_scene();
+  j["blocks"][1] = {{"min", {0.8, 0.3, 0.2}}, {"max", {1, 0.5, 0.4}}};
+  CHECK_NOTHROW(parse(j));
+}
+
+TEST_CASE("blocks must not overlap", "[scene]") {
+  json j = full_scene();
+  j["blocks"][1]["min"] = {0.1, 0.05, 0.05};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[0]") && Contains("blocks[1]") && Contains("overlap"));
+
+  // Touching faces are allowed.
+  j = full_scene();
+  j["blocks"][1] = {{"min", {0.2, 0, 0}}, {"max", {0.4, 0.2, 0.2}}};
+  CHECK_NOTHROW(parse(j));
+}
+
+TEST_CASE("a scene without particles is rejected", "[scene]") {
+  json j = full_scene();
+  j["blocks"] = json::array();
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks") && Contains("no particles"));
+
+  j = full_scene();
+  j["blocks"][1]["max"] = {0.6, 0.01, 0.1};  // 0.01 thick, spacing 0.02
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[1]") && Contains("no particles") && Contains("fluid.spacing"));
+
+  j = full_scene();
+  j["blocks"][1]["max"] = {0.6, 0.0, 0.1};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[1]"));
+
+  // A block exactly one spacing thick holds one layer.
+  j = full_scene();
+  j["blocks"][1]["max"] = {0.6, 0.02, 0.1};
+  CHECK_NOTHROW(parse(j));
+}
+
+TEST_CASE("particle and cell counts are bounded", "[scene]") {
+  json j = minimal_scene();
+  j["fluid"]["spacing"] = 1e-3;  // 500^3 particles
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks") && Contains("particles") && Contains("fluid.spacing"));
+
+  j = minimal_scene();
+  j["domain"]["max"] = {1e6, 1e6, 1e6};  // (1e6 / 0.1)^3 cells: would overflow 32 bits
+  REQUIRE_THROWS_WITH(parse(j), Contains("domain") && Contains("cells") && Contains("fluid.smoothing_ratio"));
+}
+
+TEST_CASE("wrong types are rejected", "[scene]") {
+  json j = full_scene();
+  j["fluid"]["spacing"] = "0.02";
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.spacing") && Contains("expected a number") && Contains("string"));
+
+  j = full_scene();
+  j["fluid"] = 3;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid") && Contains("expected an object"));
+
+  j = full_scene();
+  j["blocks"] = {{"min", {0, 0, 0}}};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks") && Contains("expected an array"));
+
+  j = full_scene();
+  j["output"]["particles"] = 1;
+  REQUIRE_THROWS_WITH(parse(j), Contains("output.particles") && Contains("true or false"));
+
+  j = full_scene();
+  j["fluid"]["clamp_negative_pressure"] = "no";
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid.clamp_negative_pressure") && Contains("true or false"));
+
+  j = full_scene();
+  j["domain"]["min"][1] = nullptr;
+  REQUIRE_THROWS_WITH(parse(j), Contains("domain.min[1]") && Contains("null"));
+
+  j = full_scene();
+  j["name"] = 7;
+  REQUIRE_THROWS_WITH(parse(j), Contains("name") && Contains("string"));
+}
+
+TEST_CASE("vectors must have three components", "[scene]") {
+  json j = full_scene();
+  j["gravity"] = {0, -9.81};
+  REQUIRE_THROWS_WITH(parse(j), Contains("gravity") && Contains("3 numbers") && Contains("2 elements"));
+
+  j = full_scene();
+  j["blocks"][0]["min"] = {0, 0, 0, 0};
+  REQUIRE_THROWS_WITH(parse(j), Contains("blocks[0].min") && Contains("3 numbers"));
+}
+
+TEST_CASE("non-finite numbers are rejected", "[scene]") {
+  const std::string text = R"({"domain": {"min": [0,0,0], "max": [1,1,1]}, "fluid": {"spacing": 0.05},
+    "blocks": [{"min": [0,0,0], "max": [0.5,0.5,0.5]}], "time": {"duration": 1e999}})";
+  REQUIRE_THROWS_WITH(fluid::parse_scene(text, "inf.json"), StartsWith("inf.json") && Contains("1e999"));
+}
+
+TEST_CASE("validate_scene checks scenes built in code", "[scene]") {
+  Scene s;
+  s.name = "code";
+  s.domain = {glm::dvec3(0), glm::dvec3(1)};
+  s.blocks = {{glm::dvec3(0), glm::dvec3(0.5)}};
+  CHECK_NOTHROW(fluid::validate_scene(s));
+  s.collision_coefficient = 2.5;
+  REQUIRE_THROWS_WITH(fluid::validate_scene(s), StartsWith("code") && Contains("collision.coefficient"));
+  s.collision_coefficient = 1.0;
+  s.fluid.spacing = std::nan("");
+  REQUIRE_THROWS_WITH(fluid::validate_scene(s), Contains("fluid.spacing") && Contains("finite"));
+}
