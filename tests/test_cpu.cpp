@@ -1,1 +1,99 @@
-#include <catch2/catch.hpp>
+// The CPU reference's passes on hand-made states: rest density, wall reflection, time step.
+#include "fluid/cpu_backend.h"
+#include "test_util.h"
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+
+using namespace fluid;
+using namespace fluid::test;
+
+TEST_CASE("seeded liquid starts at rest density inside", "[cpu]") {
+  for (double ratio : {1.5, 2.0, 3.0}) {
+    Scene s = unit_box_scene();
+    s.fluid.spacing = 0.02;
+    s.fluid.smoothing_ratio = ratio;
+    s.blocks = {{{0.3, 0.3, 0.3}, {0.7, 0.7, 0.7}}};
+    validate_scene(s);
+    const auto ps = seed_particles(s);
+    const Plan plan = build_plan(s, static_cast<std::uint32_t>(ps.size()));
+    CpuBackend cpu(plan);
+    cpu.set_state(initial_state(ps));
+    cpu.run_passes(0, plan.pass_index("density") + 1);
+    const State st = cpu.get_state();
+    std::size_t interior = 0;
+    for (std::size_t i = 0; i < st.sorted.size(); ++i) {
+      const glm::dvec3 x = st.sorted[i].position;
+      const double inset = std::min({x.x - 0.3, x.y - 0.3, x.z - 0.3, 0.7 - x.x, 0.7 - x.y, 0.7 - x.z});
+      if (inset < s.h()) continue;
+      ++interior;
+      REQUIRE(st.density[i] == Approx(s.fluid.rest_density).epsilon(1e-9));
+    }
+    CHECK(interior > 100);
+  }
+}
+
+namespace {
+
+// One particle below the floor (y < 0) moving down and sideways, through the wall pass only.
+Particle bounce(double c) {
+  Scene s = unit_box_scene();
+  s.collision_coefficient = c;
+  const Plan plan = build_plan(s, 1);
+  CpuBackend cpu(plan);
+  State st = initial_state({{{0.5, -0.01, 0.5}, 0, {1.0, -2.0, 0.5}}});
+  cpu.set_state(st);
+  cpu.run_passes(plan.pass_index("wall_collision"), plan.pass_index("wall_collision") + 1);
+  return cpu.get_state().particles[0];
+}
+
+}  // namespace
+
+TEST_CASE("wall reflection follows the collision coefficient", "[cpu][collision]") {
+  const Particle p1 = bounce(1.0), p2 = bounce(2.0);
+  // c = 1: onto the wall, normal velocity zeroed, tangential velocity kept.
+  CHECK(p1.position.y == 0.0);
+  CHECK(p1.velocity.y == 0.0);
+  CHECK(p1.velocity.x == 1.0);
+  CHECK(p1.velocity.z == 0.5);
+  // c = 2: mirrored position and normal velocity, speed kept.
+  CHECK(p2.position.y == Approx(0.01));
+  CHECK(p2.velocity.y == Approx(2.0));
+  CHECK(glm::length(p2.velocity) == Approx(std::sqrt(1.0 + 4.0 + 0.25)));
+  // In between, (c - 1) is the restitution of the normal velocity: the speed after the bounce
+  // grows with c, i.e. the energy lost falls monotonically from c = 1 to none at c = 2.
+  double last = glm::length(p1.velocity);
+  for (double c : {1.25, 1.5, 1.75, 2.0}) {
+    const double speed = glm::length(bounce(c).velocity);
+    CHECK(speed > last);
+    last = speed;
+  }
+}
+
+TEST_CASE("adaptive time step takes the smallest bound", "[cpu][timestep]") {
+  Scene s = unit_box_scene();
+  s.time.dt.reset();
+  s.time.cfl = 0.4;
+  s.fluid.stiffness = 100.0;  // c_s = 10 m/s
+  s.fluid.viscosity = 0.0;
+  const Plan plan = build_plan(s, 1);
+  CpuBackend cpu(plan);
+  State st = initial_state({{{0.5, 0.5, 0.5}, 0, {0.0, 0.0, 0.0}}});
+  const double h = s.h();
+  const auto dt_for = [&](double vmax, double amax) {
+    st.step = {vmax, amax, 0.0};
+    cpu.set_state(st);
+    cpu.run_passes(plan.pass_index("timestep"), plan.pass_index("timestep") + 1);
+    return cpu.get_state().step.dt;
+  };
+  CHECK(dt_for(0.0, 0.0) == Approx(0.4 * h / 10.0));               // CFL with c_s alone
+  CHECK(dt_for(10.0, 0.0) == Approx(0.4 * h / 20.0));              // CFL with |v|max
+  CHECK(dt_for(0.0, 1e6) == Approx(0.4 * std::sqrt(h / 1e6)));     // force bound
+  s.fluid.viscosity = 1e4;                                          // very viscous
+  CpuBackend viscous(build_plan(s, 1));
+  st.step = {0.0, 0.0, 0.0};
+  viscous.set_state(st);
+  viscous.run_passes(plan.pass_index("timestep"), plan.pass_index("timestep") + 1);
+  CHECK(viscous.get_state().step.dt == Approx(kViscLambda * h * h * s.fluid.rest_density / 1e4));
+}

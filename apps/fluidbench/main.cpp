@@ -1,1 +1,186 @@
-int main() { return 0; }
+// fluidbench - per-pass cost of the SPH step on each backend, and how far Vulkan is from the
+// CPU reference pass by pass. A benchmark, not a test: it asserts nothing about time.
+//
+//   fluidbench [--backends cpu,vulkan] [--particles 16384,65536] [--steps 10] [--repeat 3]
+//              [--warmup 20] [--out DIR] [--no-compare]
+//
+// Scene: a dam break (a block of water at rest in the left third of a box) with the requested
+// particle count; timings start after `warmup` steps, when the column is collapsing.
+#include "backends.h"
+#include "fluid/compare.h"
+#include "fluid/plan.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace fluid;
+
+namespace {
+
+// A block of nx * ny * nz particles, the count split over the axes as evenly as possible
+// (y twice x for a column): exact for powers of two, the nearest lattice otherwise.
+Scene bench_scene(std::uint32_t particles) {
+  const double s = 0.02;
+  const double a = std::cbrt(particles / 2.0);
+  auto nx = static_cast<std::uint32_t>(std::max(1.0, std::round(a)));
+  auto ny = 2 * nx;
+  auto nz = static_cast<std::uint32_t>(std::max(1.0, std::round(particles / double(nx * ny))));
+  if ((particles & (particles - 1)) == 0) {  // power of two: 2^k split round-robin y, x, z
+    std::uint32_t e[3] = {0, 0, 0};
+    for (std::uint32_t k = 0, bits = static_cast<std::uint32_t>(std::log2(particles)); k < bits; ++k) e[(k + 1) % 3]++;
+    nx = 1u << e[0], ny = 1u << e[1], nz = 1u << e[2];
+  }
+  Scene sc;
+  sc.name = "bench_" + std::to_string(particles);
+  const glm::dvec3 block(nx * s, ny * s, nz * s);
+  sc.domain = {{0.0, 0.0, 0.0}, {3.0 * block.x, 1.5 * block.y, block.z}};
+  sc.blocks = {{{0.0, 0.0, 0.0}, block}};
+  sc.fluid.spacing = s;
+  sc.fluid.stiffness = 1000.0;
+  sc.fluid.viscosity = 0.2;
+  sc.time.cfl = 0.4;
+  validate_scene(sc);
+  return sc;
+}
+
+struct Row {
+  std::string backend, device;
+  std::uint32_t particles = 0;
+  double wall_ns = 0.0;                 // median over repeats, ns per particle-step, whole step
+  std::vector<std::pair<std::string, double>> pass_ns;  // median, ns per particle-step
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+Row measure(const std::string& name, const Scene& scene, int warmup, int steps, int repeat) {
+  const auto ps = seed_particles(scene);
+  auto b = make_backend(name, build_plan(scene, static_cast<std::uint32_t>(ps.size())));
+  b->set_state(initial_state(ps));
+  for (int i = 0; i < warmup; ++i) b->step();
+  Row row{name, b->device_name(), static_cast<std::uint32_t>(ps.size()), 0.0, {}};
+  std::vector<double> walls;
+  std::map<std::string, std::vector<double>> per_pass;
+  const double n = static_cast<double>(ps.size()) * steps;
+  for (int r = 0; r < repeat; ++r) {
+    b->reset_timings();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < steps; ++i) b->step();
+    walls.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n);
+    for (const auto& t : b->pass_timings()) per_pass[t.name].push_back(t.total_ms * 1e6 / n);
+  }
+  row.wall_ns = median(walls);
+  for (const auto& t : b->pass_timings()) row.pass_ns.push_back({t.name, median(per_pass[t.name])});
+  return row;
+}
+
+// Each pass once on both backends from the same reference state (after `warmup` steps).
+std::vector<std::pair<std::string, FieldDiff>> compare_passes(const Scene& scene, int warmup) {
+  const auto ps = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  auto cpu = make_backend("cpu", plan);
+  auto vk = make_backend("vulkan", plan);
+  cpu->set_state(initial_state(ps));
+  for (int i = 0; i < warmup; ++i) cpu->step();
+  State input = cpu->get_state();
+  std::vector<std::pair<std::string, FieldDiff>> out;
+  for (std::size_t i = 0; i < plan.passes.size(); ++i) {
+    cpu->set_state(input);
+    vk->set_state(input);
+    cpu->run_passes(i, i + 1);
+    vk->run_passes(i, i + 1);
+    State ref = cpu->get_state();
+    for (const auto& d : diff_pass_outputs(plan.passes[i], ref, vk->get_state())) out.push_back({plan.passes[i].name, d});
+    input = std::move(ref);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fluidbench: per-pass ns per particle-step of each backend"};
+  std::vector<std::string> backends = backend_names();
+  std::vector<std::uint32_t> counts{16384, 65536};
+  int steps = 10, repeat = 3, warmup = 20;
+  std::string out = "out/bench";
+  bool no_compare = false;
+  app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
+  app.add_option("--particles", counts, "particle counts")->delimiter(',')->check(CLI::Range(1u, 1u << 24));
+  app.add_option("--steps", steps, "steps per timed repeat")->check(CLI::Range(1, 100000));
+  app.add_option("--repeat", repeat, "timed repeats (the median is reported)")->check(CLI::Range(1, 1000));
+  app.add_option("--warmup", warmup, "steps before timing")->check(CLI::Range(0, 100000));
+  app.add_option("--out", out, "folder for bench.json and bench.md");
+  app.add_flag("--no-compare", no_compare, "skip the per-pass Vulkan vs CPU comparison");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    std::vector<Row> rows;
+    for (auto n : counts)
+      for (const auto& b : backends) {
+        std::fprintf(stderr, "measuring %s at %u particles...\n", b.c_str(), n);
+        rows.push_back(measure(b, bench_scene(n), warmup, steps, repeat));
+      }
+
+    std::ostringstream md;
+    md << "| backend | particles | step (wall) |";
+    for (const auto& p : rows.front().pass_ns) md << " " << p.first << " |";
+    md << "\n|---|---:|---:|";
+    for (std::size_t i = 0; i < rows.front().pass_ns.size(); ++i) md << "---:|";
+    md << "\n";
+    nlohmann::ordered_json j;
+    j["steps"] = steps, j["repeat"] = repeat, j["warmup"] = warmup, j["unit"] = "ns per particle-step (median)";
+    for (const auto& r : rows) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1f", r.wall_ns);
+      md << "| " << r.backend << " | " << r.particles << " | " << buf << " |";
+      nlohmann::ordered_json jr{{"backend", r.backend}, {"device", r.device}, {"particles", r.particles},
+                                {"step_wall_ns", r.wall_ns}};
+      for (const auto& [name, ns] : r.pass_ns) {
+        std::snprintf(buf, sizeof buf, "%.1f", ns);
+        md << " " << buf << " |";
+        jr["pass_ns"][name] = ns;
+      }
+      md << "\n";
+      j["rows"].push_back(jr);
+    }
+    md << "\nDevices: ";
+    for (const auto& r : rows) md << r.backend << " = " << r.device << "; ";
+    md << "\n";
+
+    if (!no_compare && std::find(backends.begin(), backends.end(), "vulkan") != backends.end()) {
+      const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
+      std::fprintf(stderr, "comparing Vulkan with the CPU reference pass by pass at %u particles...\n", n);
+      md << "\nVulkan against the CPU reference, each pass once on the same state after " << warmup
+         << " steps (" << n << " particles):\n\n| pass | field | max abs diff | scale | relative | mismatches |\n"
+         << "|---|---|---:|---:|---:|---:|\n";
+      for (const auto& [pass, d] : compare_passes(bench_scene(n), warmup)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "| %s | %s | %.3g | %.4g | %.2g | %zu |\n", pass.c_str(), d.field.c_str(),
+                      d.max_abs, d.scale, d.relative(), d.mismatches);
+        md << buf;
+        j["comparison"].push_back({{"pass", pass}, {"field", d.field}, {"max_abs", d.max_abs}, {"scale", d.scale},
+                                   {"mismatches", d.mismatches}});
+      }
+    }
+    std::filesystem::create_directories(out);
+    std::ofstream(std::filesystem::path(out) / "bench.md") << md.str();
+    std::ofstream(std::filesystem::path(out) / "bench.json") << j.dump(2) << "\n";
+    std::printf("%s", md.str().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluidbench: %s\n", e.what());
+    return 1;
+  }
+}

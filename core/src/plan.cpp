@@ -1,6 +1,8 @@
 // plan.cpp - assembles the buffers and the pass list of one SPH time step for a scene.
 #include "fluid/plan.h"
 
+#include "fluid/kernels.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -23,6 +25,16 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::WallCollision: return "wall_collision";
   }
   throw std::logic_error("shader_stem: unknown shader id");
+}
+
+double Scene::particle_mass() const {
+  const double s = fluid.spacing, h = this->h();
+  const int n = static_cast<int>(std::ceil(h / s));
+  double sum = 0.0;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k) sum += kernels::poly6(s * s * (i * i + j * j + k * k), h);
+  return fluid.rest_density / sum;
 }
 
 Grid make_grid(const Scene& scene) {

@@ -55,9 +55,10 @@ struct Scene {
   OutputParams output;
 
   double h() const { return fluid.smoothing_ratio * fluid.spacing; }
-  double particle_mass() const {
-    return fluid.rest_density * fluid.spacing * fluid.spacing * fluid.spacing;
-  }
+  // m = rho_0 / sum_j W_poly6(x_j, h) over the initial cubic lattice: the mass that makes the
+  // seeded liquid start exactly at rest density inside. (rho_0 spacing^3 would start it at
+  // +1.0% at h = 2 spacing, -5% at h = 1.5 spacing: a pressure shock at t = 0.)
+  double particle_mass() const;
 };
 
 // Parse and validate a scene from JSON text; `source` names it in error messages.
