@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fluidbench: per-pass ns per particle-step of each backend"};
   std::vector<std::string> backends = backend_names();
   std::vector<std::uint32_t> counts{16384, 65536};
-  int steps = 10, repeat = 3, warmup = 20;
+  int steps = 10, repeat = 3, warmup = 20, compare_steps = 300;
   std::string out = "out/bench";
   bool no_compare = false;
   app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
@@ -122,6 +122,8 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "timed repeats (the median is reported)")->check(CLI::Range(1, 1000));
   app.add_option("--warmup", warmup, "steps before timing")->check(CLI::Range(0, 100000));
   app.add_option("--out", out, "folder for bench.json and bench.md");
+  app.add_option("--compare-steps", compare_steps, "CPU steps before the per-pass comparison")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--no-compare", no_compare, "skip the per-pass Vulkan vs CPU comparison");
   CLI11_PARSE(app, argc, argv);
 
@@ -155,17 +157,25 @@ int main(int argc, char** argv) {
       md << "\n";
       j["rows"].push_back(jr);
     }
-    md << "\nDevices: ";
-    for (const auto& r : rows) md << r.backend << " = " << r.device << "; ";
+    md << "\nDevices:";
+    for (const auto& b : backends)
+      for (const auto& r : rows)
+        if (r.backend == b) {
+          md << " " << b << " = " << r.device << ";";
+          break;
+        }
     md << "\n";
 
     if (!no_compare && std::find(backends.begin(), backends.end(), "vulkan") != backends.end()) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
       std::fprintf(stderr, "comparing Vulkan with the CPU reference pass by pass at %u particles...\n", n);
-      md << "\nVulkan against the CPU reference, each pass once on the same state after " << warmup
-         << " steps (" << n << " particles):\n\n| pass | field | max abs diff | scale | relative | mismatches |\n"
-         << "|---|---|---:|---:|---:|---:|\n";
-      for (const auto& [pass, d] : compare_passes(bench_scene(n), warmup)) {
+      const Scene sc = bench_scene(n);
+      md << "\nVulkan against the CPU reference, each pass once on the same state after " << compare_steps
+         << " CPU steps (" << n << " particles). scale: the largest |reference| value, except pressure: "
+            "k rho_0 (the pressure of a 100% compression).\n\n"
+            "| pass | field | max abs diff | scale | relative | mismatches |\n|---|---|---:|---:|---:|---:|\n";
+      for (auto [pass, d] : compare_passes(sc, compare_steps)) {
+        if (d.field == "pressure") d.scale = sc.fluid.stiffness * sc.fluid.rest_density;
         char buf[160];
         std::snprintf(buf, sizeof buf, "| %s | %s | %.3g | %.4g | %.2g | %zu |\n", pass.c_str(), d.field.c_str(),
                       d.max_abs, d.scale, d.relative(), d.mismatches);
