@@ -10,26 +10,25 @@ namespace fluid {
 
 namespace {
 
-FieldDiff diff_scalars(const std::string& name, const std::vector<double>& ref, const std::vector<double>& got) {
+// Largest |got - ref| and largest |ref|, with `norm` the magnitude of a value or difference.
+template <class T, class Norm>
+FieldDiff diff_values(const std::string& name, const std::vector<T>& ref, const std::vector<T>& got, Norm&& norm) {
   if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
   FieldDiff d{name, 0.0, 0.0, 0, ref.size()};
   for (std::size_t i = 0; i < ref.size(); ++i) {
-    const double e = std::abs(got[i] - ref[i]);
+    const double e = norm(got[i] - ref[i]);
     d.max_abs = std::isnan(e) ? INFINITY : std::max(d.max_abs, e);
-    d.scale = std::max(d.scale, std::abs(ref[i]));
+    d.scale = std::max(d.scale, norm(ref[i]));
   }
   return d;
 }
 
+FieldDiff diff_scalars(const std::string& name, const std::vector<double>& ref, const std::vector<double>& got) {
+  return diff_values(name, ref, got, [](double x) { return std::abs(x); });
+}
+
 FieldDiff diff_vectors(const std::string& name, const std::vector<glm::dvec3>& ref, const std::vector<glm::dvec3>& got) {
-  if (ref.size() != got.size()) throw std::invalid_argument("diff: " + name + " sizes differ");
-  FieldDiff d{name, 0.0, 0.0, 0, ref.size()};
-  for (std::size_t i = 0; i < ref.size(); ++i) {
-    const double e = glm::length(got[i] - ref[i]);
-    d.max_abs = std::isnan(e) ? INFINITY : std::max(d.max_abs, e);
-    d.scale = std::max(d.scale, glm::length(ref[i]));
-  }
-  return d;
+  return diff_values(name, ref, got, [](const glm::dvec3& v) { return glm::length(v); });
 }
 
 FieldDiff diff_uints(const std::string& name, const std::vector<std::uint32_t>& ref,
