@@ -18,3 +18,38 @@ uint cell_linear(ivec3 c) {
 bool cell_inside(ivec3 c) {
   return all(greaterThanEqual(c, ivec3(0))) && all(lessThan(c, ivec3(P.grid_dims.xyz)));
 }
+
+// The box's share of a particle's density as a fraction of rho_0, and its gradient: the walls
+// as liquid at rest density beyond them (kernels.h, wall_share, which this mirrors).
+float wall_fraction(float d) {  // Phi(d): W_poly6 integrated over the half-space beyond d
+  if (d >= P.h) return 0.0;
+  float q = max(d, 0.0) * P.inv_h, q2 = q * q;
+  float g = q * (1.0 + q2 * (-4.0 / 3.0 + q2 * (6.0 / 5.0 + q2 * (-4.0 / 7.0 + q2 / 9.0))));
+  return 0.5 - 315.0 / 256.0 * g;
+}
+
+float wall_slope(float d) {  // dPhi/dd
+  if (d >= P.h) return 0.0;
+  float q = max(d, 0.0) * P.inv_h, u = 1.0 - q * q;
+  return -315.0 / 256.0 * P.inv_h * u * u * u * u;
+}
+
+float wall_share(vec3 x, out vec3 grad) {
+  float f[6], df[6];
+  float inside = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    float dlo = x[a] - P.domain_min[a], dhi = P.domain_max[a] - x[a];
+    f[2 * a] = 1.0 - P.wall_scale * wall_fraction(dlo);
+    df[2 * a] = -P.wall_scale * wall_slope(dlo);
+    f[2 * a + 1] = 1.0 - P.wall_scale * wall_fraction(dhi);
+    df[2 * a + 1] = P.wall_scale * wall_slope(dhi);
+    inside *= f[2 * a] * f[2 * a + 1];
+  }
+  for (int a = 0; a < 3; ++a) {
+    float others = 1.0;
+    for (int w = 0; w < 6; ++w)
+      if (w / 2 != a) others *= f[w];
+    grad[a] = -others * (df[2 * a] * f[2 * a + 1] + f[2 * a] * df[2 * a + 1]);
+  }
+  return 1.0 - inside;
+}

@@ -2,7 +2,8 @@
 #extension GL_GOOGLE_include_directive : require
 // Density by poly6 and pressure by eq. (12) (METHOD.md §1):
 //   rho_i = sum_j m W_poly6(x_i - x_j, h),  p_i = k (rho_i - rho_0)
-// (negative p clamped to 0 with FLUID_FLAG_CLAMP_PRESSURE, the default; see scene.h)
+// (negative p clamped to 0 with FLUID_FLAG_CLAMP_PRESSURE, the default; see scene.h), plus the
+// walls' share of the density with FLUID_FLAG_WALL_PRESSURE (common.glsl).
 #include "common.glsl"
 layout(local_size_x = FLUID_GROUP_PARTICLES) in;
 layout(std430, binding = FLUID_SLOT_SORTED) readonly buffer Sorted { Particle sorted[]; };
@@ -35,6 +36,10 @@ void main() {
         }
       }
   float rho = P.mass * P.poly6_scaled * sum;
+  if ((P.flags & FLUID_FLAG_WALL_PRESSURE) != 0u) {
+    vec3 unused;
+    rho += P.rest_density * wall_share(xi, unused);
+  }
   density[i] = rho;
   float excess = rho - P.rest_density;
   if ((P.flags & FLUID_FLAG_CLAMP_PRESSURE) != 0u) excess = max(excess, 0.0);

@@ -3,6 +3,7 @@
 // Pressure force, symmetric form eq. (11), and viscosity, eq. (14) (METHOD.md §1):
 //   f_i^p = -sum_j m (p_i + p_j) / (2 rho_j) grad W_spiky,  f_i^v = mu sum_j m (v_j - v_i) / rho_j lap W_visc
 //   a_i = (f_i^p + f_i^v) / rho_i + g
+// With FLUID_FLAG_WALL_PRESSURE, the walls' share of the density pushes back (common.glsl).
 // Also the step maxima of |v| and |a| for the time-step bounds, reduced per group first.
 #include "common.glsl"
 layout(local_size_x = FLUID_GROUP_PARTICLES) in;
@@ -49,6 +50,12 @@ void main() {
               fv += (P.viscosity * P.mass / rho_j * P.visc_scaled * (1.0 - q)) * (sorted[j].velocity - vi);
           }
         }
+    if ((P.flags & FLUID_FLAG_WALL_PRESSURE) != 0u && p_i != 0.0) {
+      // The wall's share of rho_i, pushed on by p_i: a = -(p_i / rho_i^2) rho_0 grad(share).
+      vec3 grad;
+      wall_share(xi, grad);
+      fp -= (p_i / rho_i * P.rest_density) * grad;
+    }
     vec3 a = (fp + fv) / rho_i + P.gravity.xyz;
     accel[i] = vec4(a, 0.0);
     speed = length(vi);

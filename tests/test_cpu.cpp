@@ -34,6 +34,35 @@ TEST_CASE("seeded liquid starts at rest density inside", "[cpu]") {
   }
 }
 
+TEST_CASE("a seeded tank starts at rest density at its walls too", "[cpu][walls]") {
+  // The walls' share (kernels.h) makes up what the walls take away: on a face (by the
+  // calibration of Scene::wall_scale, 0.2% measured), 0.6% at an edge and 1.5% at a corner.
+  Scene s = unit_box_scene();
+  s.fluid.spacing = 0.02;
+  s.domain = {{0.0, 0.0, 0.0}, {0.2, 0.4, 0.2}};
+  s.blocks = {{{0.0, 0.0, 0.0}, {0.2, 0.2, 0.2}}};
+  validate_scene(s);
+  const auto ps = seed_particles(s);
+  const Plan plan = build_plan(s, static_cast<std::uint32_t>(ps.size()));
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(ps));
+  cpu.run_passes(0, plan.pass_index("density") + 1);
+  const State st = cpu.get_state();
+  double face_err = 0.0, edge_err = 0.0, corner_err = 0.0;
+  for (std::size_t i = 0; i < st.sorted.size(); ++i) {
+    const glm::dvec3 x = st.sorted[i].position;
+    if (x.y > 0.2 - s.h()) continue;  // the free surface has no wall to make up for it
+    int walls = 0;
+    for (int a = 0; a < 3; ++a) walls += (x[a] < s.h()) + (x[a] > (a == 1 ? 0.4 : 0.2) - s.h());
+    const double err = std::abs(st.density[i] / s.fluid.rest_density - 1.0);
+    (walls <= 1 ? face_err : walls == 2 ? edge_err : corner_err) = std::max(walls <= 1 ? face_err : walls == 2 ? edge_err : corner_err, err);
+  }
+  INFO("largest density error: face " << face_err << ", edge " << edge_err << ", corner " << corner_err);
+  CHECK(face_err < 0.005);
+  CHECK(edge_err < 0.012);
+  CHECK(corner_err < 0.035);
+}
+
 namespace {
 
 // One particle below the floor (y < 0) moving down and sideways, through the wall pass only.

@@ -56,6 +56,9 @@ std::vector<double> brute_force_density(const Plan& plan, const std::vector<Part
       const glm::dvec3 r = a.position - b.position;
       sum += plan.scene.particle_mass() * kernels::poly6(glm::dot(r, r), plan.scene.h());
     }
+    const Scene& s = plan.scene;
+    if (s.wall_pressure)
+      sum += s.fluid.rest_density * kernels::wall_share(a.position, s.domain.min, s.domain.max, s.h(), s.wall_scale(), nullptr);
     rho.push_back(sum);
   }
   return rho;

@@ -76,3 +76,37 @@ TEST_CASE("kernels are zero at and beyond h", "[kernels]") {
   CHECK(kernels::poly6(0.999 * h * 0.999 * h, h) > 0.0);
   CHECK(kernels::visc_lap(0.999 * h, h) > 0.0);
 }
+
+TEST_CASE("the walls' density share: zero beyond h, Phi at a face, a consistent gradient", "[kernels][walls]") {
+  const double h = 0.04, beta = 0.9;
+  const glm::dvec3 lo(0.0), hi(1.0, 0.5, 0.3);
+  glm::dvec3 grad;
+  CHECK(kernels::wall_share({0.5, 0.25, 0.15}, lo, hi, h, beta, &grad) == 0.0);
+  CHECK(glm::length(grad) == 0.0);
+  // Half the kernel's support lies beyond a wall for a particle on it.
+  CHECK(kernels::wall_density_fraction(0.0, h) == Approx(0.5));
+  CHECK(kernels::wall_density_fraction(h, h) == 0.0);
+  // Near one face only: beta Phi(d), with Phi the half-space integral (checked by quadrature).
+  const double d = 0.013;
+  const double phi = kernels::wall_density_fraction(d, h);
+  double quad = 0.0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {  // slabs at z in [d, h]: disc integral pi C (h^2 - z^2)^4 / 4
+    const double z = d + (i + 0.5) * (h - d) / n;
+    quad += 3.14159265358979323846 * kernels::poly6_coef(h) / 4.0 * std::pow(h * h - z * z, 4) * (h - d) / n;
+  }
+  CHECK(phi == Approx(quad).epsilon(1e-6));
+  CHECK(kernels::wall_share({0.5, d, 0.15}, lo, hi, h, beta, nullptr) == Approx(beta * phi));
+  // The gradient is the derivative of the share, at a corner where three walls overlap.
+  const glm::dvec3 x(0.011, 0.017, 0.29);
+  kernels::wall_share(x, lo, hi, h, beta, &grad);
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 e(0.0);
+    e[a] = 1e-7;
+    const double fd = (kernels::wall_share(x + e, lo, hi, h, beta, nullptr) -
+                       kernels::wall_share(x - e, lo, hi, h, beta, nullptr)) / 2e-7;
+    CHECK(grad[a] == Approx(fd).epsilon(1e-5));
+  }
+  CHECK(grad.x < 0.0);  // the share grows towards the wall at x = 0
+  CHECK(grad.z > 0.0);  // and towards the wall at z = 0.3
+}

@@ -180,7 +180,7 @@ void CpuBackend::for_neighbours(const glm::dvec3& x, F&& f) const {
 // with negative p clamped to 0 when fluid.clamp_negative_pressure is set.
 void CpuBackend::density() {
   const Scene& sc = plan_.scene;
-  const double h = sc.h(), m = sc.particle_mass();
+  const double h = sc.h(), m = sc.particle_mass(), beta = sc.wall_scale();
   const auto n = static_cast<std::int64_t>(state_.sorted.size());
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -190,6 +190,8 @@ void CpuBackend::density() {
       const glm::dvec3 r = xi - state_.sorted[j].position;
       rho += m * kernels::poly6(glm::dot(r, r), h);
     });
+    if (sc.wall_pressure)
+      rho += sc.fluid.rest_density * kernels::wall_share(xi, sc.domain.min, sc.domain.max, h, beta, nullptr);
     state_.density[i] = rho;
     const double excess = rho - sc.fluid.rest_density;
     state_.pressure[i] = sc.fluid.stiffness * (sc.fluid.clamp_negative_pressure ? std::max(excess, 0.0) : excess);
@@ -201,7 +203,7 @@ void CpuBackend::density() {
 // a_i = (f_i^p + f_i^v) / rho_i + g
 void CpuBackend::forces() {
   const Scene& sc = plan_.scene;
-  const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity;
+  const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity, beta = sc.wall_scale();
   const auto n = static_cast<std::int64_t>(state_.sorted.size());
   double max_speed = 0.0, max_accel = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed, max_accel)
@@ -219,6 +221,13 @@ void CpuBackend::forces() {
       if (mu > 0.0)
         fv += mu * m * (state_.sorted[j].velocity - pi.velocity) / rho_j * kernels::visc_lap(len, h);
     });
+    if (sc.wall_pressure && p_i != 0.0) {
+      // The wall's share of rho_i, pushed on by p_i: -(p_i / rho_i) rho_0 grad(share) per unit
+      // volume, so that a = -(p_i / rho_i^2) rho_0 grad(share).
+      glm::dvec3 grad(0.0);
+      kernels::wall_share(pi.position, sc.domain.min, sc.domain.max, h, beta, &grad);
+      fp -= p_i / rho_i * sc.fluid.rest_density * grad;
+    }
     const glm::dvec3 a = (fp + fv) / rho_i + sc.gravity;
     state_.accel[i] = a;
     max_speed = std::max(max_speed, glm::length(pi.velocity));

@@ -37,6 +37,20 @@ double Scene::particle_mass() const {
   return fluid.rest_density / sum;
 }
 
+double Scene::wall_scale() const {
+  const double s = fluid.spacing, h = this->h();
+  const int n = static_cast<int>(std::ceil(h / s));
+  double all = 0.0, beyond = 0.0;  // lattice around a particle at s/2 from a wall at z = -s/2
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k) {
+        const double w = kernels::poly6(s * s * (i * i + j * j + k * k), h);
+        all += w;
+        if (k < 0) beyond += w;
+      }
+  return (beyond / all) / kernels::wall_density_fraction(0.5 * s, h);
+}
+
 Grid make_grid(const Scene& scene) {
   Grid g;
   g.origin = scene.domain.min;
@@ -90,7 +104,8 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   p.n_particles = n;
   p.n_scan_blocks = grid.scan_blocks();
   p.flags = (scene.time.dt ? 0u : FLUID_FLAG_ADAPTIVE_DT) |
-            (scene.fluid.clamp_negative_pressure ? FLUID_FLAG_CLAMP_PRESSURE : 0u);
+            (scene.fluid.clamp_negative_pressure ? FLUID_FLAG_CLAMP_PRESSURE : 0u) |
+            (scene.wall_pressure ? FLUID_FLAG_WALL_PRESSURE : 0u);
   p.h = static_cast<float>(h);
   p.h2 = static_cast<float>(h * h);
   p.mass = static_cast<float>(scene.particle_mass());
@@ -103,6 +118,7 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   p.spiky_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 4)));
   p.visc_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 5)));
   p.inv_h = static_cast<float>(1.0 / h);
+  p.wall_scale = static_cast<float>(scene.wall_scale());
   p.sound_speed = static_cast<float>(std::sqrt(scene.fluid.stiffness));
   p.dt_fixed = static_cast<float>(scene.time.dt.value_or(0.0));
   p.dt_max = static_cast<float>(kDtMax);

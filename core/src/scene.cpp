@@ -344,8 +344,9 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
   if (const json* v = find(root, "collision")) {
     require_object(c, *v, "collision");
-    check_keys(c, *v, "collision", {"coefficient"});
+    check_keys(c, *v, "collision", {"coefficient", "wall_pressure"});
     opt_number(c, *v, "collision", "coefficient", s.collision_coefficient);
+    opt_bool(c, *v, "collision", "wall_pressure", s.wall_pressure);
   }
 
   if (const json* v = find(root, "output")) {

@@ -56,6 +56,7 @@ struct uint4 { uint x, y, z, w; };
 // ---- flag bits of SimParams.flags -----------------------------------------------------------
 #define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
 #define FLUID_FLAG_CLAMP_PRESSURE 2u  // p = k max(rho - rho_0, 0), else eq. (12) as it stands
+#define FLUID_FLAG_WALL_PRESSURE 4u   // the walls' share of density and its pressure force
 
 // Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host
 // (in double, then rounded) so that every backend uses the same numbers.
@@ -87,6 +88,10 @@ struct SimParams {
   float dt_max;           // upper bound of the adaptive step
   float visc_lambda;      // constant of the viscous bound dt <= visc_lambda h^2 rho_0 / mu
   float inv_h;            // 1 / h
+  float wall_scale;       // beta of the walls' density share (Scene::wall_scale)
+  float pad1;
+  float pad2;
+  float pad3;
 };
 
 // Per-step scalars, written on the device.
@@ -105,7 +110,7 @@ struct Particle {
 };
 
 #if defined(__cplusplus)
-static_assert(sizeof(SimParams) == 144);
+static_assert(sizeof(SimParams) == 160);
 static_assert(sizeof(StepState) == 16);
 static_assert(sizeof(Particle) == 32);
 }  // namespace fluid::gpu

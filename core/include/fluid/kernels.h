@@ -36,6 +36,50 @@ inline double visc_lap(double len, double h) {
   return visc_lap_coef(h) * (h - len);
 }
 
+// ---- walls as liquid at rest density beyond them ------------------------------------------------
+// A particle at distance d < h from a wall misses the neighbours the wall takes away. Treating
+// the space beyond a wall as liquid at rho_0 gives them back in closed form: the integral of
+// W_poly6 over the half-space beyond a plane at distance d (q = d / h) is
+//   Phi(d) = 1/2 - 315/256 (q - 4q^3/3 + 6q^5/5 - 4q^7/7 + q^9/9),  dPhi/dd = -315/(256 h) (1 - q^2)^4.
+inline double wall_density_fraction(double d, double h) {
+  if (d >= h) return 0.0;
+  const double q = d > 0.0 ? d / h : 0.0, q2 = q * q;
+  const double g = q * (1.0 + q2 * (-4.0 / 3.0 + q2 * (6.0 / 5.0 + q2 * (-4.0 / 7.0 + q2 / 9.0))));
+  return 0.5 - 315.0 / 256.0 * g;
+}
+
+inline double wall_density_slope(double d, double h) {
+  if (d >= h) return 0.0;
+  const double q = d > 0.0 ? d / h : 0.0, u = 1.0 - q * q;
+  return -315.0 / (256.0 * h) * u * u * u * u;
+}
+
+// The box's share of a particle's density, as a fraction of rho_0: 1 - prod over the six walls
+// of (1 - beta Phi), exact for a separable kernel and within 1% (edge) / 3% (corner) of the
+// lattice sum for poly6. beta = Scene::wall_scale(). Its gradient, for the pressure force
+// a = -(p / rho^2) rho_0 grad(share) that makes the wall term conservative, goes to *grad.
+inline double wall_share(const glm::dvec3& x, const glm::dvec3& lo, const glm::dvec3& hi, double h, double beta,
+                         glm::dvec3* grad) {
+  double f[6], df[6];  // (1 - beta Phi) per wall and its derivative along +axis
+  double inside = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    f[2 * a] = 1.0 - beta * wall_density_fraction(x[a] - lo[a], h);
+    df[2 * a] = -beta * wall_density_slope(x[a] - lo[a], h);
+    f[2 * a + 1] = 1.0 - beta * wall_density_fraction(hi[a] - x[a], h);
+    df[2 * a + 1] = beta * wall_density_slope(hi[a] - x[a], h);
+    inside *= f[2 * a] * f[2 * a + 1];
+  }
+  if (grad) {
+    for (int a = 0; a < 3; ++a) {
+      double others = 1.0;
+      for (int w = 0; w < 6; ++w)
+        if (w / 2 != a) others *= f[w];
+      (*grad)[a] = -others * (df[2 * a] * f[2 * a + 1] + f[2 * a] * df[2 * a + 1]);
+    }
+  }
+  return 1.0 - inside;
+}
+
 // W_visc itself, for the normalisation tests.
 inline double visc(double len, double h) {
   if (len >= h || len <= 0.0) return 0.0;

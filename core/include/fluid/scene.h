@@ -52,6 +52,10 @@ struct Scene {
   std::vector<Box> blocks;  // boxes filled with particles at the spacing
   TimeParams time;
   double collision_coefficient = 1.0;  // the paper's c in [1, 2]
+  // The walls as liquid at rest density beyond them (kernels.h): their share of a near-wall
+  // particle's density, and the pressure force that share implies. Without it, near-wall
+  // particles miss up to half their neighbours, get squeezed and gain energy.
+  bool wall_pressure = true;
   OutputParams output;
 
   double h() const { return fluid.smoothing_ratio * fluid.spacing; }
@@ -59,6 +63,10 @@ struct Scene {
   // seeded liquid start exactly at rest density inside. (rho_0 spacing^3 would start it at
   // +1.0% at h = 2 spacing, -5% at h = 1.5 spacing: a pressure shock at t = 0.)
   double particle_mass() const;
+  // The walls' density share is scaled by this so that a seeded lattice layer half a spacing
+  // from a wall starts at rho_0 exactly, like the interior (the continuum integral of
+  // kernels.h over-counts the discrete lattice beyond the wall by ~13% at h = 2 spacing).
+  double wall_scale() const;
 };
 
 // Parse and validate a scene from JSON text; `source` names it in error messages.
