@@ -60,6 +60,10 @@ void main() {
     accel[i] = vec4(a, 0.0);
     speed = length(vi);
     amag = length(a);
+    // GLSL max() may drop a NaN: a non-finite value counts as infinite, so that it reaches dt.
+    const float inf = uintBitsToFloat(0x7f800000u);
+    if (isnan(speed) || isinf(speed)) speed = inf;
+    if (isnan(amag) || isinf(amag)) amag = inf;
   }
   s_speed[lid] = speed;
   s_accel[lid] = amag;

@@ -93,6 +93,7 @@ TEST_CASE("the dam break collapses and stays in the box", "[physics]") {
   const auto ps = cpu.snapshot().particles;
   double max_x = 0.0, com_y = 0.0;
   for (const auto& p : ps) {
+    // The wall pass clamps positions into the box, so this catches non-finite ones.
     for (int a = 0; a < 3; ++a) {
       REQUIRE(p.position[a] >= scene.domain.min[a]);
       REQUIRE(p.position[a] <= scene.domain.max[a]);

@@ -388,3 +388,32 @@ TEST_CASE("validate_scene checks scenes built in code", "[scene]") {
   s.fluid.spacing = std::nan("");
   REQUIRE_THROWS_WITH(fluid::validate_scene(s), Contains("fluid.spacing") && Contains("finite"));
 }
+
+TEST_CASE("collision.wall_pressure is a bool, on by default", "[scene]") {
+  CHECK(parse(minimal_scene()).wall_pressure);
+  json j = full_scene();
+  j["collision"]["wall_pressure"] = false;
+  CHECK_FALSE(parse(j).wall_pressure);
+  j["collision"]["wall_pressure"] = 1;
+  REQUIRE_THROWS_WITH(parse(j), Contains("collision.wall_pressure"));
+}
+
+TEST_CASE("a scene name must be a plain folder name", "[scene]") {
+  for (const char* bad : {"../escape", "a/b", "a\\b", "..", "."}) {
+    json j = full_scene();
+    j["name"] = bad;
+    REQUIRE_THROWS_WITH(parse(j), Contains("name") && Contains("plain folder name"));
+  }
+  json j = full_scene();
+  j["name"] = "road spill 2";
+  CHECK(parse(j).name == "road spill 2");
+}
+
+TEST_CASE("output.every and time.dt cannot ask for endless work", "[scene]") {
+  json j = full_scene();
+  j["output"]["every"] = 1e-21;
+  REQUIRE_THROWS_WITH(parse(j), Contains("output.every") && Contains("million outputs"));
+  j = full_scene();
+  j["time"]["dt"] = 1e-15;
+  REQUIRE_THROWS_WITH(parse(j), Contains("time.dt") && Contains("billion steps"));
+}

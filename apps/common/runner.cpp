@@ -11,6 +11,27 @@ namespace fluid {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// What an earlier run left in the folder would mix with this run's outputs.
+void clear_outputs(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const bool ours = (e.path().extension() == ".ply" && name.rfind("particles_", 0) == 0) ||
+                      name == "stats.csv" || name == "summary.json" ||
+                      (e.path().extension() == ".tmp" &&
+                       (name.rfind("particles_", 0) == 0 || name.rfind("summary.json", 0) == 0));
+    if (ours && e.is_regular_file()) fs::remove(e.path());
+  }
+}
+
+[[noreturn]] void blow_up(std::uint64_t step, double t, const std::string& what) {
+  throw std::runtime_error("the simulation blew up at step " + std::to_string(step) + " (t = " + std::to_string(t) +
+                           " s): " + what + ". Lower fluid.stiffness or time.dt / time.cfl, or raise fluid.viscosity");
+}
+
+}  // namespace
+
 RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   const Plan& plan = backend.plan();
   const Scene& scene = plan.scene;
@@ -21,10 +42,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   const bool files = !config.out_dir.empty();
   if (files) {
     fs::create_directories(config.out_dir);
-    // Snapshots of an earlier run in the same folder would mix with this one's.
-    for (const auto& e : fs::directory_iterator(config.out_dir))
-      if (e.path().extension() == ".ply" && e.path().filename().string().rfind("particles_", 0) == 0)
-        fs::remove(e.path());
+    clear_outputs(config.out_dir);
     csv = std::make_unique<StatsCsv>((fs::path(config.out_dir) / "stats.csv").string());
   }
 
@@ -35,6 +53,8 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   summary.particles = plan.n_particles;
 
   std::uint64_t output_index = 0;
+  // One output: a stats row and (if asked) a PLY; a non-finite particle stops the run after it
+  // is written, so the outputs show the state that failed.
   const auto output = [&](const Snapshot& snap, std::uint64_t step, double t, double dt) {
     const StatsRow row = compute_stats(snap, mass, step, t, dt);
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
@@ -46,6 +66,8 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       write_ply((fs::path(config.out_dir) / name).string(), snap);
     }
     ++output_index;
+    if (row.nan_count > 0)
+      blow_up(step, t, std::to_string(row.nan_count) + " particles have a non-finite position or velocity");
   };
 
   // The output at t = 0 needs densities: run the grid and density passes once on the initial
@@ -57,33 +79,39 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   }
   backend.reset_timings();
 
+  // A fixed step advances the clock by the scene's dt in double (the device holds it as a float),
+  // so that every backend takes the same number of steps and outputs at the same ones.
+  const std::optional<double> fixed_dt = scene.time.dt;
+  const std::uint64_t fixed_steps =
+      fixed_dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *fixed_dt - 1e-9))) : 0;
+  const auto next_output_after = [&](double t) { return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0); };
+
+  const double max_speed = speed_limit(scene);
   double t = 0.0, next_output = scene.output.every, dt = 0.0;
   std::uint64_t step = 0;
   bool last_was_output = true;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto more = [&] { return config.steps ? step < *config.steps : t < end_time - 1e-12; };
+  const auto more = [&] {
+    if (config.steps) return step < *config.steps;
+    return fixed_dt ? step < fixed_steps : t < end_time * (1.0 - 1e-9);
+  };
   while (more()) {
-    dt = backend.step();
+    const StepScalars s = backend.step();
     ++step;
-    if (!std::isfinite(dt) || dt <= 0.0) {
-      Snapshot snap = backend.snapshot();
-      output(snap, step, t, dt);
-      throw std::runtime_error("the simulation blew up at step " + std::to_string(step) + " (t = " +
-                               std::to_string(t) + " s): the time step became " + std::to_string(dt) +
-                               " s; " + std::to_string(summary.nan_count) +
-                               " particles have non-finite state. Lower fluid.stiffness or time.dt/time.cfl");
+    if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||
+        s.max_speed > max_speed) {
+      output(backend.snapshot(), step, t, s.dt);  // throws when a particle is non-finite
+      blow_up(step, t, "the step's maximum speed is " + std::to_string(s.max_speed) + " m/s (the scene's limit is " +
+                           std::to_string(max_speed) + " m/s), maximum acceleration " + std::to_string(s.max_accel) +
+                           " m/s^2, dt " + std::to_string(s.dt) + " s");
     }
-    t += dt;
+    dt = fixed_dt ? *fixed_dt : s.dt;
+    t = fixed_dt ? static_cast<double>(step) * *fixed_dt : t + dt;
     last_was_output = false;
-    if (t >= next_output - 1e-12) {
+    if (t >= next_output * (1.0 - 1e-9)) {
       output(backend.snapshot(), step, t, dt);
       last_was_output = true;
-      if (summary.nan_count > 0)
-        throw std::runtime_error("the simulation blew up by step " + std::to_string(step) + " (t = " +
-                                 std::to_string(t) + " s): " + std::to_string(summary.nan_count) +
-                                 " particles have a non-finite position or velocity. Lower fluid.stiffness "
-                                 "or time.dt/time.cfl");
-      while (next_output <= t + 1e-12) next_output += scene.output.every;
+      next_output = next_output_after(t);
     }
     if (config.progress) config.progress(step, t, end_time);
   }

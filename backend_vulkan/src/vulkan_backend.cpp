@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -79,6 +80,7 @@ struct VulkanBackend::Impl {
   VkFence fence = VK_NULL_HANDLE;
   VkQueryPool queries = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
+  bool lost = false;  // a submission timed out or the device was lost
 
   std::array<Buffer, kBufferIdCount> buffers{};
   Buffer staging;   // host-visible, as large as the largest buffer
@@ -92,18 +94,26 @@ struct VulkanBackend::Impl {
 
   Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
     for (const auto& pass : plan.passes) timings.push_back({pass.name, 0.0, 0});
-    create_instance();
-    pick_device();
-    check_capacity();
-    create_device();
-    create_buffers();
-    create_pipelines();
-    record_step();
+    try {
+      create_instance();
+      pick_device();
+      check_capacity();
+      create_device();
+      create_buffers();
+      create_pipelines();
+      record_step();
+    } catch (...) {
+      release();  // a throwing constructor runs no destructor
+      throw;
+    }
   }
 
-  ~Impl() {
+  ~Impl() { release(); }
+
+  void release() {
     if (device) {
-      vkDeviceWaitIdle(device);
+      // After a timeout or a lost device, waiting for idle could block for ever.
+      if (!lost) vkDeviceWaitIdle(device);
       for (auto& p : pipelines) {
         vkDestroyPipeline(device, p.pipeline, nullptr);
         vkDestroyPipelineLayout(device, p.layout, nullptr);
@@ -121,6 +131,11 @@ struct VulkanBackend::Impl {
     }
     if (messenger) vkDestroyDebugUtilsMessengerEXT(instance, messenger, nullptr);
     if (instance) vkDestroyInstance(instance, nullptr);
+    pipelines.clear();
+    modules.clear();
+    device = VK_NULL_HANDLE;
+    messenger = VK_NULL_HANDLE;
+    instance = VK_NULL_HANDLE;
   }
 
   // ---- instance and device ------------------------------------------------------------------
@@ -235,8 +250,9 @@ struct VulkanBackend::Impl {
 
   // The scene must fit the device: checked against its limits before anything is allocated.
   void check_capacity() const {
-    VkDeviceSize total = 0;
+    VkDeviceSize total = 0, largest = 0;
     for (const auto& b : plan.buffers) {
+      largest = std::max<VkDeviceSize>(largest, b.bytes());
       const VkDeviceSize limit = b.uniform ? props.limits.maxUniformBufferRange : props.limits.maxStorageBufferRange;
       if (b.bytes() > limit)
         throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': buffer '" +
@@ -244,6 +260,7 @@ struct VulkanBackend::Impl {
                                   std::to_string(limit) + " per buffer (fewer particles or a coarser grid)");
       total += b.bytes();
     }
+    total += largest;  // the staging buffer
     VkDeviceSize heap = 0;
     for (std::uint32_t i = 0; i < mem_props.memoryHeapCount; ++i)
       if (mem_props.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
@@ -465,9 +482,12 @@ struct VulkanBackend::Impl {
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
     VK_CHECK(vkResetFences(device, 1, &fence));
-    VK_CHECK(vkQueueSubmit(queue, 1, &si, fence));
+    const VkResult sr = vkQueueSubmit(queue, 1, &si, fence);
+    if (sr == VK_ERROR_DEVICE_LOST) lost = true;
+    VK_CHECK(sr);
     const auto timeout_ns = static_cast<std::uint64_t>(options.timeout_s * 1e9);
     const VkResult r = vkWaitForFences(device, 1, &fence, VK_TRUE, timeout_ns);
+    if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) lost = true;
     if (r == VK_TIMEOUT)
       throw VulkanError("the GPU did not finish a submission within " + std::to_string(options.timeout_s) +
                         " s (device '" + std::string(props.deviceName) + "')");
@@ -510,9 +530,11 @@ struct VulkanBackend::Impl {
     run_once([&](VkCommandBuffer cmd) {
       VkBufferCopy region{0, 0, bytes.size()};
       vkCmdCopyBuffer(cmd, staging.buffer, buf(id).buffer, 1, &region);
+      // Visible to the passes and to a later readback copy alike.
       compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_UNIFORM_READ_BIT);
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_UNIFORM_READ_BIT |
+                          VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
     });
   }
 
@@ -521,8 +543,9 @@ struct VulkanBackend::Impl {
     std::vector<std::byte> out(size);
     if (size == 0) return out;
     run_once([&](VkCommandBuffer cmd) {
-      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_ACCESS_TRANSFER_READ_BIT);
       VkBufferCopy region{0, 0, size};
       vkCmdCopyBuffer(cmd, buf(id).buffer, staging.buffer, 1, &region);
       compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
@@ -536,10 +559,10 @@ struct VulkanBackend::Impl {
     for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
   }
 
-  double last_dt() const {
+  StepScalars last_step() const {
     gpu::StepState st;
     std::memcpy(&st, step_out.mapped, sizeof(st));
-    return st.dt;
+    return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
   }
 };
 
@@ -577,10 +600,10 @@ void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
   impl_->collect_timings(begin, end);
 }
 
-double VulkanBackend::step() {
+StepScalars VulkanBackend::step() {
   impl_->submit_and_wait(impl_->step_cmd);
   impl_->collect_timings(0, impl_->plan.passes.size());
-  return impl_->last_dt();
+  return impl_->last_step();
 }
 
 std::vector<PassTiming> VulkanBackend::pass_timings() const { return impl_->timings; }

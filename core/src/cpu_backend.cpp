@@ -75,9 +75,9 @@ void CpuBackend::run_passes(std::size_t begin, std::size_t end) {
   }
 }
 
-double CpuBackend::step() {
+StepScalars CpuBackend::step() {
   run_passes(0, plan_.passes.size());
-  return state_.step.dt;
+  return state_.step;
 }
 
 void CpuBackend::run_pass(const PassDesc& pass) {
@@ -230,8 +230,10 @@ void CpuBackend::forces() {
     }
     const glm::dvec3 a = (fp + fv) / rho_i + sc.gravity;
     state_.accel[i] = a;
-    max_speed = std::max(max_speed, glm::length(pi.velocity));
-    max_accel = std::max(max_accel, glm::length(a));
+    // std::max would drop a NaN: a non-finite value counts as infinite, so that it reaches dt.
+    const double speed = glm::length(pi.velocity), amag = glm::length(a);
+    max_speed = std::max(max_speed, std::isfinite(speed) ? speed : INFINITY);
+    max_accel = std::max(max_accel, std::isfinite(amag) ? amag : INFINITY);
   }
   state_.step.max_speed = std::max(state_.step.max_speed, max_speed);
   state_.step.max_accel = std::max(state_.step.max_accel, max_accel);

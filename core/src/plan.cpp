@@ -3,6 +3,8 @@
 
 #include "fluid/kernels.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -49,6 +51,11 @@ double Scene::wall_scale() const {
         if (k < 0) beyond += w;
       }
   return (beyond / all) / kernels::wall_density_fraction(0.5 * s, h);
+}
+
+double speed_limit(const Scene& scene) {
+  const double diagonal = glm::length(scene.domain.max - scene.domain.min);
+  return 10.0 * (std::sqrt(scene.fluid.stiffness) + std::sqrt(2.0 * glm::length(scene.gravity) * diagonal));
 }
 
 Grid make_grid(const Scene& scene) {

@@ -237,6 +237,17 @@ void validate_in(const Scene& s, const Ctx& c) {
   in_range(s.collision_coefficient, "collision.coefficient",
            s.collision_coefficient >= 1.0 && s.collision_coefficient <= 2.0, "[1, 2]");
   in_range(s.output.every, "output.every", s.output.every > 0, "> 0 (s)");
+  // Bounds on the work a scene asks for, so that a typo cannot turn into a run that never ends.
+  in_range(s.output.every, "output.every", s.output.every >= 1e-6 * s.time.duration,
+           ">= 1e-6 x time.duration (at most a million outputs)");
+  if (s.time.dt)
+    in_range(*s.time.dt, "time.dt", *s.time.dt >= 1e-9 * s.time.duration,
+             ">= 1e-9 x time.duration (at most a billion steps)");
+  // The name becomes the default output folder out/<name>: a plain folder name only.
+  if (s.name.empty() || s.name == "." || s.name == ".." ||
+      s.name.find_first_of("/\\") != std::string::npos ||
+      std::any_of(s.name.begin(), s.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
+    c.fail("name", "'" + s.name + "' is not allowed; a name is a plain folder name (no '/', '\\', '.' or '..')");
 
   if (s.blocks.empty())
     c.fail("blocks", "the scene has no particles: 'blocks' must list at least one box {\"min\": [..], \"max\": [..]}");

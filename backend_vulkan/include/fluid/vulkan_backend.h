@@ -59,7 +59,7 @@ class VulkanBackend final : public Backend {
   State get_state() override;
   Snapshot snapshot() override;
   void run_passes(std::size_t begin, std::size_t end) override;
-  double step() override;
+  StepScalars step() override;
   std::vector<PassTiming> pass_timings() const override;
   void reset_timings() override;
 

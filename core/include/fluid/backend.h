@@ -44,8 +44,9 @@ class Backend {
 
   // Run passes [begin, end) of the plan once, in order.
   virtual void run_passes(std::size_t begin, std::size_t end) = 0;
-  // One full time step; returns the dt it used.
-  virtual double step() = 0;
+  // One full time step; returns its scalars (the dt it used, the maxima of |v| and |a|; a
+  // non-finite speed or acceleration anywhere shows as an infinite maximum).
+  virtual StepScalars step() = 0;
 
   // Per-pass timings accumulated since construction or the last reset_timings().
   virtual std::vector<PassTiming> pass_timings() const = 0;

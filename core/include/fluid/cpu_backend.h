@@ -18,7 +18,7 @@ class CpuBackend final : public Backend {
   State get_state() override { return state_; }
   Snapshot snapshot() override;
   void run_passes(std::size_t begin, std::size_t end) override;
-  double step() override;
+  StepScalars step() override;
   std::vector<PassTiming> pass_timings() const override { return timings_; }
   void reset_timings() override;
 

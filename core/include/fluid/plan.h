@@ -112,6 +112,11 @@ struct Plan {
   std::uint64_t device_bytes() const;
 };
 
+// Fastest speed a sane run of the scene can reach: 10 x (c_s + sqrt(2 |g| L)), with c_s = sqrt(k)
+// the speed of sound and L the domain's diagonal (free fall across the whole box). A run whose
+// particles exceed it has blown up.
+double speed_limit(const Scene& scene);
+
 Grid make_grid(const Scene& scene);
 // Particles on the lattice of each block, ids in order.
 std::vector<Particle> seed_particles(const Scene& scene);
