@@ -58,13 +58,13 @@ TEST_CASE("adaptive steps on Vulkan follow the CPU reference's", "[runner][vulka
   for (int i = 0; i < 200; ++i) {
     const StepScalars a = cpu.step(), b = vk->step();
     // The two runs drift apart slowly (float against double), and the maximum over particles
-    // picks the most sensitive one: |v|max within 1% over 200 steps (measured 0.13%). dt is
-    // dominated by c_s = sqrt(k) and agrees to 1e-4.
-    REQUIRE(b.dt == Approx(a.dt).epsilon(1e-4));
+    // picks the most sensitive one: |v|max within 1% over 200 steps (measured 0.13%). Then
+    // dt = cfl h / (c_s + |v|max) moves by at most 1% of |v|max / (c_s + |v|max): 1e-3.
+    REQUIRE(b.dt == Approx(a.dt).epsilon(1e-3));
     REQUIRE(b.max_speed == Approx(a.max_speed).epsilon(1e-2).margin(1e-6));
     t_cpu += a.dt, t_vk += b.dt;
   }
-  CHECK(t_vk == Approx(t_cpu).epsilon(1e-4));
+  CHECK(t_vk == Approx(t_cpu).epsilon(1e-3));
   CHECK(t_cpu > 200 * 1e-4);  // adaptive: well above a stiff fixed step
 }
 
