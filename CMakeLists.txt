@@ -35,6 +35,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
+find_package(tinyobjloader REQUIRED)
 
 add_subdirectory(core)
 if(FLUID_BUILD_VULKAN)

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libvulkan-dev libvulkan-volk-dev vulkan-validationlayers mesa-vulkan-drivers vulkan-tools
   glslang-tools spirv-tools
-  libglm-dev catch2 nlohmann-json3-dev libcli11-dev
+  libglm-dev catch2 nlohmann-json3-dev libcli11-dev libpng-dev libtinyobjloader-dev
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

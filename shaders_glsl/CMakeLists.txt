@@ -5,4 +5,6 @@ fluid_embed_spirv(
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/core/include
   SOURCES
     grid_clear.comp grid_count.comp scan_local.comp scan_blocks.comp scan_add.comp
-    grid_scatter.comp density.comp forces.comp timestep.comp integrate.comp wall_collision.comp)
+    grid_scatter.comp density.comp forces.comp timestep.comp integrate.comp wall_collision.comp
+    terrain_collision.comp)
+add_subdirectory(render)

@@ -167,6 +167,8 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   row.max_speed = 3.25;
   row.min = {-1.0, 0.0, 1e-7};
   row.max = {2.0, 3.0, 4.0};
+  row.min_clearance = 0.015;
+  row.penetrations = 2;
   {
     fluid::StatsCsv csv(path.string());
     csv.write(row);
@@ -177,17 +179,18 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   std::ifstream in(path);
   std::string header, line, extra;
   REQUIRE(std::getline(in, header));
-  CHECK(header == "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z");
+  CHECK(header == "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations");
   REQUIRE(std::getline(in, line));
   CHECK_FALSE(std::getline(in, extra));
 
   std::vector<std::string> cols;
   std::stringstream ss(line);
   for (std::string c; std::getline(ss, c, ',');) cols.push_back(c);
-  REQUIRE(cols.size() == 11);
+  REQUIRE(cols.size() == 13);
   CHECK(cols[0] == "123");
-  const double expect[10] = {row.time, row.dt, 12.5, 3.25, -1.0, 0.0, 1e-7, 2.0, 3.0, 4.0};
-  for (int i = 0; i < 10; ++i) CHECK(std::strtod(cols[static_cast<std::size_t>(i) + 1].c_str(), nullptr) == expect[i]);
+  const double expect[11] = {row.time, row.dt, 12.5, 3.25, -1.0, 0.0, 1e-7, 2.0, 3.0, 4.0, 0.015};
+  for (int i = 0; i < 11; ++i) CHECK(std::strtod(cols[static_cast<std::size_t>(i) + 1].c_str(), nullptr) == expect[i]);
+  CHECK(cols[12] == "2");
 
   CHECK_THROWS(fluid::StatsCsv((dir.path / "no_dir" / "stats.csv").string()));
 }
@@ -214,6 +217,20 @@ TEST_CASE("compute_stats on a hand-made snapshot", "[outputs]") {
   CHECK(r.max_speed == Approx(5.0));
   CHECK(r.min == glm::dvec3(0, 0, -1));
   CHECK(r.max == glm::dvec3(1, 2, 0));
+  // Without a map, clearance is above the floor plane.
+  CHECK(r.min_clearance == 0.0);  // a rests on y = 0
+  CHECK(r.penetrations == 0);
+  CHECK(fluid::compute_stats(s, 2.0, 7, 0.5, 1e-3, nullptr, 1.0).penetrations == 1);
+  // With a map: a flat field at height 1.5 leaves a (y = 0) and b (y = 2) at -1.5 and 0.5.
+  fluid::HeightField f;
+  f.min = {-10, -10};
+  f.max = {60, 60};
+  f.nx = f.nz = 2;
+  f.height.assign(4, 1.5f);
+  f.normal.assign(4, glm::vec3(0, 1, 0));
+  const fluid::StatsRow t = fluid::compute_stats(s, 2.0, 7, 0.5, 1e-3, &f);
+  CHECK(t.min_clearance == Approx(-1.5));
+  CHECK(t.penetrations == 1);
 
   fluid::Snapshot bad;
   bad.particles = {c, d};

@@ -56,7 +56,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   // One output: a stats row and (if asked) a PLY; a non-finite particle stops the run after it
   // is written, so the outputs show the state that failed.
   const auto output = [&](const Snapshot& snap, std::uint64_t step, double t, double dt) {
-    const StatsRow row = compute_stats(snap, mass, step, t, dt);
+    const StatsRow row = compute_stats(snap, mass, step, t, dt, &plan.terrain, scene.domain.min.y);
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
     summary.nan_count = row.nan_count;
     if (csv) csv->write(row);

@@ -5,6 +5,7 @@
 // cell follow particle order here, and may be any permutation on a GPU).
 #include "fluid/cpu_backend.h"
 
+#include "fluid/collision.h"
 #include "fluid/kernels.h"
 
 #include <glm/common.hpp>
@@ -93,6 +94,7 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::Timestep: return timestep();
     case ShaderId::Integrate: return integrate();
     case ShaderId::WallCollision: return wall_collision();
+    case ShaderId::TerrainCollision: return terrain_collision();
   }
   throw std::logic_error("cpu backend: pass '" + pass.name + "' has an unknown shader");
 }
@@ -286,6 +288,19 @@ void CpuBackend::wall_collision() {
       p.position[a] = std::clamp(p.position[a], lo[a], hi[a]);
     }
   }
+}
+
+// Collision with the height map (METHOD.md §2), as shaders_glsl/terrain_collision.comp; the
+// search and the reflection are in collision.cpp. A is the particle's position before the step.
+void CpuBackend::terrain_collision() {
+  const Scene& sc = plan_.scene;
+  const double tau = std::min(plan_.terrain.texel().x, plan_.terrain.texel().y);
+  const TerrainCollision k{kTerrainStepTexels * tau, kTerrainToleranceTexels * tau, plan_.params.terrain_eps,
+                           sc.collision_coefficient, sc.domain};
+  const auto n = static_cast<std::int64_t>(state_.particles.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::int64_t i = 0; i < n; ++i)
+    collide_with_terrain(plan_.terrain, k, state_.sorted[i].position, state_.particles[i]);
 }
 
 }  // namespace fluid

@@ -82,7 +82,10 @@ bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v
 
 }  // namespace
 
-StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt) {
+StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,
+                       const HeightField* terrain, double floor_y) {
+  const bool map = terrain && !terrain->empty();
+  double min_clearance = INFINITY;
   StatsRow r;
   r.step = step;
   r.time = time;
@@ -98,6 +101,9 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
     const double v2 = p.velocity.x * p.velocity.x + p.velocity.y * p.velocity.y + p.velocity.z * p.velocity.z;
     ke += 0.5 * particle_mass * v2;
     vmax2 = std::max(vmax2, v2);
+    const double ground = map ? sample_height(*terrain, p.position.x, p.position.z) : floor_y;
+    min_clearance = std::min(min_clearance, p.position.y - ground);
+    r.penetrations += p.position.y < ground;
     if (!any) {
       lo = hi = p.position;
       any = true;
@@ -112,12 +118,13 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
   r.max_speed = std::sqrt(vmax2);
   r.min = lo;
   r.max = hi;
+  r.min_clearance = any ? min_clearance : 0.0;
   return r;
 }
 
 StatsCsv::StatsCsv(const std::string& path) : out_(path, std::ios::out | std::ios::trunc), path_(path) {
   if (!out_) throw std::runtime_error("cannot open " + path + " for writing: " + os_reason());
-  out_ << "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z\n";
+  out_ << "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n";
   out_.flush();
   if (!out_) throw std::runtime_error("cannot write " + path + ": " + os_reason());
 }
@@ -126,10 +133,12 @@ void StatsCsv::write(const StatsRow& row) {
   std::string line;
   append_number(line, row.step);
   for (double v : {row.time, row.dt, row.kinetic_energy, row.max_speed, row.min.x, row.min.y, row.min.z,
-                   row.max.x, row.max.y, row.max.z}) {
+                   row.max.x, row.max.y, row.max.z, row.min_clearance}) {
     line += ',';
     append_number(line, v);
   }
+  line += ',';
+  append_number(line, row.penetrations);
   line += '\n';
   out_ << line;
   out_.flush();  // a crashed run keeps every row written so far

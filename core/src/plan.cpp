@@ -25,6 +25,7 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::Timestep: return "timestep";
     case ShaderId::Integrate: return "integrate";
     case ShaderId::WallCollision: return "wall_collision";
+    case ShaderId::TerrainCollision: return "terrain_collision";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }
@@ -133,6 +134,33 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   return p;
 }
 
+void set_terrain_params(gpu::SimParams& p, const HeightField& t) {
+  if (t.empty()) return;
+  p.flags |= FLUID_FLAG_TERRAIN;
+  const glm::dvec2 texel = t.texel();
+  const double tau = std::min(texel.x, texel.y);
+  double top = 0.0, slope = 0.0;
+  for (float hgt : t.height) top = std::max(top, std::abs(static_cast<double>(hgt)));
+  for (std::uint32_t k = 0; k < t.nz; ++k)
+    for (std::uint32_t i = 0; i < t.nx; ++i) {
+      const double hgt = t.height[i + t.nx * k];
+      if (i + 1 < t.nx) slope = std::max(slope, std::abs(t.height[i + 1 + t.nx * k] - hgt) / texel.x);
+      if (k + 1 < t.nz) slope = std::max(slope, std::abs(t.height[i + t.nx * (k + 1)] - hgt) / texel.y);
+    }
+  const double reach = std::max({std::abs(t.min.x), std::abs(t.min.y), std::abs(t.max.x), std::abs(t.max.y)});
+  p.terrain_box = {static_cast<float>(t.min.x), static_cast<float>(t.min.y), static_cast<float>(t.max.x),
+                   static_cast<float>(t.max.y)};
+  p.terrain_texel = {static_cast<float>(texel.x), static_cast<float>(texel.y), static_cast<float>(1.0 / texel.x),
+                     static_cast<float>(1.0 / texel.y)};
+  p.terrain_dims = {t.nx, t.nz, 0u, 0u};
+  p.terrain_step = static_cast<float>(kTerrainStepTexels * tau);
+  p.terrain_tolerance = static_cast<float>(kTerrainToleranceTexels * tau);
+  // The lift clears float rounding: of a height of magnitude `top` (6e-8 top, 8 times over), and
+  // of a horizontal position of magnitude `reach` on the steepest slope of the map (a cliff of
+  // slope 100 turns a 3e-8 m error in x into 3e-6 m in height).
+  p.terrain_eps = static_cast<float>(kTerrainEpsTexels * tau + 5e-7 * top + 4.0 * 6e-8 * reach * slope);
+}
+
 Binding u(BufferId b) { return {0, b, Access::Uniform}; }
 Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
 Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
@@ -140,12 +168,19 @@ Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite};
 }  // namespace
 
 Plan build_plan(const Scene& scene, std::uint32_t n_particles) {
+  return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{});
+}
+
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain) {
   if (n_particles == 0) throw SceneError("scene has no particles: 'blocks' must hold at least one particle");
   Plan plan;
   plan.scene = scene;
   plan.grid = make_grid(scene);
   plan.n_particles = n_particles;
   plan.params = make_params(scene, plan.grid, n_particles);
+  plan.terrain = std::move(terrain);
+  set_terrain_params(plan.params, plan.terrain);
+  const bool has_terrain = !plan.terrain.empty();
 
   const std::uint64_t n = n_particles, cells = plan.grid.cells(), blocks = plan.grid.scan_blocks();
   using B = BufferId;
@@ -163,6 +198,11 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles) {
       {B::Accel, "accel", sizeof(gpu::float4), n},
       {B::Step, "step", sizeof(gpu::StepState), 1},
   };
+  if (has_terrain) {
+    const std::uint64_t texels = static_cast<std::uint64_t>(plan.terrain.nx) * plan.terrain.nz;
+    plan.buffers.push_back({B::Heights, "heights", 4, texels});
+    plan.buffers.push_back({B::Normals, "normals", sizeof(gpu::float4), texels});
+  }
 
   constexpr std::uint32_t P = FLUID_GROUP_PARTICLES, C = FLUID_GROUP_CELLS, S = FLUID_SCAN_BLOCK;
   using D = Domain;
@@ -212,6 +252,12 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles) {
      {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles)},
      "reflection off the domain walls with coefficient c (METHOD.md §2)"},
   };
+  if (has_terrain)
+    plan.passes.push_back(
+        {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,
+         {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), w(FLUID_SLOT_PARTICLES, B::Particles),
+          r(FLUID_SLOT_HEIGHTS, B::Heights), r(FLUID_SLOT_NORMALS, B::Normals)},
+         "linear search along A -> B, bisection to the crossing C, reflection with c (METHOD.md §2)"});
   // clang-format on
   return plan;
 }

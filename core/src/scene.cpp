@@ -32,6 +32,8 @@ std::string vec(const glm::dvec3& v) {
   return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]";
 }
 
+std::string vec(const glm::dvec2& v) { return "[" + num(v.x) + ", " + num(v.y) + "]"; }
+
 // A JSON value as it appears in the file, shortened for messages.
 std::string shown(const json& j) {
   std::string s = j.dump();
@@ -201,6 +203,195 @@ class DuplicateKeyCheck {
   std::vector<Frame> frames_;
 };
 
+// --- terrain and emitters ---
+
+glm::dvec2 get_vec2(const Ctx& c, const json& j, const std::string& path) {
+  if (!j.is_array()) c.fail(path, "expected an array of 2 numbers [x, z], got " + got(j));
+  if (j.size() != 2) c.fail(path, "expected an array of 2 numbers [x, z], got " + std::to_string(j.size()) + " elements " + shown(j));
+  return {get_number(c, j[0], path + "[0]"), get_number(c, j[1], path + "[1]")};
+}
+
+std::uint64_t get_integer(const Ctx& c, const json& j, const std::string& path, std::uint64_t lo, std::uint64_t hi) {
+  const std::string allowed = "allowed: integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!j.is_number_integer()) c.fail(path, "expected an integer, got " + got(j) + "; " + allowed);
+  if (j.is_number_unsigned() ? j.get<std::uint64_t>() < lo || j.get<std::uint64_t>() > hi
+                             : j.get<std::int64_t>() < static_cast<std::int64_t>(lo) || j.get<std::int64_t>() > static_cast<std::int64_t>(hi))
+    c.fail(path, "value " + shown(j) + " is out of range; " + allowed);
+  return j.is_number_unsigned() ? j.get<std::uint64_t>() : static_cast<std::uint64_t>(j.get<std::int64_t>());
+}
+
+std::string get_string(const Ctx& c, const json& j, const std::string& path) {
+  if (!j.is_string() || j.get<std::string>().empty()) c.fail(path, "expected a non-empty string, got " + got(j));
+  return j.get<std::string>();
+}
+
+// A relative terrain file is relative to the scene file's folder; for a source without a folder
+// (JSON text), the current directory.
+std::string resolve_path(const std::string& file, const std::string& source) {
+  namespace fs = std::filesystem;
+  fs::path p(file);
+  if (p.is_relative()) p = fs::path(source).parent_path() / p;
+  std::error_code ec;
+  const fs::path abs = fs::absolute(p, ec);
+  return (ec ? p : abs).lexically_normal().string();
+}
+
+constexpr std::pair<std::string_view, ShapeType> kShapeTypes[] = {
+    {"plane", ShapeType::Plane}, {"slope", ShapeType::Slope},   {"step", ShapeType::Step},  {"pit", ShapeType::Pit},
+    {"ridges", ShapeType::Ridges}, {"spikes", ShapeType::Spikes}, {"noise", ShapeType::Noise}};
+
+TerrainShape parse_shape(const Ctx& c, const json& j, const std::string& path) {
+  require_object(c, j, path);
+  const json& type = require(c, j, path, "type", "plane, slope, step, pit, ridges, spikes or noise");
+  TerrainShape s;
+  bool known = false;
+  for (const auto& [name, t] : kShapeTypes)
+    if (type.is_string() && type.get<std::string>() == name) {
+      s.type = t;
+      known = true;
+    }
+  if (!known)
+    c.fail(child(path, "type"), "unknown shape type " + shown(type) + "; allowed: plane, slope, step, pit, ridges, spikes, noise");
+  const auto req = [&](std::string_view key, const std::string& expected) {
+    return get_number(c, require(c, j, path, key, expected), child(path, key));
+  };
+  const auto point = [&] {
+    if (const json* v = find(j, "point")) s.point = get_vec2(c, *v, child(path, "point"));
+  };
+  const auto direction = [&] {
+    if (const json* v = find(j, "direction")) s.direction = get_vec2(c, *v, child(path, "direction"));
+  };
+  // Point and direction default to [0, 0] and [1, 0]; the sizes of a shape are required.
+  switch (s.type) {
+    case ShapeType::Plane:
+      check_keys(c, j, path, {"type", "height"});
+      s.height = req("height", "a number, m");
+      break;
+    case ShapeType::Slope:
+      check_keys(c, j, path, {"type", "angle_deg", "point", "direction"});
+      s.angle_deg = req("angle_deg", "degrees in [0, 89.9]");
+      point();
+      direction();
+      break;
+    case ShapeType::Step:
+      check_keys(c, j, path, {"type", "height", "point", "direction"});
+      s.height = req("height", "a number, m");
+      point();
+      direction();
+      break;
+    case ShapeType::Pit:
+      check_keys(c, j, path, {"type", "point", "radius", "depth"});
+      s.radius = req("radius", "a number > 0, m");
+      s.depth = req("depth", "a number > 0, m");
+      point();
+      break;
+    case ShapeType::Ridges:
+      check_keys(c, j, path, {"type", "direction", "wavelength", "amplitude"});
+      s.wavelength = req("wavelength", "a number > 0, m");
+      s.amplitude = req("amplitude", "a number, m");
+      direction();
+      break;
+    case ShapeType::Spikes:
+      check_keys(c, j, path, {"type", "point", "spacing", "radius", "height"});
+      s.spacing = req("spacing", "a number > 0, m");
+      s.radius = req("radius", "a number > 0, m");
+      s.height = req("height", "a number, m");
+      point();
+      break;
+    case ShapeType::Noise:
+      check_keys(c, j, path, {"type", "wavelength", "amplitude", "seed"});
+      s.wavelength = req("wavelength", "a number > 0, m");
+      s.amplitude = req("amplitude", "a number, m");
+      if (const json* v = find(j, "seed"))
+        s.seed = static_cast<std::uint32_t>(get_integer(c, *v, child(path, "seed"), 0, 0xFFFFFFFFu));
+      break;
+  }
+  return s;
+}
+
+TerrainSpec parse_terrain(const Ctx& c, const json& j, const Box& domain, const std::string& source) {
+  require_object(c, j, "terrain");
+  check_keys(c, j, "terrain", {"min", "max", "resolution", "shapes", "png", "mesh"});
+  TerrainSpec t;
+  t.min = {domain.min.x, domain.min.z};
+  t.max = {domain.max.x, domain.max.z};
+  if (const json* v = find(j, "min")) t.min = get_vec2(c, *v, "terrain.min");
+  if (const json* v = find(j, "max")) t.max = get_vec2(c, *v, "terrain.max");
+  const std::uint64_t max_res = SceneLimits::max_terrain_resolution;
+  if (const json* v = find(j, "resolution")) {
+    if (!v->is_array() || v->size() != 2)
+      c.fail("terrain.resolution", "expected an array of 2 integers [nx, nz], got " + got(*v));
+    t.resolution.x = static_cast<std::uint32_t>(get_integer(c, (*v)[0], "terrain.resolution[0]", 1, max_res));
+    t.resolution.y = static_cast<std::uint32_t>(get_integer(c, (*v)[1], "terrain.resolution[1]", 1, max_res));
+  }
+
+  std::string given;
+  for (const char* key : {"shapes", "png", "mesh"})
+    if (find(j, key)) given += std::string(given.empty() ? "" : " and ") + "'" + key + "'";
+  if (given.empty()) c.fail("terrain", "no height source; give exactly one of 'shapes', 'png' or 'mesh'");
+  if (given.find(" and ") != std::string::npos)
+    c.fail("terrain", given + " are mutually exclusive; give exactly one of 'shapes', 'png' or 'mesh'");
+
+  if (const json* v = find(j, "shapes")) {
+    t.source = TerrainSource::Shapes;
+    if (!v->is_array() || v->empty())
+      c.fail("terrain.shapes", "expected a non-empty array of shapes {\"type\": ..}, got " + got(*v));
+    for (std::size_t i = 0; i < v->size(); ++i)
+      t.shapes.push_back(parse_shape(c, (*v)[i], "terrain.shapes[" + std::to_string(i) + "]"));
+  } else if (const json* png = find(j, "png")) {
+    t.source = TerrainSource::Png;
+    require_object(c, *png, "terrain.png");
+    check_keys(c, *png, "terrain.png", {"path", "height_scale", "height_offset"});
+    t.path = resolve_path(get_string(c, require(c, *png, "terrain.png", "path", "a grayscale PNG file"), "terrain.png.path"), source);
+    opt_number(c, *png, "terrain.png", "height_scale", t.height_scale);
+    opt_number(c, *png, "terrain.png", "height_offset", t.height_offset);
+  } else if (const json* mesh = find(j, "mesh")) {
+    t.source = TerrainSource::Mesh;
+    require_object(c, *mesh, "terrain.mesh");
+    check_keys(c, *mesh, "terrain.mesh", {"path", "scale", "offset", "render"});
+    t.path = resolve_path(get_string(c, require(c, *mesh, "terrain.mesh", "path", "an OBJ file"), "terrain.mesh.path"), source);
+    opt_number(c, *mesh, "terrain.mesh", "scale", t.mesh_scale);
+    if (const json* o = find(*mesh, "offset")) t.mesh_offset = get_vec3(c, *o, "terrain.mesh.offset");
+    if (const json* r = find(*mesh, "render")) {
+      if (!r->is_string() || (r->get<std::string>() != "gpu" && r->get<std::string>() != "cpu"))
+        c.fail("terrain.mesh.render", "expected \"gpu\" or \"cpu\", got " + got(*r));
+      t.gpu_render = r->get<std::string>() == "gpu";
+    }
+  }
+  if (t.source != TerrainSource::Png && !find(j, "resolution"))
+    c.fail("terrain.resolution", "missing required field ([nx, nz] texels, each in [1, " + std::to_string(max_res) +
+                                     "]; required for 'shapes' and 'mesh')");
+  return t;
+}
+
+Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path, double duration) {
+  require_object(c, j, path);
+  check_keys(c, j, path, {"position", "direction", "speed", "radius", "rate", "start", "stop"});
+  Emitter e;
+  e.position = get_vec3(c, require(c, j, path, "position", "[x, y, z], m"), child(path, "position"));
+  e.direction = get_vec3(c, require(c, j, path, "direction", "[x, y, z], non-zero"), child(path, "direction"));
+  const auto req = [&](std::string_view key, const std::string& expected) {
+    return get_number(c, require(c, j, path, key, expected), child(path, key));
+  };
+  e.speed = req("speed", "a number > 0, m/s");
+  e.radius = req("radius", "a number >= fluid.spacing / 2, m");
+  e.rate = req("rate", "a number > 0, particles/s");
+  e.start = 0.0;
+  e.stop = duration;  // emits until the end unless told
+  opt_number(c, j, path, "start", e.start);
+  opt_number(c, j, path, "stop", e.stop);
+  const double len = std::sqrt(e.direction.x * e.direction.x + e.direction.y * e.direction.y + e.direction.z * e.direction.z);
+  if (len > 0.0 && std::isfinite(len)) e.direction /= len;  // a zero direction is validate_in's error
+  return e;
+}
+
+// Particles the emitters add over the run (double: the count is range-checked before use).
+double emitted_particles(const Scene& s) {
+  double n = 0.0;
+  for (const Emitter& e : s.emitters) n += std::ceil(e.rate * std::max(0.0, std::min(e.stop, s.time.duration) - e.start));
+  return n;
+}
+
 void validate_in(const Scene& s, const Ctx& c) {
   auto finite3 = [&](const glm::dvec3& v, const std::string& path) {
     for (int a = 0; a < 3; ++a)
@@ -285,9 +476,31 @@ void validate_in(const Scene& s, const Ctx& c) {
         c.fail("blocks", "blocks[" + std::to_string(i) + "] and blocks[" + std::to_string(j) +
                              "] overlap; blocks must not overlap (touching faces are allowed)");
     }
-  if (total > static_cast<double>(SceneLimits::max_particles))
-    c.fail("blocks", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) + "; at most " +
-                         std::to_string(SceneLimits::max_particles) + " are allowed (increase fluid.spacing or shrink blocks)");
+  for (std::size_t i = 0; i < s.emitters.size(); ++i) {
+    const Emitter& e = s.emitters[i];
+    const std::string path = "emitters[" + std::to_string(i) + "]";
+    finite3(e.position, path + ".position");
+    for (int a = 0; a < 3; ++a)
+      if (e.position[a] < s.domain.min[a] || e.position[a] > s.domain.max[a])
+        c.fail(path + ".position", "value " + vec(e.position) + " is outside the domain " + vec(s.domain.min) + " - " +
+                                       vec(s.domain.max) + " on " + axis[a]);
+    finite3(e.direction, path + ".direction");
+    if (e.direction == glm::dvec3(0.0)) c.fail(path + ".direction", "value [0, 0, 0] is out of range; allowed: any non-zero vector");
+    in_range(e.speed, path + ".speed", e.speed > 0, "> 0 (m/s)");
+    in_range(e.radius, path + ".radius", e.radius >= 0.5 * sp, ">= fluid.spacing / 2 = " + num(0.5 * sp) + " (m)");
+    in_range(e.rate, path + ".rate", e.rate > 0, "> 0 (particles/s)");
+    in_range(e.start, path + ".start", e.start >= 0, ">= 0 (s)");
+    in_range(e.stop, path + ".stop", e.stop > e.start, "> start = " + num(e.start) + " (s)");
+  }
+  const double emitted = emitted_particles(s);
+  if (total + emitted > static_cast<double>(SceneLimits::max_particles)) {
+    if (emitted == 0.0)
+      c.fail("blocks", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) + "; at most " +
+                           std::to_string(SceneLimits::max_particles) + " are allowed (increase fluid.spacing or shrink blocks)");
+    c.fail("emitters", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) + " and the emitters add " +
+                           num(emitted) + " (rate x (min(stop, time.duration) - start)); at most " +
+                           std::to_string(SceneLimits::max_particles) + " in all are allowed");
+  }
 
   const double h = s.h();
   double cells = 1.0;
@@ -296,6 +509,88 @@ void validate_in(const Scene& s, const Ctx& c) {
     c.fail("domain", "the grid has " + num(cells) + " cells of size h = fluid.smoothing_ratio * fluid.spacing = " +
                          num(h) + "; at most " + std::to_string(SceneLimits::max_cells) +
                          " are allowed (shrink the domain or increase fluid.spacing)");
+
+  const TerrainSpec& t = s.terrain;
+  if (!t.present()) return;
+  const auto finite2 = [&](const glm::dvec2& v, const std::string& path) {
+    if (!std::isfinite(v.x) || !std::isfinite(v.y)) c.fail(path, "value " + vec(v) + " is not finite");
+  };
+  finite2(t.min, "terrain.min");
+  finite2(t.max, "terrain.max");
+  if (!(t.max.x > t.min.x && t.max.y > t.min.y))
+    c.fail("terrain", "max " + vec(t.max) + " must exceed min " + vec(t.min) + " on x and z");
+  const glm::dvec2 dmin(s.domain.min.x, s.domain.min.z), dmax(s.domain.max.x, s.domain.max.z);
+  const std::string dom = "the domain's x and z extents " + vec(dmin) + " - " + vec(dmax);
+  if (t.min.x < dmin.x || t.min.y < dmin.y) c.fail("terrain.min", "value " + vec(t.min) + " is outside " + dom);
+  if (t.max.x > dmax.x || t.max.y > dmax.y) c.fail("terrain.max", "value " + vec(t.max) + " is outside " + dom);
+  const std::uint32_t max_res = SceneLimits::max_terrain_resolution;
+  const bool png = t.source == TerrainSource::Png;
+  if (!(png && t.resolution == glm::uvec2(0u)) &&
+      (t.resolution.x < 1 || t.resolution.y < 1 || t.resolution.x > max_res || t.resolution.y > max_res))
+    c.fail("terrain.resolution", "value [" + std::to_string(t.resolution.x) + ", " + std::to_string(t.resolution.y) +
+                                     "] is out of range; allowed: [1, " + std::to_string(max_res) + "] texels per axis");
+
+  if (t.source == TerrainSource::Shapes) {
+    if (t.shapes.empty()) c.fail("terrain.shapes", "no shapes; list at least one");
+    for (std::size_t i = 0; i < t.shapes.size(); ++i) {
+      const TerrainShape& sh = t.shapes[i];
+      const std::string path = "terrain.shapes[" + std::to_string(i) + "]";
+      const auto positive = [&](double v, const char* key) { in_range(v, path + "." + key, v > 0, "> 0 (m)"); };
+      const auto finite = [&](double v, const char* key) { in_range(v, path + "." + key, true, "a finite number (m)"); };
+      const auto direction = [&] {
+        finite2(sh.direction, path + ".direction");
+        if (sh.direction == glm::dvec2(0.0))
+          c.fail(path + ".direction", "value [0, 0] is out of range; allowed: any non-zero [x, z]");
+      };
+      switch (sh.type) {
+        case ShapeType::Plane: finite(sh.height, "height"); break;
+        case ShapeType::Slope:
+          in_range(sh.angle_deg, path + ".angle_deg", sh.angle_deg >= 0 && sh.angle_deg <= 89.9, "[0, 89.9] (degrees)");
+          finite2(sh.point, path + ".point");
+          direction();
+          break;
+        case ShapeType::Step:
+          finite(sh.height, "height");
+          finite2(sh.point, path + ".point");
+          direction();
+          break;
+        case ShapeType::Pit:
+          finite2(sh.point, path + ".point");
+          positive(sh.radius, "radius");
+          positive(sh.depth, "depth");
+          break;
+        case ShapeType::Ridges:
+          direction();
+          positive(sh.wavelength, "wavelength");
+          finite(sh.amplitude, "amplitude");
+          break;
+        case ShapeType::Spikes:
+          finite2(sh.point, path + ".point");
+          positive(sh.spacing, "spacing");
+          positive(sh.radius, "radius");
+          finite(sh.height, "height");
+          break;
+        case ShapeType::Noise:
+          positive(sh.wavelength, "wavelength");
+          finite(sh.amplitude, "amplitude");
+          break;
+      }
+    }
+  } else {
+    const std::string key = png ? "terrain.png" : "terrain.mesh";
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (t.path.empty()) c.fail(key + ".path", "no file given");
+    if (!fs::exists(t.path, ec)) c.fail(key + ".path", "file not found: " + t.path);
+    if (fs::is_directory(t.path, ec)) c.fail(key + ".path", t.path + " is a directory, not a file");
+    if (png) {
+      in_range(t.height_scale, "terrain.png.height_scale", true, "a finite number (m)");
+      in_range(t.height_offset, "terrain.png.height_offset", true, "a finite number (m)");
+    } else {
+      in_range(t.mesh_scale, "terrain.mesh.scale", t.mesh_scale > 0, "> 0");
+      finite3(t.mesh_offset, "terrain.mesh.offset");
+    }
+  }
 }
 
 Scene parse_in(const std::string& text, const std::string& source, const std::string& default_name) {
@@ -308,7 +603,8 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     c.fail("", std::string("invalid JSON: ") + e.what());
   }
   require_object(c, root, "");
-  check_keys(c, root, "", {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output"});
+  check_keys(c, root, "", {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output",
+                           "terrain", "emitters"});
 
   Scene s;
   s.name = default_name;
@@ -367,6 +663,13 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_bool(c, *v, "output", "particles", s.output.particles);
   }
 
+  if (const json* v = find(root, "terrain")) s.terrain = parse_terrain(c, *v, s.domain, source);
+  if (const json* v = find(root, "emitters")) {
+    if (!v->is_array()) c.fail("emitters", "expected an array of emitters, got " + got(*v));
+    for (std::size_t i = 0; i < v->size(); ++i)
+      s.emitters.push_back(parse_emitter(c, (*v)[i], "emitters[" + std::to_string(i) + "]", s.time.duration));
+  }
+
   validate_in(s, c);
   return s;
 }
@@ -392,6 +695,16 @@ Scene load_scene(const std::string& path) {
   std::fclose(f);
   if (failed) throw SceneError(path + ": cannot read scene file: " + std::strerror(err));
   return parse_in(text, path, fs::path(path).stem().string());
+}
+
+std::size_t Scene::capacity() const {
+  double seeded = 0.0;
+  for (const Box& b : blocks) {
+    double n = 1.0;
+    for (int a = 0; a < 3; ++a) n *= std::max(0.0, std::floor((b.max[a] - b.min[a]) / fluid.spacing + 1e-9));  // as seed_particles
+    seeded += n;
+  }
+  return static_cast<std::size_t>(seeded + emitted_particles(*this));
 }
 
 void validate_scene(const Scene& scene) {

@@ -89,6 +89,14 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
       std::memcpy(out.data(), &st, sizeof(st));
       break;
     }
+    case BufferId::Heights: std::memcpy(out.data(), plan.terrain.height.data(), out.size()); break;
+    case BufferId::Normals:
+      for (std::size_t i = 0; i < plan.terrain.normal.size(); ++i) {
+        const glm::vec3& n = plan.terrain.normal[i];
+        const gpu::float4 f{n.x, n.y, n.z, 0.0f};
+        std::memcpy(out.data() + i * sizeof f, &f, sizeof f);
+      }
+      break;
     default: pack<std::uint32_t>(out, *uint_array(s, id), same_u32); break;
   }
   return out;
@@ -98,7 +106,9 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
   if (in.size() != plan.buffer(id).bytes())
     throw std::invalid_argument("unpack_buffer: " + plan.buffer(id).name + " has the wrong size");
   switch (id) {
-    case BufferId::Params: break;
+    case BufferId::Params:
+    case BufferId::Heights:
+    case BufferId::Normals: break;  // inputs of the plan, not state
     case BufferId::Particles: unpack<gpu::Particle>(in, s.particles, from_gpu); break;
     case BufferId::Sorted: unpack<gpu::Particle>(in, s.sorted, from_gpu); break;
     case BufferId::Density: unpack<float>(in, s.density, from_f32); break;

@@ -38,6 +38,7 @@ class CpuBackend final : public Backend {
   void timestep();
   void integrate();
   void wall_collision();
+  void terrain_collision();
 
   template <class F>
   void for_neighbours(const glm::dvec3& x, F&& f) const;

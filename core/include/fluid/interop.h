@@ -52,11 +52,19 @@ struct uint4 { uint x, y, z, w; };
 #define FLUID_SLOT_PRESSURE 9     // float[n]: p of sorted[i]
 #define FLUID_SLOT_ACCEL 10       // float4[n]: acceleration of sorted[i] (xyz)
 #define FLUID_SLOT_STEP 11        // StepState: maxima and the step's dt
+#define FLUID_SLOT_HEIGHTS 12     // float[nx * nz]: the terrain's height map (texel centres)
+#define FLUID_SLOT_NORMALS 13     // float4[nx * nz]: its normal map (xyz)
 
 // ---- flag bits of SimParams.flags -----------------------------------------------------------
 #define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
 #define FLUID_FLAG_CLAMP_PRESSURE 2u  // p = k max(rho - rho_0, 0), else eq. (12) as it stands
 #define FLUID_FLAG_WALL_PRESSURE 4u   // the walls' share of density and its pressure force
+#define FLUID_FLAG_TERRAIN 8u         // a height map is bound (FLUID_SLOT_HEIGHTS / NORMALS)
+
+// The collision search of METHOD.md §2: at most this many linear-search steps per particle, and
+// at most this many bisection halvings (each is documented where it is chosen, core/src/plan.cpp).
+#define FLUID_TERRAIN_MAX_STEPS 4096u
+#define FLUID_TERRAIN_MAX_BISECTIONS 24u
 
 // Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host
 // (in double, then rounded) so that every backend uses the same numbers.
@@ -89,9 +97,12 @@ struct SimParams {
   float visc_lambda;      // constant of the viscous bound dt <= visc_lambda h^2 rho_0 / mu
   float inv_h;            // 1 / h
   float wall_scale;       // beta of the walls' density share (Scene::wall_scale)
-  float pad1;
-  float pad2;
-  float pad3;
+  float terrain_eps;      // how far above the surface a corrected particle is put, m
+  float terrain_step;     // longest horizontal distance between linear-search samples, m
+  float terrain_tolerance;  // the bisection stops when its interval is shorter, m
+  float4 terrain_box;     // the height map's extents: min x, min z, max x, max z
+  float4 terrain_texel;   // texel size x, z, and their inverses
+  uint4 terrain_dims;     // texels nx, nz; zw unused
 };
 
 // Per-step scalars, written on the device.
@@ -110,7 +121,7 @@ struct Particle {
 };
 
 #if defined(__cplusplus)
-static_assert(sizeof(SimParams) == 160);
+static_assert(sizeof(SimParams) == 208);
 static_assert(sizeof(StepState) == 16);
 static_assert(sizeof(Particle) == 32);
 }  // namespace fluid::gpu

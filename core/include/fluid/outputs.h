@@ -2,6 +2,7 @@
 #pragma once
 
 #include "fluid/backend.h"
+#include "fluid/terrain.h"
 
 #include <glm/vec3.hpp>
 
@@ -12,7 +13,8 @@
 
 namespace fluid {
 
-// One row of stats.csv: step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z
+// One row of stats.csv: step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,
+// min_clearance,penetrations
 struct StatsRow {
   std::uint64_t step = 0;
   double time = 0.0;
@@ -20,12 +22,16 @@ struct StatsRow {
   double kinetic_energy = 0.0;  // sum 1/2 m |v|^2, J
   double max_speed = 0.0;       // m/s
   glm::dvec3 min{0.0}, max{0.0};  // bounding box of the particles
+  double min_clearance = 0.0;       // smallest height of a particle above the terrain (or the floor), m
+  std::uint64_t penetrations = 0;   // particles below it
   std::uint64_t nan_count = 0;  // particles with a non-finite position or velocity (not a column)
 };
 
 // Statistics of a snapshot; non-finite particles are counted and left out of the other figures.
+// Clearance is measured above the terrain's height map, or above the plane y = floor_y when
+// `terrain` is null or empty.
 StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time,
-                       double dt);
+                       double dt, const HeightField* terrain = nullptr, double floor_y = 0.0);
 
 class StatsCsv {
  public:

@@ -9,6 +9,7 @@
 #include "fluid/interop.h"
 #include "fluid/scene.h"
 #include "fluid/state.h"
+#include "fluid/terrain.h"
 
 #include <glm/vec3.hpp>
 
@@ -36,8 +37,10 @@ enum class BufferId : std::uint32_t {
   Pressure,
   Accel,
   Step,
+  Heights,
+  Normals,
 };
-inline constexpr std::size_t kBufferIdCount = 12;
+inline constexpr std::size_t kBufferIdCount = 14;
 
 enum class ShaderId : std::uint32_t {
   GridClear,
@@ -51,8 +54,9 @@ enum class ShaderId : std::uint32_t {
   Timestep,
   Integrate,
   WallCollision,
+  TerrainCollision,
 };
-inline constexpr std::size_t kShaderIdCount = 11;
+inline constexpr std::size_t kShaderIdCount = 12;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
@@ -102,6 +106,7 @@ struct Plan {
   Grid grid;
   std::uint32_t n_particles = 0;
   gpu::SimParams params{};  // the uniform block, as uploaded to the device
+  HeightField terrain;      // empty without a terrain
   std::vector<BufferDesc> buffers;
   std::vector<PassDesc> passes;  // one time step, in order
 
@@ -120,7 +125,18 @@ double speed_limit(const Scene& scene);
 Grid make_grid(const Scene& scene);
 // Particles on the lattice of each block, ids in order.
 std::vector<Particle> seed_particles(const Scene& scene);
-// Builds the plan for a scene with n_particles (the seeded count, or a capacity).
+// Builds the plan for a scene with n_particles (the seeded count, or a capacity). The terrain's
+// height map is built from the scene (build_height_field) unless one is given (e.g. rendered
+// on the GPU).
 Plan build_plan(const Scene& scene, std::uint32_t n_particles);
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain);
+
+// The collision search's constants, tied to the height map's texel (METHOD.md §2): samples of
+// the linear search at most half a texel apart horizontally (a bilinear map cannot turn twice
+// within a texel), bisection down to a thousandth of a texel, corrected particles put a
+// ten-thousandth of a texel (plus float rounding of the height) above the surface.
+inline constexpr double kTerrainStepTexels = 0.5;
+inline constexpr double kTerrainToleranceTexels = 1e-3;
+inline constexpr double kTerrainEpsTexels = 1e-4;
 
 }  // namespace fluid

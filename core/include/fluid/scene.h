@@ -1,8 +1,11 @@
 // scene.h - a simulation scene: what the JSON scene file describes, validated, in SI units.
 #pragma once
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +47,50 @@ struct OutputParams {
   bool particles = true;  // write a PLY snapshot per output
 };
 
+// One procedural shape of the terrain; the terrain's height is the sum of its shapes' heights.
+// Coordinates are world x and z; heights are world y.
+enum class ShapeType { Plane, Slope, Step, Pit, Ridges, Spikes, Noise };
+struct TerrainShape {
+  ShapeType type = ShapeType::Plane;
+  double height = 0.0;     // plane: its height; step: rise; spikes: spike height
+  double angle_deg = 0.0;  // slope: angle to the horizontal, degrees, in [0, 89.9]
+  glm::dvec2 point{0.0};   // slope: where its height is 0; step: a point on the edge; pit: centre
+  glm::dvec2 direction{1.0, 0.0};  // slope: uphill; step: towards the raised side; ridges: across them
+  double radius = 0.0;      // pit: radius; spikes: base radius of each cone
+  double depth = 0.0;       // pit: depth (vertical walls)
+  double wavelength = 0.0;  // ridges / noise: horizontal period
+  double amplitude = 0.0;   // ridges / noise: peak height
+  double spacing = 0.0;     // spikes: distance between spikes (square lattice)
+  std::uint32_t seed = 1;   // noise
+};
+
+enum class TerrainSource { None, Shapes, Png, Mesh };
+struct TerrainSpec {
+  TerrainSource source = TerrainSource::None;
+  glm::dvec2 min{0.0}, max{0.0};  // x and z extents of the map (default: the domain's)
+  glm::uvec2 resolution{0u};      // texels along x and z (png: the image's, unless given)
+  std::vector<TerrainShape> shapes;
+  std::string path;  // png or obj file, resolved against the scene file's folder
+  double height_scale = 1.0;   // png: height = height_offset + height_scale * value / max value
+  double height_offset = 0.0;
+  double mesh_scale = 1.0;        // mesh: vertices are scaled, then offset
+  glm::dvec3 mesh_offset{0.0};
+  bool gpu_render = true;  // mesh: render the height map on the GPU (else the CPU rasteriser)
+  bool present() const { return source != TerrainSource::None; }
+};
+
+// A stream of particles: a disc of `radius` at `position`, facing `direction`, emitting `rate`
+// particles per second at `speed` between `start` and `stop` (s).
+struct Emitter {
+  glm::dvec3 position{0.0};
+  glm::dvec3 direction{0.0, -1.0, 0.0};
+  double speed = 1.0;
+  double radius = 0.05;
+  double rate = 1000.0;
+  double start = 0.0;
+  double stop = 1.0;
+};
+
 struct Scene {
   std::string name;  // from the file name, or "scene"
   Box domain;
@@ -57,6 +104,8 @@ struct Scene {
   // particles miss up to half their neighbours, get squeezed and gain energy.
   bool wall_pressure = true;
   OutputParams output;
+  TerrainSpec terrain;
+  std::vector<Emitter> emitters;
 
   double h() const { return fluid.smoothing_ratio * fluid.spacing; }
   // m = rho_0 / sum_j W_poly6(x_j, h) over the initial cubic lattice: the mass that makes the
@@ -67,9 +116,13 @@ struct Scene {
   // from a wall starts at rho_0 exactly, like the interior (the continuum integral of
   // kernels.h over-counts the discrete lattice beyond the wall by ~13% at h = 2 spacing).
   double wall_scale() const;
+  // Particles the scene can hold at once: the seeded blocks plus every emitter's
+  // ceil(rate * (min(stop, time.duration) - start)).
+  std::size_t capacity() const;
 };
 
-// Parse and validate a scene from JSON text; `source` names it in error messages.
+// Parse and validate a scene from JSON text; `source` names it in error messages, and relative
+// terrain paths are resolved against its folder (the current directory when it has none).
 Scene parse_scene(const std::string& json_text, const std::string& source = "scene");
 // Read and parse a scene file; a missing or unreadable file is a SceneError.
 Scene load_scene(const std::string& path);
@@ -84,6 +137,7 @@ struct SceneLimits {
   static constexpr double max_cfl = 1.0;
   static constexpr std::size_t max_particles = 1u << 24;  // 16.7M, far above any device here
   static constexpr std::size_t max_cells = 1u << 26;
+  static constexpr std::uint32_t max_terrain_resolution = 4096;  // texels per axis of the height map
 };
 
 }  // namespace fluid

@@ -1,0 +1,71 @@
+// collision.cpp - the height-map collision of METHOD.md §2 in double (see collision.h).
+#include "fluid/collision.h"
+
+#include "fluid/interop.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fluid {
+
+double terrain_clearance(const HeightField& f, const glm::dvec3& x) { return x.y - sample_height(f, x.x, x.z); }
+
+namespace {
+
+void bisect(const HeightField& f, glm::dvec3& lo, glm::dvec3& hi, double tolerance) {
+  for (std::uint32_t k = 0; k < FLUID_TERRAIN_MAX_BISECTIONS && glm::length(hi - lo) > tolerance; ++k) {
+    const glm::dvec3 m = 0.5 * (lo + hi);
+    (terrain_clearance(f, m) < 0.0 ? hi : lo) = m;
+  }
+}
+
+}  // namespace
+
+glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step,
+                         double tolerance) {
+  const double horizontal = glm::length(glm::dvec2(b.x - a.x, b.z - a.z));
+  const auto steps = static_cast<std::uint32_t>(
+      std::clamp(std::ceil(horizontal / step), 1.0, static_cast<double>(FLUID_TERRAIN_MAX_STEPS)));
+  glm::dvec3 lo = a, hi = b;
+  for (std::uint32_t k = 1; k <= steps; ++k) {
+    const glm::dvec3 q = a + (b - a) * (static_cast<double>(k) / steps);
+    if (terrain_clearance(f, q) < 0.0) {
+      hi = q;
+      break;
+    }
+    lo = q;
+  }
+  bisect(f, lo, hi, tolerance);
+  return lo;
+}
+
+glm::dvec3 bisect_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double tolerance) {
+  glm::dvec3 lo = a, hi = b;
+  bisect(f, lo, hi, tolerance);
+  return lo;
+}
+
+bool collide_with_terrain(const HeightField& f, const TerrainCollision& k, const glm::dvec3& a, Particle& p) {
+  const glm::dvec3 b = p.position;
+  if (terrain_clearance(f, b) >= 0.0) return false;
+  glm::dvec3 d = b, normal;
+  if (terrain_clearance(f, a) < 0.0) {
+    normal = sample_normal(f, b.x, b.z);  // already below at the start: straight up
+  } else {
+    const glm::dvec3 c = find_crossing(f, a, b, k.step, k.tolerance);
+    normal = sample_normal(f, c.x, c.z);
+    d = b + k.c * glm::dot(c - b, normal) * normal;
+  }
+  const double vn = glm::dot(p.velocity, normal);
+  if (vn < 0.0) p.velocity -= k.c * vn * normal;
+  d.x = std::clamp(d.x, k.domain.min.x, k.domain.max.x);
+  d.z = std::clamp(d.z, k.domain.min.z, k.domain.max.z);
+  const double ground = sample_height(f, d.x, d.z);
+  if (d.y < ground + k.eps) d.y = ground + k.eps;
+  p.position = d;
+  return true;
+}
+
+}  // namespace fluid

@@ -1,0 +1,292 @@
+// Collision with the height map (METHOD.md §2): no penetration on extreme terrain, the first of
+// several crossings, the coefficient c, and Vulkan against the CPU reference.
+#include "fluid/collision.h"
+#include "fluid/compare.h"
+#include "fluid/outputs.h"
+#include "test_util.h"
+#include "vk_util.h"
+
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include <cmath>
+
+using namespace fluid;
+using namespace fluid::test;
+
+namespace {
+
+TerrainShape shape(ShapeType type) {
+  TerrainShape s;
+  s.type = type;
+  return s;
+}
+
+// A 0.6 x H x 0.3 m box with a block of 2000 particles above a terrain of the given shapes.
+Scene terrain_scene(std::vector<TerrainShape> shapes, glm::uvec2 resolution, double height = 1.0,
+                    double block_y = 0.5) {
+  Scene s;
+  s.name = "terrain_test";
+  s.domain = {{0.0, 0.0, 0.0}, {0.6, height, 0.3}};
+  s.fluid.spacing = 0.02;
+  s.fluid.viscosity = 0.2;
+  s.blocks = {{{0.1, block_y, 0.05}, {0.5, block_y + 0.2, 0.25}}};
+  s.time.cfl = 0.4;
+  s.terrain.source = TerrainSource::Shapes;
+  s.terrain.min = {0.0, 0.0};
+  s.terrain.max = {0.6, 0.3};
+  s.terrain.resolution = resolution;
+  s.terrain.shapes = std::move(shapes);
+  validate_scene(s);
+  return s;
+}
+
+TerrainShape plane(double h) {
+  auto s = shape(ShapeType::Plane);
+  s.height = h;
+  return s;
+}
+
+struct Extreme {
+  const char* name;
+  Scene scene;
+  double drop_speed;  // initial downward speed of the block, m/s
+  double duration = 0.3;  // s: the block has landed and spread by then
+};
+
+std::vector<Extreme> extreme_terrains() {
+  std::vector<Extreme> out;
+  {
+    auto cliff = shape(ShapeType::Step);
+    cliff.point = {0.3, 0.0};
+    cliff.direction = {1.0, 0.0};
+    cliff.height = 0.3;
+    out.push_back({"a vertical cliff", terrain_scene({plane(0.1), cliff}, {240, 120}), 0.0});
+  }
+  {
+    auto spikes = shape(ShapeType::Spikes);
+    spikes.spacing = 0.015;  // narrower than the particle spacing (0.02)
+    spikes.radius = 0.006;
+    spikes.height = 0.25;
+    out.push_back({"spikes narrower than the spacing", terrain_scene({plane(0.05), spikes}, {240, 120}), 0.0});
+  }
+  {
+    auto noise = shape(ShapeType::Noise);
+    noise.wavelength = 0.005;  // two texels
+    noise.amplitude = 0.15;
+    noise.seed = 11;
+    out.push_back({"high-frequency noise", terrain_scene({plane(0.1), noise}, {240, 120}), 0.0});
+  }
+  {
+    auto pit = shape(ShapeType::Pit);
+    pit.point = {0.3, 0.15};
+    pit.radius = 0.03;  // 1.5 particle spacings
+    pit.depth = 0.3;
+    out.push_back({"a deep narrow pit", terrain_scene({plane(0.35), pit}, {240, 120}), 0.0});
+  }
+  {
+    auto slope = shape(ShapeType::Slope);
+    slope.angle_deg = 80.0;
+    slope.point = {0.25, 0.0};
+    slope.direction = {1.0, 0.0};
+    out.push_back({"an 80-degree slope", terrain_scene({slope}, {240, 120}, 4.0, 2.5), 0.0, 0.75});
+  }
+  {
+    auto spikes = shape(ShapeType::Spikes);
+    spikes.spacing = 0.03;
+    spikes.radius = 0.012;
+    spikes.height = 0.2;
+    out.push_back({"a high-speed drop onto spikes", terrain_scene({plane(0.05), spikes}, {240, 120}, 3.0, 2.5), 30.0});
+  }
+  return out;
+}
+
+std::vector<Particle> seeded(const Extreme& e) {
+  auto ps = seed_particles(e.scene);
+  for (auto& p : ps) p.velocity = {0.0, -e.drop_speed, 0.0};
+  return ps;
+}
+
+// Particles below the map. On the device positions and heights are floats: a particle the
+// device put at its float surface + eps may sit up to a few float ulps (1e-7 m here) below the
+// double surface, so the device's count uses -1e-6 m.
+std::uint64_t below(const HeightField& f, const std::vector<Particle>& ps, double margin) {
+  std::uint64_t n = 0;
+  for (const auto& p : ps) n += terrain_clearance(f, p.position) < -margin;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("no particle ends below extreme terrain on the CPU reference", "[collision]") {
+  for (const Extreme& e : extreme_terrains()) {
+    SECTION(e.name) {
+      const auto ps = seeded(e);
+      const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
+      REQUIRE(plan.passes.back().name == "terrain_collision");
+      CpuBackend cpu(plan);
+      cpu.set_state(initial_state(ps));
+      double t = 0.0;
+      std::uint64_t worst = 0;
+      int steps = 0;
+      while (t < e.duration && steps < 5000) {
+        t += cpu.step().dt;
+        ++steps;
+        worst = std::max(worst, below(plan.terrain, cpu.snapshot().particles, 0.0));
+      }
+      INFO(e.name << ": " << steps << " steps to t = " << t);
+      CHECK(worst == 0);
+      // And the liquid did reach the terrain.
+      const StatsRow row = compute_stats(cpu.snapshot(), e.scene.particle_mass(), 0, t, 0, &plan.terrain);
+      CHECK(row.min_clearance < 0.02);
+      CHECK(row.penetrations == 0);
+    }
+  }
+}
+
+TEST_CASE("no particle ends below extreme terrain on Vulkan", "[collision][vulkan]") {
+  for (const Extreme& e : extreme_terrains()) {
+    SECTION(e.name) {
+      const auto ps = seeded(e);
+      const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
+      auto vk = validated_vulkan(plan);
+      vk->set_state(initial_state(ps));
+      double t = 0.0;
+      std::uint64_t worst = 0;
+      int steps = 0;
+      while (t < e.duration && steps < 5000) {
+        t += vk->step().dt;
+        if (++steps % 10 == 0) worst = std::max(worst, below(plan.terrain, vk->snapshot().particles, 1e-6));
+      }
+      worst = std::max(worst, below(plan.terrain, vk->snapshot().particles, 1e-6));
+      INFO(e.name << ": " << steps << " steps to t = " << t);
+      CHECK(worst == 0);
+      require_no_validation_messages(*vk);
+    }
+  }
+}
+
+namespace {
+
+// A base plane at 0.1 m with a 1 cm thin wall of 0.1 m at x = 0.2: Fig. 1 (centre) of the paper.
+Scene ridge_scene() {
+  auto up = shape(ShapeType::Step), down = shape(ShapeType::Step);
+  up.point = {0.2, 0.0}, up.height = 0.1;
+  down.point = {0.21, 0.0}, down.height = -0.1;
+  return terrain_scene({plane(0.1), up, down}, {240, 120});
+}
+
+}  // namespace
+
+TEST_CASE("a grazing path across a thin ridge stops at the first crossing", "[collision]") {
+  const Scene scene = ridge_scene();
+  const Plan plan = build_plan(scene, 1);
+  const HeightField& f = plan.terrain;
+  const double tau = f.texel().x;
+  // Descending gently: into the ridge at x = 0.2, out of it at 0.21, above the base again, and
+  // below it only near B (x = 0.314).
+  const glm::dvec3 a(0.1, 0.16, 0.15), b(0.35, 0.09, 0.15);
+  REQUIRE(terrain_clearance(f, a) > 0.0);
+  REQUIRE(terrain_clearance(f, b) < 0.0);
+  const glm::dvec3 c = find_crossing(f, a, b, kTerrainStepTexels * tau, kTerrainToleranceTexels * tau);
+  CHECK(std::abs(c.x - 0.2) < 2.0 * tau);
+  // Plain bisection: the midpoint (x = 0.225) is above the base plane, so it converges on the
+  // last crossing instead, past the ridge.
+  const glm::dvec3 wrong = bisect_crossing(f, a, b, kTerrainToleranceTexels * tau);
+  CHECK(wrong.x > 0.3);
+
+  // The pass itself, on both backends: the particle ends in front of the ridge, not behind it.
+  State s = initial_state({{b, 0, {5.0, -1.4, 0.0}}});
+  s.sorted = {{a, 0, {5.0, -1.4, 0.0}}};
+  CpuBackend cpu(plan);
+  auto vk = validated_vulkan(plan);
+  const std::size_t pass = plan.pass_index("terrain_collision");
+  for (Backend* be : {static_cast<Backend*>(&cpu), static_cast<Backend*>(vk.get())}) {
+    be->set_state(s);
+    be->run_passes(pass, pass + 1);
+    const Particle p = be->get_state().particles[0];
+    INFO(be->name() << ": ends at x = " << p.position.x);
+    CHECK(p.position.x < 0.2 + 2.0 * tau);
+    CHECK(terrain_clearance(f, p.position) >= -1e-6);
+  }
+  require_no_validation_messages(*vk);
+}
+
+TEST_CASE("the collision coefficient: c = 2 keeps the speed, c = 1 the tangential velocity", "[collision]") {
+  auto slope = shape(ShapeType::Slope);
+  slope.angle_deg = 30.0;
+  slope.point = {0.0, 0.0};
+  slope.direction = {1.0, 0.0};
+  Scene scene = terrain_scene({plane(0.1), slope}, {240, 120});
+  const Plan plan = build_plan(scene, 1);
+  const HeightField& f = plan.terrain;
+  const double tau = f.texel().x;
+  const glm::dvec3 n = glm::normalize(glm::dvec3(-std::tan(glm::radians(30.0)), 1.0, 0.0));
+  const glm::dvec3 v(1.0, -2.0, 0.5);
+  const glm::dvec3 a(0.3, 0.1 + 0.3 * std::tan(glm::radians(30.0)) + 0.01, 0.15), b = a + 0.01 * v;
+  const auto bounce = [&](double c) {
+    TerrainCollision k{kTerrainStepTexels * tau, kTerrainToleranceTexels * tau, plan.params.terrain_eps, c,
+                       scene.domain};
+    Particle p{b, 0, v};
+    REQUIRE(collide_with_terrain(f, k, a, p));
+    CHECK(terrain_clearance(f, p.position) >= 0.0);
+    return p.velocity;
+  };
+  // The map stores float heights: its central-difference normals carry a relative error of
+  // ~6e-8 * 0.3 m / (2 texels) = 4e-6, so velocities agree with the analytic plane to 1e-5.
+  const glm::dvec3 v2 = bounce(2.0), v1 = bounce(1.0);
+  CHECK(glm::length(v2) == Approx(glm::length(v)).epsilon(1e-9));  // exact for any unit normal
+  CHECK(glm::dot(v2, n) == Approx(-glm::dot(v, n)).epsilon(1e-5));
+  CHECK(std::abs(glm::dot(v1, n)) < 1e-5 * glm::length(v));
+  const glm::dvec3 tangential = v - glm::dot(v, n) * n;
+  CHECK(glm::length(v1 - tangential) < 1e-5 * glm::length(v));
+  double last = glm::length(v1);
+  for (double c : {1.25, 1.5, 1.75, 2.0}) {
+    const double speed = glm::length(bounce(c));
+    CHECK(speed > last);  // the energy lost falls monotonically from c = 1 to none at c = 2
+    last = speed;
+  }
+}
+
+TEST_CASE("terrain collision on Vulkan matches the CPU reference on a mid-run state", "[collision][vulkan]") {
+  const Extreme e = extreme_terrains()[2];  // high-frequency noise: many collisions per step
+  const auto ps = seeded(e);
+  const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(ps));
+  double t = 0.0;
+  while (t < 0.35) t += cpu.step().dt;  // the block has landed and is splashing
+  State input = cpu.get_state();
+  // Re-run the step's last passes from the state before the collision: the integrated and
+  // wall-checked positions of the next step.
+  const std::size_t pass = plan.pass_index("terrain_collision");
+  cpu.set_state(input);
+  cpu.run_passes(0, pass);
+  input = cpu.get_state();
+  auto vk = validated_vulkan(plan);
+  cpu.set_state(input);
+  vk->set_state(input);
+  cpu.run_passes(pass, pass + 1);
+  vk->run_passes(pass, pass + 1);
+  const State ref = cpu.get_state(), got = vk->get_state();
+  std::size_t collided = 0;
+  for (std::size_t i = 0; i < ref.particles.size(); ++i) collided += ref.particles[i].position != input.particles[i].position;
+  INFO(collided << " of " << ref.particles.size() << " particles collided in this step");
+  CHECK(collided > 10);
+  // Float heights and positions: the crossing moves by the float rounding of the search
+  // (1e-7 m) amplified where the map is steep; positions within 1e-5 m, velocities within 1e-4
+  // of the largest speed, except particles whose search took a different branch at a sample
+  // within rounding of the surface, allowed up to 1%.
+  std::size_t far = 0;
+  double vmax = 0.0;
+  for (const auto& p : ref.particles) vmax = std::max(vmax, glm::length(p.velocity));
+  for (std::size_t i = 0; i < ref.particles.size(); ++i) {
+    const bool close = glm::length(ref.particles[i].position - got.particles[i].position) <= 1e-5 &&
+                       glm::length(ref.particles[i].velocity - got.particles[i].velocity) <= 1e-4 * vmax;
+    far += !close;
+  }
+  INFO(far << " particles differ beyond the tolerance");
+  CHECK(far <= ref.particles.size() / 100);
+  CHECK(below(plan.terrain, got.particles, 1e-6) == 0);
+  require_no_validation_messages(*vk);
+}
