@@ -5,6 +5,7 @@ add_library(fluid_core STATIC
   src/state.cpp
   src/cpu_backend.cpp
   src/collision.cpp
+  src/emitters.cpp
   src/compare.cpp
   src/outputs.cpp
   src/terrain.cpp)

@@ -11,10 +11,11 @@ layout(std430, binding = FLUID_SLOT_CELL_COUNT) readonly buffer CellCount { uint
 layout(std430, binding = FLUID_SLOT_CELL_START) readonly buffer CellStart { uint cell_start[]; };
 layout(std430, binding = FLUID_SLOT_DENSITY) writeonly buffer Density { float density[]; };
 layout(std430, binding = FLUID_SLOT_PRESSURE) writeonly buffer Pressure { float pressure[]; };
+layout(std430, binding = FLUID_SLOT_STEP) readonly buffer Step { StepState step; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   vec3 xi = sorted[i].position;
   ivec3 ci = cell_coord(xi);
   float inv_h2 = P.inv_h * P.inv_h;

@@ -21,7 +21,7 @@ shared float s_accel[FLUID_GROUP_PARTICLES];
 void main() {
   uint i = gl_GlobalInvocationID.x, lid = gl_LocalInvocationID.x;
   float speed = 0.0, amag = 0.0;
-  if (i < P.n_particles) {
+  if (i < step.n_active) {
     vec3 xi = sorted[i].position, vi = sorted[i].velocity;
     float rho_i = density[i], p_i = pressure[i];
     vec3 fp = vec3(0.0), fv = vec3(0.0);

@@ -8,10 +8,11 @@ layout(std430, binding = FLUID_SLOT_PARTICLES) readonly buffer Particles { Parti
 layout(std430, binding = FLUID_SLOT_CELL_OF) writeonly buffer CellOf { uint cell_of[]; };
 layout(std430, binding = FLUID_SLOT_RANK) writeonly buffer Rank { uint rank[]; };
 layout(std430, binding = FLUID_SLOT_CELL_COUNT) buffer CellCount { uint cell_count[]; };
+layout(std430, binding = FLUID_SLOT_STEP) readonly buffer Step { StepState step; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   uint c = cell_linear(cell_coord(particles[i].position));
   cell_of[i] = c;
   rank[i] = atomicAdd(cell_count[c], 1u);

@@ -8,9 +8,10 @@ layout(std430, binding = FLUID_SLOT_CELL_OF) readonly buffer CellOf { uint cell_
 layout(std430, binding = FLUID_SLOT_RANK) readonly buffer Rank { uint rank[]; };
 layout(std430, binding = FLUID_SLOT_CELL_START) readonly buffer CellStart { uint cell_start[]; };
 layout(std430, binding = FLUID_SLOT_SORTED) writeonly buffer Sorted { Particle sorted[]; };
+layout(std430, binding = FLUID_SLOT_STEP) readonly buffer Step { StepState step; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   sorted[cell_start[cell_of[i]] + rank[i]] = particles[i];
 }

@@ -11,7 +11,7 @@ layout(std430, binding = FLUID_SLOT_PARTICLES) writeonly buffer Particles { Part
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   Particle p = sorted[i];
   p.velocity += accel[i].xyz * step.dt;
   p.position += p.velocity * step.dt;

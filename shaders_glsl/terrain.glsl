@@ -36,5 +36,8 @@ vec3 terrain_normal(vec2 p) {
   return normalize(mix(a, b, f.y));
 }
 
-// Height above the terrain (negative: below).
-float terrain_clearance(vec3 x) { return x.y - terrain_height(x.xz); }
+// Height above the contact surface, the terrain raised by half the lift terrain_eps (negative:
+// in contact). Corrected particles go to terrain + terrain_eps, so the half left over absorbs the
+// float rounding of a height test: no particle the device left alone is below the terrain even
+// in double precision.
+float terrain_clearance(vec3 x) { return x.y - terrain_height(x.xz) - 0.5 * P.terrain_eps; }

@@ -15,11 +15,12 @@ layout(std430, binding = FLUID_SLOT_SORTED) readonly buffer Sorted { Particle so
 layout(std430, binding = FLUID_SLOT_PARTICLES) buffer Particles { Particle particles[]; };
 layout(std430, binding = FLUID_SLOT_HEIGHTS) readonly buffer Heights { float heights[]; };
 layout(std430, binding = FLUID_SLOT_NORMALS) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = FLUID_SLOT_STEP) readonly buffer Step { StepState step; };
 #include "terrain.glsl"
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   vec3 a = sorted[i].position, b = particles[i].position, v = particles[i].velocity;
   if (terrain_clearance(b) >= 0.0) return;
   float c = P.collision_c;

@@ -5,10 +5,11 @@
 #include "common.glsl"
 layout(local_size_x = FLUID_GROUP_PARTICLES) in;
 layout(std430, binding = FLUID_SLOT_PARTICLES) buffer Particles { Particle particles[]; };
+layout(std430, binding = FLUID_SLOT_STEP) readonly buffer Step { StepState step; };
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= P.n_particles) return;
+  if (i >= step.n_active) return;
   vec3 x = particles[i].position, v = particles[i].velocity;
   vec3 lo = P.domain_min.xyz, hi = P.domain_max.xyz;
   float c = P.collision_c;

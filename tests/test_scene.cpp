@@ -189,6 +189,12 @@ TEST_CASE("missing required fields are named", "[scene]") {
     j.erase(key);
     REQUIRE_THROWS_WITH(parse(j), Contains(key) && Contains("missing"));
   }
+  // Blocks are optional when emitters supply the liquid.
+  json e = full_scene();
+  e.erase("blocks");
+  e["emitters"] = json::parse(R"([{"position": [0.5, 0.4, 0.2], "direction": [0, -1, 0], "speed": 1, "radius": 0.04,
+                                   "rate": 500}])");
+  CHECK(parse(e).blocks.empty());
   json j = full_scene();
   j["time"].erase("duration");
   REQUIRE_THROWS_WITH(parse(j), Contains("time.duration") && Contains("missing"));

@@ -15,6 +15,11 @@ struct BackendOptions {
 };
 
 std::vector<std::string> backend_names();
+
+// The height map of the scene's terrain for a run on `backend`: a mesh with "render": "gpu"
+// is rendered by the Vulkan graphics pipeline (as the paper does) when the backend is a Vulkan
+// one; everything else is built on the CPU (build_height_field). Empty without a terrain.
+HeightField terrain_for(const Scene& scene, const std::string& backend, const BackendOptions& options = {});
 // Throws std::invalid_argument naming the allowed backends for an unknown name, and the
 // backend's own errors (e.g. NoVulkanDeviceError) when it cannot start.
 std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, const BackendOptions& options = {});

@@ -1,5 +1,7 @@
 #include "runner.h"
 
+#include "fluid/emitters.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -51,12 +53,14 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   summary.backend = backend.name();
   summary.device = backend.device_name();
   summary.particles = plan.n_particles;
+  summary.capacity = plan.n_particles;
 
   std::uint64_t output_index = 0;
   // One output: a stats row and (if asked) a PLY; a non-finite particle stops the run after it
   // is written, so the outputs show the state that failed.
   const auto output = [&](const Snapshot& snap, std::uint64_t step, double t, double dt) {
     const StatsRow row = compute_stats(snap, mass, step, t, dt, &plan.terrain, scene.domain.min.y);
+    summary.particles = snap.particles.size();
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
     summary.nan_count = row.nan_count;
     if (csv) csv->write(row);
@@ -70,11 +74,17 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       blow_up(step, t, std::to_string(row.nan_count) + " particles have a non-finite position or velocity");
   };
 
+  // Emitters release their particles into the unused capacity, the same ones on every backend.
+  EmitterSchedule emitters(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
+  backend.emit(emitters.due(0.0));
+
   // The output at t = 0 needs densities: run the grid and density passes once on the initial
   // state (they change nothing the step depends on) and output the sorted particles.
   backend.run_passes(0, plan.pass_index("density") + 1);
   {
     State s = backend.get_state();
+    const std::size_t live = s.step.n_active;
+    s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
     output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, 0, 0.0, 0.0);
   }
   backend.reset_timings();
@@ -96,6 +106,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     return fixed_dt ? step < fixed_steps : t < end_time * (1.0 - 1e-9);
   };
   while (more()) {
+    if (step > 0) backend.emit(emitters.due(t));
     const StepScalars s = backend.step();
     ++step;
     if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||

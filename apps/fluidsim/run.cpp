@@ -40,7 +40,7 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
                 std::optional<double> time, const std::string& out_dir, bool validation, int device) {
   try {
     const Scene scene = load_scene(scene_path);
-    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
+    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()), terrain_for(scene, backend_name, {validation, device}));
     auto backend = make_backend(backend_name, plan, {validation, device});
     backend->set_state(initial_state(seed_particles(scene)));
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <bit>
 #include <cstring>
 #include <mutex>
@@ -81,6 +82,7 @@ struct VulkanBackend::Impl {
   VkQueryPool queries = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
   bool lost = false;  // a submission timed out or the device was lost
+  std::uint32_t n_active = 0;  // host mirror of StepState::n_active
 
   std::array<Buffer, kBufferIdCount> buffers{};
   Buffer staging;   // host-visible, as large as the largest buffer
@@ -524,12 +526,16 @@ struct VulkanBackend::Impl {
 
   // ---- transfers --------------------------------------------------------------------------------
 
-  void upload(BufferId id, const std::vector<std::byte>& bytes) {
+  void upload(BufferId id, const std::vector<std::byte>& bytes, VkDeviceSize offset = 0,
+              const std::uint32_t* n_active_update = nullptr) {
     if (bytes.empty()) return;
     std::memcpy(staging.mapped, bytes.data(), bytes.size());
     run_once([&](VkCommandBuffer cmd) {
-      VkBufferCopy region{0, 0, bytes.size()};
+      VkBufferCopy region{0, offset, bytes.size()};
       vkCmdCopyBuffer(cmd, staging.buffer, buf(id).buffer, 1, &region);
+      if (n_active_update)
+        vkCmdUpdateBuffer(cmd, buf(BufferId::Step).buffer, offsetof(gpu::StepState, n_active), sizeof(std::uint32_t),
+                          n_active_update);
       // Visible to the passes and to a later readback copy alike.
       compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
@@ -556,7 +562,26 @@ struct VulkanBackend::Impl {
   }
 
   void set_state(const State& s) {
+    if (s.particles.size() > plan.n_particles || s.step.n_active > s.particles.size())
+      throw std::invalid_argument("set_state: " + std::to_string(s.particles.size()) + " particles (" +
+                                  std::to_string(s.step.n_active) + " live) for a capacity of " +
+                                  std::to_string(plan.n_particles));
     for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
+    n_active = s.step.n_active;
+  }
+
+  void emit(const std::vector<Particle>& fresh) {
+    if (fresh.empty()) return;
+    if (n_active + fresh.size() > plan.n_particles)
+      throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +
+                              std::to_string(plan.n_particles) + " (" + std::to_string(n_active) + " live)");
+    State s;
+    s.particles = fresh;
+    std::vector<std::byte> bytes = pack_buffer(plan, s, BufferId::Particles);
+    bytes.resize(fresh.size() * sizeof(gpu::Particle));
+    const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
+    upload(BufferId::Particles, bytes, static_cast<VkDeviceSize>(n_active) * sizeof(gpu::Particle), &after);
+    n_active = after;
   }
 
   StepScalars last_step() const {
@@ -590,8 +615,12 @@ Snapshot VulkanBackend::snapshot() {
   State s;
   for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
     unpack_buffer(impl_->plan, id, impl_->download(id), s);
+  const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
+  s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
   return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
 }
+
+void VulkanBackend::emit(const std::vector<Particle>& fresh) { impl_->emit(fresh); }
 
 void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
   end = std::min(end, impl_->plan.passes.size());

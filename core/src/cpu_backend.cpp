@@ -46,7 +46,13 @@ std::string CpuBackend::device_name() const {
 void CpuBackend::set_state(const State& s) {
   state_ = s;
   const std::size_t n = plan_.n_particles, cells = plan_.grid.cells();
-  fit(state_.particles, n, "particles");
+  if (state_.particles.size() > n)
+    throw std::invalid_argument("set_state: " + std::to_string(state_.particles.size()) +
+                                " particles exceed the plan's capacity of " + std::to_string(n));
+  if (state_.step.n_active > state_.particles.size())
+    throw std::invalid_argument("set_state: n_active " + std::to_string(state_.step.n_active) +
+                                " exceeds the particles given");
+  state_.particles.resize(n);  // unused slots wait for emitters
   fit(state_.sorted, n, "sorted");
   fit(state_.cell_of, n, "cell_of");
   fit(state_.rank, n, "rank");
@@ -59,7 +65,20 @@ void CpuBackend::set_state(const State& s) {
 }
 
 Snapshot CpuBackend::snapshot() {
-  return {state_.particles, state_.density, state_.pressure, state_.step};
+  const auto live = static_cast<std::ptrdiff_t>(state_.step.n_active);
+  return {{state_.particles.begin(), state_.particles.begin() + live},
+          {state_.density.begin(), state_.density.begin() + live},
+          {state_.pressure.begin(), state_.pressure.begin() + live},
+          state_.step};
+}
+
+void CpuBackend::emit(const std::vector<Particle>& fresh) {
+  if (state_.step.n_active + fresh.size() > state_.particles.size())
+    throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +
+                            std::to_string(state_.particles.size()) + " (" + std::to_string(state_.step.n_active) +
+                            " live)");
+  std::copy(fresh.begin(), fresh.end(), state_.particles.begin() + state_.step.n_active);
+  state_.step.n_active += static_cast<std::uint32_t>(fresh.size());
 }
 
 void CpuBackend::reset_timings() {
@@ -119,7 +138,7 @@ void CpuBackend::grid_clear() {
 }
 
 void CpuBackend::grid_count() {
-  for (std::size_t i = 0; i < state_.particles.size(); ++i) {
+  for (std::size_t i = 0; i < state_.step.n_active; ++i) {
     const std::uint32_t c = cell_index(state_.particles[i].position);
     state_.cell_of[i] = c;
     state_.rank[i] = state_.cell_count[c]++;
@@ -153,7 +172,7 @@ void CpuBackend::scan_add() {
 }
 
 void CpuBackend::grid_scatter() {
-  for (std::size_t i = 0; i < state_.particles.size(); ++i)
+  for (std::size_t i = 0; i < state_.step.n_active; ++i)
     state_.sorted[state_.cell_start[state_.cell_of[i]] + state_.rank[i]] = state_.particles[i];
 }
 
@@ -183,7 +202,7 @@ void CpuBackend::for_neighbours(const glm::dvec3& x, F&& f) const {
 void CpuBackend::density() {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), m = sc.particle_mass(), beta = sc.wall_scale();
-  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     const glm::dvec3 xi = state_.sorted[i].position;
@@ -206,7 +225,7 @@ void CpuBackend::density() {
 void CpuBackend::forces() {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity, beta = sc.wall_scale();
-  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
   double max_speed = 0.0, max_accel = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed, max_accel)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -259,7 +278,7 @@ void CpuBackend::timestep() {
 // Semi-implicit (symplectic) Euler: v += a dt, then x += v dt; the result keeps the cell order.
 void CpuBackend::integrate() {
   const double dt = state_.step.dt;
-  const auto n = static_cast<std::int64_t>(state_.sorted.size());
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     Particle p = state_.sorted[i];
@@ -275,7 +294,8 @@ void CpuBackend::wall_collision() {
   const Scene& sc = plan_.scene;
   const double c = sc.collision_coefficient;
   const glm::dvec3 lo = sc.domain.min, hi = sc.domain.max;
-  for (Particle& p : state_.particles) {
+  for (std::size_t i = 0; i < state_.step.n_active; ++i) {
+    Particle& p = state_.particles[i];
     for (int a = 0; a < 3; ++a) {
       if (p.position[a] < lo[a]) {
         p.position[a] += c * (lo[a] - p.position[a]);
@@ -297,7 +317,7 @@ void CpuBackend::terrain_collision() {
   const double tau = std::min(plan_.terrain.texel().x, plan_.terrain.texel().y);
   const TerrainCollision k{kTerrainStepTexels * tau, kTerrainToleranceTexels * tau, plan_.params.terrain_eps,
                            sc.collision_coefficient, sc.domain};
-  const auto n = static_cast<std::int64_t>(state_.particles.size());
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::int64_t i = 0; i < n; ++i)
     collide_with_terrain(plan_.terrain, k, state_.sorted[i].position, state_.particles[i]);

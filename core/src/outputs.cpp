@@ -259,6 +259,7 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["pass_ms"] = std::move(passes);
   j["max_speed"] = s.max_speed;
   j["nan_count"] = s.nan_count;
+  j["capacity"] = s.capacity;
   const std::string text = j.dump(2) + "\n";
   write_atomically(path, std::ios::openmode{}, [&](std::ofstream& out) {
     out.write(text.data(), static_cast<std::streamsize>(text.size()));

@@ -215,7 +215,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
      "zero the per-cell counts and the step maxima"},
     {"grid_count", ShaderId::GridCount, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), w(FLUID_SLOT_CELL_OF, B::CellOf),
-      w(FLUID_SLOT_RANK, B::Rank), w(FLUID_SLOT_CELL_COUNT, B::CellCount)},
+      w(FLUID_SLOT_RANK, B::Rank), w(FLUID_SLOT_CELL_COUNT, B::CellCount), r(FLUID_SLOT_STEP, B::Step)},
      "cell of each particle; atomic count per cell gives its rank within the cell"},
     {"scan_local", ShaderId::ScanLocal, S, D::ScanBlocks,
      {u(B::Params), r(FLUID_SLOT_CELL_COUNT, B::CellCount), w(FLUID_SLOT_CELL_START, B::CellStart),
@@ -229,12 +229,14 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
      "add each block's offset: cell_start = first particle of each cell"},
     {"grid_scatter", ShaderId::GridScatter, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_CELL_OF, B::CellOf),
-      r(FLUID_SLOT_RANK, B::Rank), r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_SORTED, B::Sorted)},
+      r(FLUID_SLOT_RANK, B::Rank), r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_SORTED, B::Sorted),
+      r(FLUID_SLOT_STEP, B::Step)},
      "reorder particles by cell for locality of the neighbour loops"},
     // SPH (METHOD.md §1).
     {"density", ShaderId::Density, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-      r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_DENSITY, B::Density), w(FLUID_SLOT_PRESSURE, B::Pressure)},
+      r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_DENSITY, B::Density), w(FLUID_SLOT_PRESSURE, B::Pressure),
+      r(FLUID_SLOT_STEP, B::Step)},
      "rho_i = sum_j m W_poly6; p_i = k (rho_i - rho_0), eq. (12)"},
     {"forces", ShaderId::Forces, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
@@ -249,14 +251,14 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       w(FLUID_SLOT_PARTICLES, B::Particles)},
      "semi-implicit Euler: v += a dt, x += v dt"},
     {"wall_collision", ShaderId::WallCollision, P, D::Particles,
-     {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles)},
+     {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step)},
      "reflection off the domain walls with coefficient c (METHOD.md §2)"},
   };
   if (has_terrain)
     plan.passes.push_back(
         {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,
          {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), w(FLUID_SLOT_PARTICLES, B::Particles),
-          r(FLUID_SLOT_HEIGHTS, B::Heights), r(FLUID_SLOT_NORMALS, B::Normals)},
+          r(FLUID_SLOT_HEIGHTS, B::Heights), r(FLUID_SLOT_NORMALS, B::Normals), r(FLUID_SLOT_STEP, B::Step)},
          "linear search along A -> B, bisection to the crossing C, reflection with c (METHOD.md §2)"});
   // clang-format on
   return plan;

@@ -440,8 +440,9 @@ void validate_in(const Scene& s, const Ctx& c) {
       std::any_of(s.name.begin(), s.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
     c.fail("name", "'" + s.name + "' is not allowed; a name is a plain folder name (no '/', '\\', '.' or '..')");
 
-  if (s.blocks.empty())
-    c.fail("blocks", "the scene has no particles: 'blocks' must list at least one box {\"min\": [..], \"max\": [..]}");
+  if (s.blocks.empty() && s.emitters.empty())
+    c.fail("blocks", "the scene has no particles: 'blocks' must list at least one box {\"min\": [..], \"max\": [..]}, "
+                     "or 'emitters' at least one emitter");
 
   const double sp = f.spacing;
   double total = 0.0;
@@ -631,10 +632,12 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_bool(c, f, "fluid", "clamp_negative_pressure", s.fluid.clamp_negative_pressure);
   }
 
-  {
-    const json& b = require(c, root, "", "blocks", "an array of boxes");
+  if (const json* bp = find(root, "blocks")) {  // optional when emitters supply the liquid
+    const json& b = *bp;
     if (!b.is_array()) c.fail("blocks", "expected an array of boxes, got " + got(b));
     for (std::size_t i = 0; i < b.size(); ++i) s.blocks.push_back(parse_box(c, b[i], "blocks[" + std::to_string(i) + "]"));
+  } else if (!find(root, "emitters")) {
+    c.fail("blocks", "missing: the scene has no particles; give 'blocks' (boxes filled with liquid) or 'emitters'");
   }
 
   {

@@ -6,11 +6,13 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace fluid {
 
 State initial_state(std::vector<Particle> particles) {
   State s;
+  s.step.n_active = static_cast<std::uint32_t>(particles.size());
   s.particles = std::move(particles);
   return s;
 }
@@ -31,7 +33,7 @@ Particle from_gpu(const gpu::Particle& p) {
 template <class Dev, class Host, class F>
 void pack(std::vector<std::byte>& out, const std::vector<Host>& v, F&& conv) {
   if (v.empty()) return;  // already zero-filled
-  if (v.size() * sizeof(Dev) != out.size())
+  if (v.size() * sizeof(Dev) > out.size() || (!std::is_same_v<Host, Particle> && v.size() * sizeof(Dev) != out.size()))
     throw std::invalid_argument("pack_buffer: state array of " + std::to_string(v.size()) +
                                 " elements does not match the plan's buffer of " +
                                 std::to_string(out.size() / sizeof(Dev)));
@@ -85,7 +87,7 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
     case BufferId::Step: {
       const gpu::StepState st{std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_speed)),
                               std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_accel)),
-                              static_cast<float>(s.step.dt), 0u};
+                              static_cast<float>(s.step.dt), s.step.n_active};
       std::memcpy(out.data(), &st, sizeof(st));
       break;
     }
@@ -119,7 +121,7 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
     case BufferId::Step: {
       gpu::StepState st;
       std::memcpy(&st, in.data(), sizeof(st));
-      s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
+      s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt, st.n_active};
       break;
     }
     default: unpack<std::uint32_t>(in, *uint_array(s, id), same_u32); break;

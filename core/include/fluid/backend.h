@@ -42,6 +42,10 @@ class Backend {
   // Read back only what the outputs need.
   virtual Snapshot snapshot() = 0;
 
+  // Append particles to the live ones (an emitter's output), in slots [n_active, n_active + k).
+  // Throws std::length_error beyond the plan's capacity.
+  virtual void emit(const std::vector<Particle>& fresh) = 0;
+
   // Run passes [begin, end) of the plan once, in order.
   virtual void run_passes(std::size_t begin, std::size_t end) = 0;
   // One full time step; returns its scalars (the dt it used, the maxima of |v| and |a|; a

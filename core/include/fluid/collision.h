@@ -18,8 +18,9 @@ struct TerrainCollision {
   Box domain;              // the result is kept inside it in x and z
 };
 
-// Height of x above the map (negative: below).
-double terrain_clearance(const HeightField& f, const glm::dvec3& x);
+// Height of x above the map (negative: below), less `contact`: the collision surface is the map
+// raised by half the lift eps (see shaders_glsl/terrain.glsl for why).
+double terrain_clearance(const HeightField& f, const glm::dvec3& x, double contact = 0.0);
 
 // The crossing of A -> B (A above the map, B below) that a particle moving from A meets first:
 // a linear search with samples at most `step` apart horizontally (along the segment that is
@@ -27,10 +28,11 @@ double terrain_clearance(const HeightField& f, const glm::dvec3& x);
 // motion) finds the first straddling pair, then bisection narrows it to `tolerance`. Returns
 // the pair's above-side point C.
 glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step,
-                         double tolerance);
+                         double tolerance, double contact = 0.0);
 
 // Bisection between A and B alone (no linear search): what the paper warns against, for tests.
-glm::dvec3 bisect_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double tolerance);
+glm::dvec3 bisect_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double tolerance,
+                           double contact = 0.0);
 
 // The whole response for a particle that moved from `a` to p.position: nothing if it ends above
 // the map; else D = B + c ((C - B) . n) n, v' = v - c (v . n) n (when v . n < 0) with n the

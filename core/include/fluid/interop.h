@@ -110,7 +110,7 @@ struct StepState {
   uint max_speed_bits;  // max |v| over particles, as float bits (non-negative floats order as uints)
   uint max_accel_bits;  // max |a|, likewise
   float dt;             // the step's dt, written by the time-step pass
-  uint pad0;
+  uint n_active;        // particles [0, n_active) are live; the rest of the capacity waits for emitters
 };
 
 struct Particle {

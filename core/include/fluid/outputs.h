@@ -52,7 +52,8 @@ struct RunSummary {
   std::string scene;
   std::string backend;
   std::string device;
-  std::uint64_t particles = 0;
+  std::uint64_t particles = 0;   // live at the end
+  std::uint64_t capacity = 0;    // the plan's particle slots (seeded + emitted)
   std::uint64_t steps = 0;
   double simulated_time = 0.0;  // s
   double wall_time = 0.0;       // s, the stepping loop including outputs

@@ -1,0 +1,36 @@
+// emitters.h - when and where emitters release particles: a deterministic schedule that every
+// backend is fed from, so that all of them receive exactly the same particles.
+#pragma once
+
+#include "fluid/scene.h"
+#include "fluid/state.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace fluid {
+
+// Each emitter releases particle k at t_k = start + k / rate (k < ceil(rate (min(stop, duration)
+// - start)), the count Scene::capacity() reserves), at the k-th point (cyclically) of a square
+// lattice of the particle spacing over its disc, moving at `speed` along `direction`. Released
+// late (at the first step at or after t_k), a particle is placed where the stream has carried it
+// by then. A stream at rest density needs rate ~ speed * pi radius^2 / spacing^3.
+class EmitterSchedule {
+ public:
+  EmitterSchedule(const Scene& scene, std::uint32_t first_id);
+  // The particles due by time t that have not been released yet.
+  std::vector<Particle> due(double t);
+  std::uint64_t total() const;     // all the particles the emitters will release
+  std::uint64_t released() const;  // so far
+
+ private:
+  struct Stream {
+    Emitter e;
+    std::vector<glm::dvec3> disc;  // lattice offsets over the disc
+    std::uint64_t total = 0, released = 0;
+  };
+  std::vector<Stream> streams_;
+  std::uint32_t next_id_;
+};
+
+}  // namespace fluid
