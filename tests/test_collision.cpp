@@ -290,3 +290,9 @@ TEST_CASE("terrain collision on Vulkan matches the CPU reference on a mid-run st
   CHECK(below(plan.terrain, got.particles, 1e-6) == 0);
   require_no_validation_messages(*vk);
 }
+
+TEST_CASE("a terrain that rises through the top of the domain is an error", "[collision]") {
+  Scene s = terrain_scene({plane(0.1)}, {16, 8});
+  s.terrain.shapes[0].height = 1.2;  // the domain is 1 m high
+  REQUIRE_THROWS_WITH(build_plan(s, 1), Catch::Contains("terrain") && Catch::Contains("domain.max.y"));
+}

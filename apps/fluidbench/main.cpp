@@ -28,7 +28,7 @@ namespace {
 
 // A block of nx * ny * nz particles, the count split over the axes as evenly as possible
 // (y twice x for a column): exact for powers of two, the nearest lattice otherwise.
-Scene bench_scene(std::uint32_t particles) {
+Scene bench_scene(std::uint32_t particles, bool terrain) {
   const double s = 0.02;
   const double a = std::cbrt(particles / 2.0);
   auto nx = static_cast<std::uint32_t>(std::max(1.0, std::round(a)));
@@ -40,10 +40,27 @@ Scene bench_scene(std::uint32_t particles) {
     nx = 1u << e[0], ny = 1u << e[1], nz = 1u << e[2];
   }
   Scene sc;
-  sc.name = "bench_" + std::to_string(particles);
+  sc.name = "bench_" + std::to_string(particles) + (terrain ? "_terrain" : "");
   const glm::dvec3 block(nx * s, ny * s, nz * s);
-  sc.domain = {{0.0, 0.0, 0.0}, {3.0 * block.x, 1.5 * block.y, block.z}};
-  sc.blocks = {{{0.0, 0.0, 0.0}, block}};
+  // With terrain, the block starts 0.1 m up, over a rough floor (a plane at 0.05 m plus noise
+  // of 4 cm at a 5 cm wavelength) on a 4 mm height map.
+  const double lift = terrain ? 0.1 : 0.0;
+  sc.domain = {{0.0, 0.0, 0.0}, {3.0 * block.x, 1.5 * block.y + lift, block.z}};
+  sc.blocks = {{{0.0, lift, 0.0}, block + glm::dvec3(0.0, lift, 0.0)}};
+  if (terrain) {
+    sc.terrain.source = TerrainSource::Shapes;
+    sc.terrain.min = {0.0, 0.0};
+    sc.terrain.max = {sc.domain.max.x, sc.domain.max.z};
+    sc.terrain.resolution = {static_cast<unsigned>(std::ceil(sc.domain.max.x / 0.004)),
+                             static_cast<unsigned>(std::ceil(sc.domain.max.z / 0.004))};
+    TerrainShape plane, noise;
+    plane.type = ShapeType::Plane;
+    plane.height = 0.05;
+    noise.type = ShapeType::Noise;
+    noise.amplitude = 0.04;
+    noise.wavelength = 0.05;
+    sc.terrain.shapes = {plane, noise};
+  }
   sc.fluid.spacing = s;
   sc.fluid.stiffness = 1000.0;
   sc.fluid.viscosity = 0.2;
@@ -115,7 +132,7 @@ int main(int argc, char** argv) {
   std::vector<std::uint32_t> counts{16384, 65536};
   int steps = 10, repeat = 3, warmup = 20, compare_steps = 300;
   std::string out = "out/bench";
-  bool no_compare = false;
+  bool no_compare = false, terrain = false;
   app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
   app.add_option("--particles", counts, "particle counts")->delimiter(',')->check(CLI::Range(1u, 1u << 24));
   app.add_option("--steps", steps, "steps per timed repeat")->check(CLI::Range(1, 100000));
@@ -125,6 +142,7 @@ int main(int argc, char** argv) {
   app.add_option("--compare-steps", compare_steps, "CPU steps before the per-pass comparison")
       ->check(CLI::Range(0, 100000));
   app.add_flag("--no-compare", no_compare, "skip the per-pass Vulkan vs CPU comparison");
+  app.add_flag("--terrain", terrain, "put a rough height-map floor under the block (adds the terrain pass)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -132,7 +150,7 @@ int main(int argc, char** argv) {
     for (auto n : counts)
       for (const auto& b : backends) {
         std::fprintf(stderr, "measuring %s at %u particles...\n", b.c_str(), n);
-        rows.push_back(measure(b, bench_scene(n), warmup, steps, repeat));
+        rows.push_back(measure(b, bench_scene(n, terrain), warmup, steps, repeat));
       }
 
     std::ostringstream md;
@@ -169,7 +187,7 @@ int main(int argc, char** argv) {
     if (!no_compare && std::find(backends.begin(), backends.end(), "vulkan") != backends.end()) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
       std::fprintf(stderr, "comparing Vulkan with the CPU reference pass by pass at %u particles...\n", n);
-      const Scene sc = bench_scene(n);
+      const Scene sc = bench_scene(n, terrain);
       md << "\nVulkan against the CPU reference, each pass once on the same state after " << compare_steps
          << " CPU steps (" << n << " particles). scale: the largest |reference| value, except pressure: "
             "k rho_0 (the pressure of a 100% compression).\n\n"

@@ -179,6 +179,12 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   plan.n_particles = n_particles;
   plan.params = make_params(scene, plan.grid, n_particles);
   plan.terrain = std::move(terrain);
+  if (!plan.terrain.empty()) {
+    const double top = *std::max_element(plan.terrain.height.begin(), plan.terrain.height.end());
+    if (!(top < scene.domain.max.y))  // also catches NaN heights
+      throw SceneError("terrain: the height map rises to " + std::to_string(top) + " m, at or above domain.max.y = " +
+                       std::to_string(scene.domain.max.y) + " m; raise the domain or lower the terrain");
+  }
   set_terrain_params(plan.params, plan.terrain);
   const bool has_terrain = !plan.terrain.empty();
 
