@@ -6,5 +6,5 @@ fluid_embed_spirv(
   SOURCES
     grid_clear.comp grid_count.comp scan_local.comp scan_blocks.comp scan_add.comp
     grid_scatter.comp density.comp forces.comp timestep.comp integrate.comp wall_collision.comp
-    terrain_collision.comp)
+    terrain_collision.comp density_terrain.comp forces_terrain.comp)
 add_subdirectory(render)

@@ -41,3 +41,13 @@ vec3 terrain_normal(vec2 p) {
 // float rounding of a height test: no particle the device left alone is below the terrain even
 // in double precision.
 float terrain_clearance(vec3 x) { return x.y - terrain_height(x.xz) - 0.5 * P.terrain_eps; }
+
+// The ground's share of a particle's density, as the box walls' (common.glsl, wall_share): the
+// map's local plane at distance d = (y - H) n_y, treated as liquid at rest density beyond it.
+// Mirrors kernels::terrain_share.
+float terrain_share(vec3 x, out vec3 grad) {
+  vec3 n = terrain_normal(x.xz);
+  float d = max(x.y - terrain_height(x.xz), 0.0) * n.y;
+  grad = P.wall_scale * wall_slope(d) * n;
+  return P.wall_scale * wall_fraction(d);
+}

@@ -288,7 +288,48 @@ TEST_CASE("terrain collision on Vulkan matches the CPU reference on a mid-run st
   INFO(far << " particles differ beyond the tolerance");
   CHECK(far <= ref.particles.size() / 100);
   CHECK(below(plan.terrain, got.particles, 1e-6) == 0);
+
+  // Density and forces over the terrain (the variants that weigh the ground's share) on the same
+  // state, with test_vulkan.cpp's tolerances.
+  State before = cpu.get_state();
+  for (const char* name : {"density", "forces"}) {
+    const std::size_t i = plan.pass_index(name);
+    REQUIRE(plan.passes[i].shader == (i == plan.pass_index("density") ? ShaderId::DensityTerrain : ShaderId::ForcesTerrain));
+    cpu.set_state(before);
+    cpu.run_passes(0, i);
+    const State in = cpu.get_state();
+    vk->set_state(in);
+    cpu.run_passes(i, i + 1);
+    vk->run_passes(i, i + 1);
+    for (const FieldDiff& d : diff_pass_outputs(plan.passes[i], cpu.get_state(), vk->get_state())) {
+      INFO(name << ", " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale);
+      if (d.field == "density") CHECK(d.max_abs <= 1e-5 * e.scene.fluid.rest_density);
+      if (d.field == "pressure") CHECK(d.max_abs <= 1e-5 * e.scene.fluid.stiffness * e.scene.fluid.rest_density);
+      if (d.field == "accel") CHECK(d.max_abs <= 1e-4 * d.scale);
+    }
+  }
   require_no_validation_messages(*vk);
+}
+
+TEST_CASE("liquid resting on the terrain starts at rest density there too", "[collision][walls]") {
+  // A block seeded flush on a flat map at 0.1 m: the ground's share makes up for the missing
+  // neighbours below, as the box walls' does at their faces.
+  Scene s = terrain_scene({plane(0.1)}, {60, 30}, 1.0, 0.1);
+  const auto ps = seed_particles(s);
+  const Plan plan = build_plan(s, static_cast<std::uint32_t>(ps.size()));
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(ps));
+  cpu.run_passes(0, plan.pass_index("density") + 1);
+  const State st = cpu.get_state();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < st.sorted.size(); ++i) {
+    const glm::dvec3 x = st.sorted[i].position;
+    const bool bottom = x.y < 0.1 + s.h(), interior_xz = x.x > 0.1 + s.h() && x.x < 0.5 - s.h() &&
+                                                          x.z > 0.05 + s.h() && x.z < 0.25 - s.h();
+    if (bottom && interior_xz) worst = std::max(worst, std::abs(st.density[i] / s.fluid.rest_density - 1.0));
+  }
+  INFO("largest density error next to the ground: " << worst);
+  CHECK(worst < 0.005);
 }
 
 TEST_CASE("a terrain that rises through the top of the domain is an error", "[collision]") {

@@ -2,6 +2,7 @@
 #include "fluid/collision.h"
 
 #include "fluid/interop.h"
+#include "fluid/kernels.h"
 
 #include <glm/geometric.hpp>
 
@@ -48,6 +49,23 @@ glm::dvec3 bisect_crossing(const HeightField& f, const glm::dvec3& a, const glm:
   glm::dvec3 lo = a, hi = b;
   bisect(f, lo, hi, tolerance, contact);
   return lo;
+}
+
+double terrain_share(const HeightField& f, const glm::dvec3& x, double h, double beta, glm::dvec3* grad) {
+  const glm::dvec3 n = sample_normal(f, x.x, x.z);
+  const double d = std::max(x.y - sample_height(f, x.x, x.z), 0.0) * n.y;
+  if (grad) *grad = beta * kernels::wall_density_slope(d, h) * n;
+  return beta * kernels::wall_density_fraction(d, h);
+}
+
+double boundary_share(const Scene& scene, const HeightField& f, const glm::dvec3& x, double beta, glm::dvec3* grad) {
+  const double h = scene.h();
+  const double box = kernels::wall_share(x, scene.domain.min, scene.domain.max, h, beta, grad);
+  if (f.empty()) return box;
+  glm::dvec3 grad_t(0.0);
+  const double ground = terrain_share(f, x, h, beta, grad ? &grad_t : nullptr);
+  if (grad) *grad = *grad * (1.0 - ground) + (1.0 - box) * grad_t;
+  return 1.0 - (1.0 - box) * (1.0 - ground);
 }
 
 bool collide_with_terrain(const HeightField& f, const TerrainCollision& k, const glm::dvec3& a, Particle& p) {

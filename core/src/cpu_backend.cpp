@@ -108,8 +108,10 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::ScanBlocks: return scan_blocks();
     case ShaderId::ScanAdd: return scan_add();
     case ShaderId::GridScatter: return grid_scatter();
-    case ShaderId::Density: return density();
-    case ShaderId::Forces: return forces();
+    case ShaderId::Density:
+    case ShaderId::DensityTerrain: return density();
+    case ShaderId::Forces:
+    case ShaderId::ForcesTerrain: return forces();
     case ShaderId::Timestep: return timestep();
     case ShaderId::Integrate: return integrate();
     case ShaderId::WallCollision: return wall_collision();
@@ -211,8 +213,7 @@ void CpuBackend::density() {
       const glm::dvec3 r = xi - state_.sorted[j].position;
       rho += m * kernels::poly6(glm::dot(r, r), h);
     });
-    if (sc.wall_pressure)
-      rho += sc.fluid.rest_density * kernels::wall_share(xi, sc.domain.min, sc.domain.max, h, beta, nullptr);
+    if (sc.wall_pressure) rho += sc.fluid.rest_density * boundary_share(sc, plan_.terrain, xi, beta, nullptr);
     state_.density[i] = rho;
     const double excess = rho - sc.fluid.rest_density;
     state_.pressure[i] = sc.fluid.stiffness * (sc.fluid.clamp_negative_pressure ? std::max(excess, 0.0) : excess);
@@ -246,7 +247,7 @@ void CpuBackend::forces() {
       // The wall's share of rho_i, pushed on by p_i: -(p_i / rho_i) rho_0 grad(share) per unit
       // volume, so that a = -(p_i / rho_i^2) rho_0 grad(share).
       glm::dvec3 grad(0.0);
-      kernels::wall_share(pi.position, sc.domain.min, sc.domain.max, h, beta, &grad);
+      boundary_share(sc, plan_.terrain, pi.position, beta, &grad);
       fp -= p_i / rho_i * sc.fluid.rest_density * grad;
     }
     const glm::dvec3 a = (fp + fv) / rho_i + sc.gravity;

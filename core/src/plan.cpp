@@ -26,6 +26,8 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::Integrate: return "integrate";
     case ShaderId::WallCollision: return "wall_collision";
     case ShaderId::TerrainCollision: return "terrain_collision";
+    case ShaderId::DensityTerrain: return "density_terrain";
+    case ShaderId::ForcesTerrain: return "forces_terrain";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }
@@ -260,6 +262,17 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
      {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step)},
      "reflection off the domain walls with coefficient c (METHOD.md §2)"},
   };
+  // Over a terrain (with the walls' share on) density and forces also weigh the ground: the
+  // variant of their shaders that reads the height and normal maps.
+  if (has_terrain && scene.wall_pressure) {
+    for (PassDesc& p : plan.passes) {
+      if (p.shader != ShaderId::Density && p.shader != ShaderId::Forces) continue;
+      p.shader = p.shader == ShaderId::Density ? ShaderId::DensityTerrain : ShaderId::ForcesTerrain;
+      p.bindings.push_back(r(FLUID_SLOT_HEIGHTS, B::Heights));
+      p.bindings.push_back(r(FLUID_SLOT_NORMALS, B::Normals));
+      p.method += "; the ground's share of the density from the height map";
+    }
+  }
   if (has_terrain)
     plan.passes.push_back(
         {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,

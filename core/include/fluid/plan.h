@@ -55,8 +55,10 @@ enum class ShaderId : std::uint32_t {
   Integrate,
   WallCollision,
   TerrainCollision,
+  DensityTerrain,  // density and forces with the ground's share of the density (terrain.glsl)
+  ForcesTerrain,
 };
-inline constexpr std::size_t kShaderIdCount = 12;
+inline constexpr std::size_t kShaderIdCount = 14;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
