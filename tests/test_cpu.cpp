@@ -126,3 +126,17 @@ TEST_CASE("adaptive time step takes the smallest bound", "[cpu][timestep]") {
   viscous.run_passes(plan.pass_index("timestep"), plan.pass_index("timestep") + 1);
   CHECK(viscous.get_state().step.dt == Approx(kViscLambda * h * h * s.fluid.rest_density / 1e4));
 }
+
+TEST_CASE("emitting past the plan's capacity is an error, not an overflow", "[cpu][emitters]") {
+  const Scene s = unit_box_scene();
+  const auto ps = seed_particles(s);
+  CpuBackend cpu(build_plan(s, static_cast<std::uint32_t>(ps.size()) + 2));
+  cpu.set_state(initial_state(ps));
+  CHECK(cpu.snapshot().particles.size() == ps.size());
+  cpu.emit({{{0.5, 0.9, 0.5}, 1000, {0.0, -1.0, 0.0}}, {{0.52, 0.9, 0.5}, 1001, {0.0, -1.0, 0.0}}});
+  CHECK(cpu.snapshot().particles.size() == ps.size() + 2);
+  CHECK(cpu.snapshot().particles.back().id == 1001);
+  REQUIRE_THROWS_AS(cpu.emit({{{0.5, 0.8, 0.5}, 1002, {0.0, 0.0, 0.0}}}), std::length_error);
+  cpu.step();  // the emitted particles take part in the step
+  CHECK(cpu.get_state().step.n_active == ps.size() + 2);
+}
