@@ -8,7 +8,8 @@ add_library(fluid_core STATIC
   src/emitters.cpp
   src/compare.cpp
   src/outputs.cpp
-  src/terrain.cpp)
+  src/terrain.cpp
+  src/surface.cpp)
 target_include_directories(fluid_core PUBLIC include)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                       PNG::PNG tinyobjloader::tinyobjloader)

@@ -3,7 +3,7 @@ include(Catch)
 
 # CPU-only tests: scenes, outputs, kernels, the reference.
 add_executable(fluid_tests_core test_main.cpp test_scene.cpp test_outputs.cpp test_kernels.cpp test_cpu.cpp
-               test_terrain.cpp)
+               test_terrain.cpp test_surface.cpp)
 target_link_libraries(fluid_tests_core PRIVATE fluid_core Catch2::Catch2 nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(fluid_tests_core PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_core)

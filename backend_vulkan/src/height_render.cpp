@@ -12,6 +12,7 @@
 #include "fluid/height_render.h"
 
 #include "vk_check.h"
+#include "vk_instance.h"
 
 #include <algorithm>
 #include <array>
@@ -31,22 +32,12 @@ std::span<const std::uint32_t> render_spirv(std::string_view stem);
 
 namespace {
 
-constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
-const std::string kNoDeviceHint =
+constexpr const char* kNoDeviceHint =
     "; set \"render\": \"cpu\" in the scene's terrain.mesh for the CPU rasteriser, or install a Vulkan driver "
     "(on Debian, the package mesa-vulkan-drivers provides lavapipe, a software Vulkan device)";
 
-int device_preference(VkPhysicalDeviceType t) {
-  switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
-    default: return 0;
-  }
-}
 
 struct PushConstants {
   float scale[4];
@@ -63,11 +54,9 @@ struct Buffer {
 struct Context {
   VulkanOptions options;
   std::vector<std::string>* out_messages = nullptr;
-  std::mutex messages_mutex;
-  std::vector<std::string> messages;
-
+  vk::MessageLog log;  // before `vkinst`: its messenger writes here until destroyed
+  vk::Instance vkinst;
   VkInstance instance = VK_NULL_HANDLE;
-  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceFeatures features{};
@@ -117,80 +106,16 @@ struct Context {
       d.vkDestroyCommandPool(device, pool, nullptr);
       d.vkDestroyDevice(device, nullptr);
     }
-    if (messenger) vkDestroyDebugUtilsMessengerEXT(instance, messenger, nullptr);
-    if (instance) vkDestroyInstance(instance, nullptr);
+    vkinst.destroy();
     if (out_messages) {
-      std::lock_guard lock(messages_mutex);
+      const auto messages = log.copy();
       out_messages->insert(out_messages->end(), messages.begin(), messages.end());
     }
   }
 
-  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                   VkDebugUtilsMessageTypeFlagsEXT,
-                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                                   void* user) {
-    auto* self = static_cast<Context*>(user);
-    const char* level = severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "error" : "warning";
-    std::string msg = std::string("[validation ") + level + "] " + (data && data->pMessage ? data->pMessage : "");
-    std::fprintf(stderr, "%s\n", msg.c_str());
-    std::lock_guard lock(self->messages_mutex);
-    self->messages.push_back(std::move(msg));
-    return VK_FALSE;
-  }
-
   void create_instance() {
-    if (volkInitialize() != VK_SUCCESS)
-      throw NoVulkanDeviceError("no Vulkan loader found (libvulkan.so.1 could not be loaded)" + kNoDeviceHint);
-    std::vector<const char*> layers, extensions;
-    std::uint32_t n = 0;
-    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr));
-    std::vector<VkExtensionProperties> available(n);
-    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, available.data()));
-    VkInstanceCreateFlags flags = 0;
-    if (std::any_of(available.begin(), available.end(), [](const VkExtensionProperties& e) {
-          return std::strcmp(e.extensionName, VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME) == 0;
-        })) {
-      extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
-      flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
-    }
-    if (options.validation) {
-      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
-      std::vector<VkLayerProperties> lp(n);
-      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, lp.data()));
-      if (std::none_of(lp.begin(), lp.end(),
-                       [](const VkLayerProperties& l) { return std::strcmp(l.layerName, kValidationLayer) == 0; }))
-        throw VulkanError(std::string("validation was requested but ") + kValidationLayer +
-                          " is not installed (Debian package vulkan-validationlayers)");
-      layers.push_back(kValidationLayer);
-      extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-    }
-
-    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
-    app.pApplicationName = "fluidsim height map";
-    app.pEngineName = "fluid";
-    app.apiVersion = VK_API_VERSION_1_1;
-    VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    dbg.pfnUserCallback = &Context::on_message;
-    dbg.pUserData = this;
-
-    VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-    ci.pNext = options.validation ? &dbg : nullptr;  // also covers instance creation itself
-    ci.flags = flags;
-    ci.pApplicationInfo = &app;
-    ci.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
-    ci.ppEnabledLayerNames = layers.data();
-    ci.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
-    ci.ppEnabledExtensionNames = extensions.data();
-    const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
-    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
-      throw NoVulkanDeviceError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)" +
-                                kNoDeviceHint);
-    VK_CHECK(r);
-    volkLoadInstanceOnly(instance);  // loader trampolines: safe beside another live instance
-    if (options.validation) VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance, &dbg, nullptr, &messenger));
+    vkinst = vk::create_instance("fluidsim height map", options.validation, &log, kNoDeviceHint);
+    instance = vkinst.instance;
   }
 
   void pick_device() {
@@ -198,7 +123,7 @@ struct Context {
     VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
     std::vector<VkPhysicalDevice> devices(n);
     VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
-    if (devices.empty()) throw NoVulkanDeviceError("no Vulkan device found" + kNoDeviceHint);
+    if (devices.empty()) throw NoVulkanDeviceError(std::string("no Vulkan device found") + kNoDeviceHint);
     if (options.device_index >= static_cast<int>(devices.size()))
       throw NoVulkanDeviceError("Vulkan device index " + std::to_string(options.device_index) + " requested, but only " +
                                 std::to_string(devices.size()) + " device(s) exist");
@@ -213,8 +138,8 @@ struct Context {
       vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
       for (std::uint32_t q = 0; q < qn; ++q) {
         if (!(qf[q].queueFlags & VK_QUEUE_GRAPHICS_BIT)) continue;  // graphics implies transfer
-        if (device_preference(p.deviceType) > best_score) {
-          best_score = device_preference(p.deviceType);
+        if (vk::device_preference(p.deviceType) > best_score) {
+          best_score = vk::device_preference(p.deviceType);
           physical = devices[i];
           props = p;
           queue_family = q;
@@ -222,7 +147,7 @@ struct Context {
         break;
       }
     }
-    if (!physical) throw NoVulkanDeviceError("no Vulkan device has a graphics queue" + kNoDeviceHint);
+    if (!physical) throw NoVulkanDeviceError(std::string("no Vulkan device has a graphics queue") + kNoDeviceHint);
     vkGetPhysicalDeviceFeatures(physical, &features);
     vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
     depth_clamp = features.depthClamp == VK_TRUE;

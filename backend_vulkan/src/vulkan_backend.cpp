@@ -7,6 +7,7 @@
 
 #include "fluid/layout.h"
 #include "vk_check.h"
+#include "vk_instance.h"
 
 #include <algorithm>
 #include <array>
@@ -20,8 +21,6 @@ namespace fluid {
 
 namespace {
 
-constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
-
 const char* device_type_name(VkPhysicalDeviceType t) {
   switch (t) {
     case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
@@ -32,19 +31,7 @@ const char* device_type_name(VkPhysicalDeviceType t) {
   }
 }
 
-int device_preference(VkPhysicalDeviceType t) {
-  switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
-    default: return 0;
-  }
-}
 
-const std::string kNoDeviceHint =
-    "; run with --backend cpu for the CPU reference, or install a Vulkan driver (on Debian, "
-    "the package mesa-vulkan-drivers provides lavapipe, a software Vulkan device)";
 
 struct Buffer {
   VkBuffer buffer = VK_NULL_HANDLE;
@@ -66,8 +53,9 @@ struct VulkanBackend::Impl {
   Plan plan;
   VulkanOptions options;
 
+  vk::MessageLog log;  // before `vkinst`: its messenger writes here until destroyed
+  vk::Instance vkinst;
   VkInstance instance = VK_NULL_HANDLE;
-  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceMemoryProperties mem_props{};
@@ -91,8 +79,6 @@ struct VulkanBackend::Impl {
   std::vector<Pipeline> pipelines;  // one per pass
   std::vector<PassTiming> timings;
 
-  mutable std::mutex messages_mutex;
-  std::vector<std::string> messages;
 
   Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
     for (const auto& pass : plan.passes) timings.push_back({pass.name, 0.0, 0});
@@ -131,88 +117,18 @@ struct VulkanBackend::Impl {
       vkDestroyCommandPool(device, pool, nullptr);
       vkDestroyDevice(device, nullptr);
     }
-    if (messenger) vkDestroyDebugUtilsMessengerEXT(instance, messenger, nullptr);
-    if (instance) vkDestroyInstance(instance, nullptr);
+    vkinst.destroy();
     pipelines.clear();
     modules.clear();
     device = VK_NULL_HANDLE;
-    messenger = VK_NULL_HANDLE;
     instance = VK_NULL_HANDLE;
   }
 
   // ---- instance and device ------------------------------------------------------------------
 
-  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                   VkDebugUtilsMessageTypeFlagsEXT,
-                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                                   void* user) {
-    auto* self = static_cast<Impl*>(user);
-    const char* level = severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "error" : "warning";
-    std::string msg = std::string("[validation ") + level + "] " + (data && data->pMessage ? data->pMessage : "");
-    std::fprintf(stderr, "%s\n", msg.c_str());
-    std::lock_guard lock(self->messages_mutex);
-    self->messages.push_back(std::move(msg));
-    return VK_FALSE;
-  }
-
   void create_instance() {
-    if (volkInitialize() != VK_SUCCESS)
-      throw NoVulkanDeviceError("no Vulkan loader found (libvulkan.so.1 could not be loaded)" + kNoDeviceHint);
-
-    std::vector<const char*> layers, extensions;
-    std::uint32_t n = 0;
-    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr));
-    std::vector<VkExtensionProperties> available(n);
-    VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, available.data()));
-    const auto has_ext = [&](const char* name) {
-      return std::any_of(available.begin(), available.end(),
-                         [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
-    };
-    VkInstanceCreateFlags flags = 0;
-    if (has_ext(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
-      extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
-      flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
-    }
-    if (options.validation) {
-      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
-      std::vector<VkLayerProperties> lp(n);
-      VK_CHECK(vkEnumerateInstanceLayerProperties(&n, lp.data()));
-      const bool found = std::any_of(lp.begin(), lp.end(), [](const VkLayerProperties& l) {
-        return std::strcmp(l.layerName, kValidationLayer) == 0;
-      });
-      if (!found)
-        throw VulkanError(std::string("validation was requested but ") + kValidationLayer +
-                          " is not installed (Debian package vulkan-validationlayers)");
-      layers.push_back(kValidationLayer);
-      extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-    }
-
-    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
-    app.pApplicationName = "fluidsim";
-    app.pEngineName = "fluid";
-    app.apiVersion = VK_API_VERSION_1_1;
-    VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    dbg.pfnUserCallback = &Impl::on_message;
-    dbg.pUserData = this;
-
-    VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-    ci.pNext = options.validation ? &dbg : nullptr;  // also covers instance creation itself
-    ci.flags = flags;
-    ci.pApplicationInfo = &app;
-    ci.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
-    ci.ppEnabledLayerNames = layers.data();
-    ci.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
-    ci.ppEnabledExtensionNames = extensions.data();
-    const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
-    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
-      throw NoVulkanDeviceError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)" +
-                                kNoDeviceHint);
-    VK_CHECK(r);
-    volkLoadInstanceOnly(instance);
-    if (options.validation) VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance, &dbg, nullptr, &messenger));
+    vkinst = vk::create_instance("fluidsim", options.validation, &log);
+    instance = vkinst.instance;
   }
 
   void pick_device() {
@@ -220,7 +136,7 @@ struct VulkanBackend::Impl {
     VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
     std::vector<VkPhysicalDevice> devices(n);
     VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
-    if (devices.empty()) throw NoVulkanDeviceError("no Vulkan device found" + kNoDeviceHint);
+    if (devices.empty()) throw NoVulkanDeviceError(std::string("no Vulkan device found") + vk::kNoDeviceHint);
     if (options.device_index >= static_cast<int>(devices.size()))
       throw NoVulkanDeviceError("Vulkan device index " + std::to_string(options.device_index) + " requested, but only " +
                                 std::to_string(devices.size()) + " device(s) exist");
@@ -235,7 +151,7 @@ struct VulkanBackend::Impl {
       vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
       for (std::uint32_t q = 0; q < qn; ++q) {
         if (!(qf[q].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
-        const int score = device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
+        const int score = vk::device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
         if (score > best_score) {
           best_score = score;
           physical = devices[i];
@@ -246,7 +162,7 @@ struct VulkanBackend::Impl {
         break;
       }
     }
-    if (!physical) throw NoVulkanDeviceError("no Vulkan device has a compute queue" + kNoDeviceHint);
+    if (!physical) throw NoVulkanDeviceError(std::string("no Vulkan device has a compute queue") + vk::kNoDeviceHint);
     vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
   }
 
@@ -641,8 +557,7 @@ void VulkanBackend::reset_timings() {
 }
 
 std::vector<std::string> VulkanBackend::validation_messages() const {
-  std::lock_guard lock(impl_->messages_mutex);
-  return impl_->messages;
+  return impl_->log.copy();
 }
 
 }  // namespace fluid

@@ -1,6 +1,8 @@
 // outputs.cpp - stats.csv rows, PLY particle snapshots and summary.json.
 #include "fluid/outputs.h"
 
+#include "atomic_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -38,7 +40,6 @@ void append_number(std::string& out, std::uint64_t v) {
   out.append(buf, r.ptr);
 }
 
-std::string os_reason() { return std::strerror(errno); }
 
 // Byte order is explicit so the file is little-endian whatever the host.
 void put_le(char* dst, float f) {
@@ -52,31 +53,6 @@ float get_le(const char* src) {
   return std::bit_cast<float>(u);
 }
 
-// Writes via path.tmp and renames, so a crash never leaves a partial file under the final name.
-template <class Fn>
-void write_atomically(const std::string& path, std::ios::openmode mode, Fn&& fill) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, mode | std::ios::out | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open " + tmp + " for writing: " + os_reason());
-    fill(out);
-    out.flush();
-    if (!out) {
-      const std::string why = os_reason();
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp + ": " + why);
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  }
-}
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -123,10 +99,10 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
 }
 
 StatsCsv::StatsCsv(const std::string& path) : out_(path, std::ios::out | std::ios::trunc), path_(path) {
-  if (!out_) throw std::runtime_error("cannot open " + path + " for writing: " + os_reason());
+  if (!out_) throw std::runtime_error("cannot open " + path + " for writing: " + detail::os_reason());
   out_ << "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n";
   out_.flush();
-  if (!out_) throw std::runtime_error("cannot write " + path + ": " + os_reason());
+  if (!out_) throw std::runtime_error("cannot write " + path + ": " + detail::os_reason());
 }
 
 void StatsCsv::write(const StatsRow& row) {
@@ -142,7 +118,7 @@ void StatsCsv::write(const StatsRow& row) {
   line += '\n';
   out_ << line;
   out_.flush();  // a crashed run keeps every row written so far
-  if (!out_) throw std::runtime_error("cannot write " + path_ + ": " + os_reason());
+  if (!out_) throw std::runtime_error("cannot write " + path_ + ": " + detail::os_reason());
 }
 
 void write_ply(const std::string& path, const Snapshot& s) {
@@ -155,7 +131,7 @@ void write_ply(const std::string& path, const Snapshot& s) {
   for (const char* p : kPlyProps) header += std::string("property float ") + p + "\n";
   header += "end_header\n";
 
-  write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
+  detail::write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     constexpr std::size_t kChunk = 4096;  // records per write
     std::vector<char> buf(kChunk * kPlyRecord);
@@ -179,7 +155,7 @@ void write_ply(const std::string& path, const Snapshot& s) {
 
 Snapshot read_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("read_ply: cannot open " + path + ": " + os_reason());
+  if (!in) throw std::runtime_error("read_ply: cannot open " + path + ": " + detail::os_reason());
   const auto fail = [&](const std::string& what) -> std::runtime_error {
     return std::runtime_error("read_ply: " + path + ": " + what);
   };
@@ -261,7 +237,7 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["nan_count"] = s.nan_count;
   j["capacity"] = s.capacity;
   const std::string text = j.dump(2) + "\n";
-  write_atomically(path, std::ios::openmode{}, [&](std::ofstream& out) {
+  detail::write_atomically(path, std::ios::openmode{}, [&](std::ofstream& out) {
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
   });
 }

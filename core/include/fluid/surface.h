@@ -1,0 +1,69 @@
+// surface.h - the liquid's surface as a triangle mesh (METHOD.md §3): a volume-fraction field
+// splatted from the particles onto a grid, then marching cubes. Double-precision CPU reference.
+#pragma once
+
+#include "fluid/scene.h"
+#include "fluid/state.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace fluid {
+
+// The field is the liquid's volume fraction,
+//   phi(x) = sum_j (m / rho_0) W_poly6(x - x_j, h),
+// ~1 inside the liquid (the seeded lattice sums to exactly 1 by the choice of m) and 0 beyond h
+// of every particle. The surface is where it falls to half its interior value: for a flat
+// seeded block that is the block's face, half a spacing beyond the outer particle layer.
+inline constexpr double kSurfaceIso = 0.5;
+inline constexpr double kSurfaceCellRatio = 0.7;  // cell / particle spacing, as in the paper
+
+// Cubic cells; corner (i, j, k) is at origin + cell (i, j, k), i <= dims.x etc.
+struct SurfaceGrid {
+  glm::dvec3 origin{0.0};
+  double cell = 0.0;
+  glm::uvec3 dims{0u};  // cells per axis
+
+  std::size_t corners() const {
+    return std::size_t(dims.x + 1) * std::size_t(dims.y + 1) * std::size_t(dims.z + 1);
+  }
+  // x fastest, then y, then z.
+  std::size_t corner_index(std::size_t i, std::size_t j, std::size_t k) const {
+    return i + std::size_t(dims.x + 1) * (j + std::size_t(dims.y + 1) * k);
+  }
+  glm::dvec3 corner_position(std::size_t i, std::size_t j, std::size_t k) const {
+    return origin + cell * glm::dvec3(double(i), double(j), double(k));
+  }
+};
+
+// The domain grown by h on every side, so that liquid resting on a wall (whose field is ~0.5 at
+// the wall) still gets a closed surface; cell = cell_ratio * fluid.spacing. Throws
+// std::invalid_argument for a non-positive ratio or a grid of more than 2^27 corners.
+SurfaceGrid make_surface_grid(const Scene& scene, double cell_ratio);
+
+// phi at every corner of the grid ((dims + 1)^3 values, x fastest). Each particle splats into
+// the corners within h of it, so the cost follows the liquid; non-finite particles are skipped.
+std::vector<double> surface_field(const Scene& scene, const SurfaceGrid& grid, const std::vector<Particle>& particles);
+
+struct SurfaceMesh {
+  std::vector<glm::dvec3> positions, normals;  // unit normals, out of the liquid
+  std::vector<glm::uvec3> triangles;           // counter-clockwise seen from outside
+};
+
+// Marching cubes over corner values (inside where value >= iso). Vertices are welded: one per
+// crossed grid edge. The surface is open where the inside reaches the grid's border.
+SurfaceMesh marching_cubes(const SurfaceGrid& grid, const std::vector<double>& corner_values, double iso);
+
+// The iso-kSurfaceIso surface of the particles' field on make_surface_grid(scene, cell_ratio).
+SurfaceMesh extract_surface(const Scene& scene, const std::vector<Particle>& particles,
+                            double cell_ratio = kSurfaceCellRatio);
+
+// Wavefront OBJ (v, vn, f a//a b//b c//c) and binary little-endian PLY (float x y z nx ny nz,
+// faces as uchar-counted int lists); both go through path.tmp and a rename.
+void write_obj(const std::string& path, const SurfaceMesh& mesh);
+void write_mesh_ply(const std::string& path, const SurfaceMesh& mesh);
+
+}  // namespace fluid
