@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 
 using namespace fluid;
 using namespace fluid::test;
@@ -42,6 +44,45 @@ TEST_CASE("a fixed step takes the same number of steps and outputs on both backe
       CHECK(std::filesystem::exists(dir + "/summary.json"));
     }
   }
+}
+
+TEST_CASE("a run with surface output writes a closed mesh per output", "[runner][surface]") {
+  Scene scene = small_dam_break();
+  scene.time.duration = 0.02;
+  scene.output.every = 0.01;
+  scene.output.surface = true;
+  const auto particles = seed_particles(scene);
+  CpuBackend cpu(build_plan(scene, static_cast<std::uint32_t>(particles.size())));
+  cpu.set_state(initial_state(particles));
+  const std::string dir = (std::filesystem::temp_directory_path() / "fluid_runner_surface").string();
+  RunConfig config;
+  config.out_dir = dir;
+  run_simulation(cpu, config);
+  for (const char* stem : {"/surface_00000", "/surface_00001", "/surface_00002"}) {
+    REQUIRE(std::filesystem::exists(dir + stem + ".obj"));
+    REQUIRE(std::filesystem::exists(dir + stem + ".ply"));
+  }
+  CHECK_FALSE(std::filesystem::exists(dir + "/surface_00003.obj"));
+  // The last one: every edge shared by exactly two triangles.
+  std::ifstream in(dir + "/surface_00002.obj");
+  std::map<std::pair<long, long>, int> edges;
+  std::size_t triangles = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("f ", 0) != 0) continue;
+    std::istringstream ss(line.substr(2));
+    long v[3];
+    for (long& x : v) {
+      std::string tok;
+      ss >> tok;
+      x = std::stol(tok.substr(0, tok.find('/')));
+    }
+    ++triangles;
+    for (int e = 0; e < 3; ++e) ++edges[{std::min(v[e], v[(e + 1) % 3]), std::max(v[e], v[(e + 1) % 3])}];
+  }
+  CHECK(triangles > 1000);
+  std::size_t open = 0;
+  for (const auto& [edge, n] : edges) open += n != 2;
+  CHECK(open == 0);
 }
 
 TEST_CASE("adaptive steps on Vulkan follow the CPU reference's", "[runner][vulkan]") {

@@ -395,6 +395,22 @@ TEST_CASE("validate_scene checks scenes built in code", "[scene]") {
   REQUIRE_THROWS_WITH(fluid::validate_scene(s), Contains("fluid.spacing") && Contains("finite"));
 }
 
+TEST_CASE("surface output and its cell ratio", "[scene]") {
+  const Scene d = parse(minimal_scene());
+  CHECK_FALSE(d.output.surface);
+  CHECK(d.surface.cell_ratio == 0.7);
+  json j = full_scene();
+  j["output"]["surface"] = true;
+  j["surface"] = json::parse(R"({"cell_ratio": 1.0})");
+  const Scene s = parse(j);
+  CHECK(s.output.surface);
+  CHECK(s.surface.cell_ratio == 1.0);
+  j["surface"]["cell_ratio"] = 0.1;
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface.cell_ratio") && Contains("[0.25, 4]"));
+  j["surface"] = json::parse(R"({"iso": 0.5})");
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface") && Contains("iso"));
+}
+
 TEST_CASE("collision.wall_pressure is a bool, on by default", "[scene]") {
   CHECK(parse(minimal_scene()).wall_pressure);
   json j = full_scene();

@@ -1,6 +1,7 @@
 #include "runner.h"
 
 #include "fluid/emitters.h"
+#include "fluid/surface.h"
 
 #include <chrono>
 #include <cmath>
@@ -19,10 +20,10 @@ namespace {
 void clear_outputs(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    const bool ours = (e.path().extension() == ".ply" && name.rfind("particles_", 0) == 0) ||
+    const bool snapshot = name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0;
+    const bool ours = (snapshot && (e.path().extension() == ".ply" || e.path().extension() == ".obj")) ||
                       name == "stats.csv" || name == "summary.json" ||
-                      (e.path().extension() == ".tmp" &&
-                       (name.rfind("particles_", 0) == 0 || name.rfind("summary.json", 0) == 0));
+                      (e.path().extension() == ".tmp" && (snapshot || name.rfind("summary.json", 0) == 0));
     if (ours && e.is_regular_file()) fs::remove(e.path());
   }
 }
@@ -64,10 +65,17 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
     summary.nan_count = row.nan_count;
     if (csv) csv->write(row);
+    char name[64];
     if (files && scene.output.particles) {
-      char name[64];
       std::snprintf(name, sizeof name, "particles_%05llu.ply", static_cast<unsigned long long>(output_index));
       write_ply((fs::path(config.out_dir) / name).string(), snap);
+    }
+    if (files && scene.output.surface) {
+      // The CPU reference of the extraction (surface.cpp) for every backend, for now.
+      const SurfaceMesh mesh = extract_surface(scene, snap.particles, scene.surface.cell_ratio);
+      std::snprintf(name, sizeof name, "surface_%05llu", static_cast<unsigned long long>(output_index));
+      write_obj((fs::path(config.out_dir) / (std::string(name) + ".obj")).string(), mesh);
+      write_mesh_ply((fs::path(config.out_dir) / (std::string(name) + ".ply")).string(), mesh);
     }
     ++output_index;
     if (row.nan_count > 0)

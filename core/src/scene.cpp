@@ -428,6 +428,8 @@ void validate_in(const Scene& s, const Ctx& c) {
   in_range(s.collision_coefficient, "collision.coefficient",
            s.collision_coefficient >= 1.0 && s.collision_coefficient <= 2.0, "[1, 2]");
   in_range(s.output.every, "output.every", s.output.every > 0, "> 0 (s)");
+  in_range(s.surface.cell_ratio, "surface.cell_ratio", s.surface.cell_ratio >= 0.25 && s.surface.cell_ratio <= 4.0,
+           "[0.25, 4]");
   // Bounds on the work a scene asks for, so that a typo cannot turn into a run that never ends.
   in_range(s.output.every, "output.every", s.output.every >= 1e-6 * s.time.duration,
            ">= 1e-6 x time.duration (at most a million outputs)");
@@ -605,7 +607,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
   }
   require_object(c, root, "");
   check_keys(c, root, "", {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output",
-                           "terrain", "emitters"});
+                           "terrain", "emitters", "surface"});
 
   Scene s;
   s.name = default_name;
@@ -661,9 +663,16 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
   if (const json* v = find(root, "output")) {
     require_object(c, *v, "output");
-    check_keys(c, *v, "output", {"every", "particles"});
+    check_keys(c, *v, "output", {"every", "particles", "surface"});
     opt_number(c, *v, "output", "every", s.output.every);
     opt_bool(c, *v, "output", "particles", s.output.particles);
+    opt_bool(c, *v, "output", "surface", s.output.surface);
+  }
+
+  if (const json* v = find(root, "surface")) {
+    require_object(c, *v, "surface");
+    check_keys(c, *v, "surface", {"cell_ratio"});
+    opt_number(c, *v, "surface", "cell_ratio", s.surface.cell_ratio);
   }
 
   if (const json* v = find(root, "terrain")) s.terrain = parse_terrain(c, *v, s.domain, source);

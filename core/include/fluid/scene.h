@@ -45,6 +45,11 @@ struct TimeParams {
 struct OutputParams {
   double every = 0.02;    // simulated seconds between outputs
   bool particles = true;  // write a PLY snapshot per output
+  bool surface = false;   // write the liquid's surface mesh (OBJ and PLY) per output
+};
+
+struct SurfaceParams {
+  double cell_ratio = 0.7;  // surface grid cell = cell_ratio x fluid.spacing (the paper's 0.7)
 };
 
 // One procedural shape of the terrain; the terrain's height is the sum of its shapes' heights.
@@ -106,6 +111,7 @@ struct Scene {
   OutputParams output;
   TerrainSpec terrain;
   std::vector<Emitter> emitters;
+  SurfaceParams surface;
 
   double h() const { return fluid.smoothing_ratio * fluid.spacing; }
   // m = rho_0 / sum_j W_poly6(x_j, h) over the initial cubic lattice: the mass that makes the
