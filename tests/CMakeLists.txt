@@ -52,3 +52,11 @@ if(FLUID_BUILD_VULKAN)
   set_tests_properties("app: fluidsim runs a short dam break on Vulkan with validation" PROPERTIES
                        FAIL_REGULAR_EXPRESSION "\\[validation")
 endif()
+# What the plan holds: the terrain pass and its variants only where the scene has a terrain.
+add_test(NAME "app: fluidsim plan lists the terrain pass for road_spill"
+         COMMAND ${EXPECT} 0 "terrain_collision.*heights:r" $<TARGET_FILE:fluidsim> plan
+                 ${CMAKE_SOURCE_DIR}/scenes/road_spill.json)
+add_test(NAME "app: fluidsim plan leaves the terrain out of the dam break"
+         COMMAND ${EXPECT} 0 "total device memory" $<TARGET_FILE:fluidsim> plan ${CMAKE_SOURCE_DIR}/scenes/dam_break.json)
+set_tests_properties("app: fluidsim plan leaves the terrain out of the dam break" PROPERTIES
+                     FAIL_REGULAR_EXPRESSION "terrain|heights")

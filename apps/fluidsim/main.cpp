@@ -13,6 +13,7 @@
 #include <iostream>
 
 namespace fluid {
+int plan_command(const std::string& scene_path);
 int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device);
 }
@@ -38,7 +39,12 @@ int main(int argc, char** argv) {
   run->add_flag("--validation", validation, "Vulkan: enable the Khronos validation layer");
   run->add_option("--device", device, "Vulkan: physical device index (default: the best)");
 
+  std::string plan_scene;
+  auto* plan = app.add_subcommand("plan", "print the passes, shader variants and buffers a scene needs");
+  plan->add_option("scene", plan_scene, "scene file (JSON)")->required();
+
   CLI11_PARSE(app, argc, argv);
   if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device);
+  if (*plan) return fluid::plan_command(plan_scene);
   return 2;
 }

@@ -36,6 +36,43 @@ void progress_bar(std::uint64_t step, double t, double end) {
 
 }  // namespace
 
+// `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
+int plan_command(const std::string& scene_path) {
+  try {
+    const Scene scene = load_scene(scene_path);
+    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()));
+    std::printf("scene %s: %u particle slots (%zu seeded), grid %ux%ux%u cells of %.4g m, h = %.4g m\n",
+                scene.name.c_str(), plan.n_particles, seed_particles(scene).size(), plan.grid.dims.x, plan.grid.dims.y,
+                plan.grid.dims.z, plan.grid.cell_size, scene.h());
+    if (!plan.terrain.empty())
+      std::printf("terrain: %ux%u texels of %.4g x %.4g m\n", plan.terrain.nx, plan.terrain.nz, plan.terrain.texel().x,
+                  plan.terrain.texel().y);
+    std::printf("\npasses (one step):\n");
+    for (const PassDesc& p : plan.passes) {
+      std::printf("  %-18s shader %-18s %6u groups of %3u  binds", p.name.c_str(), shader_stem(p.shader), plan.groups(p),
+                  p.group_size);
+      for (const Binding& b : p.bindings) {
+        const char* access = b.access == Access::Uniform ? "u" : b.access == Access::Read ? "r" : "rw";
+        std::printf(" %s:%s", plan.buffer(b.buffer).name.c_str(), access);
+      }
+      std::printf("\n");
+    }
+    std::printf("\nbuffers:\n");
+    for (const BufferDesc& b : plan.buffers)
+      std::printf("  %-12s %10llu x %3u B = %12llu B\n", b.name.c_str(), static_cast<unsigned long long>(b.count),
+                  b.element_size, static_cast<unsigned long long>(b.bytes()));
+    std::printf("total device memory: %llu B (%.2f MiB)\n", static_cast<unsigned long long>(plan.device_bytes()),
+                static_cast<double>(plan.device_bytes()) / (1024.0 * 1024.0));
+    return 0;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "fluidsim: invalid scene: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fluidsim: %s\n", e.what());
+    return 4;
+  }
+}
+
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device) {
   try {
