@@ -1,6 +1,8 @@
 // test_outputs.cpp - PLY round trip and layout, stats.csv, compute_stats and summary.json.
 #include "fluid/outputs.h"
 
+#include "temp_dir.h"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,20 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("fluid_test_outputs_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
+using fluid::test::TempDir;
 
 fluid::Snapshot sample_snapshot(std::size_t n) {
   fluid::Snapshot s;

@@ -1,6 +1,8 @@
 // test_scene.cpp - scene parsing: fields, defaults and every rejection naming its field.
 #include "fluid/scene.h"
 
+#include "temp_dir.h"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -44,20 +46,7 @@ json minimal_scene() {
 
 Scene parse(const json& j) { return fluid::parse_scene(j.dump(), "test.json"); }
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    std::random_device rd;
-    path = std::filesystem::temp_directory_path() / ("fluid_test_scene_" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
+using fluid::test::TempDir;
 
 }  // namespace
 

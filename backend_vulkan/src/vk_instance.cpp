@@ -48,6 +48,41 @@ int device_preference(VkPhysicalDeviceType t) {
   }
 }
 
+PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flags, const char* queue_kind,
+                         const char* hint) {
+  std::uint32_t n = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
+  std::vector<VkPhysicalDevice> devices(n);
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
+  if (devices.empty()) throw NoVulkanDeviceError(std::string("no Vulkan device found") + hint);
+  if (index >= static_cast<int>(devices.size()))
+    throw NoVulkanDeviceError("Vulkan device index " + std::to_string(index) + " requested, but only " +
+                              std::to_string(devices.size()) + " device(s) exist");
+  PickedDevice best;
+  int best_score = -1;
+  for (std::size_t i = 0; i < devices.size(); ++i) {
+    if (index >= 0 && static_cast<int>(i) != index) continue;
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(devices[i], &p);
+    std::uint32_t qn = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, nullptr);
+    std::vector<VkQueueFamilyProperties> qf(qn);
+    vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
+    for (std::uint32_t q = 0; q < qn; ++q) {
+      if ((qf[q].queueFlags & queue_flags) != queue_flags) continue;
+      const int score = device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
+      if (score > best_score) {
+        best_score = score;
+        best = {devices[i], p, q, qf[q].timestampValidBits};
+      }
+      break;
+    }
+  }
+  if (!best.physical)
+    throw NoVulkanDeviceError(std::string("no Vulkan device has a ") + queue_kind + " queue" + hint);
+  return best;
+}
+
 Instance create_instance(const char* app_name, bool validation, MessageLog* log, const char* hint) {
   if (volkInitialize() != VK_SUCCESS)
     throw NoVulkanDeviceError(std::string("no Vulkan loader found (libvulkan.so.1 could not be loaded)") + hint);

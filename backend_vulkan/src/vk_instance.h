@@ -37,4 +37,17 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
 // Ranking for picking a physical device: discrete > integrated > virtual > CPU > other.
 int device_preference(VkPhysicalDeviceType t);
 
+struct PickedDevice {
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties props{};
+  std::uint32_t queue_family = 0;
+  std::uint32_t timestamp_bits = 0;  // of that queue family
+};
+
+// The device `index` (-1: the best by device_preference, then timestamp support) with a queue
+// family offering `queue_flags`; its first such family. Throws NoVulkanDeviceError naming
+// `queue_kind` (e.g. "compute"), ending in `hint`.
+PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flags, const char* queue_kind,
+                         const char* hint = kNoDeviceHint);
+
 }  // namespace fluid::vk

@@ -132,37 +132,11 @@ struct VulkanBackend::Impl {
   }
 
   void pick_device() {
-    std::uint32_t n = 0;
-    VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
-    std::vector<VkPhysicalDevice> devices(n);
-    VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
-    if (devices.empty()) throw NoVulkanDeviceError(std::string("no Vulkan device found") + vk::kNoDeviceHint);
-    if (options.device_index >= static_cast<int>(devices.size()))
-      throw NoVulkanDeviceError("Vulkan device index " + std::to_string(options.device_index) + " requested, but only " +
-                                std::to_string(devices.size()) + " device(s) exist");
-    int best_score = -1;
-    for (std::size_t i = 0; i < devices.size(); ++i) {
-      if (options.device_index >= 0 && static_cast<int>(i) != options.device_index) continue;
-      VkPhysicalDeviceProperties p;
-      vkGetPhysicalDeviceProperties(devices[i], &p);
-      std::uint32_t qn = 0;
-      vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, nullptr);
-      std::vector<VkQueueFamilyProperties> qf(qn);
-      vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
-      for (std::uint32_t q = 0; q < qn; ++q) {
-        if (!(qf[q].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
-        const int score = vk::device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
-        if (score > best_score) {
-          best_score = score;
-          physical = devices[i];
-          props = p;
-          queue_family = q;
-          timestamp_bits = qf[q].timestampValidBits;
-        }
-        break;
-      }
-    }
-    if (!physical) throw NoVulkanDeviceError(std::string("no Vulkan device has a compute queue") + vk::kNoDeviceHint);
+    const vk::PickedDevice picked = vk::pick_device(instance, options.device_index, VK_QUEUE_COMPUTE_BIT, "compute");
+    physical = picked.physical;
+    props = picked.props;
+    queue_family = picked.queue_family;
+    timestamp_bits = picked.timestamp_bits;
     vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
   }
 
