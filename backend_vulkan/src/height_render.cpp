@@ -201,9 +201,7 @@ struct Context {
   }
 
   std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const {
-    for (std::uint32_t i = 0; i < mem_props.memoryTypeCount; ++i)
-      if ((bits & (1u << i)) && (mem_props.memoryTypes[i].propertyFlags & want) == want) return i;
-    throw VulkanError("no Vulkan memory type with the required properties");
+    return vk::memory_type(mem_props, bits, want);
   }
 
   VkDeviceMemory allocate(const VkMemoryRequirements& req, std::uint32_t type) {

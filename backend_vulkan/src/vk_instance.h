@@ -37,6 +37,10 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
 // Ranking for picking a physical device: discrete > integrated > virtual > CPU > other.
 int device_preference(VkPhysicalDeviceType t);
 
+// The first memory type among `bits` with all of `want`; VulkanError if there is none.
+std::uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& props, std::uint32_t bits,
+                          VkMemoryPropertyFlags want);
+
 struct PickedDevice {
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
