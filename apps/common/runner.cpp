@@ -71,8 +71,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       write_ply((fs::path(config.out_dir) / name).string(), snap);
     }
     if (files && scene.output.surface) {
-      // The CPU reference of the extraction (surface.cpp) for every backend, for now.
-      const SurfaceMesh mesh = extract_surface(scene, snap.particles, scene.surface.cell_ratio);
+      const SurfaceMesh mesh = backend.extract_surface();
       std::snprintf(name, sizeof name, "surface_%05llu", static_cast<unsigned long long>(output_index));
       write_obj((fs::path(config.out_dir) / (std::string(name) + ".obj")).string(), mesh);
       write_mesh_ply((fs::path(config.out_dir) / (std::string(name) + ".ply")).string(), mesh);

@@ -523,6 +523,11 @@ StepScalars VulkanBackend::step() {
   return impl_->last_step();
 }
 
+SurfaceMesh VulkanBackend::extract_surface() {
+  const Snapshot snap = snapshot();
+  return fluid::extract_surface(impl_->plan.scene, snap.particles, impl_->plan.scene.surface.cell_ratio);
+}
+
 std::vector<PassTiming> VulkanBackend::pass_timings() const { return impl_->timings; }
 void VulkanBackend::reset_timings() {
   for (auto& t : impl_->timings) t.total_ms = 0.0, t.runs = 0;

@@ -72,6 +72,12 @@ Snapshot CpuBackend::snapshot() {
           state_.step};
 }
 
+SurfaceMesh CpuBackend::extract_surface() {
+  const auto live = static_cast<std::ptrdiff_t>(state_.step.n_active);
+  const std::vector<Particle> particles(state_.particles.begin(), state_.particles.begin() + live);
+  return fluid::extract_surface(plan_.scene, particles, plan_.scene.surface.cell_ratio);
+}
+
 void CpuBackend::emit(const std::vector<Particle>& fresh) {
   if (state_.step.n_active + fresh.size() > state_.particles.size())
     throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +

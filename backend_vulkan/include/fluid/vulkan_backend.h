@@ -61,6 +61,7 @@ class VulkanBackend final : public Backend {
   void emit(const std::vector<Particle>& fresh) override;
   void run_passes(std::size_t begin, std::size_t end) override;
   StepScalars step() override;
+  SurfaceMesh extract_surface() override;
   std::vector<PassTiming> pass_timings() const override;
   void reset_timings() override;
 

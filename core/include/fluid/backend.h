@@ -3,6 +3,7 @@
 
 #include "fluid/plan.h"
 #include "fluid/state.h"
+#include "fluid/surface.h"
 
 #include <cstdint>
 #include <string>
@@ -51,6 +52,11 @@ class Backend {
   // One full time step; returns its scalars (the dt it used, the maxima of |v| and |a|; a
   // non-finite speed or acceleration anywhere shows as an infinite maximum).
   virtual StepScalars step() = 0;
+
+  // The liquid's surface of the live particles as they are now (METHOD.md §3): the iso-kSurfaceIso
+  // surface of the volume-fraction field on make_surface_grid(scene, surface.cell_ratio). The GPU
+  // backends run the plan's surface passes; the CPU backend is their double-precision reference.
+  virtual SurfaceMesh extract_surface() = 0;
 
   // Per-pass timings accumulated since construction or the last reset_timings().
   virtual std::vector<PassTiming> pass_timings() const = 0;

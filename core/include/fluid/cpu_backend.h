@@ -20,6 +20,7 @@ class CpuBackend final : public Backend {
   void emit(const std::vector<Particle>& fresh) override;
   void run_passes(std::size_t begin, std::size_t end) override;
   StepScalars step() override;
+  SurfaceMesh extract_surface() override;
   std::vector<PassTiming> pass_timings() const override { return timings_; }
   void reset_timings() override;
 
