@@ -12,7 +12,7 @@ catch_discover_tests(fluid_tests_core TEST_PREFIX "core: ")
 if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
-                 test_collision.cpp test_scenes.cpp test_height_render.cpp)
+                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp)
   target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_backends Catch2::Catch2)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   fluid_warnings(fluid_tests_vulkan)

@@ -2,8 +2,11 @@
 // CPU reference pass by pass. A benchmark, not a test: it asserts nothing about time.
 //
 //   fluidbench [--backends cpu,vulkan] [--particles 16384,65536] [--steps 10] [--repeat 3]
-//              [--warmup 20] [--out DIR] [--no-compare]
+//              [--warmup 20] [--out DIR] [--no-compare] [--terrain] [--surface]
 //
+// With --surface, each backend also extracts the liquid's surface `repeat` times after the
+// timed steps, and a second table gives the surface passes' milliseconds per extraction, the
+// mesh's size and the extraction's share of a frame (one step plus one extraction).
 // Scene: a dam break (a block of water at rest in the left third of a box) with the requested
 // particle count; timings start after `warmup` steps, when the column is collapsing.
 #include "backends.h"
@@ -74,6 +77,10 @@ struct Row {
   std::uint32_t particles = 0;
   double wall_ns = 0.0;                 // median over repeats, ns per particle-step, whole step
   std::vector<std::pair<std::string, double>> pass_ns;  // median, ns per particle-step
+  // With --surface: medians per extraction.
+  double step_ms = 0.0, surface_wall_ms = 0.0;
+  std::vector<std::pair<std::string, double>> surface_ms;
+  std::size_t vertices = 0, triangles = 0;
 };
 
 double median(std::vector<double> v) {
@@ -81,12 +88,15 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-Row measure(const std::string& name, const Scene& scene, int warmup, int steps, int repeat) {
+Row measure(const std::string& name, const Scene& scene, int warmup, int steps, int repeat, bool surface) {
   const auto ps = seed_particles(scene);
-  auto b = make_backend(name, build_plan(scene, static_cast<std::uint32_t>(ps.size())));
+  PlanOptions options;
+  options.surface = surface;
+  auto b = make_backend(name, build_plan(scene, static_cast<std::uint32_t>(ps.size()), options));
   b->set_state(initial_state(ps));
   for (int i = 0; i < warmup; ++i) b->step();
-  Row row{name, b->device_name(), static_cast<std::uint32_t>(ps.size()), 0.0, {}};
+  Row row;
+  row.backend = name, row.device = b->device_name(), row.particles = static_cast<std::uint32_t>(ps.size());
   std::vector<double> walls;
   std::map<std::string, std::vector<double>> per_pass;
   const double n = static_cast<double>(ps.size()) * steps;
@@ -95,10 +105,28 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < steps; ++i) b->step();
     walls.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n);
-    for (const auto& t : b->pass_timings()) per_pass[t.name].push_back(t.total_ms * 1e6 / n);
+    for (const auto& t : b->pass_timings())
+      if (t.runs > 0) per_pass[t.name].push_back(t.total_ms * 1e6 / n);
   }
   row.wall_ns = median(walls);
-  for (const auto& t : b->pass_timings()) row.pass_ns.push_back({t.name, median(per_pass[t.name])});
+  row.step_ms = row.wall_ns * static_cast<double>(ps.size()) * 1e-6;
+  for (const auto& t : b->pass_timings())
+    if (t.runs > 0) row.pass_ns.push_back({t.name, median(per_pass[t.name])});
+  if (!surface) return row;
+  std::vector<double> surface_walls;
+  std::map<std::string, std::vector<double>> surface_passes;
+  for (int r = 0; r < repeat; ++r) {
+    b->reset_timings();
+    const auto t0 = std::chrono::steady_clock::now();
+    const SurfaceMesh mesh = b->extract_surface();
+    surface_walls.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    row.vertices = mesh.positions.size(), row.triangles = mesh.triangles.size();
+    for (const auto& t : b->pass_timings())
+      if (t.runs > 0) surface_passes[t.name].push_back(t.total_ms);
+  }
+  row.surface_wall_ms = median(surface_walls);
+  for (const auto& t : b->pass_timings())
+    if (t.runs > 0) row.surface_ms.push_back({t.name, median(surface_passes[t.name])});
   return row;
 }
 
@@ -132,7 +160,7 @@ int main(int argc, char** argv) {
   std::vector<std::uint32_t> counts{16384, 65536};
   int steps = 10, repeat = 3, warmup = 20, compare_steps = 300;
   std::string out = "out/bench";
-  bool no_compare = false, terrain = false;
+  bool no_compare = false, terrain = false, surface = false;
   app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
   app.add_option("--particles", counts, "particle counts")->delimiter(',')->check(CLI::Range(1u, 1u << 24));
   app.add_option("--steps", steps, "steps per timed repeat")->check(CLI::Range(1, 100000));
@@ -143,6 +171,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000));
   app.add_flag("--no-compare", no_compare, "skip the per-pass Vulkan vs CPU comparison");
   app.add_flag("--terrain", terrain, "put a rough height-map floor under the block (adds the terrain pass)");
+  app.add_flag("--surface", surface, "also time the surface extraction (the surface passes on GPU backends)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -150,7 +179,7 @@ int main(int argc, char** argv) {
     for (auto n : counts)
       for (const auto& b : backends) {
         std::fprintf(stderr, "measuring %s at %u particles...\n", b.c_str(), n);
-        rows.push_back(measure(b, bench_scene(n, terrain), warmup, steps, repeat));
+        rows.push_back(measure(b, bench_scene(n, terrain), warmup, steps, repeat, surface));
       }
 
     std::ostringstream md;
@@ -174,6 +203,29 @@ int main(int argc, char** argv) {
       }
       md << "\n";
       j["rows"].push_back(jr);
+    }
+    if (surface) {
+      md << "\nSurface extraction (cell ratio " << kSurfaceCellRatio
+         << "), ms per extraction (median); share: of a frame of one step and one extraction.\n\n"
+            "| backend | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes (GPU ms) |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---|\n";
+      for (const auto& r : rows) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "| %s | %u | %zu | %zu | %.2f | %.2f | %.1f%% |", r.backend.c_str(), r.particles,
+                      r.vertices, r.triangles, r.step_ms, r.surface_wall_ms,
+                      100.0 * r.surface_wall_ms / (r.step_ms + r.surface_wall_ms));
+        md << buf;
+        nlohmann::ordered_json js{{"vertices", r.vertices}, {"triangles", r.triangles}, {"step_ms", r.step_ms},
+                                  {"extraction_wall_ms", r.surface_wall_ms}};
+        for (const auto& [name, ms] : r.surface_ms) {
+          std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), ms);
+          md << buf;
+          js["pass_ms"][name] = ms;
+        }
+        md << " |\n";
+        for (auto& jr : j["rows"])
+          if (jr["backend"] == r.backend && jr["particles"] == r.particles) jr["surface"] = js;
+      }
     }
     md << "\nDevices:";
     for (const auto& b : backends)

@@ -76,12 +76,18 @@ struct VulkanBackend::Impl {
   Buffer staging;   // host-visible, as large as the largest buffer
   Buffer step_out;  // host-visible copy of the step scalars, written at the end of each step
   std::vector<VkShaderModule> modules;
+  // The step's passes, then the surface passes (if any): pipelines and timings are indexed alike.
+  std::vector<PassDesc> lowered;
+  std::size_t n_step_passes = 0;
   std::vector<Pipeline> pipelines;  // one per pass
   std::vector<PassTiming> timings;
 
 
   Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
-    for (const auto& pass : plan.passes) timings.push_back({pass.name, 0.0, 0});
+    lowered = plan.passes;
+    n_step_passes = lowered.size();
+    lowered.insert(lowered.end(), plan.surface_passes.begin(), plan.surface_passes.end());
+    for (const auto& pass : lowered) timings.push_back({pass.name, 0.0, 0});
     try {
       create_instance();
       pick_device();
@@ -161,7 +167,7 @@ struct VulkanBackend::Impl {
       throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': it needs " +
                                 std::to_string(total) + " bytes of buffers, the device heap holds " +
                                 std::to_string(heap));
-    for (const auto& pass : plan.passes) {
+    for (const auto& pass : lowered) {
       const std::uint64_t groups = plan.groups(pass);
       if (groups > props.limits.maxComputeWorkGroupCount[0])
         throw DeviceCapacityError("scene too large for the device: pass '" + pass.name + "' needs " +
@@ -198,7 +204,7 @@ struct VulkanBackend::Impl {
     if (timestamp_bits > 0) {
       VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
       qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qci.queryCount = static_cast<std::uint32_t>(2 * plan.passes.size());
+      qci.queryCount = static_cast<std::uint32_t>(2 * lowered.size());
       VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &queries));
     }
   }
@@ -243,9 +249,7 @@ struct VulkanBackend::Impl {
   void create_buffers() {
     VkDeviceSize largest = 0;
     for (const auto& d : plan.buffers) {
-      const VkBufferUsageFlags usage = (d.uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
-                                       VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-      buffers[static_cast<std::size_t>(d.id)] = make_buffer(d.bytes(), usage, false);
+      buffers[static_cast<std::size_t>(d.id)] = make_buffer(d.bytes(), usage_of(d), false);
       largest = std::max<VkDeviceSize>(largest, d.bytes());
     }
     staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
@@ -253,7 +257,47 @@ struct VulkanBackend::Impl {
     set_state(State{});
   }
 
+  static VkBufferUsageFlags usage_of(const BufferDesc& d) {
+    return (d.uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
+           (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+           VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  }
+
   Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
+
+  BufferDesc& desc(BufferId id) {
+    for (auto& b : plan.buffers)
+      if (b.id == id) return b;
+    throw std::logic_error("plan has no such buffer");
+  }
+
+  // A buffer made larger (its contents are lost), and every descriptor that named it rewritten.
+  // Only for buffers that the prerecorded step does not use.
+  void resize_buffer(BufferId id, std::uint64_t count) {
+    BufferDesc& d = desc(id);
+    VK_CHECK(vkDeviceWaitIdle(device));
+    destroy(buf(id));
+    d.count = count;
+    buf(id) = make_buffer(d.bytes(), usage_of(d), false);
+    if (staging.size < d.bytes()) {
+      destroy(staging);
+      staging = make_buffer(d.bytes(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    }
+    for (std::size_t i = 0; i < lowered.size(); ++i)
+      for (const auto& b : lowered[i].bindings)
+        if (b.buffer == id) write_descriptor(pipelines[i].set, b);
+  }
+
+  void write_descriptor(VkDescriptorSet set, const Binding& b) {
+    const VkDescriptorBufferInfo info{buf(b.buffer).buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.dstBinding = b.slot;
+    w.descriptorCount = 1;
+    w.descriptorType = b.access == Access::Uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w.pBufferInfo = &info;
+    vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
+  }
 
   // ---- pipelines --------------------------------------------------------------------------------
 
@@ -270,17 +314,17 @@ struct VulkanBackend::Impl {
 
   void create_pipelines() {
     std::uint32_t n_uniform = 0, n_storage = 0;
-    for (const auto& pass : plan.passes)
+    for (const auto& pass : lowered)
       for (const auto& b : pass.bindings) (b.access == Access::Uniform ? n_uniform : n_storage) += 1;
     const std::array<VkDescriptorPoolSize, 2> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, std::max(1u, n_uniform)},
                                                      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, n_storage)}}};
     VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pci.maxSets = static_cast<std::uint32_t>(plan.passes.size());
+    pci.maxSets = static_cast<std::uint32_t>(lowered.size());
     pci.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
     pci.pPoolSizes = sizes.data();
     VK_CHECK(vkCreateDescriptorPool(device, &pci, nullptr, &descriptor_pool));
 
-    for (const auto& pass : plan.passes) {
+    for (const auto& pass : lowered) {
       Pipeline p;
       std::vector<VkDescriptorSetLayoutBinding> lb;
       for (const auto& b : pass.bindings)
@@ -309,21 +353,7 @@ struct VulkanBackend::Impl {
       ai.descriptorSetCount = 1;
       ai.pSetLayouts = &p.set_layout;
       VK_CHECK(vkAllocateDescriptorSets(device, &ai, &p.set));
-      std::vector<VkDescriptorBufferInfo> infos;
-      infos.reserve(pass.bindings.size());
-      std::vector<VkWriteDescriptorSet> writes;
-      for (std::size_t i = 0; i < pass.bindings.size(); ++i) {
-        const auto& b = pass.bindings[i];
-        infos.push_back({buf(b.buffer).buffer, 0, VK_WHOLE_SIZE});
-        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        w.dstSet = p.set;
-        w.dstBinding = b.slot;
-        w.descriptorCount = 1;
-        w.descriptorType = lb[i].descriptorType;
-        w.pBufferInfo = &infos.back();
-        writes.push_back(w);
-      }
-      vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+      for (const auto& b : pass.bindings) write_descriptor(p.set, b);
       pipelines.push_back(p);
     }
   }
@@ -338,20 +368,27 @@ struct VulkanBackend::Impl {
     vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, nullptr, 0, nullptr);
   }
 
+  // Passes [begin, end) of `lowered` (the step's are [0, n_step_passes)).
   void record_passes(VkCommandBuffer cmd, std::size_t begin, std::size_t end) {
-    if (queries) vkCmdResetQueryPool(cmd, queries, 0, static_cast<std::uint32_t>(2 * plan.passes.size()));
+    if (queries)
+      vkCmdResetQueryPool(cmd, queries, static_cast<std::uint32_t>(2 * begin), static_cast<std::uint32_t>(2 * (end - begin)));
     for (std::size_t i = begin; i < end; ++i) {
-      const auto& pass = plan.passes[i];
+      const auto& pass = lowered[i];
       const auto& p = pipelines[i];
       const auto q = static_cast<std::uint32_t>(2 * i);
       if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q);
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
-      vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
+      if (pass.domain == Domain::MarkedBricks)
+        vkCmdDispatchIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
+      else
+        vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
       if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q + 1);
       compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                          VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                          VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
     }
     // The step scalars to host-visible memory, so that step() can return dt without a transfer.
     VkBufferCopy region{0, 0, sizeof(gpu::StepState)};
@@ -363,7 +400,7 @@ struct VulkanBackend::Impl {
   void record_step() {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     VK_CHECK(vkBeginCommandBuffer(step_cmd, &bi));
-    record_passes(step_cmd, 0, plan.passes.size());
+    record_passes(step_cmd, 0, n_step_passes);
     VK_CHECK(vkEndCommandBuffer(step_cmd));
   }
 
@@ -432,8 +469,8 @@ struct VulkanBackend::Impl {
     });
   }
 
-  std::vector<std::byte> download(BufferId id) {
-    const VkDeviceSize size = plan.buffer(id).bytes();
+  std::vector<std::byte> download(BufferId id, std::optional<VkDeviceSize> bytes = std::nullopt) {
+    const VkDeviceSize size = std::min<VkDeviceSize>(bytes.value_or(plan.buffer(id).bytes()), plan.buffer(id).bytes());
     std::vector<std::byte> out(size);
     if (size == 0) return out;
     run_once([&](VkCommandBuffer cmd) {
@@ -470,6 +507,48 @@ struct VulkanBackend::Impl {
     const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
     upload(BufferId::Particles, bytes, static_cast<VkDeviceSize>(n_active) * sizeof(gpu::Particle), &after);
     n_active = after;
+  }
+
+  // The surface passes, then the mesh read back; the mesh buffers grow when it does not fit.
+  SurfaceMesh extract_surface() {
+    if (plan.surface_passes.empty())
+      throw std::logic_error("extract_surface: the plan has no surface passes (build it with PlanOptions::surface)");
+    const std::size_t begin = n_step_passes, end = lowered.size();
+    run_once([&](VkCommandBuffer cmd) { record_passes(cmd, begin, end); });
+    collect_timings(begin, end);
+    gpu::SurfaceCounts counts;
+    std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
+    gpu::SurfaceParams& sp = plan.surface_params;
+    if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
+      // Grow by a quarter beyond what is needed now, and generate again.
+      const auto grown = [](std::uint32_t need, std::uint32_t have) {
+        return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
+      };
+      sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
+      sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
+      resize_buffer(BufferId::Vertices, sp.vertex_capacity);
+      resize_buffer(BufferId::Indices, 3ull * sp.triangle_capacity);
+      upload(BufferId::SurfParams, pack_buffer(plan, State{}, BufferId::SurfParams));
+      run_once([&](VkCommandBuffer cmd) { record_passes(cmd, end - 1, end); });
+      collect_timings(end - 1, end);
+    }
+    SurfaceMesh mesh;
+    const auto vbytes = download(BufferId::Vertices, VkDeviceSize(counts.n_vertices) * sizeof(gpu::SurfaceVertex));
+    const auto ibytes = download(BufferId::Indices, VkDeviceSize(counts.n_triangles) * 3u * sizeof(std::uint32_t));
+    mesh.positions.resize(counts.n_vertices);
+    mesh.normals.resize(counts.n_vertices);
+    mesh.edges.resize(counts.n_vertices);
+    for (std::uint32_t i = 0; i < counts.n_vertices; ++i) {
+      gpu::SurfaceVertex v;
+      std::memcpy(&v, vbytes.data() + std::size_t(i) * sizeof v, sizeof v);
+      mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
+      mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
+      mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
+    }
+    mesh.triangles.resize(counts.n_triangles);
+    std::memcpy(mesh.triangles.data(), ibytes.data(), ibytes.size());
+    fill_flat_normals(mesh);
+    return mesh;
   }
 
   StepScalars last_step() const {
@@ -511,7 +590,7 @@ Snapshot VulkanBackend::snapshot() {
 void VulkanBackend::emit(const std::vector<Particle>& fresh) { impl_->emit(fresh); }
 
 void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
-  end = std::min(end, impl_->plan.passes.size());
+  end = std::min(end, impl_->n_step_passes);
   if (begin >= end) return;
   impl_->run_once([&](VkCommandBuffer cmd) { impl_->record_passes(cmd, begin, end); });
   impl_->collect_timings(begin, end);
@@ -519,14 +598,13 @@ void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
 
 StepScalars VulkanBackend::step() {
   impl_->submit_and_wait(impl_->step_cmd);
-  impl_->collect_timings(0, impl_->plan.passes.size());
+  impl_->collect_timings(0, impl_->n_step_passes);
   return impl_->last_step();
 }
 
-SurfaceMesh VulkanBackend::extract_surface() {
-  const Snapshot snap = snapshot();
-  return fluid::extract_surface(impl_->plan.scene, snap.particles, impl_->plan.scene.surface.cell_ratio);
-}
+SurfaceMesh VulkanBackend::extract_surface() { return impl_->extract_surface(); }
+
+std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
 
 std::vector<PassTiming> VulkanBackend::pass_timings() const { return impl_->timings; }
 void VulkanBackend::reset_timings() {

@@ -110,9 +110,7 @@ std::vector<FieldDiff> diff_pass_outputs(const PassDesc& pass, const State& ref,
         out.push_back(diff_scalars("step.max_accel", {ref.step.max_accel}, {got.step.max_accel}));
         out.push_back(diff_scalars("step.dt", {ref.step.dt}, {got.step.dt}));
         break;
-      case BufferId::Params:
-      case BufferId::Heights:
-      case BufferId::Normals: break;
+      default: break;  // inputs, and the surface passes' buffers (compared as meshes: compare.h)
     }
   }
   return out;

@@ -35,6 +35,7 @@ void fit(std::vector<T>& v, std::size_t n, const char* what) {
 
 CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)) {
   for (const auto& p : plan_.passes) timings_.push_back({p.name, 0.0, 0});
+  timings_.push_back({"surface_extract", 0.0, 0});  // the reference extraction, when asked for
   set_state(State{});
 }
 
@@ -73,9 +74,14 @@ Snapshot CpuBackend::snapshot() {
 }
 
 SurfaceMesh CpuBackend::extract_surface() {
+  const auto t0 = std::chrono::steady_clock::now();
   const auto live = static_cast<std::ptrdiff_t>(state_.step.n_active);
   const std::vector<Particle> particles(state_.particles.begin(), state_.particles.begin() + live);
-  return fluid::extract_surface(plan_.scene, particles, plan_.scene.surface.cell_ratio);
+  SurfaceMesh mesh = fluid::extract_surface(plan_.scene, particles, plan_.scene.surface.cell_ratio);
+  PassTiming& t = timings_.back();  // "surface_extract", after the step's passes
+  t.total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  t.runs += 1;
+  return mesh;
 }
 
 void CpuBackend::emit(const std::vector<Particle>& fresh) {
@@ -122,8 +128,19 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::Integrate: return integrate();
     case ShaderId::WallCollision: return wall_collision();
     case ShaderId::TerrainCollision: return terrain_collision();
+    // The surface passes are the GPU's way to the mesh; the reference computes the same mesh
+    // directly (extract_surface, surface.cpp).
+    case ShaderId::SurfaceClear:
+    case ShaderId::SurfaceMark:
+    case ShaderId::SurfaceScanLocal:
+    case ShaderId::SurfaceScanBlocks:
+    case ShaderId::SurfaceScanAdd:
+    case ShaderId::SurfaceCompact:
+    case ShaderId::SurfaceField:
+    case ShaderId::SurfaceClassify:
+    case ShaderId::SurfaceGenerate: break;
   }
-  throw std::logic_error("cpu backend: pass '" + pass.name + "' has an unknown shader");
+  throw std::logic_error("cpu backend: pass '" + pass.name + "' is not one of the step's passes");
 }
 
 std::uint32_t CpuBackend::cell_index(const glm::dvec3& x) const {

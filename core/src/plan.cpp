@@ -28,6 +28,15 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::TerrainCollision: return "terrain_collision";
     case ShaderId::DensityTerrain: return "density_terrain";
     case ShaderId::ForcesTerrain: return "forces_terrain";
+    case ShaderId::SurfaceClear: return "surface_clear";
+    case ShaderId::SurfaceMark: return "surface_mark";
+    case ShaderId::SurfaceScanLocal: return "surface_scan_local";
+    case ShaderId::SurfaceScanBlocks: return "surface_scan_blocks";
+    case ShaderId::SurfaceScanAdd: return "surface_scan_add";
+    case ShaderId::SurfaceCompact: return "surface_compact";
+    case ShaderId::SurfaceField: return "surface_field";
+    case ShaderId::SurfaceClassify: return "surface_classify";
+    case ShaderId::SurfaceGenerate: return "surface_generate";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }
@@ -167,13 +176,117 @@ Binding u(BufferId b) { return {0, b, Access::Uniform}; }
 Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
 Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
 
-}  // namespace
+// The surface extraction (METHOD.md §3) as passes over bricks of FLUID_BRICK^3 corners of the
+// surface grid. A corner's field is non-zero only within h of a particle, so only the bricks
+// holding such corners (or the lowest corner of a cube with such a corner) are "marked"; the
+// work after marking follows the liquid: one group per marked brick, one thread per corner.
+// The result equals marching_cubes(surface_field(...)) of surface.cpp, vertex for vertex.
+void add_surface(Plan& plan) {
+  const Scene& scene = plan.scene;
+  plan.surface_grid = make_surface_grid(scene, scene.surface.cell_ratio);
+  const SurfaceGrid& g = plan.surface_grid;
+  for (int a = 0; a < 3; ++a) plan.brick_dims[a] = (g.dims[a] + 1 + FLUID_BRICK - 1) / FLUID_BRICK;
+  const std::uint64_t bricks = plan.bricks(), corners = bricks * FLUID_GROUP_BRICK;
+  gpu::SurfaceParams& sp = plan.surface_params;
+  sp.origin = {static_cast<float>(g.origin.x), static_cast<float>(g.origin.y), static_cast<float>(g.origin.z),
+               static_cast<float>(g.cell)};
+  sp.corner_dims = {g.dims.x + 1, g.dims.y + 1, g.dims.z + 1, static_cast<std::uint32_t>(g.corners())};
+  sp.brick_dims = {plan.brick_dims.x, plan.brick_dims.y, plan.brick_dims.z, plan.bricks()};
+  sp.iso = static_cast<float>(kSurfaceIso);
+  sp.volume = static_cast<float>(scene.particle_mass() / scene.fluid.rest_density);
+  sp.min_t = static_cast<float>(kSurfaceMinT);
+  sp.n_scan_blocks = plan.brick_scan_blocks();
+  sp.vertex_capacity = initial_vertex_capacity(plan.n_particles);
+  sp.triangle_capacity = initial_triangle_capacity(plan.n_particles);
 
-Plan build_plan(const Scene& scene, std::uint32_t n_particles) {
-  return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{});
+  using B = BufferId;
+  const auto uint2 = static_cast<std::uint32_t>(2 * sizeof(std::uint32_t));
+  plan.buffers.push_back({B::SurfParams, "surf_params", sizeof(gpu::SurfaceParams), 1, true});
+  plan.buffers.push_back({B::McTables, "mc_tables", sizeof(gpu::McTables), 1});
+  plan.buffers.push_back({B::BrickFlags, "brick_flags", uint2, bricks});
+  plan.buffers.push_back({B::SlotScan, "slot_scan", uint2, bricks});
+  plan.buffers.push_back({B::ScanSums, "scan_sums", uint2, plan.brick_scan_blocks()});
+  plan.buffers.push_back({B::BrickSlot, "brick_slot", 4, bricks});
+  plan.buffers.push_back({B::Active, "active", 4, bricks});
+  plan.buffers.push_back({B::SurfCounts, "surf_counts", sizeof(gpu::SurfaceCounts), 1, false, true});
+  plan.buffers.push_back({B::Field, "field", 4, corners});
+  plan.buffers.push_back({B::Items, "items", uint2, corners});
+  plan.buffers.push_back({B::Cases, "cases", 4, corners});
+  plan.buffers.push_back({B::Totals, "totals", uint2, bricks});
+  plan.buffers.push_back({B::Bases, "bases", uint2, bricks});
+  plan.buffers.push_back({B::Vertices, "vertices", sizeof(gpu::SurfaceVertex), sp.vertex_capacity});
+  plan.buffers.push_back({B::Indices, "indices", 4, 3ull * sp.triangle_capacity});
+
+  // The grid passes again, on the positions as they are now (the step's grid is from before its
+  // integration), so that the field pass can gather its neighbours.
+  for (const PassDesc& p : plan.passes) {
+    plan.surface_passes.push_back(p);
+    plan.surface_passes.back().name = "surface_" + p.name;
+    if (p.name == "grid_scatter") break;
+  }
+  const auto su = [] { return Binding{FLUID_SLOT_SURF_PARAMS, BufferId::SurfParams, Access::Uniform}; };
+  const auto scan = [&](const std::string& name, BufferId in, BufferId out, const std::string& what) {
+    constexpr std::uint32_t S = FLUID_SCAN_BLOCK;
+    plan.surface_passes.push_back({name + "_local", ShaderId::SurfaceScanLocal, S, Domain::BrickScanBlocks,
+                                   {su(), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out),
+                                    w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+                                   "exclusive prefix sum of the " + what + " within blocks of bricks"});
+    plan.surface_passes.push_back({name + "_blocks", ShaderId::SurfaceScanBlocks, S, Domain::Single,
+                                   {su(), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+                                   "exclusive prefix sum of the block totals (one group)"});
+    plan.surface_passes.push_back({name + "_add", ShaderId::SurfaceScanAdd, FLUID_GROUP_CELLS, Domain::Bricks,
+                                   {su(), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
+                                   "add each block's offset"});
+  };
+  constexpr std::uint32_t G = FLUID_GROUP_BRICK;
+  // clang-format off
+  plan.surface_passes.push_back(
+      {"surface_clear", ShaderId::SurfaceClear, FLUID_GROUP_CELLS, Domain::Bricks,
+       {su(), w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), w(FLUID_SLOT_TOTALS, B::Totals)},
+       "unmark every brick, zero the slots' totals"});
+  plan.surface_passes.push_back(
+      {"surface_mark", ShaderId::SurfaceMark, FLUID_GROUP_PARTICLES, Domain::Particles,
+       {u(B::Params), su(), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step),
+        w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags)},
+       "mark the bricks with a corner within h of the particle, or one cell below such a corner"});
+  scan("surface_slots", B::BrickFlags, B::SlotScan, "brick marks");
+  plan.surface_passes.push_back(
+      {"surface_compact", ShaderId::SurfaceCompact, FLUID_GROUP_CELLS, Domain::Bricks,
+       {su(), r(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), r(FLUID_SLOT_SCAN_OUT, B::SlotScan),
+        w(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), w(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
+       "list the marked bricks by slot; the indirect arguments"});
+  plan.surface_passes.push_back(
+      {"surface_field", ShaderId::SurfaceField, G, Domain::MarkedBricks,
+       {u(B::Params), su(), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
+        r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_FIELD, B::Field)},
+       "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
+  plan.surface_passes.push_back(
+      {"surface_classify", ShaderId::SurfaceClassify, G, Domain::MarkedBricks,
+       {su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
+        r(FLUID_SLOT_FIELD, B::Field), w(FLUID_SLOT_ITEMS, B::Items), w(FLUID_SLOT_CASES, B::Cases),
+        w(FLUID_SLOT_TOTALS, B::Totals)},
+       "per corner: crossed edges (vertices) and its cube's triangles; prefix sum within the brick"});
+  scan("surface_bases", B::Totals, B::Bases, "slots' vertex and triangle totals");
+  plan.surface_passes.push_back(
+      {"surface_generate", ShaderId::SurfaceGenerate, G, Domain::MarkedBricks,
+       {su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
+        r(FLUID_SLOT_FIELD, B::Field), r(FLUID_SLOT_ITEMS, B::Items), r(FLUID_SLOT_CASES, B::Cases), r(FLUID_SLOT_TOTALS, B::Totals),
+        r(FLUID_SLOT_BASES, B::Bases), w(FLUID_SLOT_VERTICES, B::Vertices), w(FLUID_SLOT_INDICES, B::Indices),
+        w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
+       "welded vertices on the crossed edges (normals from the field's gradient), triangles from the table"});
+  // clang-format on
 }
 
-Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain) {
+}  // namespace
+
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions& options) {
+  return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{}, options);
+}
+
+std::uint32_t initial_vertex_capacity(std::uint32_t n) { return 4096u + 4u * n; }
+std::uint32_t initial_triangle_capacity(std::uint32_t n) { return 8192u + 8u * n; }
+
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain, const PlanOptions& options) {
   if (n_particles == 0) throw SceneError("scene has no particles: 'blocks' must hold at least one particle");
   Plan plan;
   plan.scene = scene;
@@ -280,6 +393,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
           r(FLUID_SLOT_HEIGHTS, B::Heights), r(FLUID_SLOT_NORMALS, B::Normals), r(FLUID_SLOT_STEP, B::Step)},
          "linear search along A -> B, bisection to the crossing C, reflection with c (METHOD.md §2)"});
   // clang-format on
+  if (options.surface.value_or(scene.output.surface)) add_surface(plan);
   return plan;
 }
 
@@ -295,6 +409,9 @@ std::uint64_t Plan::threads(Domain d) const {
     case Domain::Cells: return grid.cells();
     case Domain::ScanBlocks: return static_cast<std::uint64_t>(grid.scan_blocks()) * FLUID_SCAN_BLOCK;
     case Domain::Single: return 1;
+    case Domain::Bricks: return bricks();
+    case Domain::BrickScanBlocks: return static_cast<std::uint64_t>(brick_scan_blocks()) * FLUID_SCAN_BLOCK;
+    case Domain::MarkedBricks: return static_cast<std::uint64_t>(bricks()) * FLUID_GROUP_BRICK;
   }
   return 0;
 }
@@ -305,6 +422,7 @@ std::uint32_t Plan::groups(const PassDesc& p) const {
 }
 
 std::size_t Plan::pass_index(const std::string& name) const {
+  // (the step's passes only)
   for (std::size_t i = 0; i < passes.size(); ++i)
     if (passes[i].name == name) return i;
   throw std::logic_error("plan has no pass named " + name);

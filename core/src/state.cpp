@@ -1,6 +1,7 @@
 // state.cpp - the host State and its device layout (interop.h).
 #include "fluid/backend.h"
 #include "fluid/layout.h"
+#include "mc_tables.h"
 
 #include <bit>
 #include <cstring>
@@ -99,7 +100,18 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
         std::memcpy(out.data() + i * sizeof f, &f, sizeof f);
       }
       break;
-    default: pack<std::uint32_t>(out, *uint_array(s, id), same_u32); break;
+    case BufferId::SurfParams: std::memcpy(out.data(), &plan.surface_params, sizeof(plan.surface_params)); break;
+    case BufferId::McTables: {
+      gpu::McTables t{};
+      for (int c = 0; c < 256; ++c)
+        for (int e = 0; e < 16; ++e) t.tri_table[16 * c + e] = mc::kTriTable[c][e];
+      std::memcpy(out.data(), &t, sizeof(t));
+      break;
+    }
+    default:
+      // The surface passes' working buffers hold no state: they start zeroed.
+      if (auto* a = uint_array(s, id)) pack<std::uint32_t>(out, *a, same_u32);
+      break;
   }
   return out;
 }
@@ -124,7 +136,9 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
       s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt, st.n_active};
       break;
     }
-    default: unpack<std::uint32_t>(in, *uint_array(s, id), same_u32); break;
+    default:
+      if (auto* a = uint_array(s, id)) unpack<std::uint32_t>(in, *a, same_u32);
+      break;  // a surface buffer: no state
   }
 }
 

@@ -28,9 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::size_t kMaxCorners = std::size_t(1) << 27;  // 1 GiB of doubles
-// Vertices stay this fraction of a cell away from the corners, so that a corner value equal
-// to the iso level cannot collapse a triangle to a point; the surface moves by at most this.
-constexpr double kMinT = 1e-3;
+constexpr double kMinT = kSurfaceMinT;
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -58,7 +56,6 @@ SurfaceMesh march(const SurfaceGrid& g, const std::vector<double>& v, double iso
                                 std::to_string(g.corners()) + " corners");
   SurfaceMesh mesh;
   std::unordered_map<std::uint64_t, std::uint32_t> vertex_of;  // key: 3 * lower corner + axis
-  std::vector<std::uint32_t> flat;                              // vertices without a gradient
 
   const auto edge_vertex = [&](std::size_t i, std::size_t j, std::size_t k, int e) -> std::uint32_t {
     const int* a = mc::kCorner[mc::kEdgeCorners[e][0]];
@@ -75,14 +72,10 @@ SurfaceMesh march(const SurfaceGrid& g, const std::vector<double>& v, double iso
     const double t = std::clamp((iso - v0) / (v1 - v0), kMinT, 1.0 - kMinT);
     const glm::dvec3 p0 = g.corner_position(li, lj, lk), p1 = g.corner_position(ui, uj, uk);
     mesh.positions.push_back(p0 + t * (p1 - p0));
+    mesh.edges.push_back(static_cast<std::uint32_t>(key));
     const glm::dvec3 grad = (1.0 - t) * corner_gradient(g, v, li, lj, lk) + t * corner_gradient(g, v, ui, uj, uk);
     const double len = glm::length(grad);
-    if (len > 0.0 && std::isfinite(len)) {
-      mesh.normals.push_back(-grad / len);
-    } else {
-      mesh.normals.push_back(glm::dvec3(0.0));
-      flat.push_back(it->second);
-    }
+    mesh.normals.push_back(len > 0.0 && std::isfinite(len) ? -grad / len : glm::dvec3(0.0));
     return it->second;
   };
 
@@ -102,17 +95,7 @@ SurfaceMesh march(const SurfaceGrid& g, const std::vector<double>& v, double iso
     for (int n = 0; tri[n] >= 0; n += 3) mesh.triangles.emplace_back(vert[tri[n]], vert[tri[n + 1]], vert[tri[n + 2]]);
   });
 
-  if (!flat.empty()) {  // no gradient (a flat field): the adjacent faces' normals instead
-    std::vector<glm::dvec3> acc(mesh.positions.size(), glm::dvec3(0.0));
-    for (const glm::uvec3& t : mesh.triangles) {
-      const glm::dvec3 n = glm::cross(mesh.positions[t.y] - mesh.positions[t.x], mesh.positions[t.z] - mesh.positions[t.x]);
-      for (int c = 0; c < 3; ++c) acc[t[c]] += n;
-    }
-    for (std::uint32_t id : flat) {
-      const double len = glm::length(acc[id]);
-      if (len > 0.0) mesh.normals[id] = acc[id] / len;
-    }
-  }
+  fill_flat_normals(mesh);
   return mesh;
 }
 
@@ -150,6 +133,22 @@ void check_mesh(const std::string& what, const SurfaceMesh& m) {
 }
 
 }  // namespace
+
+void fill_flat_normals(SurfaceMesh& mesh) {
+  std::vector<std::uint32_t> flat;
+  for (std::size_t i = 0; i < mesh.normals.size(); ++i)
+    if (mesh.normals[i] == glm::dvec3(0.0)) flat.push_back(static_cast<std::uint32_t>(i));
+  if (flat.empty()) return;
+  std::vector<glm::dvec3> acc(mesh.positions.size(), glm::dvec3(0.0));
+  for (const glm::uvec3& t : mesh.triangles) {
+    const glm::dvec3 n = glm::cross(mesh.positions[t.y] - mesh.positions[t.x], mesh.positions[t.z] - mesh.positions[t.x]);
+    for (int c = 0; c < 3; ++c) acc[t[c]] += n;
+  }
+  for (std::uint32_t id : flat) {
+    const double len = glm::length(acc[id]);
+    if (len > 0.0) mesh.normals[id] = acc[id] / len;
+  }
+}
 
 SurfaceGrid make_surface_grid(const Scene& scene, double cell_ratio) {
   if (!(cell_ratio > 0.0) || !std::isfinite(cell_ratio))

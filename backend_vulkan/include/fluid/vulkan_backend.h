@@ -5,6 +5,7 @@
 
 #include "fluid/backend.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -64,6 +65,9 @@ class VulkanBackend final : public Backend {
   SurfaceMesh extract_surface() override;
   std::vector<PassTiming> pass_timings() const override;
   void reset_timings() override;
+
+  // The raw bytes of one of the plan's buffers (for tests of single passes).
+  std::vector<std::byte> read_buffer(BufferId id);
 
   // Every message the validation layer sent since construction (empty without validation).
   std::vector<std::string> validation_messages() const;

@@ -36,6 +36,12 @@ struct uint4 { uint x, y, z, w; };
 #define FLUID_GROUP_CELLS 256      // passes with one thread per grid cell
 #define FLUID_SCAN_BLOCK 256       // cells per block of the prefix sum (= its group size)
 #define FLUID_GROUP_SINGLE 1       // the time-step pass: one thread
+// The surface grid is cut into bricks of FLUID_BRICK^3 corners; the surface passes that work on
+// the bricks near the liquid run one group per brick, one thread per corner (and per cube whose
+// lowest corner it is).
+#define FLUID_BRICK 4
+#define FLUID_GROUP_BRICK 64       // FLUID_BRICK^3
+#define FLUID_NO_SLOT 0xffffffffu  // brick_slot of a brick with no liquid near it
 
 // ---- binding slots --------------------------------------------------------------------------
 // One number per buffer: the SPIR-V binding in set 0, and the HLSL register index (b for the
@@ -54,6 +60,25 @@ struct uint4 { uint x, y, z, w; };
 #define FLUID_SLOT_STEP 11        // StepState: maxima and the step's dt
 #define FLUID_SLOT_HEIGHTS 12     // float[nx * nz]: the terrain's height map (texel centres)
 #define FLUID_SLOT_NORMALS 13     // float4[nx * nz]: its normal map (xyz)
+// The surface passes (METHOD.md §3; core/src/plan.cpp describes each).
+#define FLUID_SLOT_SURF_PARAMS 14   // SurfaceParams, uniform / cbuffer
+#define FLUID_SLOT_MC_TABLES 15     // McTables: the marching-cubes triangle table
+#define FLUID_SLOT_BRICK_FLAGS 16   // uint2[bricks]: x = 1 where a particle is near the brick
+#define FLUID_SLOT_BRICK_SLOT 17    // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
+#define FLUID_SLOT_ACTIVE 18        // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
+#define FLUID_SLOT_SURF_COUNTS 19   // SurfaceCounts: indirect arguments and totals
+#define FLUID_SLOT_FIELD 20         // float[bricks * 64]: the field at each slot's corners
+#define FLUID_SLOT_ITEMS 21         // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
+#define FLUID_SLOT_TOTALS 22        // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
+#define FLUID_SLOT_BASES 23         // uint2[bricks]: exclusive prefix sum of the totals
+#define FLUID_SLOT_VERTICES 24      // SurfaceVertex[vertex capacity]
+#define FLUID_SLOT_INDICES 25       // uint[3 * triangle capacity]
+// The surface passes' prefix sum (over uint2) binds its buffers by role, as two different
+// scans use it: the brick flags into slots, and the slots' totals into bases.
+#define FLUID_SLOT_SCAN_IN 26       // uint2[n]: values
+#define FLUID_SLOT_SCAN_OUT 27      // uint2[n]: exclusive prefix sums
+#define FLUID_SLOT_SCAN_SUMS 28     // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
+#define FLUID_SLOT_CASES 29         // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
 
 // ---- flag bits of SimParams.flags -----------------------------------------------------------
 #define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
@@ -120,8 +145,51 @@ struct Particle {
   float pad0;
 };
 
+// The surface grid and the extraction's constants (core/include/fluid/surface.h).
+struct SurfaceParams {
+  float4 origin;      // xyz: corner (0, 0, 0) of the grid; w: the cell size
+  uint4 corner_dims;  // xyz: corners per axis (cells + 1); w: all corners
+  uint4 brick_dims;   // xyz: bricks per axis; w: all bricks
+  float iso;          // the surface is where the field crosses iso (inside: field >= iso)
+  float volume;       // m / rho_0: each particle's share of the field is volume * W_poly6
+  float min_t;        // a vertex stays this fraction of a cell away from the corners
+  uint n_scan_blocks;  // ceil(bricks / FLUID_SCAN_BLOCK)
+  uint vertex_capacity;    // vertices the vertex buffer holds
+  uint triangle_capacity;  // triangles the index buffer holds
+  uint pad0;
+  uint pad1;
+};
+
+// Lorensen and Cline's triangle table (core/src/mc_tables.h): for each of the 256 cases, up
+// to 5 triangles as edge numbers, -1 terminated, 16 entries a case.
+struct McTables {
+  int tri_table[256 * 16];
+};
+
+// Written on the device: the arguments of the indirect dispatches (one group per marked brick)
+// and of the geometry-shader draw (one point per corner of the marked bricks), and the totals.
+struct SurfaceCounts {
+  uint4 dispatch;    // xyz: groups (n_active_bricks, 1, 1); w: n_active_bricks
+  uint4 draw;        // vertexCount, instanceCount, firstVertex, firstInstance
+  uint n_vertices;   // vertices of the mesh (may exceed the capacity: then grow and rerun)
+  uint n_triangles;  // triangles of the mesh
+  uint pad0;
+  uint pad1;
+};
+
+// One mesh vertex: position (w: its grid edge, 3 * lower corner + axis, as uint bits) and the
+// unit normal out of the liquid (w unused; zero where the field has no gradient).
+struct SurfaceVertex {
+  float4 position;
+  float4 normal;
+};
+
 #if defined(__cplusplus)
 static_assert(sizeof(SimParams) == 208);
+static_assert(sizeof(SurfaceParams) == 80);
+static_assert(sizeof(McTables) == 4096 * 4);
+static_assert(sizeof(SurfaceCounts) == 48);
+static_assert(sizeof(SurfaceVertex) == 32);
 static_assert(sizeof(StepState) == 16);
 static_assert(sizeof(Particle) == 32);
 }  // namespace fluid::gpu

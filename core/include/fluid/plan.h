@@ -9,11 +9,13 @@
 #include "fluid/interop.h"
 #include "fluid/scene.h"
 #include "fluid/state.h"
+#include "fluid/surface.h"
 #include "fluid/terrain.h"
 
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,8 +41,24 @@ enum class BufferId : std::uint32_t {
   Step,
   Heights,
   Normals,
+  // The surface passes' (only in a plan with a surface).
+  SurfParams,
+  McTables,
+  BrickFlags,
+  BrickSlot,
+  Active,
+  SurfCounts,
+  Field,
+  Items,
+  Totals,
+  Bases,
+  Vertices,
+  Indices,
+  SlotScan,   // exclusive prefix sum of the brick flags: each marked brick's slot
+  ScanSums,   // block totals of the surface scans
+  Cases,      // per corner: cube case and crossed edges, from the classification
 };
-inline constexpr std::size_t kBufferIdCount = 14;
+inline constexpr std::size_t kBufferIdCount = 29;
 
 enum class ShaderId : std::uint32_t {
   GridClear,
@@ -57,16 +75,27 @@ enum class ShaderId : std::uint32_t {
   TerrainCollision,
   DensityTerrain,  // density and forces with the ground's share of the density (terrain.glsl)
   ForcesTerrain,
+  SurfaceClear,
+  SurfaceMark,
+  SurfaceScanLocal,
+  SurfaceScanBlocks,
+  SurfaceScanAdd,
+  SurfaceCompact,
+  SurfaceField,
+  SurfaceClassify,
+  SurfaceGenerate,
 };
-inline constexpr std::size_t kShaderIdCount = 14;
+inline constexpr std::size_t kShaderIdCount = 23;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
 
 enum class Access : std::uint32_t { Uniform, Read, ReadWrite };
 
-// What a pass is dispatched over: one thread per element of that domain.
-enum class Domain : std::uint32_t { Particles, Cells, ScanBlocks, Single };
+// What a pass is dispatched over: one thread per element of that domain. MarkedBricks is an
+// indirect dispatch of one group per marked surface brick (SurfaceCounts::dispatch), known only
+// on the device.
+enum class Domain : std::uint32_t { Particles, Cells, ScanBlocks, Single, Bricks, BrickScanBlocks, MarkedBricks };
 
 struct Binding {
   std::uint32_t slot;  // SPIR-V binding (set 0) and HLSL register index
@@ -88,7 +117,8 @@ struct BufferDesc {
   std::string name;
   std::uint32_t element_size;  // bytes
   std::uint64_t count;         // elements
-  bool uniform = false;        // the parameter block; all others are storage buffers
+  bool uniform = false;        // a parameter block; all others are storage buffers
+  bool indirect = false;       // also read as indirect dispatch / draw arguments
   std::uint64_t bytes() const { return element_size * count; }
 };
 
@@ -111,10 +141,21 @@ struct Plan {
   HeightField terrain;      // empty without a terrain
   std::vector<BufferDesc> buffers;
   std::vector<PassDesc> passes;  // one time step, in order
+  // The surface extraction, run on demand (per output or frame), empty when the scene needs no
+  // surface: the grid passes on the current positions, then marking, compaction, field,
+  // classification, prefix sums and generation over the bricks near the liquid.
+  std::vector<PassDesc> surface_passes;
+  SurfaceGrid surface_grid;          // as make_surface_grid(scene, surface.cell_ratio)
+  glm::uvec3 brick_dims{0u};         // bricks of FLUID_BRICK^3 corners per axis
+  gpu::SurfaceParams surface_params{};
+
+  bool has_surface() const { return !surface_passes.empty(); }
+  std::uint32_t bricks() const { return brick_dims.x * brick_dims.y * brick_dims.z; }
+  std::uint32_t brick_scan_blocks() const { return (bricks() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK; }
 
   const BufferDesc& buffer(BufferId id) const;
   std::uint64_t threads(Domain d) const;  // elements of a dispatch domain
-  std::uint32_t groups(const PassDesc& p) const;
+  std::uint32_t groups(const PassDesc& p) const;  // for MarkedBricks: the most there can be
   std::size_t pass_index(const std::string& name) const;  // throws if absent
   std::uint64_t device_bytes() const;
 };
@@ -130,8 +171,17 @@ std::vector<Particle> seed_particles(const Scene& scene);
 // Builds the plan for a scene with n_particles (the seeded count, or a capacity). The terrain's
 // height map is built from the scene (build_height_field) unless one is given (e.g. rendered
 // on the GPU).
-Plan build_plan(const Scene& scene, std::uint32_t n_particles);
-Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain);
+struct PlanOptions {
+  // Build the surface passes and buffers. By default, when the scene writes surfaces.
+  std::optional<bool> surface;
+};
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions& options = {});
+Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain, const PlanOptions& options = {});
+
+// Initial capacities of the surface mesh buffers for n particles; a backend grows them when a
+// surface needs more (SurfaceCounts holds the exact totals).
+std::uint32_t initial_vertex_capacity(std::uint32_t n_particles);
+std::uint32_t initial_triangle_capacity(std::uint32_t n_particles);
 
 // The collision search's constants, tied to the height map's texel (METHOD.md §2): samples of
 // the linear search at most half a texel apart horizontally (a bilinear map cannot turn twice

@@ -20,6 +20,9 @@ namespace fluid {
 // seeded block that is the block's face, half a spacing beyond the outer particle layer.
 inline constexpr double kSurfaceIso = 0.5;
 inline constexpr double kSurfaceCellRatio = 0.7;  // cell / particle spacing, as in the paper
+// Vertices stay this fraction of a cell away from the corners, so that a corner value equal to
+// the iso level cannot collapse a triangle to a point; the surface moves by at most this.
+inline constexpr double kSurfaceMinT = 1e-3;
 
 // Cubic cells; corner (i, j, k) is at origin + cell (i, j, k), i <= dims.x etc.
 struct SurfaceGrid {
@@ -51,7 +54,14 @@ std::vector<double> surface_field(const Scene& scene, const SurfaceGrid& grid, c
 struct SurfaceMesh {
   std::vector<glm::dvec3> positions, normals;  // unit normals, out of the liquid
   std::vector<glm::uvec3> triangles;           // counter-clockwise seen from outside
+  // Per vertex, the grid edge it lies on: 3 x (corner index of its lower end) + axis. Vertices
+  // are welded, so every key appears once; backends' meshes are matched vertex by vertex on it.
+  std::vector<std::uint32_t> edges;
 };
+
+// Where the field has no gradient (a flat field), a vertex's normal is zero: give it the
+// normalised sum of its triangles' face normals instead (area-weighted).
+void fill_flat_normals(SurfaceMesh& mesh);
 
 // Marching cubes over corner values (inside where value >= iso). Vertices are welded: one per
 // crossed grid edge. The surface is open where the inside reaches the grid's border.

@@ -1,0 +1,233 @@
+// The surface passes on Vulkan against the CPU reference of the extraction (surface.cpp): the
+// field at every corner of the marked bricks, and the mesh vertex for vertex (matched on the
+// grid edge each vertex lies on) and triangle for triangle, on seeded and simulated states.
+#include "fluid/cpu_backend.h"
+#include "fluid/surface.h"
+#include "mesh_util.h"
+#include "test_util.h"
+#include "vk_util.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+#include <unordered_map>
+
+using namespace fluid;
+
+namespace {
+
+// Float rounding of the field (sums of up to ~100 terms of order 0.01, in float): 2e-5. A corner
+// this close to the iso level may fall on the other side of it on the GPU and change the mesh's
+// topology there; the reference mesh is then made with the GPU's value at those corners only.
+constexpr double kFieldTol = 2e-5;
+// Vertex positions: the field's error over its gradient along the edge (~1 / cell) is well
+// under 1e-3 of a cell; normals within 1e-3 rad.
+constexpr double kPositionTolCells = 1e-3;
+constexpr double kNormalTol = 1e-3;
+
+// A triangle as the edges of its vertices, rotated so that the smallest comes first (winding
+// kept).
+std::array<std::uint32_t, 3> edge_triangle(const SurfaceMesh& m, const glm::uvec3& t) {
+  std::array<std::uint32_t, 3> e{m.edges[t.x], m.edges[t.y], m.edges[t.z]};
+  while (e[0] > e[1] || e[0] > e[2]) std::rotate(e.begin(), e.begin() + 1, e.end());
+  return e;
+}
+
+struct MeshDiff {
+  bool same_topology = false;
+  double max_position = 0.0;  // m
+  double max_normal = 0.0;    // 1 - n_ref . n_gpu
+};
+
+MeshDiff compare_meshes(const SurfaceMesh& ref, const SurfaceMesh& got) {
+  MeshDiff d;
+  REQUIRE(ref.edges.size() == ref.positions.size());
+  REQUIRE(got.edges.size() == got.positions.size());
+  if (ref.positions.size() != got.positions.size() || ref.triangles.size() != got.triangles.size()) return d;
+  std::unordered_map<std::uint32_t, std::size_t> at;
+  for (std::size_t i = 0; i < ref.edges.size(); ++i) at[ref.edges[i]] = i;
+  for (std::size_t i = 0; i < got.edges.size(); ++i) {
+    const auto it = at.find(got.edges[i]);
+    if (it == at.end()) return d;
+    d.max_position = std::max(d.max_position, glm::length(got.positions[i] - ref.positions[it->second]));
+    d.max_normal = std::max(d.max_normal, 1.0 - glm::dot(got.normals[i], ref.normals[it->second]));
+  }
+  std::vector<std::array<std::uint32_t, 3>> a, b;
+  for (const auto& t : ref.triangles) a.push_back(edge_triangle(ref, t));
+  for (const auto& t : got.triangles) b.push_back(edge_triangle(got, t));
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  d.same_topology = a == b;
+  return d;
+}
+
+Plan surface_plan(const Scene& scene, std::uint32_t n) {
+  PlanOptions o;
+  o.surface = true;
+  return build_plan(scene, n, o);
+}
+
+// The GPU mesh of the live particles of `state`, checked against the reference mesh of the same
+// particles; also the field of every marked brick against the reference field.
+SurfaceMesh check_against_reference(const Scene& scene, const State& state, const Plan* plan_in = nullptr) {
+  const Plan plan = plan_in ? *plan_in : surface_plan(scene, static_cast<std::uint32_t>(state.particles.size()));
+  auto vk = test::validated_vulkan(plan);
+  vk->set_state(state);
+  const SurfaceMesh got = vk->extract_surface();
+
+  const std::vector<Particle> live(state.particles.begin(), state.particles.begin() + state.step.n_active);
+  const SurfaceGrid& g = plan.surface_grid;
+  std::vector<double> phi = surface_field(scene, g, live);
+
+  // The field: every corner of a marked brick within kFieldTol; every corner of an unmarked
+  // brick exactly 0 in the reference (nothing was lost by marking).
+  std::vector<std::uint32_t> slot(plan.bricks());
+  std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
+  std::memcpy(slot.data(), vk->read_buffer(BufferId::BrickSlot).data(), slot.size() * 4);
+  std::memcpy(field.data(), vk->read_buffer(BufferId::Field).data(), field.size() * 4);
+  double worst = 0.0;
+  std::size_t lost = 0, marked = 0;
+  for (std::size_t k = 0; k <= g.dims.z; ++k)
+    for (std::size_t j = 0; j <= g.dims.y; ++j)
+      for (std::size_t i = 0; i <= g.dims.x; ++i) {
+        const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
+        const double want = phi[g.corner_index(i, j, k)];
+        if (slot[b] == FLUID_NO_SLOT) {
+          lost += want != 0.0;
+          continue;
+        }
+        const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
+        worst = std::max(worst, std::abs(double(field[slot[b] * FLUID_GROUP_BRICK + l]) - want));
+      }
+  for (std::uint32_t s : slot) marked += s != FLUID_NO_SLOT;
+  // Corners within kFieldTol of the iso level take the GPU's value (and side).
+  std::size_t ambiguous = 0;
+  for (std::size_t k = 0; k <= g.dims.z; ++k)
+    for (std::size_t j = 0; j <= g.dims.y; ++j)
+      for (std::size_t i = 0; i <= g.dims.x; ++i) {
+        double& v = phi[g.corner_index(i, j, k)];
+        if (std::abs(v - kSurfaceIso) >= kFieldTol) continue;
+        const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
+        const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
+        v = field[slot[b] * FLUID_GROUP_BRICK + l];
+        ++ambiguous;
+      }
+  const SurfaceMesh ref = marching_cubes(g, phi, kSurfaceIso);
+  INFO(ambiguous << " corners within " << kFieldTol << " of the iso level");
+  INFO("marked bricks " << marked << " of " << plan.bricks() << "; field error " << worst << "; lost corners " << lost);
+  CHECK(lost == 0);
+  CHECK(worst < kFieldTol);
+
+  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size() << " triangles; GPU: "
+                     << got.positions.size() << ", " << got.triangles.size());
+  const MeshDiff d = compare_meshes(ref, got);
+  INFO("max position difference " << d.max_position << " m, max normal 1 - cos " << d.max_normal);
+  CHECK(d.same_topology);
+  CHECK(d.max_position < kPositionTolCells * g.cell);
+  CHECK(d.max_normal < kNormalTol);
+  test::require_no_validation_messages(*vk);
+  return got;
+}
+
+}  // namespace
+
+TEST_CASE("GPU surface of a seeded block matches the reference mesh", "[surface][vulkan]") {
+  const Scene scene = test::small_dam_break();
+  const auto ps = seed_particles(scene);
+  const SurfaceMesh m = check_against_reference(scene, initial_state(ps));
+  REQUIRE(m.triangles.size() > 1000);
+  const test::MeshStats s = test::mesh_stats(m);
+  CHECK(s.closed());
+  CHECK(s.min_area > 1e-12);
+}
+
+TEST_CASE("GPU surface of a ball is closed and matches the reference", "[surface][vulkan]") {
+  const Scene scene = test::ball_scene();
+  const auto ps = test::ball({0.3, 0.3, 0.3}, 8.0 * scene.fluid.spacing, scene.fluid.spacing);
+  const SurfaceMesh m = check_against_reference(scene, initial_state(ps));
+  const test::MeshStats s = test::mesh_stats(m);
+  CHECK(s.closed());
+  CHECK(s.min_area > 1e-12);
+  CHECK(s.volume > 0.0);
+}
+
+TEST_CASE("GPU surface of simulated dam-break states matches the reference", "[surface][vulkan]") {
+  const Scene scene = test::small_dam_break();
+  // A splashing state: the surge has hit the far wall (0.2 s at dt 2.5e-4).
+  for (int steps : {400, 800}) {
+    DYNAMIC_SECTION("after " << steps << " CPU steps") {
+      State s = test::cpu_state_after(scene, steps);
+      const SurfaceMesh m = check_against_reference(scene, s);
+      CHECK(m.triangles.size() > 1000);
+    }
+  }
+}
+
+TEST_CASE("GPU surface: no live particle, one particle, liquid against every wall", "[surface][vulkan]") {
+  SECTION("no live particle: an empty mesh") {
+    const Scene scene = test::small_dam_break();
+    State s = initial_state(seed_particles(scene));
+    s.step.n_active = 0;
+    const SurfaceMesh m = check_against_reference(scene, s);
+    CHECK(m.triangles.empty());
+    CHECK(m.positions.empty());
+  }
+  SECTION("one particle at h = s: a small closed blob") {
+    Scene scene = test::ball_scene();
+    scene.fluid.smoothing_ratio = 1.0;
+    validate_scene(scene);
+    const SurfaceMesh m = check_against_reference(scene, initial_state(test::with_ids({{0.3011, 0.2993, 0.3007}})));
+    REQUIRE(!m.triangles.empty());
+    CHECK(test::mesh_stats(m).closed());
+  }
+  SECTION("a box filled to the walls: closed, around the whole box") {
+    Scene scene = test::unit_box_scene();
+    scene.domain = {{0.0, 0.0, 0.0}, {0.3, 0.2, 0.25}};
+    scene.blocks = {{{0.0, 0.0, 0.0}, {0.3, 0.2, 0.25}}};
+    validate_scene(scene);
+    const SurfaceMesh m = check_against_reference(scene, initial_state(seed_particles(scene)));
+    CHECK(test::mesh_stats(m).closed());
+    // The surface lies at the walls (the field is ~0.5 there), within the grid's h margin.
+    for (const glm::dvec3& x : m.positions)
+      for (int a = 0; a < 3; ++a) {
+        CHECK(x[a] > scene.domain.min[a] - scene.h());
+        CHECK(x[a] < scene.domain.max[a] + scene.h());
+      }
+  }
+}
+
+TEST_CASE("GPU surface grows its mesh buffers when the mesh does not fit", "[surface][vulkan]") {
+  const Scene scene = test::small_dam_break();
+  const auto ps = seed_particles(scene);
+  Plan plan = surface_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  plan.surface_params.vertex_capacity = 16;
+  plan.surface_params.triangle_capacity = 16;
+  for (BufferDesc& b : plan.buffers) {
+    if (b.id == BufferId::Vertices) b.count = 16;
+    if (b.id == BufferId::Indices) b.count = 48;
+  }
+  const SurfaceMesh m = check_against_reference(scene, initial_state(ps), &plan);
+  CHECK(m.triangles.size() > 1000);
+}
+
+TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vulkan]") {
+  Scene scene = test::small_dam_break();
+  const auto n = static_cast<std::uint32_t>(seed_particles(scene).size());
+  scene.output.surface = false;
+  const Plan without = build_plan(scene, n);
+  CHECK(!without.has_surface());
+  CHECK_THROWS_AS(without.buffer(BufferId::Field), std::logic_error);
+  auto vk = test::validated_vulkan(without);
+  CHECK_THROWS_WITH(vk->extract_surface(), Catch::Contains("no surface passes"));
+  scene.output.surface = true;
+  const Plan with = build_plan(scene, n);
+  REQUIRE(with.has_surface());
+  CHECK(with.surface_passes.back().name == "surface_generate");
+  CHECK(with.buffer(BufferId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
+  test::require_no_validation_messages(*vk);
+}
