@@ -57,4 +57,37 @@ uint crossed_edges(uvec3 c) {
   }
   return bits;
 }
+vec3 corner_gradient(uvec3 c) {
+  vec3 g = vec3(0.0);
+  for (uint a = 0u; a < 3u; ++a) {
+    uvec3 lo = c, hi = c;
+    if (c[a] > 0u) lo[a] -= 1u;
+    if (c[a] + 1u < S.corner_dims[a]) hi[a] += 1u;
+    float span = float(hi[a] - lo[a]) * S.origin.w;
+    if (span > 0.0) g[a] = (corner_value(hi) - corner_value(lo)) / span;
+  }
+  return g;
+}
+
+// The vertex on the crossed edge from corner c along axis a: at t = (iso - v0) / (v1 - v0),
+// clamped to [min_t, 1 - min_t], with the normal -grad(phi) interpolated along the edge (zero
+// where the field is flat); position.w holds the edge's key 3 c + a as uint bits.
+SurfaceVertex edge_vertex_data(uvec3 c, uint a) {
+  uvec3 d = uvec3(0u);
+  d[a] = 1u;
+  float v0 = corner_value(c), v1 = corner_value(c + d);
+  float t = clamp((S.iso - v0) / (v1 - v0), S.min_t, 1.0 - S.min_t);
+  vec3 g = mix(corner_gradient(c), corner_gradient(c + d), t);
+  float len = length(g);
+  SurfaceVertex v;
+  v.position = vec4(mix(corner_position(c), corner_position(c + d), t), uintBitsToFloat(3u * corner_linear(c) + a));
+  v.normal = vec4(len > 0.0 ? -g / len : vec3(0.0), 0.0);
+  return v;
+}
+
+// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis.
+const uvec4 kEdge[12] = uvec4[12](uvec4(0, 0, 0, 0), uvec4(1, 0, 0, 1), uvec4(0, 1, 0, 0), uvec4(0, 0, 0, 1),
+                                  uvec4(0, 0, 1, 0), uvec4(1, 0, 1, 1), uvec4(0, 1, 1, 0), uvec4(0, 0, 1, 1),
+                                  uvec4(0, 0, 0, 2), uvec4(1, 0, 0, 2), uvec4(1, 1, 0, 2), uvec4(0, 1, 0, 2));
+
 #endif

@@ -2,11 +2,10 @@
 #extension GL_GOOGLE_include_directive : require
 // Surface, step 8: the mesh. Each corner of a marked brick writes the vertices of its crossed
 // edges (welded: every edge has one owner) at t = (iso - v0) / (v1 - v0), clamped to
-// [min_t, 1 - min_t], with the normal -grad(phi) (central differences, one-sided on the grid's
-// border, interpolated along the edge); each cube writes its triangles, naming the vertices of
-// its edges through their owners' offsets. Nothing is written beyond the buffers' capacities:
-// the totals tell the host to grow them and run this pass again. marching_cubes() in surface.cpp
-// is its reference.
+// [min_t, 1 - min_t], with the normal -grad(phi) (surface.glsl, edge_vertex_data); each cube
+// writes its triangles, naming the vertices of its edges through their owners' offsets.
+// Nothing is written beyond the buffers' capacities: the totals tell the host to grow them and
+// run this pass again. marching_cubes() in surface.cpp is its reference.
 #include "common.glsl"
 layout(std430, binding = FLUID_SLOT_BRICK_SLOT) readonly buffer BrickSlot { uint brick_slot[]; };
 layout(std430, binding = FLUID_SLOT_FIELD) readonly buffer Field { float field[]; };
@@ -25,23 +24,6 @@ layout(std430, binding = FLUID_SLOT_SURF_COUNTS) buffer Counts { SurfaceCounts c
 
 // The first vertex and triangle of an item (a corner of a marked brick) in the whole mesh.
 uvec2 item_base(uint item) { return bases[item / FLUID_GROUP_BRICK] + items[item]; }
-
-vec3 corner_gradient(uvec3 c) {
-  vec3 g = vec3(0.0);
-  for (uint a = 0u; a < 3u; ++a) {
-    uvec3 lo = c, hi = c;
-    if (c[a] > 0u) lo[a] -= 1u;
-    if (c[a] + 1u < S.corner_dims[a]) hi[a] += 1u;
-    float span = float(hi[a] - lo[a]) * S.origin.w;
-    if (span > 0.0) g[a] = (corner_value(hi) - corner_value(lo)) / span;
-  }
-  return g;
-}
-
-// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis.
-const uvec4 kEdge[12] = uvec4[12](uvec4(0, 0, 0, 0), uvec4(1, 0, 0, 1), uvec4(0, 1, 0, 0), uvec4(0, 0, 0, 1),
-                                  uvec4(0, 0, 1, 0), uvec4(1, 0, 1, 1), uvec4(0, 1, 1, 0), uvec4(0, 0, 1, 1),
-                                  uvec4(0, 0, 0, 2), uvec4(1, 0, 0, 2), uvec4(1, 1, 0, 2), uvec4(0, 1, 0, 2));
 
 // A crossed edge's lower corner has a value >= iso at one end, so it lies in a marked brick.
 uint edge_vertex(uvec3 c, uint e) {
@@ -66,23 +48,9 @@ void main() {
   uvec2 base = item_base(item);
 
   uint vi = base.x;
-  float v0 = corner_value(c);
-  vec3 p0 = corner_position(c);
   for (uint a = 0u; a < 3u; ++a) {
     if ((crossed & (1u << a)) == 0u) continue;
-    uvec3 d = uvec3(0u);
-    d[a] = 1u;
-    float v1 = corner_value(c + d);
-    float t = clamp((S.iso - v0) / (v1 - v0), S.min_t, 1.0 - S.min_t);
-    vec3 p1 = corner_position(c + d);
-    vec3 g = mix(corner_gradient(c), corner_gradient(c + d), t);
-    float len = length(g);
-    vec3 n = len > 0.0 ? -g / len : vec3(0.0);
-    if (vi < S.vertex_capacity) {
-      uint key = 3u * corner_linear(c) + a;
-      vertices[vi].position = vec4(mix(p0, p1, t), uintBitsToFloat(key));
-      vertices[vi].normal = vec4(n, 0.0);
-    }
+    if (vi < S.vertex_capacity) vertices[vi] = edge_vertex_data(c, a);
     ++vi;
   }
 

@@ -231,3 +231,35 @@ TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vul
   CHECK(with.buffer(BufferId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
   test::require_no_validation_messages(*vk);
 }
+
+TEST_CASE("the geometry-shader surface is the compute surface, triangle for triangle", "[surface][vulkan]") {
+  const Scene scene = test::small_dam_break();
+  const State state = test::cpu_state_after(scene, 400);
+  auto vk = test::validated_vulkan(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
+  REQUIRE(vk->has_geometry_shader_route());  // lavapipe has geometry shaders and transform feedback
+  vk->set_state(state);
+  const SurfaceMesh welded = vk->extract_surface();
+  const SurfaceMesh soup = vk->surface_geometry_shader();
+  REQUIRE(welded.triangles.size() > 1000);
+  REQUIRE(soup.triangles.size() == welded.triangles.size());
+  REQUIRE(soup.positions.size() == 3 * soup.triangles.size());
+  double worst_position = 0.0, worst_normal = 0.0;
+  std::size_t other_edge = 0;
+  for (std::size_t t = 0; t < soup.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = soup.triangles[t][k], b = welded.triangles[t][k];
+      other_edge += soup.edges[a] != welded.edges[b];
+      worst_position = std::max(worst_position, glm::length(soup.positions[a] - welded.positions[b]));
+      worst_normal = std::max(worst_normal, glm::length(soup.normals[a] - welded.normals[b]));
+    }
+  INFO("max position difference " << worst_position << " m, normal " << worst_normal);
+  CHECK(other_edge == 0);
+  // The same float arithmetic on the same field: equal up to the compiler's contractions.
+  CHECK(worst_position < 1e-6);
+  CHECK(worst_normal < 1e-5);
+  // Again after a change of state (the capture buffer is reused, and grown when too small).
+  vk->set_state(initial_state(seed_particles(scene)));
+  const SurfaceMesh block = vk->surface_geometry_shader();
+  CHECK(block.triangles.size() == vk->extract_surface().triangles.size());
+  test::require_no_validation_messages(*vk);
+}

@@ -12,6 +12,9 @@
 #include "backends.h"
 #include "fluid/compare.h"
 #include "fluid/plan.h"
+#if FLUID_HAVE_VULKAN
+#include "fluid/vulkan_backend.h"
+#endif
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -81,6 +84,7 @@ struct Row {
   double step_ms = 0.0, surface_wall_ms = 0.0;
   std::vector<std::pair<std::string, double>> surface_ms;
   std::size_t vertices = 0, triangles = 0;
+  double geometry_wall_ms = 0.0, geometry_gpu_ms = 0.0;  // the geometry-shader route, where there is one
 };
 
 double median(std::vector<double> v) {
@@ -127,6 +131,21 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
   row.surface_wall_ms = median(surface_walls);
   for (const auto& t : b->pass_timings())
     if (t.runs > 0) row.surface_ms.push_back({t.name, median(surface_passes[t.name])});
+#if FLUID_HAVE_VULKAN
+  if (auto* vk = dynamic_cast<VulkanBackend*>(b.get()); vk && vk->has_geometry_shader_route()) {
+    std::vector<double> walls_gs, gpu_gs;
+    for (int r = 0; r < repeat; ++r) {
+      vk->reset_timings();
+      const auto t0 = std::chrono::steady_clock::now();
+      vk->surface_geometry_shader();
+      walls_gs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      double ms = 0.0;
+      for (const auto& t : vk->pass_timings()) ms += t.total_ms;
+      gpu_gs.push_back(ms);
+    }
+    row.geometry_wall_ms = median(walls_gs), row.geometry_gpu_ms = median(gpu_gs);
+  }
+#endif
   return row;
 }
 
@@ -223,6 +242,12 @@ int main(int argc, char** argv) {
           js["pass_ms"][name] = ms;
         }
         md << " |\n";
+        if (r.geometry_wall_ms > 0.0) {
+          js["geometry_shader_wall_ms"] = r.geometry_wall_ms, js["geometry_shader_gpu_ms"] = r.geometry_gpu_ms;
+          std::snprintf(buf, sizeof buf, "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms |\n",
+                        r.backend.c_str(), r.particles, r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
+          md << buf;
+        }
         for (auto& jr : j["rows"])
           if (jr["backend"] == r.backend && jr["particles"] == r.particles) jr["surface"] = js;
       }

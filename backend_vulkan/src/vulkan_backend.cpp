@@ -80,7 +80,18 @@ struct VulkanBackend::Impl {
   std::vector<PassDesc> lowered;
   std::size_t n_step_passes = 0;
   std::vector<Pipeline> pipelines;  // one per pass
-  std::vector<PassTiming> timings;
+  std::vector<PassTiming> timings;  // and the geometry-shader draw's last, when it is there
+
+  // The geometry-shader route (Plan::surface_geometry), where the device has geometry shaders
+  // and transform feedback.
+  bool gs_supported = false;
+  std::string gs_missing;  // why not
+  Pipeline gs;
+  VkRenderPass gs_pass = VK_NULL_HANDLE;
+  VkFramebuffer gs_framebuffer = VK_NULL_HANDLE;
+  VkQueryPool xfb_query = VK_NULL_HANDLE;
+  Buffer xfb;  // captured SurfaceVertex, 3 per triangle
+  std::uint64_t xfb_vertices = 0;
 
 
   Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
@@ -95,6 +106,7 @@ struct VulkanBackend::Impl {
       create_device();
       create_buffers();
       create_pipelines();
+      if (gs_supported) create_geometry_pipeline();
       record_step();
     } catch (...) {
       release();  // a throwing constructor runs no destructor
@@ -114,6 +126,13 @@ struct VulkanBackend::Impl {
         vkDestroyDescriptorSetLayout(device, p.set_layout, nullptr);
       }
       for (auto m : modules) vkDestroyShaderModule(device, m, nullptr);
+      vkDestroyPipeline(device, gs.pipeline, nullptr);
+      vkDestroyPipelineLayout(device, gs.layout, nullptr);
+      vkDestroyDescriptorSetLayout(device, gs.set_layout, nullptr);
+      vkDestroyFramebuffer(device, gs_framebuffer, nullptr);
+      vkDestroyRenderPass(device, gs_pass, nullptr);
+      vkDestroyQueryPool(device, xfb_query, nullptr);
+      destroy(xfb);
       vkDestroyDescriptorPool(device, descriptor_pool, nullptr);
       for (auto& b : buffers) destroy(b);
       destroy(staging);
@@ -182,7 +201,35 @@ struct VulkanBackend::Impl {
     q.queueFamilyIndex = queue_family;
     q.queueCount = 1;
     q.pQueuePriorities = &priority;
+    // The geometry-shader route needs two optional features; without them only it is missing.
+    VkPhysicalDeviceTransformFeedbackFeaturesEXT xfb_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    const char* xfb_extension = VK_EXT_TRANSFORM_FEEDBACK_EXTENSION_NAME;
+    if (plan.has_surface()) {
+      std::uint32_t n = 0;
+      VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, nullptr));
+      std::vector<VkExtensionProperties> exts(n);
+      VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, exts.data()));
+      const bool has_ext = std::any_of(exts.begin(), exts.end(), [&](const VkExtensionProperties& e) {
+        return std::strcmp(e.extensionName, xfb_extension) == 0;
+      });
+      features.pNext = has_ext ? &xfb_features : nullptr;
+      vkGetPhysicalDeviceFeatures2(physical, &features);
+      gs_supported = features.features.geometryShader && has_ext && xfb_features.transformFeedback;
+      if (!gs_supported)
+        gs_missing = !features.features.geometryShader ? "geometry shaders" : "transform feedback (VK_EXT_transform_feedback)";
+    }
+    VkPhysicalDeviceFeatures2 enabled{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    VkPhysicalDeviceTransformFeedbackFeaturesEXT enabled_xfb{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
+    enabled.features.geometryShader = VK_TRUE;
+    enabled_xfb.transformFeedback = VK_TRUE;
+    enabled.pNext = &enabled_xfb;
     VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    if (gs_supported) {
+      ci.pNext = &enabled;
+      ci.enabledExtensionCount = 1;
+      ci.ppEnabledExtensionNames = &xfb_extension;
+    }
     ci.queueCreateInfoCount = 1;
     ci.pQueueCreateInfos = &q;
     VK_CHECK(vkCreateDevice(physical, &ci, nullptr, &device));
@@ -204,7 +251,7 @@ struct VulkanBackend::Impl {
     if (timestamp_bits > 0) {
       VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
       qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qci.queryCount = static_cast<std::uint32_t>(2 * lowered.size());
+      qci.queryCount = static_cast<std::uint32_t>(2 * (lowered.size() + 1));
       VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &queries));
     }
   }
@@ -316,10 +363,11 @@ struct VulkanBackend::Impl {
     std::uint32_t n_uniform = 0, n_storage = 0;
     for (const auto& pass : lowered)
       for (const auto& b : pass.bindings) (b.access == Access::Uniform ? n_uniform : n_storage) += 1;
+    for (const auto& b : plan.surface_geometry.bindings) (b.access == Access::Uniform ? n_uniform : n_storage) += 1;
     const std::array<VkDescriptorPoolSize, 2> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, std::max(1u, n_uniform)},
                                                      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, n_storage)}}};
     VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pci.maxSets = static_cast<std::uint32_t>(lowered.size());
+    pci.maxSets = static_cast<std::uint32_t>(lowered.size() + 1);
     pci.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
     pci.pPoolSizes = sizes.data();
     VK_CHECK(vkCreateDescriptorPool(device, &pci, nullptr, &descriptor_pool));
@@ -356,6 +404,178 @@ struct VulkanBackend::Impl {
       for (const auto& b : pass.bindings) write_descriptor(p.set, b);
       pipelines.push_back(p);
     }
+  }
+
+  // The geometry-shader route: points in, triangles out to a transform-feedback buffer, nothing
+  // rasterised (a render pass without attachments).
+  void create_geometry_pipeline() {
+    const PassDesc& pass = plan.surface_geometry;
+    std::vector<VkDescriptorSetLayoutBinding> lb;
+    for (const auto& b : pass.bindings)
+      lb.push_back({b.slot,
+                    b.access == Access::Uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                    VK_SHADER_STAGE_GEOMETRY_BIT, nullptr});
+    VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    lci.bindingCount = static_cast<std::uint32_t>(lb.size());
+    lci.pBindings = lb.data();
+    VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &gs.set_layout));
+    VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    plci.setLayoutCount = 1;
+    plci.pSetLayouts = &gs.set_layout;
+    VK_CHECK(vkCreatePipelineLayout(device, &plci, nullptr, &gs.layout));
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = descriptor_pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &gs.set_layout;
+    VK_CHECK(vkAllocateDescriptorSets(device, &ai, &gs.set));
+    for (const auto& b : pass.bindings) write_descriptor(gs.set, b);
+
+    VkSubpassDescription sub{};
+    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    VkRenderPassCreateInfo rci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    rci.subpassCount = 1;
+    rci.pSubpasses = &sub;
+    VK_CHECK(vkCreateRenderPass(device, &rci, nullptr, &gs_pass));
+    VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fci.renderPass = gs_pass;
+    fci.width = 1, fci.height = 1, fci.layers = 1;
+    VK_CHECK(vkCreateFramebuffer(device, &fci, nullptr, &gs_framebuffer));
+
+    std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+    const ShaderId ids[2] = {ShaderId::SurfacePoints, pass.shader};
+    const VkShaderStageFlagBits kinds[2] = {VK_SHADER_STAGE_VERTEX_BIT, VK_SHADER_STAGE_GEOMETRY_BIT};
+    for (int i = 0; i < 2; ++i) {
+      stages[i] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+      stages[i].stage = kinds[i];
+      stages[i].module = module_for(ids[i]);
+      stages[i].pName = "main";
+    }
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_POINT_LIST;
+    const VkViewport viewport{0.0f, 0.0f, 1.0f, 1.0f, 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {1, 1}};
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1, vp.pViewports = &viewport, vp.scissorCount = 1, vp.pScissors = &scissor;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.rasterizerDiscardEnable = VK_TRUE;
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    gci.stageCount = 2;
+    gci.pStages = stages.data();
+    gci.pVertexInputState = &vi;
+    gci.pInputAssemblyState = &ia;
+    gci.pViewportState = &vp;
+    gci.pRasterizationState = &rs;
+    gci.pMultisampleState = &ms;
+    gci.layout = gs.layout;
+    gci.renderPass = gs_pass;
+    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &gs.pipeline));
+
+    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qci.queryType = VK_QUERY_TYPE_TRANSFORM_FEEDBACK_STREAM_EXT;
+    qci.queryCount = 1;
+    VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &xfb_query));
+    timings.push_back({pass.name, 0.0, 0});
+  }
+
+  void grow_xfb(std::uint64_t vertices) {
+    destroy(xfb);
+    xfb = make_buffer(vertices * sizeof(gpu::SurfaceVertex),
+                      VK_BUFFER_USAGE_TRANSFORM_FEEDBACK_BUFFER_BIT_EXT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
+    xfb_vertices = vertices;
+    if (staging.size < xfb.size) {
+      destroy(staging);
+      staging = make_buffer(xfb.size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    }
+  }
+
+  // The surface passes up to the field, then the draw of points through the geometry stage,
+  // captured. Returns the triangles as a soup: vertices 3i, 3i + 1, 3i + 2 make triangle i.
+  SurfaceMesh surface_geometry_shader() {
+    if (plan.surface_passes.empty())
+      throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+    if (!gs_supported)
+      throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
+                        std::string(props.deviceName) + "' does not offer");
+    std::size_t field_end = n_step_passes;
+    while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
+    ++field_end;
+    if (xfb_vertices == 0) grow_xfb(3ull * plan.surface_params.triangle_capacity);
+    const auto q = static_cast<std::uint32_t>(2 * lowered.size());
+    std::array<std::uint64_t, 2> prims{};  // written, needed
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      run_once([&](VkCommandBuffer cmd) {
+        record_passes(cmd, n_step_passes, field_end);
+        compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+        vkCmdResetQueryPool(cmd, xfb_query, 0, 1);
+        if (queries) {
+          vkCmdResetQueryPool(cmd, queries, q, 2);
+          vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, q);
+        }
+        VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+        rbi.renderPass = gs_pass;
+        rbi.framebuffer = gs_framebuffer;
+        rbi.renderArea = {{0, 0}, {1, 1}};
+        vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gs.pipeline);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gs.layout, 0, 1, &gs.set, 0, nullptr);
+        const VkDeviceSize zero = 0, size = xfb.size;
+        vkCmdBindTransformFeedbackBuffersEXT(cmd, 0, 1, &xfb.buffer, &zero, &size);
+        vkCmdBeginQueryIndexedEXT(cmd, xfb_query, 0, 0, 0);
+        vkCmdBeginTransformFeedbackEXT(cmd, 0, 0, nullptr, nullptr);
+        vkCmdDrawIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
+                          sizeof(VkDrawIndirectCommand));
+        vkCmdEndTransformFeedbackEXT(cmd, 0, 0, nullptr, nullptr);
+        vkCmdEndQueryIndexedEXT(cmd, xfb_query, 0, 0);
+        vkCmdEndRenderPass(cmd);
+        if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
+        compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFORM_FEEDBACK_BIT_EXT, VK_ACCESS_TRANSFORM_FEEDBACK_WRITE_BIT_EXT,
+                        VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+      });
+      collect_timings(n_step_passes, field_end);
+      if (queries) collect_timing_at(q, timings.size() - 1);
+      VK_CHECK(vkGetQueryPoolResults(device, xfb_query, 0, 1, sizeof prims, prims.data(), sizeof prims,
+                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+      if (prims[1] <= prims[0]) break;
+      grow_xfb(3 * (prims[1] + prims[1] / 4));  // too small: grow past what is needed, draw again
+    }
+    const std::uint64_t n = prims[0];
+    std::vector<std::byte> bytes(n * 3 * sizeof(gpu::SurfaceVertex));
+    if (!bytes.empty()) {
+      run_once([&](VkCommandBuffer cmd) {
+        VkBufferCopy region{0, 0, bytes.size()};
+        vkCmdCopyBuffer(cmd, xfb.buffer, staging.buffer, 1, &region);
+        compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                        VK_ACCESS_HOST_READ_BIT);
+      });
+      std::memcpy(bytes.data(), staging.mapped, bytes.size());
+    }
+    SurfaceMesh mesh = unpack_vertices(bytes, 3 * n);
+    mesh.triangles.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) mesh.triangles[i] = glm::uvec3(3 * i, 3 * i + 1, 3 * i + 2);
+    return mesh;
+  }
+
+  static SurfaceMesh unpack_vertices(const std::vector<std::byte>& bytes, std::uint64_t count) {
+    SurfaceMesh mesh;
+    mesh.positions.resize(count);
+    mesh.normals.resize(count);
+    mesh.edges.resize(count);
+    for (std::uint64_t i = 0; i < count; ++i) {
+      gpu::SurfaceVertex v;
+      std::memcpy(&v, bytes.data() + i * sizeof v, sizeof v);
+      mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
+      mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
+      mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
+    }
+    return mesh;
   }
 
   // ---- command recording ------------------------------------------------------------------------
@@ -431,6 +651,16 @@ struct VulkanBackend::Impl {
     record(once_cmd);
     VK_CHECK(vkEndCommandBuffer(once_cmd));
     submit_and_wait(once_cmd);
+  }
+
+  // One timestamp pair at queries q, q + 1 added to timings[t].
+  void collect_timing_at(std::uint32_t q, std::size_t t) {
+    std::array<std::uint64_t, 2> ts{};
+    VK_CHECK(vkGetQueryPoolResults(device, queries, q, 2, sizeof ts, ts.data(), sizeof(std::uint64_t),
+                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    const std::uint64_t mask = timestamp_bits >= 64 ? ~0ull : ((1ull << timestamp_bits) - 1);
+    timings[t].total_ms += static_cast<double>(((ts[1] & mask) - (ts[0] & mask)) & mask) * props.limits.timestampPeriod * 1e-6;
+    timings[t].runs += 1;
   }
 
   void collect_timings(std::size_t begin, std::size_t end) {
@@ -532,19 +762,9 @@ struct VulkanBackend::Impl {
       run_once([&](VkCommandBuffer cmd) { record_passes(cmd, end - 1, end); });
       collect_timings(end - 1, end);
     }
-    SurfaceMesh mesh;
     const auto vbytes = download(BufferId::Vertices, VkDeviceSize(counts.n_vertices) * sizeof(gpu::SurfaceVertex));
     const auto ibytes = download(BufferId::Indices, VkDeviceSize(counts.n_triangles) * 3u * sizeof(std::uint32_t));
-    mesh.positions.resize(counts.n_vertices);
-    mesh.normals.resize(counts.n_vertices);
-    mesh.edges.resize(counts.n_vertices);
-    for (std::uint32_t i = 0; i < counts.n_vertices; ++i) {
-      gpu::SurfaceVertex v;
-      std::memcpy(&v, vbytes.data() + std::size_t(i) * sizeof v, sizeof v);
-      mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
-      mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
-      mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
-    }
+    SurfaceMesh mesh = unpack_vertices(vbytes, counts.n_vertices);
     mesh.triangles.resize(counts.n_triangles);
     std::memcpy(mesh.triangles.data(), ibytes.data(), ibytes.size());
     fill_flat_normals(mesh);
@@ -603,6 +823,8 @@ StepScalars VulkanBackend::step() {
 }
 
 SurfaceMesh VulkanBackend::extract_surface() { return impl_->extract_surface(); }
+SurfaceMesh VulkanBackend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
+bool VulkanBackend::has_geometry_shader_route() const { return impl_->gs_supported; }
 
 std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
 

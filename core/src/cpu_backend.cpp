@@ -138,7 +138,9 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::SurfaceCompact:
     case ShaderId::SurfaceField:
     case ShaderId::SurfaceClassify:
-    case ShaderId::SurfaceGenerate: break;
+    case ShaderId::SurfaceGenerate:
+    case ShaderId::SurfacePoints:
+    case ShaderId::SurfaceGeometry: break;
   }
   throw std::logic_error("cpu backend: pass '" + pass.name + "' is not one of the step's passes");
 }

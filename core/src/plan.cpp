@@ -37,6 +37,8 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::SurfaceField: return "surface_field";
     case ShaderId::SurfaceClassify: return "surface_classify";
     case ShaderId::SurfaceGenerate: return "surface_generate";
+    case ShaderId::SurfacePoints: return "surface_points";
+    case ShaderId::SurfaceGeometry: return "surface_geometry";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }
@@ -274,6 +276,11 @@ void add_surface(Plan& plan) {
         r(FLUID_SLOT_BASES, B::Bases), w(FLUID_SLOT_VERTICES, B::Vertices), w(FLUID_SLOT_INDICES, B::Indices),
         w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
        "welded vertices on the crossed edges (normals from the field's gradient), triangles from the table"});
+  plan.surface_geometry =
+      {"surface_geometry", ShaderId::SurfaceGeometry, 1, Domain::MarkedCorners,
+       {u(B::Params), su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active),
+        r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), r(FLUID_SLOT_FIELD, B::Field)},
+       "geometry shader: marching cubes per cube, triangles with positions and normals (not welded)"};
   // clang-format on
 }
 
@@ -411,7 +418,8 @@ std::uint64_t Plan::threads(Domain d) const {
     case Domain::Single: return 1;
     case Domain::Bricks: return bricks();
     case Domain::BrickScanBlocks: return static_cast<std::uint64_t>(brick_scan_blocks()) * FLUID_SCAN_BLOCK;
-    case Domain::MarkedBricks: return static_cast<std::uint64_t>(bricks()) * FLUID_GROUP_BRICK;
+    case Domain::MarkedBricks:
+    case Domain::MarkedCorners: return static_cast<std::uint64_t>(bricks()) * FLUID_GROUP_BRICK;
   }
   return 0;
 }

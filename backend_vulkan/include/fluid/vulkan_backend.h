@@ -66,6 +66,13 @@ class VulkanBackend final : public Backend {
   std::vector<PassTiming> pass_timings() const override;
   void reset_timings() override;
 
+  // The same surface by the paper's route: the surface passes up to the field, then marching
+  // cubes in a geometry shader, its triangles captured by transform feedback. Triangle i (vertices
+  // 3i..3i+2, not welded) is triangle i of extract_surface(). Throws VulkanError where the device
+  // lacks geometry shaders or transform feedback (has_geometry_shader_route()).
+  SurfaceMesh surface_geometry_shader();
+  bool has_geometry_shader_route() const;
+
   // The raw bytes of one of the plan's buffers (for tests of single passes).
   std::vector<std::byte> read_buffer(BufferId id);
 

@@ -84,8 +84,10 @@ enum class ShaderId : std::uint32_t {
   SurfaceField,
   SurfaceClassify,
   SurfaceGenerate,
+  SurfacePoints,    // the geometry-shader route: its vertex stage (surface_points.vert)
+  SurfaceGeometry,  // and its geometry stage (surface_geometry.geom)
 };
-inline constexpr std::size_t kShaderIdCount = 23;
+inline constexpr std::size_t kShaderIdCount = 25;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
@@ -95,7 +97,11 @@ enum class Access : std::uint32_t { Uniform, Read, ReadWrite };
 // What a pass is dispatched over: one thread per element of that domain. MarkedBricks is an
 // indirect dispatch of one group per marked surface brick (SurfaceCounts::dispatch), known only
 // on the device.
-enum class Domain : std::uint32_t { Particles, Cells, ScanBlocks, Single, Bricks, BrickScanBlocks, MarkedBricks };
+// MarkedCorners is an indirect draw of one point per corner of the marked bricks
+// (SurfaceCounts::draw), for the geometry-shader route.
+enum class Domain : std::uint32_t {
+  Particles, Cells, ScanBlocks, Single, Bricks, BrickScanBlocks, MarkedBricks, MarkedCorners
+};
 
 struct Binding {
   std::uint32_t slot;  // SPIR-V binding (set 0) and HLSL register index
@@ -145,6 +151,11 @@ struct Plan {
   // surface: the grid passes on the current positions, then marking, compaction, field,
   // classification, prefix sums and generation over the bricks near the liquid.
   std::vector<PassDesc> surface_passes;
+  // The paper's route to the same triangles: after the surface passes up to surface_field, a
+  // draw of points whose geometry stage runs marching cubes per cube (shader SurfaceGeometry,
+  // with SurfacePoints as its vertex stage); its triangles are captured by transform feedback
+  // for tests, or drawn.
+  PassDesc surface_geometry;
   SurfaceGrid surface_grid;          // as make_surface_grid(scene, surface.cell_ratio)
   glm::uvec3 brick_dims{0u};         // bricks of FLUID_BRICK^3 corners per axis
   gpu::SurfaceParams surface_params{};

@@ -1,0 +1,40 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// The paper's route to the surface (METHOD.md §3), geometry stage: marching cubes of the cube
+// whose lowest corner is the incoming point, from the field of the compute passes, emitting up
+// to five separate triangles with their vertices' positions and normals (not welded). Captured
+// by transform feedback in the order of the points, so triangle i here is triangle i of
+// surface_generate.comp.
+#include "common.glsl"
+layout(std430, binding = FLUID_SLOT_BRICK_SLOT) readonly buffer BrickSlot { uint brick_slot[]; };
+layout(std430, binding = FLUID_SLOT_FIELD) readonly buffer Field { float field[]; };
+#define FLUID_SURFACE_LOOKUP
+#include "surface.glsl"
+layout(std430, binding = FLUID_SLOT_MC_TABLES) readonly buffer Tables { McTables tables; };
+layout(std430, binding = FLUID_SLOT_ACTIVE) readonly buffer Active { uint marked_bricks[]; };
+
+layout(points) in;
+layout(triangle_strip, max_vertices = 15) out;
+layout(location = 0) flat in uint v_item[];
+// The captured vertex has the layout of SurfaceVertex (interop.h).
+layout(location = 0, xfb_buffer = 0, xfb_offset = 0, xfb_stride = 32) out vec4 g_position;
+layout(location = 1, xfb_buffer = 0, xfb_offset = 16) out vec4 g_normal;
+
+void main() {
+  uint item = v_item[0];
+  uint slot = item / FLUID_GROUP_BRICK, l = item % FLUID_GROUP_BRICK;
+  uvec3 c = brick_coord(marked_bricks[slot]) * FLUID_BRICK + local_coord(l);
+  if (!corner_inside(ivec3(c)) || !cube_inside(c)) return;
+  uint cube = cube_case(c);
+  for (uint n = 0u; n < 15u && tables.tri_table[16u * cube + n] >= 0; n += 3u) {
+    for (uint k = 0u; k < 3u; ++k) {
+      uvec4 e = kEdge[uint(tables.tri_table[16u * cube + n + k])];
+      SurfaceVertex v = edge_vertex_data(c + e.xyz, e.w);
+      g_position = v.position;
+      g_normal = v.normal;
+      gl_Position = vec4(v.position.xyz, 1.0);
+      EmitVertex();
+    }
+    EndPrimitive();
+  }
+}
