@@ -2,7 +2,7 @@
 // of the surface grid, their bricks of FLUID_BRICK^3 and the field looked up through the slot of
 // a brick. Corner c of the grid lies at origin + cell c; brick b holds corners FLUID_BRICK b + l,
 // l in [0, FLUID_BRICK)^3, at index l.x + 4 (l.y + 4 l.z) of its slot's 64 values.
-layout(std140, binding = FLUID_SLOT_SURF_PARAMS) uniform SurfaceBlock { SurfaceParams S; };
+#define S P.surface  // common.glsl's parameter block
 
 uint brick_linear(uvec3 b) { return b.x + S.brick_dims.x * (b.y + S.brick_dims.y * b.z); }
 

@@ -205,8 +205,8 @@ TEST_CASE("GPU surface grows its mesh buffers when the mesh does not fit", "[sur
   const Scene scene = test::small_dam_break();
   const auto ps = seed_particles(scene);
   Plan plan = surface_plan(scene, static_cast<std::uint32_t>(ps.size()));
-  plan.surface_params.vertex_capacity = 16;
-  plan.surface_params.triangle_capacity = 16;
+  plan.params.surface.vertex_capacity = 16;
+  plan.params.surface.triangle_capacity = 16;
   for (BufferDesc& b : plan.buffers) {
     if (b.id == BufferId::Vertices) b.count = 16;
     if (b.id == BufferId::Indices) b.count = 48;

@@ -505,7 +505,7 @@ struct VulkanBackend::Impl {
     std::size_t field_end = n_step_passes;
     while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
     ++field_end;
-    if (xfb_vertices == 0) grow_xfb(3ull * plan.surface_params.triangle_capacity);
+    if (xfb_vertices == 0) grow_xfb(3ull * plan.params.surface.triangle_capacity);
     const auto q = static_cast<std::uint32_t>(2 * lowered.size());
     std::array<std::uint64_t, 2> prims{};  // written, needed
     for (int attempt = 0; attempt < 2; ++attempt) {
@@ -748,7 +748,7 @@ struct VulkanBackend::Impl {
     collect_timings(begin, end);
     gpu::SurfaceCounts counts;
     std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
-    gpu::SurfaceParams& sp = plan.surface_params;
+    gpu::SurfaceParams& sp = plan.params.surface;
     if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
       // Grow by a quarter beyond what is needed now, and generate again.
       const auto grown = [](std::uint32_t need, std::uint32_t have) {
@@ -758,7 +758,7 @@ struct VulkanBackend::Impl {
       sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
       resize_buffer(BufferId::Vertices, sp.vertex_capacity);
       resize_buffer(BufferId::Indices, 3ull * sp.triangle_capacity);
-      upload(BufferId::SurfParams, pack_buffer(plan, State{}, BufferId::SurfParams));
+      upload(BufferId::Params, pack_buffer(plan, State{}, BufferId::Params));
       run_once([&](VkCommandBuffer cmd) { record_passes(cmd, end - 1, end); });
       collect_timings(end - 1, end);
     }

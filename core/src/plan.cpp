@@ -189,7 +189,7 @@ void add_surface(Plan& plan) {
   const SurfaceGrid& g = plan.surface_grid;
   for (int a = 0; a < 3; ++a) plan.brick_dims[a] = (g.dims[a] + 1 + FLUID_BRICK - 1) / FLUID_BRICK;
   const std::uint64_t bricks = plan.bricks(), corners = bricks * FLUID_GROUP_BRICK;
-  gpu::SurfaceParams& sp = plan.surface_params;
+  gpu::SurfaceParams& sp = plan.params.surface;
   sp.origin = {static_cast<float>(g.origin.x), static_cast<float>(g.origin.y), static_cast<float>(g.origin.z),
                static_cast<float>(g.cell)};
   sp.corner_dims = {g.dims.x + 1, g.dims.y + 1, g.dims.z + 1, static_cast<std::uint32_t>(g.corners())};
@@ -203,7 +203,6 @@ void add_surface(Plan& plan) {
 
   using B = BufferId;
   const auto uint2 = static_cast<std::uint32_t>(2 * sizeof(std::uint32_t));
-  plan.buffers.push_back({B::SurfParams, "surf_params", sizeof(gpu::SurfaceParams), 1, true});
   plan.buffers.push_back({B::McTables, "mc_tables", sizeof(gpu::McTables), 1});
   plan.buffers.push_back({B::BrickFlags, "brick_flags", uint2, bricks});
   plan.buffers.push_back({B::SlotScan, "slot_scan", uint2, bricks});
@@ -226,59 +225,58 @@ void add_surface(Plan& plan) {
     plan.surface_passes.back().name = "surface_" + p.name;
     if (p.name == "grid_scatter") break;
   }
-  const auto su = [] { return Binding{FLUID_SLOT_SURF_PARAMS, BufferId::SurfParams, Access::Uniform}; };
   const auto scan = [&](const std::string& name, BufferId in, BufferId out, const std::string& what) {
     constexpr std::uint32_t S = FLUID_SCAN_BLOCK;
     plan.surface_passes.push_back({name + "_local", ShaderId::SurfaceScanLocal, S, Domain::BrickScanBlocks,
-                                   {su(), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out),
+                                   {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out),
                                     w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
                                    "exclusive prefix sum of the " + what + " within blocks of bricks"});
     plan.surface_passes.push_back({name + "_blocks", ShaderId::SurfaceScanBlocks, S, Domain::Single,
-                                   {su(), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+                                   {u(B::Params), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
                                    "exclusive prefix sum of the block totals (one group)"});
     plan.surface_passes.push_back({name + "_add", ShaderId::SurfaceScanAdd, FLUID_GROUP_CELLS, Domain::Bricks,
-                                   {su(), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
+                                   {u(B::Params), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
                                    "add each block's offset"});
   };
   constexpr std::uint32_t G = FLUID_GROUP_BRICK;
   // clang-format off
   plan.surface_passes.push_back(
       {"surface_clear", ShaderId::SurfaceClear, FLUID_GROUP_CELLS, Domain::Bricks,
-       {su(), w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), w(FLUID_SLOT_TOTALS, B::Totals)},
+       {u(B::Params), w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), w(FLUID_SLOT_TOTALS, B::Totals)},
        "unmark every brick, zero the slots' totals"});
   plan.surface_passes.push_back(
       {"surface_mark", ShaderId::SurfaceMark, FLUID_GROUP_PARTICLES, Domain::Particles,
-       {u(B::Params), su(), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step),
+       {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step),
         w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags)},
        "mark the bricks with a corner within h of the particle, or one cell below such a corner"});
   scan("surface_slots", B::BrickFlags, B::SlotScan, "brick marks");
   plan.surface_passes.push_back(
       {"surface_compact", ShaderId::SurfaceCompact, FLUID_GROUP_CELLS, Domain::Bricks,
-       {su(), r(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), r(FLUID_SLOT_SCAN_OUT, B::SlotScan),
+       {u(B::Params), r(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), r(FLUID_SLOT_SCAN_OUT, B::SlotScan),
         w(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), w(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
        "list the marked bricks by slot; the indirect arguments"});
   plan.surface_passes.push_back(
       {"surface_field", ShaderId::SurfaceField, G, Domain::MarkedBricks,
-       {u(B::Params), su(), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
+       {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
         r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_FIELD, B::Field)},
        "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
   plan.surface_passes.push_back(
       {"surface_classify", ShaderId::SurfaceClassify, G, Domain::MarkedBricks,
-       {su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
+       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
         r(FLUID_SLOT_FIELD, B::Field), w(FLUID_SLOT_ITEMS, B::Items), w(FLUID_SLOT_CASES, B::Cases),
         w(FLUID_SLOT_TOTALS, B::Totals)},
        "per corner: crossed edges (vertices) and its cube's triangles; prefix sum within the brick"});
   scan("surface_bases", B::Totals, B::Bases, "slots' vertex and triangle totals");
   plan.surface_passes.push_back(
       {"surface_generate", ShaderId::SurfaceGenerate, G, Domain::MarkedBricks,
-       {su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
+       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
         r(FLUID_SLOT_FIELD, B::Field), r(FLUID_SLOT_ITEMS, B::Items), r(FLUID_SLOT_CASES, B::Cases), r(FLUID_SLOT_TOTALS, B::Totals),
         r(FLUID_SLOT_BASES, B::Bases), w(FLUID_SLOT_VERTICES, B::Vertices), w(FLUID_SLOT_INDICES, B::Indices),
         w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
        "welded vertices on the crossed edges (normals from the field's gradient), triangles from the table"});
   plan.surface_geometry =
       {"surface_geometry", ShaderId::SurfaceGeometry, 1, Domain::MarkedCorners,
-       {u(B::Params), su(), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active),
+       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active),
         r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), r(FLUID_SLOT_FIELD, B::Field)},
        "geometry shader: marching cubes per cube, triangles with positions and normals (not welded)"};
   // clang-format on

@@ -100,7 +100,6 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
         std::memcpy(out.data() + i * sizeof f, &f, sizeof f);
       }
       break;
-    case BufferId::SurfParams: std::memcpy(out.data(), &plan.surface_params, sizeof(plan.surface_params)); break;
     case BufferId::McTables: {
       gpu::McTables t{};
       for (int c = 0; c < 256; ++c)

@@ -61,24 +61,23 @@ struct uint4 { uint x, y, z, w; };
 #define FLUID_SLOT_HEIGHTS 12     // float[nx * nz]: the terrain's height map (texel centres)
 #define FLUID_SLOT_NORMALS 13     // float4[nx * nz]: its normal map (xyz)
 // The surface passes (METHOD.md §3; core/src/plan.cpp describes each).
-#define FLUID_SLOT_SURF_PARAMS 14   // SurfaceParams, uniform / cbuffer
-#define FLUID_SLOT_MC_TABLES 15     // McTables: the marching-cubes triangle table
-#define FLUID_SLOT_BRICK_FLAGS 16   // uint2[bricks]: x = 1 where a particle is near the brick
-#define FLUID_SLOT_BRICK_SLOT 17    // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
-#define FLUID_SLOT_ACTIVE 18        // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
-#define FLUID_SLOT_SURF_COUNTS 19   // SurfaceCounts: indirect arguments and totals
-#define FLUID_SLOT_FIELD 20         // float[bricks * 64]: the field at each slot's corners
-#define FLUID_SLOT_ITEMS 21         // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
-#define FLUID_SLOT_TOTALS 22        // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
-#define FLUID_SLOT_BASES 23         // uint2[bricks]: exclusive prefix sum of the totals
-#define FLUID_SLOT_VERTICES 24      // SurfaceVertex[vertex capacity]
-#define FLUID_SLOT_INDICES 25       // uint[3 * triangle capacity]
+#define FLUID_SLOT_MC_TABLES 14     // McTables: the marching-cubes triangle table
+#define FLUID_SLOT_BRICK_FLAGS 15   // uint2[bricks]: x = 1 where a particle is near the brick
+#define FLUID_SLOT_BRICK_SLOT 16    // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
+#define FLUID_SLOT_ACTIVE 17        // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
+#define FLUID_SLOT_SURF_COUNTS 18   // SurfaceCounts: indirect arguments and totals
+#define FLUID_SLOT_FIELD 19         // float[bricks * 64]: the field at each slot's corners
+#define FLUID_SLOT_ITEMS 20         // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
+#define FLUID_SLOT_TOTALS 21        // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
+#define FLUID_SLOT_BASES 22         // uint2[bricks]: exclusive prefix sum of the totals
+#define FLUID_SLOT_VERTICES 23      // SurfaceVertex[vertex capacity]
+#define FLUID_SLOT_INDICES 24       // uint[3 * triangle capacity]
 // The surface passes' prefix sum (over uint2) binds its buffers by role, as two different
 // scans use it: the brick flags into slots, and the slots' totals into bases.
-#define FLUID_SLOT_SCAN_IN 26       // uint2[n]: values
-#define FLUID_SLOT_SCAN_OUT 27      // uint2[n]: exclusive prefix sums
-#define FLUID_SLOT_SCAN_SUMS 28     // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
-#define FLUID_SLOT_CASES 29         // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
+#define FLUID_SLOT_SCAN_IN 25       // uint2[n]: values
+#define FLUID_SLOT_SCAN_OUT 26      // uint2[n]: exclusive prefix sums
+#define FLUID_SLOT_SCAN_SUMS 27     // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
+#define FLUID_SLOT_CASES 28         // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
 
 // ---- flag bits of SimParams.flags -----------------------------------------------------------
 #define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
@@ -90,6 +89,21 @@ struct uint4 { uint x, y, z, w; };
 // at most this many bisection halvings (each is documented where it is chosen, core/src/plan.cpp).
 #define FLUID_TERRAIN_MAX_STEPS 4096u
 #define FLUID_TERRAIN_MAX_BISECTIONS 24u
+
+// The surface grid and the extraction's constants (core/include/fluid/surface.h).
+struct SurfaceParams {
+  float4 origin;      // xyz: corner (0, 0, 0) of the grid; w: the cell size
+  uint4 corner_dims;  // xyz: corners per axis (cells + 1); w: all corners
+  uint4 brick_dims;   // xyz: bricks per axis; w: all bricks
+  float iso;          // the surface is where the field crosses iso (inside: field >= iso)
+  float volume;       // m / rho_0: each particle's share of the field is volume * W_poly6
+  float min_t;        // a vertex stays this fraction of a cell away from the corners
+  uint n_scan_blocks;  // ceil(bricks / FLUID_SCAN_BLOCK)
+  uint vertex_capacity;    // vertices the vertex buffer holds
+  uint triangle_capacity;  // triangles the index buffer holds
+  uint pad0;
+  uint pad1;
+};
 
 // Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host
 // (in double, then rounded) so that every backend uses the same numbers.
@@ -128,6 +142,7 @@ struct SimParams {
   float4 terrain_box;     // the height map's extents: min x, min z, max x, max z
   float4 terrain_texel;   // texel size x, z, and their inverses
   uint4 terrain_dims;     // texels nx, nz; zw unused
+  SurfaceParams surface;  // the surface passes' (zero in a plan without them)
 };
 
 // Per-step scalars, written on the device.
@@ -143,21 +158,6 @@ struct Particle {
   uint id;  // stable identity across the per-step reordering
   float3 velocity;
   float pad0;
-};
-
-// The surface grid and the extraction's constants (core/include/fluid/surface.h).
-struct SurfaceParams {
-  float4 origin;      // xyz: corner (0, 0, 0) of the grid; w: the cell size
-  uint4 corner_dims;  // xyz: corners per axis (cells + 1); w: all corners
-  uint4 brick_dims;   // xyz: bricks per axis; w: all bricks
-  float iso;          // the surface is where the field crosses iso (inside: field >= iso)
-  float volume;       // m / rho_0: each particle's share of the field is volume * W_poly6
-  float min_t;        // a vertex stays this fraction of a cell away from the corners
-  uint n_scan_blocks;  // ceil(bricks / FLUID_SCAN_BLOCK)
-  uint vertex_capacity;    // vertices the vertex buffer holds
-  uint triangle_capacity;  // triangles the index buffer holds
-  uint pad0;
-  uint pad1;
 };
 
 // Lorensen and Cline's triangle table (core/src/mc_tables.h): for each of the 256 cases, up
@@ -185,7 +185,7 @@ struct SurfaceVertex {
 };
 
 #if defined(__cplusplus)
-static_assert(sizeof(SimParams) == 208);
+static_assert(sizeof(SimParams) == 288);
 static_assert(sizeof(SurfaceParams) == 80);
 static_assert(sizeof(McTables) == 4096 * 4);
 static_assert(sizeof(SurfaceCounts) == 48);

@@ -42,7 +42,6 @@ enum class BufferId : std::uint32_t {
   Heights,
   Normals,
   // The surface passes' (only in a plan with a surface).
-  SurfParams,
   McTables,
   BrickFlags,
   BrickSlot,
@@ -58,7 +57,7 @@ enum class BufferId : std::uint32_t {
   ScanSums,   // block totals of the surface scans
   Cases,      // per corner: cube case and crossed edges, from the classification
 };
-inline constexpr std::size_t kBufferIdCount = 29;
+inline constexpr std::size_t kBufferIdCount = 28;
 
 enum class ShaderId : std::uint32_t {
   GridClear,
@@ -158,7 +157,6 @@ struct Plan {
   PassDesc surface_geometry;
   SurfaceGrid surface_grid;          // as make_surface_grid(scene, surface.cell_ratio)
   glm::uvec3 brick_dims{0u};         // bricks of FLUID_BRICK^3 corners per axis
-  gpu::SurfaceParams surface_params{};
 
   bool has_surface() const { return !surface_passes.empty(); }
   std::uint32_t bricks() const { return brick_dims.x * brick_dims.y * brick_dims.z; }
