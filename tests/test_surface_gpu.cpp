@@ -263,3 +263,26 @@ TEST_CASE("the geometry-shader surface is the compute surface, triangle for tria
   CHECK(block.triangles.size() == vk->extract_surface().triangles.size());
   test::require_no_validation_messages(*vk);
 }
+
+TEST_CASE("the surface passes' work follows the liquid, not the domain", "[surface][vulkan]") {
+  // A ball of 4 cm radius in a 1.2 m box: the field, classification and generation run over the
+  // marked bricks only.
+  Scene scene = test::ball_scene();
+  scene.domain = {{0.0, 0.0, 0.0}, {1.2, 1.2, 1.2}};
+  validate_scene(scene);
+  const auto ps = test::ball({0.6, 0.6, 0.6}, 2.0 * scene.fluid.spacing, scene.fluid.spacing);
+  const Plan plan = surface_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  auto vk = test::validated_vulkan(plan);
+  vk->set_state(initial_state(ps));
+  const SurfaceMesh m = vk->extract_surface();
+  CHECK(!m.triangles.empty());
+  gpu::SurfaceCounts counts;
+  std::memcpy(&counts, vk->read_buffer(BufferId::SurfCounts).data(), sizeof counts);
+  // The ball and h around it span 2 (r + h) / cell = 17 cells, at most 6 bricks a side (with the
+  // cube margin), 216 of the box's 24^3 = 13824 (91 measured).
+  INFO("marked bricks " << counts.dispatch.w << " of " << plan.bricks());
+  CHECK(counts.dispatch.w <= 216);
+  CHECK(counts.dispatch.w >= 27);
+  CHECK(counts.n_triangles == m.triangles.size());
+  test::require_no_validation_messages(*vk);
+}
