@@ -201,6 +201,25 @@ TEST_CASE("GPU surface: no live particle, one particle, liquid against every wal
   }
 }
 
+TEST_CASE("GPU surface of liquid reaching the grid's border matches the reference", "[surface][vulkan]") {
+  // A slab running out through the x and z walls, past the grid's border h beyond them (as in
+  // test_surface.cpp): the surface is open along the border on both, and the same.
+  Scene scene = test::ball_scene();
+  scene.domain = {{0.0, 0.0, 0.0}, {0.3, 0.3, 0.3}};
+  scene.blocks = {{{0.1, 0.1, 0.1}, {0.2, 0.2, 0.2}}};
+  validate_scene(scene);
+  const double sp = scene.fluid.spacing;
+  std::vector<glm::dvec3> xs;
+  for (double x = -0.1; x < 0.45; x += sp)
+    for (double z = -0.1; z < 0.45; z += sp)
+      for (double y = 0.1; y < 0.2; y += sp) xs.push_back({x, y, z});
+  const SurfaceMesh m = check_against_reference(scene, initial_state(test::with_ids(xs)));
+  const test::MeshStats st = test::mesh_stats(m);
+  CHECK(st.open_edges > 0);
+  CHECK(st.excess_edges == 0);
+  CHECK(st.flipped == 0);
+}
+
 TEST_CASE("GPU surface grows its mesh buffers when the mesh does not fit", "[surface][vulkan]") {
   const Scene scene = test::small_dam_break();
   const auto ps = seed_particles(scene);
