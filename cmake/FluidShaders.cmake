@@ -6,6 +6,8 @@
 # looking shaders up by file stem (fluid::shader_stem). No compiled blob is ever committed.
 # BY_NAME defines <function>(std::string_view stem) instead, for shaders outside the ShaderId
 # table (the graphics stages: the stage follows the file extension, e.g. .vert).
+# HLSL compiles with glslang's HLSL front end (entry point main, register N -> binding N); the
+# stage follows the file name: .hlsl compute, .vs.hlsl vertex, .gs.hlsl geometry.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 
@@ -28,7 +30,20 @@ function(fluid_embed_spirv)
     set(spv ${out_dir}/${stem}.spv)
     set(hdr ${out_dir}/${stem}.h)
     if(ARG_HLSL)
-      set(lang_flags -D -S comp -e main --hlsl-iomap)
+      # The stage follows the file name: <stem>.hlsl compute, <stem>.vs.hlsl vertex,
+      # <stem>.gs.hlsl geometry; the stem stays the ShaderId's.
+      get_filename_component(ext ${src} EXT)
+      if(ext STREQUAL ".vs.hlsl")
+        set(stage vert)
+      elseif(ext STREQUAL ".gs.hlsl")
+        set(stage geom)
+      else()
+        set(stage comp)
+      endif()
+      # -Od: for HLSL glslangValidator otherwise runs spirv-opt's legalisation and optimisation,
+      # whose folding turns x / 9.0 into x * 0.111111112 (not the same float); the GLSL path is
+      # never optimised. spirv-val below still checks that the unoptimised module is legal.
+      set(lang_flags -D -Od -S ${stage} -e main --hlsl-iomap)
     else()
       set(lang_flags)
     endif()

@@ -9,8 +9,14 @@ add_library(fluid_core STATIC
   src/compare.cpp
   src/outputs.cpp
   src/terrain.cpp
-  src/surface.cpp)
+  src/surface.cpp
+  src/camera.cpp
+  src/image.cpp)
 target_include_directories(fluid_core PUBLIC include)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-                      PNG::PNG tinyobjloader::tinyobjloader)
+                      tinyobjloader::tinyobjloader)
+if(FLUID_WITH_PNG)
+  target_link_libraries(fluid_core PRIVATE PNG::PNG)
+  target_compile_definitions(fluid_core PRIVATE FLUID_WITH_PNG=1)
+endif()
 fluid_warnings(fluid_core)

@@ -7,6 +7,7 @@ packages=(
   libvulkan-dev libvulkan-volk-dev vulkan-validationlayers mesa-vulkan-drivers vulkan-tools
   glslang-tools spirv-tools
   libglm-dev catch2 nlohmann-json3-dev libcli11-dev libpng-dev libtinyobjloader-dev
+  libglfw3-dev libstb-dev xvfb xauth
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

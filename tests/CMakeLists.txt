@@ -1,9 +1,25 @@
-find_package(Catch2 REQUIRED)
+if(NOT TARGET Catch2::Catch2)  # (a cross build defines it: cmake/FluidHostHeaders.cmake)
+  find_package(Catch2 REQUIRED)
+endif()
+
+if(FLUID_BUILD_D3D11)
+  # Direct3D 11 against the CPU reference: every pass, a short run, the surface, device errors.
+  # Runs on the WARP device unless FLUID_D3D11_DEVICE=hardware.
+  add_executable(fluid_tests_d3d11 test_main.cpp test_d3d11.cpp)
+  target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 Catch2::Catch2)
+  fluid_warnings(fluid_tests_d3d11)
+endif()
+if(CMAKE_CROSSCOMPILING)
+  return()  # the cross build (scripts/cross_build_windows.sh) compiles the D3D11 tests; they run on Windows
+endif()
 include(Catch)
+if(FLUID_BUILD_D3D11)
+  catch_discover_tests(fluid_tests_d3d11 TEST_PREFIX "d3d11: ")
+endif()
 
 # CPU-only tests: scenes, outputs, kernels, the reference.
 add_executable(fluid_tests_core test_main.cpp test_scene.cpp test_outputs.cpp test_kernels.cpp test_cpu.cpp
-               test_terrain.cpp test_surface.cpp)
+               test_terrain.cpp test_surface.cpp test_picture.cpp)
 target_link_libraries(fluid_tests_core PRIVATE fluid_core Catch2::Catch2 nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(fluid_tests_core PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_core)
@@ -12,9 +28,11 @@ catch_discover_tests(fluid_tests_core TEST_PREFIX "core: ")
 if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
-                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp)
+                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_hlsl.cpp
+                 test_render.cpp)
   target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_backends Catch2::Catch2)
-  target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
   fluid_warnings(fluid_tests_vulkan)
   catch_discover_tests(fluid_tests_vulkan TEST_PREFIX "vulkan: ")
 endif()
@@ -51,6 +69,13 @@ if(FLUID_BUILD_VULKAN)
                    --out ${CMAKE_BINARY_DIR}/test-out/vulkan)
   set_tests_properties("app: fluidsim runs a short dam break on Vulkan with validation" PROPERTIES
                        FAIL_REGULAR_EXPRESSION "\\[validation")
+  # The same on the HLSL tree (shaders_hlsl/, compiled by glslang), surfaces included.
+  add_test(NAME "app: fluidsim runs a short dam break on vulkan-hlsl with validation"
+           COMMAND ${EXPECT} 0 "dam_break: vulkan-hlsl .* 5 steps" $<TARGET_FILE:fluidsim> run
+                   ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend vulkan-hlsl --steps 5 --validation
+                   --out ${CMAKE_BINARY_DIR}/test-out/vulkan-hlsl)
+  set_tests_properties("app: fluidsim runs a short dam break on vulkan-hlsl with validation" PROPERTIES
+                       FAIL_REGULAR_EXPRESSION "\\[validation")
 endif()
 # What the plan holds: the terrain pass and its variants only where the scene has a terrain.
 add_test(NAME "app: fluidsim plan lists the terrain pass for road_spill"
@@ -60,3 +85,57 @@ add_test(NAME "app: fluidsim plan leaves the terrain out of the dam break"
          COMMAND ${EXPECT} 0 "total device memory" $<TARGET_FILE:fluidsim> plan ${CMAKE_SOURCE_DIR}/scenes/dam_break.json)
 set_tests_properties("app: fluidsim plan leaves the terrain out of the dam break" PROPERTIES
                      FAIL_REGULAR_EXPRESSION "terrain|heights")
+# The surface passes only where the scene writes surfaces.
+add_test(NAME "app: fluidsim plan lists the surface passes of the dam break"
+         COMMAND ${EXPECT} 0 "surface_generate .*vertices:rw" $<TARGET_FILE:fluidsim> plan
+                 ${CMAKE_SOURCE_DIR}/scenes/dam_break.json)
+add_test(NAME "app: fluidsim plan leaves the surface out of a scene without surface output"
+         COMMAND ${EXPECT} 0 "no surface passes" $<TARGET_FILE:fluidsim> plan ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json)
+set_tests_properties("app: fluidsim plan leaves the surface out of a scene without surface output" PROPERTIES
+                     FAIL_REGULAR_EXPRESSION "surface_mark|field|bricks")
+
+# Pictures: fluidsim --render and the viewer, each checked for its exit code and for PNGs that
+# are not blank (png_check).
+if(FLUID_BUILD_VULKAN)
+  add_executable(png_check png_check.cpp)
+  target_link_libraries(png_check PRIVATE fluid_core)
+  fluid_warnings(png_check)
+  set(CHECK_PNG ${CMAKE_CURRENT_SOURCE_DIR}/run_and_check_png.cmake)
+  set(render_out ${CMAKE_BINARY_DIR}/test-out/render_app)
+  add_test(NAME "app: fluidsim --render on the CPU backend writes a picture per output"
+           COMMAND ${CMAKE_COMMAND} -DCLEAN=${render_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
+                   "-DCMD=$<TARGET_FILE:fluidsim>|run|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|cpu|--steps|2|--render|--validation|--out|${render_out}"
+                   "-DPNGS=${render_out}/frame_00000.png|${render_out}/frame_00001.png" -P ${CHECK_PNG})
+  add_test(NAME "app: fluidsim --render without a Vulkan device stops before simulating"
+           COMMAND ${EXPECT} 3 "pictures need a Vulkan device.*mesa-vulkan-drivers" $<TARGET_FILE:fluidsim> run
+                   ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend cpu --steps 2 --render
+                   --out ${CMAKE_BINARY_DIR}/test-out/render_novk)
+  set_tests_properties("app: fluidsim --render without a Vulkan device stops before simulating" PROPERTIES
+                       ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
+                       FAIL_REGULAR_EXPRESSION "dam_break: cpu")
+  if(TARGET fluidview)
+    find_program(XVFB_RUN xvfb-run)
+    if(XVFB_RUN)
+      set(view_out ${CMAKE_BINARY_DIR}/test-out/view)
+      add_test(NAME "app: fluidview runs 5 frames in a virtual display and writes a screenshot"
+               COMMAND ${CMAKE_COMMAND} -DCLEAN=${view_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
+                       "-DCMD=${XVFB_RUN}|-a|$<TARGET_FILE:fluidview>|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|cpu|--frames|5|--screenshot|${view_out}/shot.png|--validation"
+                       "-DPNGS=${view_out}/shot.png" -P ${CHECK_PNG})
+      # The Vulkan backend beside the viewer's own instance and device (volk's global functions
+      # then belong to the backend's instance).
+      add_test(NAME "app: fluidview with the Vulkan backend writes a screenshot"
+               COMMAND ${CMAKE_COMMAND} -DCLEAN=${view_out}_vulkan -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
+                       "-DCMD=${XVFB_RUN}|-a|$<TARGET_FILE:fluidview>|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|vulkan|--frames|2|--screenshot|${view_out}_vulkan/shot.png|--validation"
+                       "-DPNGS=${view_out}_vulkan/shot.png" -P ${CHECK_PNG})
+    else()
+      message(STATUS "xvfb-run not found: the fluidview screenshot test is left out (Debian package xvfb)")
+    endif()
+    add_test(NAME "app: fluidview without a display says so"
+             COMMAND ${EXPECT} 3 "cannot open a window.*xvfb-run" $<TARGET_FILE:fluidview>
+                     ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend cpu --frames 1)
+    set_tests_properties("app: fluidview without a display says so" PROPERTIES ENVIRONMENT "DISPLAY=;WAYLAND_DISPLAY=")
+    add_test(NAME "app: fluidview rejects a malformed scene"
+             COMMAND ${EXPECT} 1 "invalid scene: .*fluid.spacing" $<TARGET_FILE:fluidview>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_spacing.json --backend cpu)
+  endif()
+endif()

@@ -428,3 +428,58 @@ TEST_CASE("output.every and time.dt cannot ask for endless work", "[scene]") {
   j["time"]["dt"] = 1e-15;
   REQUIRE_THROWS_WITH(parse(j), Contains("time.dt") && Contains("billion steps"));
 }
+
+TEST_CASE("render: sizes, camera and toggles, with their defaults", "[scene][render]") {
+  const Scene d = parse(minimal_scene());
+  CHECK(d.render.width == 960);
+  CHECK(d.render.height == 540);
+  CHECK_FALSE(d.render.camera_position.has_value());
+  CHECK_FALSE(d.render.camera_target.has_value());
+  CHECK(d.render.fov_deg == 45.0);
+  CHECK_FALSE(d.render.particles);
+  CHECK(d.render.surface);
+  CHECK(d.render.terrain);
+
+  json j = full_scene();
+  j["render"] = json::parse(R"({"width": 320, "height": 200, "particles": true, "surface": false, "terrain": false,
+                                "camera": {"position": [2, 1, 3], "target": [0.5, 0.2, 0.2], "fov_deg": 60}})");
+  const Scene s = parse(j);
+  CHECK(s.render.width == 320);
+  CHECK(s.render.height == 200);
+  CHECK(s.render.camera_position == glm::dvec3(2, 1, 3));
+  CHECK(s.render.camera_target == glm::dvec3(0.5, 0.2, 0.2));
+  CHECK(s.render.fov_deg == 60.0);
+  CHECK(s.render.particles);
+  CHECK_FALSE(s.render.surface);
+  CHECK_FALSE(s.render.terrain);
+
+  j["render"] = json::parse(R"({"camera": {"fov_deg": 30}})");  // the default view, narrower
+  CHECK(parse(j).render.fov_deg == 30.0);
+  CHECK_FALSE(parse(j).render.camera_position.has_value());
+}
+
+TEST_CASE("render: bad fields are rejected naming them", "[scene][render]") {
+  const auto rejects = [](const char* render, const std::string& field, const std::string& what) {
+    json j = full_scene();
+    j["render"] = json::parse(render);
+    INFO(render);
+    REQUIRE_THROWS_WITH(parse(j), StartsWith("test.json: " + field) && Contains(what));
+  };
+  rejects(R"({"width": 8})", "render.width", "[16, 8192]");
+  rejects(R"({"height": 10000})", "render.height", "[16, 8192]");
+  rejects(R"({"width": 640.5})", "render.width", "integer");
+  rejects(R"({"width": "640"})", "render.width", "integer");
+  rejects(R"({"particles": 1})", "render.particles", "true or false");
+  rejects(R"({"surface": "yes"})", "render.surface", "true or false");
+  rejects(R"({"terrain": null})", "render.terrain", "true or false");
+  rejects(R"({"zoom": 2})", "render.zoom", "unknown field");
+  rejects(R"({"camera": {"position": [1, 1, 1]}})", "render.camera.target", "together");
+  rejects(R"({"camera": {"target": [1, 1, 1]}})", "render.camera.position", "together");
+  rejects(R"({"camera": {"position": [1, 1], "target": [0, 0, 0]}})", "render.camera.position", "3 numbers");
+  rejects(R"({"camera": {"position": [1, 1, 1], "target": [1, 1, 1]}})", "render.camera.target", "must differ");
+  rejects(R"({"camera": {"fov_deg": 0.5}})", "render.camera.fov_deg", "[1, 170]");
+  rejects(R"({"camera": {"fov_deg": 175}})", "render.camera.fov_deg", "[1, 170]");
+  rejects(R"({"camera": {"up": [0, 1, 0]}})", "render.camera.up", "unknown field");
+  rejects(R"({"camera": [0, 1, 0]})", "render.camera", "expected an object");
+  rejects(R"(true)", "render", "expected an object");
+}

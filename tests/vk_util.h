@@ -10,9 +10,10 @@
 
 namespace fluid::test {
 
-inline std::unique_ptr<VulkanBackend> validated_vulkan(const Plan& plan) {
+inline std::unique_ptr<VulkanBackend> validated_vulkan(const Plan& plan, ShaderSet shaders = ShaderSet::Glsl) {
   VulkanOptions o;
   o.validation = true;
+  o.shaders = shaders;
   return std::make_unique<VulkanBackend>(plan, o);
 }
 

@@ -6,6 +6,9 @@
 #include "fluid/height_render.h"
 #include "fluid/vulkan_backend.h"
 #endif
+#if FLUID_HAVE_D3D11
+#include "fluid/d3d11_backend.h"
+#endif
 
 #include <stdexcept>
 
@@ -15,6 +18,10 @@ std::vector<std::string> backend_names() {
   std::vector<std::string> names{"cpu"};
 #if FLUID_HAVE_VULKAN
   names.push_back("vulkan");
+  names.push_back("vulkan-hlsl");  // the same backend running shaders_hlsl/ (glslang's HLSL front end)
+#endif
+#if FLUID_HAVE_D3D11
+  names.push_back("d3d11");
 #endif
   return names;
 }
@@ -22,7 +29,7 @@ std::vector<std::string> backend_names() {
 HeightField terrain_for(const Scene& scene, const std::string& backend, const BackendOptions& options) {
   [[maybe_unused]] const TerrainSpec& t = scene.terrain;
 #if FLUID_HAVE_VULKAN
-  if (t.source == TerrainSource::Mesh && t.gpu_render && backend == "vulkan") {
+  if (t.source == TerrainSource::Mesh && t.gpu_render && (backend == "vulkan" || backend == "vulkan-hlsl")) {
     TriangleMesh mesh = load_obj(t.path);
     for (glm::dvec3& v : mesh.vertices) v = v * t.mesh_scale + t.mesh_offset;
     VulkanOptions vo;
@@ -38,11 +45,21 @@ HeightField terrain_for(const Scene& scene, const std::string& backend, const Ba
 std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, const BackendOptions& options) {
   if (name == "cpu") return std::make_unique<CpuBackend>(std::move(plan));
 #if FLUID_HAVE_VULKAN
-  if (name == "vulkan") {
+  if (name == "vulkan" || name == "vulkan-hlsl") {
     VulkanOptions vo;
     vo.validation = options.validation;
     vo.device_index = options.device_index;
+    vo.shaders = name == "vulkan-hlsl" ? ShaderSet::Hlsl : ShaderSet::Glsl;
     return std::make_unique<VulkanBackend>(std::move(plan), vo);
+  }
+#endif
+#if FLUID_HAVE_D3D11
+  if (name == "d3d11") {
+    D3D11Options o;
+    o.warp = options.warp;
+    o.adapter_index = options.device_index;
+    o.debug_layer = options.validation;
+    return std::make_unique<D3D11Backend>(std::move(plan), o);
   }
 #endif
   std::string allowed;

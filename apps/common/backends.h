@@ -1,4 +1,5 @@
-// backends.h - pick a backend by name: "cpu" (the double-precision reference) or "vulkan".
+// backends.h - pick a backend by name: "cpu" (the double-precision reference), "vulkan", or
+// "vulkan-hlsl" (the Vulkan backend running the HLSL tree, compiled by glslang).
 #pragma once
 
 #include "fluid/backend.h"
@@ -10,8 +11,9 @@
 namespace fluid {
 
 struct BackendOptions {
-  bool validation = false;  // Vulkan: enable the Khronos validation layer
-  int device_index = -1;    // Vulkan: physical device; -1 picks the best
+  bool validation = false;  // Vulkan: enable the Khronos validation layer; D3D11: the debug layer
+  int device_index = -1;    // Vulkan: physical device; D3D11: DXGI adapter; -1 picks the best / default
+  bool warp = false;        // D3D11: the WARP software device
 };
 
 std::vector<std::string> backend_names();

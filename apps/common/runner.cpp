@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace fluid {
@@ -20,8 +21,10 @@ namespace {
 void clear_outputs(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    const bool snapshot = name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0;
-    const bool ours = (snapshot && (e.path().extension() == ".ply" || e.path().extension() == ".obj")) ||
+    const bool snapshot =
+        name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0 || name.rfind("frame_", 0) == 0;
+    const auto ext = e.path().extension();
+    const bool ours = (snapshot && (ext == ".ply" || ext == ".obj" || ext == ".png")) ||
                       name == "stats.csv" || name == "summary.json" ||
                       (e.path().extension() == ".tmp" && (snapshot || name.rfind("summary.json", 0) == 0));
     if (ours && e.is_regular_file()) fs::remove(e.path());
@@ -70,12 +73,15 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       std::snprintf(name, sizeof name, "particles_%05llu.ply", static_cast<unsigned long long>(output_index));
       write_ply((fs::path(config.out_dir) / name).string(), snap);
     }
-    if (files && scene.output.surface) {
-      const SurfaceMesh mesh = backend.extract_surface();
+    const bool surface_files = files && scene.output.surface;
+    std::optional<SurfaceMesh> mesh;
+    if (surface_files || (config.frame && config.frame_surface)) mesh = backend.extract_surface();
+    if (surface_files) {
       std::snprintf(name, sizeof name, "surface_%05llu", static_cast<unsigned long long>(output_index));
-      write_obj((fs::path(config.out_dir) / (std::string(name) + ".obj")).string(), mesh);
-      write_mesh_ply((fs::path(config.out_dir) / (std::string(name) + ".ply")).string(), mesh);
+      write_obj((fs::path(config.out_dir) / (std::string(name) + ".obj")).string(), *mesh);
+      write_mesh_ply((fs::path(config.out_dir) / (std::string(name) + ".ply")).string(), *mesh);
     }
+    if (config.frame) config.frame(output_index, snap, config.frame_surface ? &*mesh : nullptr);
     ++output_index;
     if (row.nan_count > 0)
       blow_up(step, t, std::to_string(row.nan_count) + " particles have a non-finite position or velocity");

@@ -17,6 +17,11 @@ struct RunConfig {
   std::string out_dir;                 // empty: no files written
   // Called after every step with (steps done, simulated time, end time); for a progress bar.
   std::function<void(std::uint64_t, double, double)> progress;
+  // Called at every output, after its files, with the output's number (NNNNN of its files), its
+  // snapshot and, when frame_surface is set, the liquid's surface (extracted once for the files
+  // and the frame alike; null otherwise). fluidsim --render writes frame_NNNNN.png from it.
+  std::function<void(std::uint64_t index, const Snapshot& snapshot, const SurfaceMesh* surface)> frame;
+  bool frame_surface = false;
 };
 
 // Runs the backend (already holding its initial state) and writes stats.csv, the PLY snapshots

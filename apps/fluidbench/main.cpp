@@ -1,7 +1,7 @@
 // fluidbench - per-pass cost of the SPH step on each backend, and how far Vulkan is from the
 // CPU reference pass by pass. A benchmark, not a test: it asserts nothing about time.
 //
-//   fluidbench [--backends cpu,vulkan] [--particles 16384,65536] [--steps 10] [--repeat 3]
+//   fluidbench [--backends cpu,vulkan,vulkan-hlsl] [--particles 16384,65536] [--steps 10] [--repeat 3]
 //              [--warmup 20] [--out DIR] [--no-compare] [--terrain] [--surface]
 //
 // With --surface, each backend also extracts the liquid's surface `repeat` times after the
@@ -149,24 +149,26 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
   return row;
 }
 
-// Each pass once on both backends from the same reference state (after `warmup` steps).
-std::vector<std::pair<std::string, FieldDiff>> compare_passes(const Scene& scene, int warmup) {
+// Each pass once on backend `got` and on `ref` from the same state: the CPU reference's after
+// `warmup` steps, then `ref`'s output of the pass before.
+std::vector<std::pair<std::string, FieldDiff>> compare_passes(const Scene& scene, int warmup, const std::string& got,
+                                                              const std::string& ref) {
   const auto ps = seed_particles(scene);
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
   auto cpu = make_backend("cpu", plan);
-  auto vk = make_backend("vulkan", plan);
   cpu->set_state(initial_state(ps));
   for (int i = 0; i < warmup; ++i) cpu->step();
   State input = cpu->get_state();
+  auto a = make_backend(ref, plan), b = make_backend(got, plan);
   std::vector<std::pair<std::string, FieldDiff>> out;
   for (std::size_t i = 0; i < plan.passes.size(); ++i) {
-    cpu->set_state(input);
-    vk->set_state(input);
-    cpu->run_passes(i, i + 1);
-    vk->run_passes(i, i + 1);
-    State ref = cpu->get_state();
-    for (const auto& d : diff_pass_outputs(plan.passes[i], ref, vk->get_state())) out.push_back({plan.passes[i].name, d});
-    input = std::move(ref);
+    a->set_state(input);
+    b->set_state(input);
+    a->run_passes(i, i + 1);
+    b->run_passes(i, i + 1);
+    State r = a->get_state();
+    for (const auto& d : diff_pass_outputs(plan.passes[i], r, b->get_state())) out.push_back({plan.passes[i].name, d});
+    input = std::move(r);
   }
   return out;
 }
@@ -188,7 +190,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "folder for bench.json and bench.md");
   app.add_option("--compare-steps", compare_steps, "CPU steps before the per-pass comparison")
       ->check(CLI::Range(0, 100000));
-  app.add_flag("--no-compare", no_compare, "skip the per-pass Vulkan vs CPU comparison");
+  app.add_flag("--no-compare", no_compare,
+               "skip the per-pass comparison of each GPU backend with the CPU reference (and vulkan-hlsl with vulkan)");
   app.add_flag("--terrain", terrain, "put a rough height-map floor under the block (adds the terrain pass)");
   app.add_flag("--surface", surface, "also time the surface extraction (the surface passes on GPU backends)");
   CLI11_PARSE(app, argc, argv);
@@ -261,22 +264,33 @@ int main(int argc, char** argv) {
         }
     md << "\n";
 
-    if (!no_compare && std::find(backends.begin(), backends.end(), "vulkan") != backends.end()) {
+    // Each GPU backend against the CPU reference; vulkan-hlsl also against vulkan (the two
+    // shader trees on the same device).
+    std::vector<std::pair<std::string, std::string>> pairs;  // (backend, reference)
+    const auto has = [&](const char* b) { return std::find(backends.begin(), backends.end(), b) != backends.end(); };
+    for (const char* b : {"vulkan", "vulkan-hlsl"})
+      if (has(b)) pairs.push_back({b, "cpu"});
+    if (has("vulkan") && has("vulkan-hlsl")) pairs.push_back({"vulkan-hlsl", "vulkan"});
+    for (const auto& [got, ref] : no_compare ? decltype(pairs){} : pairs) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
-      std::fprintf(stderr, "comparing Vulkan with the CPU reference pass by pass at %u particles...\n", n);
+      std::fprintf(stderr, "comparing %s with %s pass by pass at %u particles...\n", got.c_str(), ref.c_str(), n);
       const Scene sc = bench_scene(n, terrain);
-      md << "\nVulkan against the CPU reference, each pass once on the same state after " << compare_steps
-         << " CPU steps (" << n << " particles). scale: the largest |reference| value, except pressure: "
+      md << "\n" << got << " against " << (ref == "cpu" ? "the CPU reference" : ref)
+         << ", each pass once on the same state after " << compare_steps << " CPU steps (" << n
+         << " particles). scale: the largest |reference| value, except pressure: "
             "k rho_0 (the pressure of a 100% compression).\n\n"
             "| pass | field | max abs diff | scale | relative | mismatches |\n|---|---|---:|---:|---:|---:|\n";
-      for (auto [pass, d] : compare_passes(sc, compare_steps)) {
+      for (auto [pass, d] : compare_passes(sc, compare_steps, got, ref)) {
         if (d.field == "pressure") d.scale = sc.fluid.stiffness * sc.fluid.rest_density;
         char buf[160];
         std::snprintf(buf, sizeof buf, "| %s | %s | %.3g | %.4g | %.2g | %zu |\n", pass.c_str(), d.field.c_str(),
                       d.max_abs, d.scale, d.relative(), d.mismatches);
         md << buf;
-        j["comparison"].push_back({{"pass", pass}, {"field", d.field}, {"max_abs", d.max_abs}, {"scale", d.scale},
-                                   {"mismatches", d.mismatches}});
+        nlohmann::ordered_json jc{{"pass", pass},   {"field", d.field},       {"max_abs", d.max_abs},
+                                  {"scale", d.scale}, {"mismatches", d.mismatches}};
+        // "comparison" stays Vulkan against the CPU, as before; the other pairs get their own key.
+        if (got == "vulkan" && ref == "cpu") j["comparison"].push_back(jc);
+        else j["comparison_" + got + "_vs_" + ref].push_back(jc);
       }
     }
     std::filesystem::create_directories(out);

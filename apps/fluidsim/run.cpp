@@ -4,10 +4,20 @@
 #include "fluid/scene.h"
 #include "runner.h"
 #if FLUID_HAVE_VULKAN
+#include "fluid/scene_render.h"
 #include "fluid/vulkan_backend.h"
 #endif
+#if FLUID_HAVE_D3D11
+#include "fluid/d3d11_backend.h"
+#endif
 
+#if defined(_WIN32)
+#include <io.h>
+#define isatty _isatty
+#define STDERR_FILENO 2
+#else
 #include <unistd.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +26,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 namespace fluid {
 
@@ -47,15 +58,32 @@ int plan_command(const std::string& scene_path) {
     if (!plan.terrain.empty())
       std::printf("terrain: %ux%u texels of %.4g x %.4g m\n", plan.terrain.nx, plan.terrain.nz, plan.terrain.texel().x,
                   plan.terrain.texel().y);
-    std::printf("\npasses (one step):\n");
-    for (const PassDesc& p : plan.passes) {
-      std::printf("  %-18s shader %-18s %6u groups of %3u  binds", p.name.c_str(), shader_stem(p.shader), plan.groups(p),
-                  p.group_size);
+    const auto print_pass = [&](const PassDesc& p) {
+      const bool indirect = p.domain == Domain::MarkedBricks || p.domain == Domain::MarkedCorners;
+      if (p.domain == Domain::MarkedCorners)
+        std::printf("  %-22s shader %-20s <=%6llu points         binds", p.name.c_str(), shader_stem(p.shader),
+                    static_cast<unsigned long long>(plan.threads(p.domain)));
+      else
+        std::printf("  %-22s shader %-20s %s%6u groups of %3u  binds", p.name.c_str(), shader_stem(p.shader),
+                    indirect ? "<=" : "  ", plan.groups(p), p.group_size);
       for (const Binding& b : p.bindings) {
         const char* access = b.access == Access::Uniform ? "u" : b.access == Access::Read ? "r" : "rw";
         std::printf(" %s:%s", plan.buffer(b.buffer).name.c_str(), access);
       }
       std::printf("\n");
+    };
+    std::printf("\npasses (one step):\n");
+    for (const PassDesc& p : plan.passes) print_pass(p);
+    if (plan.has_surface()) {
+      std::printf("\nsurface passes (per output; grid %ux%ux%u cells of %.4g m, %u bricks of %d^3 corners; "
+                  "'<=' an indirect dispatch over the marked bricks):\n",
+                  plan.surface_grid.dims.x, plan.surface_grid.dims.y, plan.surface_grid.dims.z, plan.surface_grid.cell,
+                  plan.bricks(), FLUID_BRICK);
+      for (const PassDesc& p : plan.surface_passes) print_pass(p);
+      std::printf("geometry-shader route (after surface_field; a draw of one point per corner):\n");
+      print_pass(plan.surface_geometry);
+    } else {
+      std::printf("\nno surface passes (output.surface is off)\n");
     }
     std::printf("\nbuffers:\n");
     for (const BufferDesc& b : plan.buffers)
@@ -74,17 +102,44 @@ int plan_command(const std::string& scene_path) {
 }
 
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
-                std::optional<double> time, const std::string& out_dir, bool validation, int device) {
+                std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
+                bool warp) {
   try {
     const Scene scene = load_scene(scene_path);
-    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()), terrain_for(scene, backend_name, {validation, device}));
-    auto backend = make_backend(backend_name, plan, {validation, device});
+    PlanOptions po;
+    po.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
+    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()),
+                                 terrain_for(scene, backend_name, {validation, device, warp}), po);
+    RunConfig config;
+    config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
+#if FLUID_HAVE_VULKAN
+    // Made before the backend and the first step: without a device the run stops before it starts.
+    std::unique_ptr<SceneRenderer> renderer;
+    double render_ms = 0.0;
+    std::uint64_t frames = 0;
+    if (render) {
+      VulkanOptions vo;
+      vo.validation = validation;
+      vo.device_index = device;
+      renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
+      config.frame_surface = scene.render.surface;
+      config.frame = [&](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
+        const Image img = renderer->render(scene_render_input(scene, &plan.terrain, surface, &snap.particles));
+        render_ms += renderer->last_render_ms();
+        ++frames;
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(index));
+        write_png((std::filesystem::path(config.out_dir) / name).string(), img);
+      };
+    }
+#else
+    if (render) throw std::runtime_error("--render needs the Vulkan backend, which this build leaves out");
+#endif
+    auto backend = make_backend(backend_name, plan, {validation, device, warp});
     backend->set_state(initial_state(seed_particles(scene)));
 
-    RunConfig config;
     config.steps = steps;
     config.time = time;
-    config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
     const bool tty = isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
     if (tty) config.progress = progress_bar;
     const RunSummary s = run_simulation(*backend, config);
@@ -95,10 +150,21 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
                 s.scene.c_str(), s.backend.c_str(), s.device.c_str(), static_cast<unsigned long long>(s.particles),
                 static_cast<unsigned long long>(s.steps), s.simulated_time, s.wall_time, ns, s.max_speed,
                 static_cast<unsigned long long>(s.nan_count), config.out_dir.c_str());
+#if FLUID_HAVE_VULKAN
+    if (frames > 0)
+      std::printf("%llu frames of %ux%u rendered on %s, %.1f ms each (draw and readback)\n",
+                  static_cast<unsigned long long>(frames), scene.render.width, scene.render.height,
+                  renderer->device_name().c_str(), render_ms / static_cast<double>(frames));
+#endif
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "fluidsim: invalid scene: %s\n", e.what());
     return 1;
+#if FLUID_HAVE_D3D11
+  } catch (const NoD3D11DeviceError& e) {
+    std::fprintf(stderr, "\nfluidsim: %s\n", e.what());
+    return 3;
+#endif
 #if FLUID_HAVE_VULKAN
   } catch (const NoVulkanDeviceError& e) {
     std::fprintf(stderr, "\nfluidsim: %s\n", e.what());

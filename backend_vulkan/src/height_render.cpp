@@ -415,19 +415,8 @@ struct Context {
 
   // Host writes to coherent memory before the submission are visible to it without a barrier.
   void submit_and_wait() {
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    const VkResult sr = d.vkQueueSubmit(queue, 1, &si, fence);
-    if (sr == VK_ERROR_DEVICE_LOST) lost = true;
-    VK_CHECK(sr);
-    const auto timeout_ns = static_cast<std::uint64_t>(options.timeout_s * 1e9);
-    const VkResult r = d.vkWaitForFences(device, 1, &fence, VK_TRUE, timeout_ns);
-    if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) lost = true;
-    if (r == VK_TIMEOUT)
-      throw VulkanError("the GPU did not finish the height-map render within " + std::to_string(options.timeout_s) +
-                        " s (" + device_label() + ")");
-    VK_CHECK(r);
+    vk::submit_and_wait({d.vkResetFences, d.vkQueueSubmit, d.vkWaitForFences}, device, queue, cmd, fence,
+                        options.timeout_s, "the height-map render", props.deviceName, lost);
   }
 };
 

@@ -56,7 +56,7 @@ std::uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& props, std::ui
 }
 
 PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flags, const char* queue_kind,
-                         const char* hint) {
+                         const char* hint, const QueueFilter& accept) {
   std::uint32_t n = 0;
   VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
   std::vector<VkPhysicalDevice> devices(n);
@@ -77,6 +77,7 @@ PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flag
     vkGetPhysicalDeviceQueueFamilyProperties(devices[i], &qn, qf.data());
     for (std::uint32_t q = 0; q < qn; ++q) {
       if ((qf[q].queueFlags & queue_flags) != queue_flags) continue;
+      if (accept && !accept(devices[i], q)) continue;
       const int score = device_preference(p.deviceType) * 2 + (qf[q].timestampValidBits > 0 ? 1 : 0);
       if (score > best_score) {
         best_score = score;
@@ -90,7 +91,8 @@ PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flag
   return best;
 }
 
-Instance create_instance(const char* app_name, bool validation, MessageLog* log, const char* hint) {
+Instance create_instance(const char* app_name, bool validation, MessageLog* log, const char* hint,
+                         const std::vector<const char*>& wanted) {
   if (volkInitialize() != VK_SUCCESS)
     throw NoVulkanDeviceError(std::string("no Vulkan loader found (libvulkan.so.1 could not be loaded)") + hint);
   std::vector<const char*> layers, extensions;
@@ -104,6 +106,12 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
       })) {
     extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
     flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
+  }
+  for (const char* w : wanted) {
+    if (std::none_of(available.begin(), available.end(),
+                     [w](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, w) == 0; }))
+      throw NoVulkanDeviceError(std::string("the Vulkan loader offers no ") + w + " instance extension" + hint);
+    extensions.push_back(w);
   }
   if (validation) {
     VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
@@ -151,6 +159,24 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
     }
   }
   return out;
+}
+
+void submit_and_wait(const SubmitFunctions& f, VkDevice device, VkQueue queue, VkCommandBuffer cmd, VkFence fence,
+                     double timeout_s, const std::string& what, const char* device_name, bool& lost) {
+  VK_CHECK(f.reset_fences(device, 1, &fence));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd;
+  const VkResult sr = f.queue_submit(queue, 1, &si, fence);
+  if (sr == VK_ERROR_DEVICE_LOST) lost = true;
+  VK_CHECK(sr);
+  const auto timeout_ns = static_cast<std::uint64_t>(timeout_s * 1e9);
+  const VkResult r = f.wait_for_fences(device, 1, &fence, VK_TRUE, timeout_ns);
+  if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) lost = true;
+  if (r == VK_TIMEOUT)
+    throw VulkanError("the GPU did not finish " + what + " within " + std::to_string(timeout_s) + " s (the device '" +
+                      std::string(device_name) + "')");
+  VK_CHECK(r);
 }
 
 }  // namespace fluid::vk

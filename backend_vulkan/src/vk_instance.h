@@ -5,6 +5,7 @@
 
 #include <volk.h>
 
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -30,9 +31,11 @@ struct Instance {
   void destroy();  // idempotent
 };
 
-// Throws NoVulkanDeviceError (ending in `hint`) without a loader or a driver, VulkanError when
+// Throws NoVulkanDeviceError (ending in `hint`) without a loader or a driver, or when one of
+// `extensions` (e.g. a window system's surface extensions) is not offered; VulkanError when
 // validation is asked for but the layer is not installed. `log` must outlive the instance.
-Instance create_instance(const char* app_name, bool validation, MessageLog* log, const char* hint = kNoDeviceHint);
+Instance create_instance(const char* app_name, bool validation, MessageLog* log, const char* hint = kNoDeviceHint,
+                         const std::vector<const char*>& extensions = {});
 
 // Ranking for picking a physical device: discrete > integrated > virtual > CPU > other.
 int device_preference(VkPhysicalDeviceType t);
@@ -49,9 +52,24 @@ struct PickedDevice {
 };
 
 // The device `index` (-1: the best by device_preference, then timestamp support) with a queue
-// family offering `queue_flags`; its first such family. Throws NoVulkanDeviceError naming
-// `queue_kind` (e.g. "compute"), ending in `hint`.
+// family offering `queue_flags` (and accepted by `accept`, when given: e.g. one that can present
+// to a window); its first such family. Throws NoVulkanDeviceError naming `queue_kind` (e.g.
+// "compute"), ending in `hint`.
+using QueueFilter = std::function<bool(VkPhysicalDevice, std::uint32_t family)>;
 PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flags, const char* queue_kind,
-                         const char* hint = kNoDeviceHint);
+                         const char* hint = kNoDeviceHint, const QueueFilter& accept = {});
+
+// The functions submit_and_wait calls: the global ones (volkLoadDevice) or a VolkDeviceTable's.
+struct SubmitFunctions {
+  PFN_vkResetFences reset_fences;
+  PFN_vkQueueSubmit queue_submit;
+  PFN_vkWaitForFences wait_for_fences;
+};
+
+// Submits `cmd` and waits for `fence` (reset first) at most timeout_s. A lost device or a
+// timeout sets `lost` (waiting for idle could then block for ever); a timeout throws VulkanError
+// saying that the GPU did not finish `what` on `device_name`.
+void submit_and_wait(const SubmitFunctions& f, VkDevice device, VkQueue queue, VkCommandBuffer cmd, VkFence fence,
+                     double timeout_s, const std::string& what, const char* device_name, bool& lost);
 
 }  // namespace fluid::vk

@@ -218,6 +218,9 @@ struct VulkanBackend::Impl {
       gs_supported = features.features.geometryShader && has_ext && xfb_features.transformFeedback;
       if (!gs_supported)
         gs_missing = !features.features.geometryShader ? "geometry shaders" : "transform feedback (VK_EXT_transform_feedback)";
+      // Capture needs Xfb decorations on the geometry stage's outputs, which plain SM5 HLSL
+      // cannot express and glslang's HLSL front end never emits (shaders_hlsl/README.md).
+      if (options.shaders == ShaderSet::Hlsl) gs_supported = false;
     }
     VkPhysicalDeviceFeatures2 enabled{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     VkPhysicalDeviceTransformFeedbackFeaturesEXT enabled_xfb{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
@@ -349,7 +352,7 @@ struct VulkanBackend::Impl {
   // ---- pipelines --------------------------------------------------------------------------------
 
   VkShaderModule module_for(ShaderId id) {
-    const auto code = glsl_spirv(id);
+    const auto code = options.shaders == ShaderSet::Hlsl ? hlsl_spirv(id) : glsl_spirv(id);
     VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     ci.codeSize = code.size_bytes();
     ci.pCode = code.data();
@@ -499,6 +502,10 @@ struct VulkanBackend::Impl {
   SurfaceMesh surface_geometry_shader() {
     if (plan.surface_passes.empty())
       throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+    if (options.shaders == ShaderSet::Hlsl)
+      throw VulkanError("the geometry-shader surface is not available on vulkan-hlsl: transform feedback needs Xfb "
+                        "decorations on the geometry stage's outputs, which Shader Model 5 HLSL cannot express and "
+                        "glslang's HLSL front end does not emit (see shaders_hlsl/README.md); use --backend vulkan");
     if (!gs_supported)
       throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                         std::string(props.deviceName) + "' does not offer");
@@ -625,20 +632,8 @@ struct VulkanBackend::Impl {
   }
 
   void submit_and_wait(VkCommandBuffer cmd) {
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    VK_CHECK(vkResetFences(device, 1, &fence));
-    const VkResult sr = vkQueueSubmit(queue, 1, &si, fence);
-    if (sr == VK_ERROR_DEVICE_LOST) lost = true;
-    VK_CHECK(sr);
-    const auto timeout_ns = static_cast<std::uint64_t>(options.timeout_s * 1e9);
-    const VkResult r = vkWaitForFences(device, 1, &fence, VK_TRUE, timeout_ns);
-    if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) lost = true;
-    if (r == VK_TIMEOUT)
-      throw VulkanError("the GPU did not finish a submission within " + std::to_string(options.timeout_s) +
-                        " s (device '" + std::string(props.deviceName) + "')");
-    VK_CHECK(r);
+    vk::submit_and_wait({vkResetFences, vkQueueSubmit, vkWaitForFences}, device, queue, cmd, fence, options.timeout_s,
+                        "a submission", props.deviceName, lost);
   }
 
   // Records a one-off command buffer, submits it and waits.
@@ -781,6 +776,10 @@ struct VulkanBackend::Impl {
 VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
     : impl_(std::make_unique<Impl>(std::move(plan), options)) {}
 VulkanBackend::~VulkanBackend() = default;
+
+std::string VulkanBackend::name() const {
+  return impl_->options.shaders == ShaderSet::Hlsl ? "vulkan-hlsl" : "vulkan";
+}
 
 std::string VulkanBackend::device_name() const {
   const auto& p = impl_->props;

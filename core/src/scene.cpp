@@ -385,6 +385,31 @@ Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path, doub
   return e;
 }
 
+RenderParams parse_render(const Ctx& c, const json& j) {
+  require_object(c, j, "render");
+  check_keys(c, j, "render", {"width", "height", "camera", "particles", "surface", "terrain"});
+  RenderParams r;
+  const std::uint64_t lo = SceneLimits::min_render_size, hi = SceneLimits::max_render_size;
+  if (const json* v = find(j, "width")) r.width = static_cast<std::uint32_t>(get_integer(c, *v, "render.width", lo, hi));
+  if (const json* v = find(j, "height")) r.height = static_cast<std::uint32_t>(get_integer(c, *v, "render.height", lo, hi));
+  if (const json* cam = find(j, "camera")) {
+    require_object(c, *cam, "render.camera");
+    check_keys(c, *cam, "render.camera", {"position", "target", "fov_deg"});
+    const json* pos = find(*cam, "position");
+    const json* target = find(*cam, "target");
+    if ((pos == nullptr) != (target == nullptr))
+      c.fail(pos ? "render.camera.target" : "render.camera.position",
+             "missing; give 'position' and 'target' together, or neither for the default view of the domain");
+    if (pos) r.camera_position = get_vec3(c, *pos, "render.camera.position");
+    if (target) r.camera_target = get_vec3(c, *target, "render.camera.target");
+    opt_number(c, *cam, "render.camera", "fov_deg", r.fov_deg);
+  }
+  opt_bool(c, j, "render", "particles", r.particles);
+  opt_bool(c, j, "render", "surface", r.surface);
+  opt_bool(c, j, "render", "terrain", r.terrain);
+  return r;
+}
+
 // Particles the emitters add over the run (double: the count is range-checked before use).
 double emitted_particles(const Scene& s) {
   double n = 0.0;
@@ -430,6 +455,25 @@ void validate_in(const Scene& s, const Ctx& c) {
   in_range(s.output.every, "output.every", s.output.every > 0, "> 0 (s)");
   in_range(s.surface.cell_ratio, "surface.cell_ratio", s.surface.cell_ratio >= 0.25 && s.surface.cell_ratio <= 4.0,
            "[0.25, 4]");
+  const RenderParams& r = s.render;
+  const auto pixels = [&](std::uint32_t v, const std::string& path) {
+    if (v < SceneLimits::min_render_size || v > SceneLimits::max_render_size)
+      c.fail(path, "value " + std::to_string(v) + " is out of range; allowed: integers in [" +
+                       std::to_string(SceneLimits::min_render_size) + ", " +
+                       std::to_string(SceneLimits::max_render_size) + "] (pixels)");
+  };
+  pixels(r.width, "render.width");
+  pixels(r.height, "render.height");
+  in_range(r.fov_deg, "render.camera.fov_deg", r.fov_deg >= SceneLimits::min_fov_deg && r.fov_deg <= SceneLimits::max_fov_deg,
+           "[" + num(SceneLimits::min_fov_deg) + ", " + num(SceneLimits::max_fov_deg) + "] (degrees)");
+  if (r.camera_position.has_value() != r.camera_target.has_value())
+    c.fail("render.camera", "give 'position' and 'target' together, or neither");
+  if (r.camera_position) {
+    finite3(*r.camera_position, "render.camera.position");
+    finite3(*r.camera_target, "render.camera.target");
+    if (*r.camera_position == *r.camera_target)
+      c.fail("render.camera.target", "value " + vec(*r.camera_target) + " is the camera's position; it must differ");
+  }
   // Bounds on the work a scene asks for, so that a typo cannot turn into a run that never ends.
   in_range(s.output.every, "output.every", s.output.every >= 1e-6 * s.time.duration,
            ">= 1e-6 x time.duration (at most a million outputs)");
@@ -607,7 +651,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
   }
   require_object(c, root, "");
   check_keys(c, root, "", {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output",
-                           "terrain", "emitters", "surface"});
+                           "terrain", "emitters", "surface", "render"});
 
   Scene s;
   s.name = default_name;
@@ -675,6 +719,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_number(c, *v, "surface", "cell_ratio", s.surface.cell_ratio);
   }
 
+  if (const json* v = find(root, "render")) s.render = parse_render(c, *v);
   if (const json* v = find(root, "terrain")) s.terrain = parse_terrain(c, *v, s.domain, source);
   if (const json* v = find(root, "emitters")) {
     if (!v->is_array()) c.fail("emitters", "expected an array of emitters, got " + got(*v));

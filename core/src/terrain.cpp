@@ -2,7 +2,9 @@
 #include "fluid/terrain.h"
 
 #include <glm/geometric.hpp>
+#if FLUID_WITH_PNG
 #include <png.h>
+#endif
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -97,6 +99,8 @@ double shape_height(const TerrainShape& s, glm::dvec2 p) {
 }
 
 // --- PNG ---
+
+#if FLUID_WITH_PNG
 
 enum class PngStatus { Ok, Error, Colour, TooLarge };
 
@@ -203,6 +207,13 @@ void load_png(const TerrainSpec& t, HeightField& f) {
       f.height[i + std::size_t{f.nx} * k] = static_cast<float>(t.height_offset + t.height_scale * v / max_value);
     }
 }
+
+#else
+void load_png(const TerrainSpec& t, HeightField&) {
+  throw SceneError(t.path + ": cannot read terrain PNG: built without PNG support (configured with "
+                   "FLUID_WITH_PNG=OFF, no libpng); use a shapes or mesh terrain");
+}
+#endif  // FLUID_WITH_PNG
 
 void check_extents(const Scene& scene, const TerrainSpec& t) {
   const Box& d = scene.domain;

@@ -33,8 +33,10 @@ class DeviceCapacityError : public VulkanError {
   using VulkanError::VulkanError;
 };
 
-// Which compiled shader tree to run.
-enum class ShaderSet { Glsl };
+// Which compiled shader tree to run: shaders_glsl/, or shaders_hlsl/ compiled by glslang's HLSL
+// front end (the backend is then named "vulkan-hlsl"; it has no geometry-shader route, see
+// shaders_hlsl/README.md).
+enum class ShaderSet { Glsl, Hlsl };
 
 struct VulkanOptions {
   bool validation = false;  // enable VK_LAYER_KHRONOS_validation and collect its messages
@@ -45,6 +47,7 @@ struct VulkanOptions {
 
 // The embedded SPIR-V of each shader set (generated at build time).
 std::span<const std::uint32_t> glsl_spirv(ShaderId id);
+std::span<const std::uint32_t> hlsl_spirv(ShaderId id);
 
 class VulkanBackend final : public Backend {
  public:
@@ -53,7 +56,7 @@ class VulkanBackend final : public Backend {
   VulkanBackend(const VulkanBackend&) = delete;
   VulkanBackend& operator=(const VulkanBackend&) = delete;
 
-  std::string name() const override { return "vulkan"; }
+  std::string name() const override;  // "vulkan", or "vulkan-hlsl" with ShaderSet::Hlsl
   std::string device_name() const override;
   const Plan& plan() const override;
   void set_state(const State& state) override;
@@ -69,7 +72,7 @@ class VulkanBackend final : public Backend {
   // The same surface by the paper's route: the surface passes up to the field, then marching
   // cubes in a geometry shader, its triangles captured by transform feedback. Triangle i (vertices
   // 3i..3i+2, not welded) is triangle i of extract_surface(). Throws VulkanError where the device
-  // lacks geometry shaders or transform feedback (has_geometry_shader_route()).
+  // lacks geometry shaders or transform feedback, and with ShaderSet::Hlsl (has_geometry_shader_route()).
   SurfaceMesh surface_geometry_shader();
   bool has_geometry_shader_route() const;
 

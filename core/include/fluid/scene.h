@@ -52,6 +52,17 @@ struct SurfaceParams {
   double cell_ratio = 0.7;  // surface grid cell = cell_ratio x fluid.spacing (the paper's 0.7)
 };
 
+// How pictures of the scene are taken (fluidsim --render, fluidview).
+struct RenderParams {
+  std::uint32_t width = 960, height = 540;  // pixels
+  // Both or neither; neither: default_camera (camera.h) frames the domain.
+  std::optional<glm::dvec3> camera_position, camera_target;
+  double fov_deg = 45.0;   // vertical field of view
+  bool particles = false;  // draw the particles as spheres coloured by speed
+  bool surface = true;     // draw the liquid's surface mesh
+  bool terrain = true;     // draw the terrain (false, or no terrain: the domain's floor)
+};
+
 // One procedural shape of the terrain; the terrain's height is the sum of its shapes' heights.
 // Coordinates are world x and z; heights are world y.
 enum class ShapeType { Plane, Slope, Step, Pit, Ridges, Spikes, Noise };
@@ -112,6 +123,7 @@ struct Scene {
   TerrainSpec terrain;
   std::vector<Emitter> emitters;
   SurfaceParams surface;
+  RenderParams render;
 
   double h() const { return fluid.smoothing_ratio * fluid.spacing; }
   // m = rho_0 / sum_j W_poly6(x_j, h) over the initial cubic lattice: the mass that makes the
@@ -144,6 +156,10 @@ struct SceneLimits {
   static constexpr std::size_t max_particles = 1u << 24;  // 16.7M, far above any device here
   static constexpr std::size_t max_cells = 1u << 26;
   static constexpr std::uint32_t max_terrain_resolution = 4096;  // texels per axis of the height map
+  static constexpr std::uint32_t min_render_size = 16;           // pixels per axis of a picture
+  static constexpr std::uint32_t max_render_size = 8192;
+  static constexpr double min_fov_deg = 1.0;
+  static constexpr double max_fov_deg = 170.0;
 };
 
 }  // namespace fluid

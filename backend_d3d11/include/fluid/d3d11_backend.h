@@ -1,0 +1,88 @@
+// d3d11_backend.h - lowers a Plan to Direct3D 11 compute (Shader Model 5, the paper's target):
+// structured buffers with SRV and UAV views, one compute shader per pass bound at the plan's
+// register indices, SRV/UAV hazards avoided by unbinding after every pass, timestamp queries per
+// pass. The HLSL of shaders_hlsl/ is embedded as text and compiled with D3DCompile when the
+// device is made. Windows only; no D3D11 type leaks out of this header.
+#pragma once
+
+#include "fluid/backend.h"
+
+#include <cstddef>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace fluid {
+
+// Any failed Direct3D call (the message names the call and its HRESULT), a shader that does not
+// compile (its name and the compiler's message), or a shader whose resources disagree with its
+// pass description.
+class D3D11Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// No Direct3D 11 device: no adapter, no d3d11.dll, the adapter index out of range, or a device
+// below feature level 11_1 (the plan's registers go up to u28 / t28; level 11_0 has 8 UAV slots).
+class NoD3D11DeviceError : public D3D11Error {
+ public:
+  using D3D11Error::D3D11Error;
+};
+
+struct D3D11Options {
+  bool warp = false;         // the WARP software rasteriser instead of a hardware adapter
+  int adapter_index = -1;    // DXGI adapter (IDXGIFactory1::EnumAdapters1); -1: the default one
+  bool debug_layer = false;  // D3D11_CREATE_DEVICE_DEBUG, its messages in debug_messages()
+  // Shader sources that replace or add to the embedded ones, by name ("density.hlsl",
+  // "common.hlsli", "fluid/interop.h"): to try a shader without rebuilding, and for tests.
+  std::vector<std::pair<std::string, std::string>> sources;
+};
+
+// The embedded text of shaders_hlsl/ (*.hlsl, *.hlsli) and of fluid/interop.h, by name.
+struct EmbeddedText {
+  std::string_view name;
+  std::string_view text;
+};
+std::vector<EmbeddedText> hlsl_sources();
+
+class D3D11Backend final : public Backend {
+ public:
+  D3D11Backend(Plan plan, const D3D11Options& options = {});
+  ~D3D11Backend() override;
+  D3D11Backend(const D3D11Backend&) = delete;
+  D3D11Backend& operator=(const D3D11Backend&) = delete;
+
+  std::string name() const override { return "d3d11"; }
+  std::string device_name() const override;
+  const Plan& plan() const override;
+  void set_state(const State& state) override;
+  State get_state() override;
+  Snapshot snapshot() override;
+  void emit(const std::vector<Particle>& fresh) override;
+  void run_passes(std::size_t begin, std::size_t end) override;
+  StepScalars step() override;
+  SurfaceMesh extract_surface() override;
+  std::vector<PassTiming> pass_timings() const override;
+  void reset_timings() override;
+
+  // The same surface by the paper's route (as VulkanBackend::surface_geometry_shader): the
+  // surface passes up to the field, then a DrawInstancedIndirect of points through a geometry
+  // shader with stream output. Triangle i (vertices 3i..3i+2, not welded) is triangle i of
+  // extract_surface().
+  SurfaceMesh surface_geometry_shader();
+
+  // The raw bytes of one of the plan's buffers (for tests of single passes).
+  std::vector<std::byte> read_buffer(BufferId id);
+
+  // What the debug layer reported since construction (empty without D3D11Options::debug_layer).
+  std::vector<std::string> debug_messages() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fluid

@@ -1,0 +1,711 @@
+// d3d11_backend.cpp - lowering of a Plan to Direct3D 11 compute.
+//
+// Resources come from the plan's buffer list, shaders and their bindings from its pass list;
+// nothing here knows the method. Per pass: a timestamp, the shader with its views bound at the
+// plan's registers (Access::Read -> SRV t<slot>, ReadWrite -> UAV u<slot>, Uniform -> b<slot>),
+// the dispatch, every view unbound again (so that no buffer is ever bound as SRV and UAV at
+// once), a timestamp. D3D11 orders dependent dispatches itself: no barriers.
+#include "fluid/d3d11_backend.h"
+
+#include "d3d11_check.h"
+#include "d3d11_shaders.h"
+#include "fluid/layout.h"
+
+#include <d3d11_1.h>
+#include <d3d11sdklayers.h>
+#include <d3dcompiler.h>
+#include <dxgi1_2.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <thread>
+#include <utility>
+
+namespace fluid {
+
+namespace {
+
+// A minimal owning COM pointer (no WRL/ATL: the same code for MSVC and mingw-w64).
+template <class T>
+class Com {
+ public:
+  Com() = default;
+  Com(const Com&) = delete;
+  Com& operator=(const Com&) = delete;
+  Com(Com&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+  Com& operator=(Com&& o) noexcept {
+    if (this != &o) reset(std::exchange(o.p_, nullptr));
+    return *this;
+  }
+  ~Com() { reset(); }
+  void reset(T* p = nullptr) {
+    if (p_) p_->Release();
+    p_ = p;
+  }
+  T* get() const { return p_; }
+  T* operator->() const { return p_; }
+  T** put() {
+    reset();
+    return &p_;
+  }
+  explicit operator bool() const { return p_ != nullptr; }
+
+ private:
+  T* p_ = nullptr;
+};
+
+std::string utf8(const wchar_t* w) {
+  const int n = WideCharToMultiByte(CP_UTF8, 0, w, -1, nullptr, 0, nullptr, nullptr);
+  if (n <= 1) return {};
+  std::string s(static_cast<std::size_t>(n - 1), '\0');
+  WideCharToMultiByte(CP_UTF8, 0, w, -1, s.data(), n, nullptr, nullptr);
+  return s;
+}
+
+const char* level_name(D3D_FEATURE_LEVEL l) {
+  switch (l) {
+    case D3D_FEATURE_LEVEL_11_1: return "11_1";
+    case D3D_FEATURE_LEVEL_11_0: return "11_0";
+    case D3D_FEATURE_LEVEL_10_1: return "10_1";
+    case D3D_FEATURE_LEVEL_10_0: return "10_0";
+    default: return l > D3D_FEATURE_LEVEL_11_1 ? "12_x" : "9_x";
+  }
+}
+
+// D3D11 limits a structured buffer's stride to 2048 bytes: a larger element (the 16 KiB
+// marching-cubes table) is made an array of 4-byte words, StructuredBuffer<int> in HLSL.
+constexpr std::uint32_t kMaxStride = 2048;
+std::uint32_t stride_of(const BufferDesc& d) { return d.element_size <= kMaxStride ? d.element_size : 4u; }
+
+struct Buffer {
+  Com<ID3D11Buffer> buffer;
+  Com<ID3D11ShaderResourceView> srv;
+  Com<ID3D11UnorderedAccessView> uav;
+  std::uint64_t bytes = 0;
+};
+
+}  // namespace
+
+struct D3D11Backend::Impl {
+  Plan plan;
+  D3D11Options options;
+
+  Com<ID3D11Device> device;
+  Com<ID3D11DeviceContext> ctx;
+  Com<ID3D11InfoQueue> info_queue;
+  D3D_FEATURE_LEVEL level{};
+  std::string adapter_name;
+  std::uint32_t n_active = 0;  // host mirror of StepState::n_active
+
+  std::array<Buffer, kBufferIdCount> buffers{};
+  Com<ID3D11Buffer> args;     // copy of SurfCounts, readable as indirect arguments
+  Com<ID3D11Buffer> staging;  // CPU-readable, as large as the largest readback
+  std::uint64_t staging_bytes = 0;
+
+  // The step's passes, then the surface passes (if any): shaders and timings are indexed alike.
+  std::vector<PassDesc> lowered;
+  std::size_t n_step_passes = 0;
+  std::vector<Com<ID3D11ComputeShader>> shaders;  // one per lowered pass
+  std::vector<PassTiming> timings;                // and the geometry-shader draw's last, with a surface
+
+  Com<ID3D11Query> disjoint;
+  std::vector<Com<ID3D11Query>> stamps;  // 2 per lowered pass, then 2 for the geometry-shader draw
+
+  // The geometry-shader route (Plan::surface_geometry).
+  Com<ID3D11VertexShader> points_vs;
+  Com<ID3D11GeometryShader> surface_gs;
+  Com<ID3D11Query> so_stats;
+  Com<ID3D11Buffer> so_buffer;  // captured SurfaceVertex, 3 per triangle
+  std::uint64_t so_vertices = 0;
+
+  static constexpr double kTimeoutS = 120.0;  // a query not answered by then is an error, not a hang
+
+  Impl(Plan p, const D3D11Options& o) : plan(std::move(p)), options(o) {
+    lowered = plan.passes;
+    n_step_passes = lowered.size();
+    lowered.insert(lowered.end(), plan.surface_passes.begin(), plan.surface_passes.end());
+    for (const auto& pass : lowered) timings.push_back({pass.name, 0.0, 0});
+    if (plan.has_surface()) timings.push_back({plan.surface_geometry.name, 0.0, 0});
+    create_device();
+    check_capacity();
+    create_buffers();
+    create_shaders();
+    create_queries();
+    set_state(State{});
+  }
+
+  // ---- device -----------------------------------------------------------------------------------
+
+  void create_device() {
+    Com<IDXGIAdapter1> adapter;
+    D3D_DRIVER_TYPE type = options.warp ? D3D_DRIVER_TYPE_WARP : D3D_DRIVER_TYPE_HARDWARE;
+    std::string which = options.warp ? "the WARP device" : "the default hardware adapter";
+    if (options.adapter_index >= 0) {
+      if (options.warp) throw std::invalid_argument("D3D11: choose either WARP or an adapter index, not both");
+      Com<IDXGIFactory1> factory;
+      const HRESULT fh = CreateDXGIFactory1(__uuidof(IDXGIFactory1), reinterpret_cast<void**>(factory.put()));
+      if (FAILED(fh)) throw NoD3D11DeviceError("no DXGI: CreateDXGIFactory1 failed: " + d3d::hresult_text(fh));
+      const HRESULT eh = factory->EnumAdapters1(static_cast<UINT>(options.adapter_index), adapter.put());
+      if (eh == DXGI_ERROR_NOT_FOUND) {
+        std::string list;
+        Com<IDXGIAdapter1> a;
+        for (UINT i = 0; factory->EnumAdapters1(i, a.put()) == S_OK; ++i) {
+          DXGI_ADAPTER_DESC1 d{};
+          D3D_CHECK(a->GetDesc1(&d));
+          list += (list.empty() ? "" : ", ") + std::to_string(i) + ": " + utf8(d.Description);
+        }
+        throw NoD3D11DeviceError("no DXGI adapter " + std::to_string(options.adapter_index) + " (the machine has " +
+                                 (list.empty() ? std::string("none") : list) + ")");
+      }
+      D3D_CHECK(eh);
+      type = D3D_DRIVER_TYPE_UNKNOWN;  // required with an explicit adapter
+      which = "adapter " + std::to_string(options.adapter_index);
+    }
+    const UINT flags = options.debug_layer ? UINT{D3D11_CREATE_DEVICE_DEBUG} : 0u;
+    const D3D_FEATURE_LEVEL levels[] = {D3D_FEATURE_LEVEL_11_1, D3D_FEATURE_LEVEL_11_0};
+    HRESULT hr = D3D11CreateDevice(adapter.get(), type, nullptr, flags, levels, 2, D3D11_SDK_VERSION, device.put(),
+                                   &level, ctx.put());
+    if (hr == E_INVALIDARG)  // a D3D11.0 runtime does not know level 11_1: ask for 11_0 to say so below
+      hr = D3D11CreateDevice(adapter.get(), type, nullptr, flags, levels + 1, 1, D3D11_SDK_VERSION, device.put(), &level,
+                             ctx.put());
+    if (hr == DXGI_ERROR_SDK_COMPONENT_MISSING && options.debug_layer)
+      throw NoD3D11DeviceError("D3D11CreateDevice with the debug layer failed: " + d3d::hresult_text(hr) +
+                               "; the layer comes with the Windows optional feature 'Graphics Tools'");
+    if (FAILED(hr))
+      throw NoD3D11DeviceError("no Direct3D 11 device: D3D11CreateDevice on " + which + " failed: " +
+                               d3d::hresult_text(hr) + (options.warp ? "" : " (try the WARP software device)"));
+    Com<IDXGIDevice> dxgi;
+    D3D_CHECK(device->QueryInterface(__uuidof(IDXGIDevice), reinterpret_cast<void**>(dxgi.put())));
+    Com<IDXGIAdapter> a;
+    D3D_CHECK(dxgi->GetAdapter(a.put()));
+    DXGI_ADAPTER_DESC ad{};
+    D3D_CHECK(a->GetDesc(&ad));
+    adapter_name = utf8(ad.Description);
+    if (level < D3D_FEATURE_LEVEL_11_1)
+      throw NoD3D11DeviceError("the Direct3D 11 device '" + adapter_name + "' offers feature level " +
+                               level_name(level) + " only; this backend needs 11_1, since its compute shaders bind "
+                               "up to u28 and t28 (level 11_0 has 8 UAV slots)" +
+                               (options.warp ? "" : "; try the WARP software device"));
+    if (options.debug_layer)
+      D3D_CHECK(device->QueryInterface(__uuidof(ID3D11InfoQueue), reinterpret_cast<void**>(info_queue.put())));
+  }
+
+  // The scene must fit D3D11's limits: checked before anything is allocated.
+  void check_capacity() const {
+    for (const auto& pass : lowered) {
+      const std::uint64_t groups = plan.groups(pass);
+      if (groups > D3D11_CS_DISPATCH_MAX_THREAD_GROUPS_PER_DIMENSION)
+        throw D3D11Error("scene too large for Direct3D 11: pass '" + pass.name + "' needs " + std::to_string(groups) +
+                         " thread groups, at most " + std::to_string(D3D11_CS_DISPATCH_MAX_THREAD_GROUPS_PER_DIMENSION) +
+                         " are allowed (fewer particles or a coarser grid)");
+    }
+    for (const auto& b : plan.buffers)
+      if (b.element_size % 4 != 0 || b.bytes() > 0xffffffffull)
+        throw D3D11Error("buffer '" + b.name + "' (" + std::to_string(b.count) + " x " + std::to_string(b.element_size) +
+                         " B) cannot be a Direct3D 11 buffer: elements must be whole words, buffers below 4 GiB");
+  }
+
+  std::string call(const char* what, const std::string& name) const { return std::string(what) + " (" + name + ")"; }
+  void check(HRESULT hr, const std::string& what) const { d3d::check(hr, what.c_str(), device.get()); }
+
+  // ---- buffers ----------------------------------------------------------------------------------
+
+  Buffer make_buffer(const BufferDesc& d) {
+    Buffer b;
+    if (d.uniform) {
+      b.bytes = (std::max<std::uint64_t>(d.bytes(), 16) + 15) / 16 * 16;
+      D3D11_BUFFER_DESC bd{};
+      bd.ByteWidth = static_cast<UINT>(b.bytes);
+      bd.Usage = D3D11_USAGE_DEFAULT;
+      bd.BindFlags = D3D11_BIND_CONSTANT_BUFFER;
+      check(device->CreateBuffer(&bd, nullptr, b.buffer.put()), call("ID3D11Device::CreateBuffer", d.name));
+      return b;
+    }
+    const std::uint32_t stride = stride_of(d);
+    const std::uint64_t elements = std::max<std::uint64_t>(d.bytes() / stride, 1);
+    b.bytes = elements * stride;
+    D3D11_BUFFER_DESC bd{};
+    bd.ByteWidth = static_cast<UINT>(b.bytes);
+    bd.Usage = D3D11_USAGE_DEFAULT;
+    bd.BindFlags = D3D11_BIND_SHADER_RESOURCE | D3D11_BIND_UNORDERED_ACCESS;
+    bd.MiscFlags = D3D11_RESOURCE_MISC_BUFFER_STRUCTURED;
+    bd.StructureByteStride = stride;
+    const HRESULT hr = device->CreateBuffer(&bd, nullptr, b.buffer.put());
+    if (hr == E_OUTOFMEMORY)
+      throw D3D11Error("scene too large for the device '" + adapter_name + "': allocating " + std::to_string(b.bytes) +
+                       " bytes for buffer '" + d.name + "' failed with " + d3d::hresult_text(hr));
+    check(hr, call("ID3D11Device::CreateBuffer", d.name));
+    D3D11_SHADER_RESOURCE_VIEW_DESC sd{};
+    sd.Format = DXGI_FORMAT_UNKNOWN;
+    sd.ViewDimension = D3D11_SRV_DIMENSION_BUFFER;
+    sd.Buffer.FirstElement = 0;
+    sd.Buffer.NumElements = static_cast<UINT>(elements);
+    check(device->CreateShaderResourceView(b.buffer.get(), &sd, b.srv.put()),
+          call("ID3D11Device::CreateShaderResourceView", d.name));
+    D3D11_UNORDERED_ACCESS_VIEW_DESC ud{};
+    ud.Format = DXGI_FORMAT_UNKNOWN;
+    ud.ViewDimension = D3D11_UAV_DIMENSION_BUFFER;
+    ud.Buffer.FirstElement = 0;
+    ud.Buffer.NumElements = static_cast<UINT>(elements);
+    check(device->CreateUnorderedAccessView(b.buffer.get(), &ud, b.uav.put()),
+          call("ID3D11Device::CreateUnorderedAccessView", d.name));
+    return b;
+  }
+
+  Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
+
+  BufferDesc& desc(BufferId id) {
+    for (auto& b : plan.buffers)
+      if (b.id == id) return b;
+    throw std::logic_error("plan has no such buffer");
+  }
+
+  void create_buffers() {
+    for (const auto& d : plan.buffers) {
+      buf(d.id) = make_buffer(d);
+      if (d.indirect) {
+        // D3D11 cannot make a structured buffer DRAWINDIRECT_ARGS: the shaders write the
+        // structured one, and it is copied here before each indirect dispatch or draw.
+        D3D11_BUFFER_DESC bd{};
+        bd.ByteWidth = static_cast<UINT>(buf(d.id).bytes);
+        bd.Usage = D3D11_USAGE_DEFAULT;
+        bd.MiscFlags = D3D11_RESOURCE_MISC_DRAWINDIRECT_ARGS;
+        check(device->CreateBuffer(&bd, nullptr, args.put()), call("ID3D11Device::CreateBuffer", d.name + " arguments"));
+      }
+    }
+  }
+
+  // A buffer made larger (its contents are lost); the passes look their views up when bound.
+  void resize_buffer(BufferId id, std::uint64_t count) {
+    BufferDesc& d = desc(id);
+    d.count = count;
+    buf(id) = make_buffer(d);
+  }
+
+  void ensure_staging(std::uint64_t bytes) {
+    if (bytes <= staging_bytes) return;
+    D3D11_BUFFER_DESC bd{};
+    bd.ByteWidth = static_cast<UINT>(bytes);
+    bd.Usage = D3D11_USAGE_STAGING;
+    bd.CPUAccessFlags = D3D11_CPU_ACCESS_READ;
+    check(device->CreateBuffer(&bd, nullptr, staging.put()), "ID3D11Device::CreateBuffer (staging)");
+    staging_bytes = bytes;
+  }
+
+  // ---- shaders ----------------------------------------------------------------------------------
+
+  void create_shaders() {
+    const d3d::SourceTable sources = d3d::source_table(options);
+    std::array<Com<ID3DBlob>, kShaderIdCount> blobs;
+    const auto blob_of = [&](ShaderId id, const char* target) -> ID3DBlob* {
+      auto& b = blobs[static_cast<std::size_t>(id)];
+      if (!b) b.reset(d3d::compile_shader(sources, id, target));
+      return b.get();
+    };
+    const auto stride = [&](const Binding& b) { return b.access == Access::Uniform ? 0u : stride_of(plan.buffer(b.buffer)); };
+    for (const auto& pass : lowered) {
+      ID3DBlob* blob = blob_of(pass.shader, "cs_5_0");
+      d3d::check_resources(blob, pass, true, stride);
+      shaders.emplace_back();
+      check(device->CreateComputeShader(blob->GetBufferPointer(), blob->GetBufferSize(), nullptr, shaders.back().put()),
+            call("ID3D11Device::CreateComputeShader", shader_stem(pass.shader)));
+    }
+    if (!plan.has_surface()) return;
+    const PassDesc& gs = plan.surface_geometry;
+    for (const auto& b : gs.bindings)
+      if (b.access == Access::ReadWrite)
+        throw D3D11Error("pass '" + gs.name + "' binds slot " + std::to_string(b.slot) +
+                         " read-write; the geometry-shader route binds constant buffers and SRVs only");
+    ID3DBlob* vs = blob_of(ShaderId::SurfacePoints, "vs_5_0");
+    check(device->CreateVertexShader(vs->GetBufferPointer(), vs->GetBufferSize(), nullptr, points_vs.put()),
+          "ID3D11Device::CreateVertexShader (surface_points)");
+    ID3DBlob* g = blob_of(gs.shader, "gs_5_0");
+    d3d::check_resources(g, gs, false, stride);
+    // The captured vertex has the layout of SurfaceVertex (interop.h): two float4, 32 bytes.
+    const D3D11_SO_DECLARATION_ENTRY decl[] = {{0, "SURFACE_POSITION", 0, 0, 4, 0}, {0, "SURFACE_NORMAL", 0, 0, 4, 0}};
+    const UINT so_stride = sizeof(gpu::SurfaceVertex);
+    check(device->CreateGeometryShaderWithStreamOutput(g->GetBufferPointer(), g->GetBufferSize(), decl, 2, &so_stride, 1,
+                                                       D3D11_SO_NO_RASTERIZED_STREAM, nullptr, surface_gs.put()),
+          call("ID3D11Device::CreateGeometryShaderWithStreamOutput", shader_stem(gs.shader)));
+    D3D11_QUERY_DESC qd{D3D11_QUERY_SO_STATISTICS, 0};
+    check(device->CreateQuery(&qd, so_stats.put()), "ID3D11Device::CreateQuery (SO statistics)");
+  }
+
+  void create_queries() {
+    D3D11_QUERY_DESC qd{D3D11_QUERY_TIMESTAMP_DISJOINT, 0};
+    check(device->CreateQuery(&qd, disjoint.put()), "ID3D11Device::CreateQuery (timestamp disjoint)");
+    qd.Query = D3D11_QUERY_TIMESTAMP;
+    stamps.resize(2 * (lowered.size() + 1));
+    for (auto& q : stamps) check(device->CreateQuery(&qd, q.put()), "ID3D11Device::CreateQuery (timestamp)");
+  }
+
+  // ---- passes -----------------------------------------------------------------------------------
+
+  // SurfCounts -> the indirect-arguments buffer (it was written by a pass as a structured UAV).
+  void copy_args() {
+    const D3D11_BOX box{0, 0, 0, static_cast<UINT>(sizeof(gpu::SurfaceCounts)), 1, 1};
+    ctx->CopySubresourceRegion(args.get(), 0, 0, 0, 0, buf(BufferId::SurfCounts).buffer.get(), 0, &box);
+  }
+
+  void dispatch(std::size_t i) {
+    const PassDesc& pass = lowered[i];
+    if (pass.domain == Domain::MarkedBricks) copy_args();  // before SurfCounts may be bound
+    ctx->CSSetShader(shaders[i].get(), nullptr, 0);
+    for (const Binding& b : pass.bindings) {
+      Buffer& r = buf(b.buffer);
+      switch (b.access) {
+        case Access::Uniform: {
+          ID3D11Buffer* cb = r.buffer.get();
+          ctx->CSSetConstantBuffers(b.slot, 1, &cb);
+          break;
+        }
+        case Access::Read: {
+          ID3D11ShaderResourceView* v = r.srv.get();
+          ctx->CSSetShaderResources(b.slot, 1, &v);
+          break;
+        }
+        case Access::ReadWrite: {
+          ID3D11UnorderedAccessView* v = r.uav.get();
+          ctx->CSSetUnorderedAccessViews(b.slot, 1, &v, nullptr);
+          break;
+        }
+      }
+    }
+    if (pass.domain == Domain::MarkedBricks)
+      ctx->DispatchIndirect(args.get(), offsetof(gpu::SurfaceCounts, dispatch));
+    else
+      ctx->Dispatch(plan.groups(pass), 1, 1);
+    // Unbound at once: the next pass may bind any of these buffers the other way.
+    ID3D11Buffer* no_cb = nullptr;
+    ID3D11ShaderResourceView* no_srv = nullptr;
+    ID3D11UnorderedAccessView* no_uav = nullptr;
+    for (const Binding& b : pass.bindings) {
+      if (b.access == Access::Uniform) ctx->CSSetConstantBuffers(b.slot, 1, &no_cb);
+      if (b.access == Access::Read) ctx->CSSetShaderResources(b.slot, 1, &no_srv);
+      if (b.access == Access::ReadWrite) ctx->CSSetUnorderedAccessViews(b.slot, 1, &no_uav, nullptr);
+    }
+    ctx->CSSetShader(nullptr, nullptr, 0);
+  }
+
+  // Lowered passes [begin, end), each between two timestamps, all inside one disjoint query.
+  void run(std::size_t begin, std::size_t end) {
+    if (begin >= end) return;
+    ctx->Begin(disjoint.get());
+    for (std::size_t i = begin; i < end; ++i) {
+      ctx->End(stamps[2 * i].get());
+      dispatch(i);
+      ctx->End(stamps[2 * i + 1].get());
+    }
+    ctx->End(disjoint.get());
+    collect_timings(begin, end);
+  }
+
+  // Waits for a query's answer (GetData returns S_FALSE until the GPU has reached it).
+  template <class T>
+  T wait_for(ID3D11Query* q, const char* what) {
+    T data{};
+    const auto start = std::chrono::steady_clock::now();
+    for (;;) {
+      const HRESULT hr = ctx->GetData(q, &data, sizeof data, 0);
+      if (hr == S_OK) return data;
+      check(hr, std::string("ID3D11DeviceContext::GetData (") + what + ")");
+      if (std::chrono::steady_clock::now() - start > std::chrono::duration<double>(kTimeoutS))
+        throw D3D11Error("the GPU did not answer a " + std::string(what) + " query within " +
+                         std::to_string(kTimeoutS) + " s (device '" + adapter_name + "')");
+      std::this_thread::yield();
+    }
+  }
+
+  // The timestamps of queries [2 begin, 2 end) added to timings[t0 + ...]; a disjoint interval
+  // (the GPU's clock changed, e.g. power management) is skipped.
+  void collect_timings(std::size_t begin, std::size_t end, std::size_t t0 = SIZE_MAX) {
+    const auto dj = wait_for<D3D11_QUERY_DATA_TIMESTAMP_DISJOINT>(disjoint.get(), "timestamp disjoint");
+    if (dj.Disjoint || dj.Frequency == 0) return;
+    if (t0 == SIZE_MAX) t0 = begin;
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto a = wait_for<UINT64>(stamps[2 * i].get(), "timestamp");
+      const auto b = wait_for<UINT64>(stamps[2 * i + 1].get(), "timestamp");
+      PassTiming& t = timings[t0 + (i - begin)];
+      t.total_ms += static_cast<double>(b - a) * 1e3 / static_cast<double>(dj.Frequency);
+      t.runs += 1;
+    }
+  }
+
+  // ---- transfers --------------------------------------------------------------------------------
+
+  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset = 0) {
+    if (bytes.empty()) return;
+    Buffer& b = buf(id);
+    if (plan.buffer(id).uniform) {
+      // A constant buffer is updated whole.
+      std::vector<std::byte> whole(b.bytes);
+      std::memcpy(whole.data(), bytes.data(), std::min<std::size_t>(bytes.size(), whole.size()));
+      ctx->UpdateSubresource(b.buffer.get(), 0, nullptr, whole.data(), 0, 0);
+      return;
+    }
+    if (offset + bytes.size() > b.bytes) throw std::logic_error("upload beyond the buffer " + plan.buffer(id).name);
+    const D3D11_BOX box{static_cast<UINT>(offset), 0, 0, static_cast<UINT>(offset + bytes.size()), 1, 1};
+    ctx->UpdateSubresource(b.buffer.get(), 0, &box, bytes.data(), 0, 0);
+  }
+
+  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit = std::nullopt) {
+    const std::uint64_t size = std::min(limit.value_or(plan.buffer(id).bytes()), plan.buffer(id).bytes());
+    std::vector<std::byte> out(size);
+    if (size == 0) return out;
+    ensure_staging(size);
+    const D3D11_BOX box{0, 0, 0, static_cast<UINT>(size), 1, 1};
+    ctx->CopySubresourceRegion(staging.get(), 0, 0, 0, 0, buf(id).buffer.get(), 0, &box);
+    D3D11_MAPPED_SUBRESOURCE m{};
+    check(ctx->Map(staging.get(), 0, D3D11_MAP_READ, 0, &m), call("ID3D11DeviceContext::Map", plan.buffer(id).name));
+    std::memcpy(out.data(), m.pData, size);
+    ctx->Unmap(staging.get(), 0);
+    return out;
+  }
+
+  void set_state(const State& s) {
+    if (s.particles.size() > plan.n_particles || s.step.n_active > s.particles.size())
+      throw std::invalid_argument("set_state: " + std::to_string(s.particles.size()) + " particles (" +
+                                  std::to_string(s.step.n_active) + " live) for a capacity of " +
+                                  std::to_string(plan.n_particles));
+    for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
+    n_active = s.step.n_active;
+  }
+
+  void emit(const std::vector<Particle>& fresh) {
+    if (fresh.empty()) return;
+    if (n_active + fresh.size() > plan.n_particles)
+      throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +
+                              std::to_string(plan.n_particles) + " (" + std::to_string(n_active) + " live)");
+    State s;
+    s.particles = fresh;
+    std::vector<std::byte> bytes = pack_buffer(plan, s, BufferId::Particles);
+    bytes.resize(fresh.size() * sizeof(gpu::Particle));
+    upload(BufferId::Particles, bytes, std::uint64_t{n_active} * sizeof(gpu::Particle));
+    const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
+    std::vector<std::byte> count(sizeof after);
+    std::memcpy(count.data(), &after, sizeof after);
+    upload(BufferId::Step, count, offsetof(gpu::StepState, n_active));
+    n_active = after;
+  }
+
+  StepScalars last_step() {
+    gpu::StepState st;
+    std::memcpy(&st, download(BufferId::Step).data(), sizeof st);
+    return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
+  }
+
+  static SurfaceMesh unpack_vertices(const std::vector<std::byte>& bytes, std::uint64_t count) {
+    SurfaceMesh mesh;
+    mesh.positions.resize(count);
+    mesh.normals.resize(count);
+    mesh.edges.resize(count);
+    for (std::uint64_t i = 0; i < count; ++i) {
+      gpu::SurfaceVertex v;
+      std::memcpy(&v, bytes.data() + i * sizeof v, sizeof v);
+      mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
+      mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
+      mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
+    }
+    return mesh;
+  }
+
+  gpu::SurfaceCounts surface_counts() {
+    gpu::SurfaceCounts c;
+    std::memcpy(&c, download(BufferId::SurfCounts).data(), sizeof c);
+    return c;
+  }
+
+  // The surface passes, then the mesh read back; the mesh buffers grow when it does not fit.
+  SurfaceMesh extract_surface() {
+    if (plan.surface_passes.empty())
+      throw std::logic_error("extract_surface: the plan has no surface passes (build it with PlanOptions::surface)");
+    const std::size_t begin = n_step_passes, end = lowered.size();
+    run(begin, end);
+    const gpu::SurfaceCounts counts = surface_counts();
+    gpu::SurfaceParams& sp = plan.params.surface;
+    if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
+      // Grow by a quarter beyond what is needed now, and generate again.
+      const auto grown = [](std::uint32_t need, std::uint32_t have) {
+        return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
+      };
+      sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
+      sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
+      resize_buffer(BufferId::Vertices, sp.vertex_capacity);
+      resize_buffer(BufferId::Indices, 3ull * sp.triangle_capacity);
+      upload(BufferId::Params, pack_buffer(plan, State{}, BufferId::Params));
+      run(end - 1, end);  // the totals (counts) were exact already
+    }
+    const auto vbytes = download(BufferId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
+    const auto ibytes = download(BufferId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
+    SurfaceMesh mesh = unpack_vertices(vbytes, counts.n_vertices);
+    mesh.triangles.resize(counts.n_triangles);
+    std::memcpy(mesh.triangles.data(), ibytes.data(), ibytes.size());
+    fill_flat_normals(mesh);
+    return mesh;
+  }
+
+  // ---- the geometry-shader route ----------------------------------------------------------------
+
+  void grow_so(std::uint64_t vertices) {
+    const std::uint64_t bytes = std::max<std::uint64_t>(vertices, 3) * sizeof(gpu::SurfaceVertex);
+    if (bytes > 0xffffffffull) throw D3D11Error("the geometry-shader surface needs more than 4 GiB of stream output");
+    D3D11_BUFFER_DESC bd{};
+    bd.ByteWidth = static_cast<UINT>(bytes);
+    bd.Usage = D3D11_USAGE_DEFAULT;
+    bd.BindFlags = D3D11_BIND_STREAM_OUTPUT;
+    check(device->CreateBuffer(&bd, nullptr, so_buffer.put()), "ID3D11Device::CreateBuffer (stream output)");
+    so_vertices = bytes / sizeof(gpu::SurfaceVertex);
+  }
+
+  // Points (one per corner of the marked bricks, SurfaceCounts::draw) through the geometry
+  // shader; its triangles streamed out, nothing rasterised.
+  void draw_geometry() {
+    const PassDesc& pass = plan.surface_geometry;
+    const std::size_t q = 2 * lowered.size();
+    copy_args();
+    ctx->Begin(disjoint.get());
+    ctx->End(stamps[q].get());
+    ctx->IASetInputLayout(nullptr);
+    ctx->IASetPrimitiveTopology(D3D11_PRIMITIVE_TOPOLOGY_POINTLIST);
+    ctx->VSSetShader(points_vs.get(), nullptr, 0);
+    ctx->GSSetShader(surface_gs.get(), nullptr, 0);
+    ctx->PSSetShader(nullptr, nullptr, 0);
+    for (const Binding& b : pass.bindings) {
+      Buffer& r = buf(b.buffer);
+      if (b.access == Access::Uniform) {
+        ID3D11Buffer* cb = r.buffer.get();
+        ctx->GSSetConstantBuffers(b.slot, 1, &cb);
+      } else {
+        ID3D11ShaderResourceView* v = r.srv.get();
+        ctx->GSSetShaderResources(b.slot, 1, &v);
+      }
+    }
+    ID3D11Buffer* target = so_buffer.get();
+    const UINT offset = 0;
+    ctx->SOSetTargets(1, &target, &offset);
+    ctx->Begin(so_stats.get());
+    ctx->DrawInstancedIndirect(args.get(), offsetof(gpu::SurfaceCounts, draw));
+    ctx->End(so_stats.get());
+    ID3D11Buffer* none = nullptr;
+    ctx->SOSetTargets(1, &none, &offset);
+    ID3D11Buffer* no_cb = nullptr;
+    ID3D11ShaderResourceView* no_srv = nullptr;
+    for (const Binding& b : pass.bindings) {
+      if (b.access == Access::Uniform) ctx->GSSetConstantBuffers(b.slot, 1, &no_cb);
+      else ctx->GSSetShaderResources(b.slot, 1, &no_srv);
+    }
+    ctx->VSSetShader(nullptr, nullptr, 0);
+    ctx->GSSetShader(nullptr, nullptr, 0);
+    ctx->End(stamps[q + 1].get());
+    ctx->End(disjoint.get());
+    collect_timings(lowered.size(), lowered.size() + 1, timings.size() - 1);
+  }
+
+  SurfaceMesh surface_geometry_shader() {
+    if (plan.surface_passes.empty())
+      throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+    std::size_t field_end = n_step_passes;
+    while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
+    ++field_end;
+    if (so_vertices == 0) grow_so(3ull * plan.params.surface.triangle_capacity);
+    D3D11_QUERY_DATA_SO_STATISTICS prims{};
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      run(n_step_passes, field_end);
+      draw_geometry();
+      prims = wait_for<D3D11_QUERY_DATA_SO_STATISTICS>(so_stats.get(), "stream-output statistics");
+      if (prims.PrimitivesStorageNeeded <= prims.NumPrimitivesWritten) break;
+      grow_so(3 * (prims.PrimitivesStorageNeeded + prims.PrimitivesStorageNeeded / 4));  // draw again
+    }
+    const std::uint64_t n = prims.NumPrimitivesWritten;
+    std::vector<std::byte> bytes(n * 3 * sizeof(gpu::SurfaceVertex));
+    if (!bytes.empty()) {
+      ensure_staging(bytes.size());
+      const D3D11_BOX box{0, 0, 0, static_cast<UINT>(bytes.size()), 1, 1};
+      ctx->CopySubresourceRegion(staging.get(), 0, 0, 0, 0, so_buffer.get(), 0, &box);
+      D3D11_MAPPED_SUBRESOURCE m{};
+      check(ctx->Map(staging.get(), 0, D3D11_MAP_READ, 0, &m), "ID3D11DeviceContext::Map (stream output)");
+      std::memcpy(bytes.data(), m.pData, bytes.size());
+      ctx->Unmap(staging.get(), 0);
+    }
+    SurfaceMesh mesh = unpack_vertices(bytes, 3 * n);
+    mesh.triangles.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) mesh.triangles[i] = glm::uvec3(3 * i, 3 * i + 1, 3 * i + 2);
+    return mesh;
+  }
+
+  std::vector<std::string> debug_messages() const {
+    std::vector<std::string> out;
+    if (!info_queue) return out;
+    const UINT64 n = info_queue->GetNumStoredMessages();
+    for (UINT64 i = 0; i < n; ++i) {
+      SIZE_T len = 0;
+      if (FAILED(info_queue->GetMessage(i, nullptr, &len)) || len == 0) continue;
+      std::vector<std::byte> raw(len);
+      auto* m = reinterpret_cast<D3D11_MESSAGE*>(raw.data());
+      if (FAILED(info_queue->GetMessage(i, m, &len))) continue;
+      static const char* const kSeverity[] = {"corruption", "error", "warning", "info", "message"};
+      const auto s = static_cast<std::size_t>(m->Severity);
+      out.push_back(std::string(s < 5 ? kSeverity[s] : "?") + ": " +
+                    std::string(m->pDescription, m->DescriptionByteLength ? m->DescriptionByteLength - 1 : 0));
+    }
+    return out;
+  }
+};
+
+D3D11Backend::D3D11Backend(Plan plan, const D3D11Options& options)
+    : impl_(std::make_unique<Impl>(std::move(plan), options)) {}
+D3D11Backend::~D3D11Backend() = default;
+
+std::string D3D11Backend::device_name() const {
+  return impl_->adapter_name + " (" + (impl_->options.warp ? "WARP, " : "") + "Direct3D 11, feature level " +
+         level_name(impl_->level) + ")";
+}
+
+const Plan& D3D11Backend::plan() const { return impl_->plan; }
+void D3D11Backend::set_state(const State& state) { impl_->set_state(state); }
+
+State D3D11Backend::get_state() {
+  State s;
+  for (const auto& d : impl_->plan.buffers)
+    if (!d.uniform) unpack_buffer(impl_->plan, d.id, impl_->download(d.id), s);  // the parameters are not state
+  return s;
+}
+
+Snapshot D3D11Backend::snapshot() {
+  State s;
+  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
+    unpack_buffer(impl_->plan, id, impl_->download(id), s);
+  const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
+  s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
+  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+}
+
+void D3D11Backend::emit(const std::vector<Particle>& fresh) { impl_->emit(fresh); }
+
+void D3D11Backend::run_passes(std::size_t begin, std::size_t end) {
+  impl_->run(begin, std::min(end, impl_->n_step_passes));
+}
+
+StepScalars D3D11Backend::step() {
+  impl_->run(0, impl_->n_step_passes);
+  return impl_->last_step();
+}
+
+SurfaceMesh D3D11Backend::extract_surface() { return impl_->extract_surface(); }
+SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
+std::vector<std::byte> D3D11Backend::read_buffer(BufferId id) { return impl_->download(id); }
+
+std::vector<PassTiming> D3D11Backend::pass_timings() const { return impl_->timings; }
+void D3D11Backend::reset_timings() {
+  for (auto& t : impl_->timings) t.total_ms = 0.0, t.runs = 0;
+}
+
+std::vector<std::string> D3D11Backend::debug_messages() const { return impl_->debug_messages(); }
+
+}  // namespace fluid

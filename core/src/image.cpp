@@ -1,0 +1,148 @@
+// image.cpp - PNG files of RGBA8 pictures through libpng.
+#include "fluid/image.h"
+
+#if FLUID_WITH_PNG
+#include <png.h>
+#endif
+
+#include <cerrno>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+namespace fluid {
+
+#if FLUID_WITH_PNG
+namespace {
+
+struct PngError {
+  char message[256] = {};
+};
+
+void on_error(png_structp png, png_const_charp msg) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", msg);
+  png_longjmp(png, 1);
+}
+
+void on_warning(png_structp, png_const_charp) {}
+
+// libpng reports errors by longjmp: these functions keep only trivially destructible locals
+// (the pixels live in the caller's frame), so the jump skips no destructor.
+bool encode(std::FILE* fp, std::uint32_t w, std::uint32_t h, const std::uint8_t* rgba, PngError& err) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (std::uint32_t y = 0; y < h; ++y) png_write_row(png, rgba + std::size_t{4} * w * y);
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+bool decode(std::FILE* fp, std::uint32_t& w, std::uint32_t& h, std::vector<std::uint8_t>& out, PngError& err) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_read_info(png, info);
+  w = png_get_image_width(png, info);
+  h = png_get_image_height(png, info);
+  // Everything to 8-bit RGBA.
+  png_set_expand(png);  // palette -> RGB, gray < 8 bits -> 8, tRNS -> alpha
+  png_set_strip_16(png);
+  png_set_gray_to_rgb(png);
+  png_set_add_alpha(png, 0xFF, PNG_FILLER_AFTER);
+  const int passes = png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != std::size_t{4} * w) {
+    std::snprintf(err.message, sizeof err.message, "unexpected row size after conversion to RGBA");
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  out.resize(std::size_t{4} * w * h);
+  for (int pass = 0; pass < passes; ++pass)
+    for (std::uint32_t y = 0; y < h; ++y) png_read_row(png, out.data() + std::size_t{4} * w * y, nullptr);
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace
+
+void write_png(const std::string& path, std::uint32_t width, std::uint32_t height, const std::vector<std::uint8_t>& rgba) {
+  if (width == 0 || height == 0 || rgba.size() != std::size_t{4} * width * height)
+    throw std::invalid_argument("write_png " + path + ": " + std::to_string(rgba.size()) + " bytes for " +
+                                std::to_string(width) + " x " + std::to_string(height) + " RGBA pixels");
+  const std::string tmp = path + ".tmp";
+  std::FILE* fp = std::fopen(tmp.c_str(), "wb");
+  if (!fp) throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
+  PngError err;
+  const bool ok = encode(fp, width, height, rgba.data(), err);
+  const bool closed = std::fclose(fp) == 0;
+  std::error_code ec;
+  if (!ok || !closed) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + tmp + ": " + (ok ? std::string(std::strerror(errno)) : err.message));
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+Image read_png(const std::string& path) {
+  std::FILE* fp = std::fopen(path.c_str(), "rb");
+  if (!fp) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  unsigned char sig[8] = {};
+  const std::size_t got = std::fread(sig, 1, sizeof sig, fp);
+  if (got != sizeof sig || png_sig_cmp(sig, 0, sizeof sig) != 0) {
+    std::fclose(fp);
+    throw std::runtime_error(path + " is not a PNG file");
+  }
+  std::rewind(fp);
+  Image img;
+  PngError err;
+  const bool ok = decode(fp, img.width, img.height, img.rgba, err);
+  std::fclose(fp);
+  if (!ok) throw std::runtime_error("cannot read the PNG " + path + ": " + err.message);
+  return img;
+}
+
+#else  // built without libpng (FLUID_WITH_PNG=OFF, e.g. the mingw cross build)
+
+void write_png(const std::string& path, std::uint32_t, std::uint32_t, const std::vector<std::uint8_t>&) {
+  throw std::runtime_error("cannot write " + path + ": built without PNG support (FLUID_WITH_PNG=OFF, no libpng)");
+}
+
+Image read_png(const std::string& path) {
+  throw std::runtime_error("cannot read " + path + ": built without PNG support (FLUID_WITH_PNG=OFF, no libpng)");
+}
+
+#endif  // FLUID_WITH_PNG
+
+}  // namespace fluid

@@ -1,0 +1,79 @@
+// common.hlsli - included by every shader of this tree: the interop header, the parameter block
+// and the grid helpers. Mirrors shaders_glsl/common.glsl step for step; kernels follow METHOD.md
+// §1 in the scaled form documented in interop.h.
+//
+// Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is
+// b0; a buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, one it
+// writes (Access::ReadWrite) a UAV u<slot>, with the slot numbers of interop.h. glslang's
+// --hlsl-iomap maps register N of any class to SPIR-V binding N of set 0, the GLSL binding.
+#ifndef FLUID_COMMON_HLSLI
+#define FLUID_COMMON_HLSLI
+
+#define FLUID_HLSL
+#include "fluid/interop.h"
+
+// register(t<slot>) / register(u<slot>) from an interop.h slot macro (two levels, so that the
+// macro expands before the paste).
+#define FLUID_PASTE_(a, b) a##b
+#define FLUID_PASTE(a, b) FLUID_PASTE_(a, b)
+#define FLUID_SRV(slot) register(FLUID_PASTE(t, slot))  // Access::Read
+#define FLUID_UAV(slot) register(FLUID_PASTE(u, slot))  // Access::ReadWrite
+
+cbuffer ParamsBlock : register(FLUID_PASTE(b, FLUID_SLOT_PARAMS)) { SimParams P; };
+
+// The interop macros as unsigned constants, so that index arithmetic stays in uint as in GLSL.
+static const uint kBrick = FLUID_BRICK;
+static const uint kGroupBrick = FLUID_GROUP_BRICK;
+static const uint kScanBlock = FLUID_SCAN_BLOCK;
+static const uint kGroupParticles = FLUID_GROUP_PARTICLES;
+
+// Integer cell coordinates of a position, clamped into the grid.
+int3 cell_coord(float3 x) {
+  int3 c = int3(floor((x - P.domain_min.xyz) / P.cell_size));
+  return clamp(c, int3(0, 0, 0), int3(P.grid_dims.xyz) - 1);
+}
+
+uint cell_linear(int3 c) {
+  return uint(c.x) + P.grid_dims.x * (uint(c.y) + P.grid_dims.y * uint(c.z));
+}
+
+bool cell_inside(int3 c) {
+  return all(c >= int3(0, 0, 0)) && all(c < int3(P.grid_dims.xyz));
+}
+
+// The box's share of a particle's density as a fraction of rho_0, and its gradient: the walls
+// as liquid at rest density beyond them (kernels.h, wall_share, which this mirrors).
+float wall_fraction(float d) {  // Phi(d): W_poly6 integrated over the half-space beyond d
+  if (d >= P.h) return 0.0;
+  float q = max(d, 0.0) * P.inv_h, q2 = q * q;
+  float g = q * (1.0 + q2 * (-4.0 / 3.0 + q2 * (6.0 / 5.0 + q2 * (-4.0 / 7.0 + q2 / 9.0))));
+  return 0.5 - 315.0 / 256.0 * g;
+}
+
+float wall_slope(float d) {  // dPhi/dd
+  if (d >= P.h) return 0.0;
+  float q = max(d, 0.0) * P.inv_h, u = 1.0 - q * q;
+  return -315.0 / 256.0 * P.inv_h * u * u * u * u;
+}
+
+float wall_share(float3 x, out float3 grad) {
+  float f[6], df[6];
+  float inside = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    float dlo = x[a] - P.domain_min[a], dhi = P.domain_max[a] - x[a];
+    f[2 * a] = 1.0 - P.wall_scale * wall_fraction(dlo);
+    df[2 * a] = -P.wall_scale * wall_slope(dlo);
+    f[2 * a + 1] = 1.0 - P.wall_scale * wall_fraction(dhi);
+    df[2 * a + 1] = P.wall_scale * wall_slope(dhi);
+    inside *= f[2 * a] * f[2 * a + 1];
+  }
+  for (int b = 0; b < 3; ++b) {
+    float others = 1.0;
+    for (int w = 0; w < 6; ++w)
+      if (w / 2 != b) others *= f[w];
+    grad[b] = -others * (df[2 * b] * f[2 * b + 1] + f[2 * b] * df[2 * b + 1]);
+  }
+  return 1.0 - inside;
+}
+
+#endif  // FLUID_COMMON_HLSLI

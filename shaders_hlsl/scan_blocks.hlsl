@@ -1,0 +1,27 @@
+// Counting sort, step 2b: exclusive prefix sum of the block totals, in place, by one group that
+// walks them FLUID_SCAN_BLOCK at a time with a running carry (any number of blocks).
+#include "common.hlsli"
+RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS);
+
+groupshared uint tmp[FLUID_SCAN_BLOCK];
+
+[numthreads(FLUID_SCAN_BLOCK, 1, 1)]
+void main(uint3 lid3 : SV_GroupThreadID) {
+  uint lid = lid3.x;
+  uint carry = 0u;
+  for (uint base = 0u; base < P.n_scan_blocks; base += kScanBlock) {
+    uint b = base + lid;
+    uint v = b < P.n_scan_blocks ? block_sums[b] : 0u;
+    tmp[lid] = v;
+    GroupMemoryBarrierWithGroupSync();
+    for (uint off = 1u; off < kScanBlock; off <<= 1u) {
+      uint add = lid >= off ? tmp[lid - off] : 0u;
+      GroupMemoryBarrierWithGroupSync();
+      tmp[lid] += add;
+      GroupMemoryBarrierWithGroupSync();
+    }
+    if (b < P.n_scan_blocks) block_sums[b] = carry + tmp[lid] - v;
+    carry += tmp[kScanBlock - 1u];
+    GroupMemoryBarrierWithGroupSync();  // everyone has read tmp before the next chunk overwrites it
+  }
+}

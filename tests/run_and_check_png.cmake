@@ -1,0 +1,33 @@
+# cmake -DCMD="prog|arg|..." -DCHECK=png_check -DPNGS="a.png|b.png" [-DCLEAN=dir] [-DSIZE="w|h"] -P run_and_check_png.cmake
+#
+# Empties CLEAN (left in place, empty), runs the command (arguments separated by '|'), which
+# must exit 0, then png_check on each PNG it should have written. Fails on any validation-layer
+# message in its output.
+string(REPLACE "|" ";" cmd "${CMD}")
+string(REPLACE "|" ";" pngs "${PNGS}")
+string(REPLACE "|" ";" size "${SIZE}")
+if(CLEAN)
+  file(REMOVE_RECURSE "${CLEAN}")
+  file(MAKE_DIRECTORY "${CLEAN}")
+endif()
+foreach(png ${pngs})
+  file(REMOVE "${png}")
+endforeach()
+execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the command exited with ${rc}, expected 0: ${cmd}")
+endif()
+if("${out}${err}" MATCHES "\\[validation")
+  message(FATAL_ERROR "the validation layer printed messages")
+endif()
+foreach(png ${pngs})
+  if(NOT EXISTS "${png}")
+    message(FATAL_ERROR "${png} was not written")
+  endif()
+  execute_process(COMMAND ${CHECK} ${png} ${size} RESULT_VARIABLE prc OUTPUT_VARIABLE pout ERROR_VARIABLE perr)
+  message("${pout}${perr}")
+  if(NOT prc EQUAL 0)
+    message(FATAL_ERROR "png_check failed on ${png}")
+  endif()
+endforeach()

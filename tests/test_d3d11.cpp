@@ -1,0 +1,491 @@
+// Direct3D 11 against the double-precision CPU reference, as test_vulkan.cpp does for Vulkan:
+// every pass of the step on the same real mid-run states (with and without a terrain), a dam
+// break run on both, the surface mesh vertex for vertex and the geometry-shader route triangle
+// for triangle, and the device and shader errors. Runs on the WARP device (present on every
+// Windows) unless FLUID_D3D11_DEVICE=hardware.
+#include "fluid/collision.h"
+#include "fluid/compare.h"
+#include "fluid/d3d11_backend.h"
+#include "fluid/surface.h"
+#include "fluid/terrain.h"
+#include "mesh_util.h"
+#include "test_util.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+
+using namespace fluid;
+using namespace fluid::test;
+
+namespace {
+
+std::unique_ptr<D3D11Backend> make_d3d11(const Plan& plan, D3D11Options o = {}) {
+  const char* device = std::getenv("FLUID_D3D11_DEVICE");
+  o.warp = !(device && std::string(device) == "hardware");
+  return std::make_unique<D3D11Backend>(plan, o);
+}
+
+// ---- every pass once ----------------------------------------------------------------------------
+
+// test_vulkan.cpp's tolerances, relative to the field's scale unless noted (the reasons are given
+// there); the terrain collision's are test_collision.cpp's.
+const std::map<std::string, double> kTolerance = {
+    {"sorted.position", 1e-7},    {"sorted.velocity", 1e-7}, {"particles.position", 1e-6},
+    {"particles.velocity", 1e-6}, {"accel", 1e-4},           {"step.max_speed", 1e-6},
+    {"step.max_accel", 1e-4},     {"step.dt", 1e-5},
+};
+
+std::uint64_t below_terrain(const HeightField& f, const std::vector<Particle>& ps) {
+  std::uint64_t n = 0;
+  for (const auto& p : ps) n += !f.empty() && terrain_clearance(f, p.position) < -1e-6;
+  return n;
+}
+
+void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pass, const State& input, const State& ref,
+                State got) {
+  INFO("pass " << pass.name);
+  if (pass.shader == ShaderId::WallCollision) {
+    // A particle within float rounding (1e-6 m) of a wall may be reflected on one and not the other.
+    std::size_t ambiguous = 0;
+    for (std::size_t p = 0; p < ref.particles.size(); ++p) {
+      const glm::dvec3 dv = ref.particles[p].velocity - got.particles[p].velocity;
+      if (glm::length(dv) <= 1e-6 * glm::length(ref.particles[p].velocity) + 1e-9) continue;
+      const glm::dvec3 x = input.particles[p].position;
+      double wall = 1e30;
+      for (int a = 0; a < 3; ++a)
+        wall = std::min({wall, std::abs(x[a] - scene.domain.min[a]), std::abs(x[a] - scene.domain.max[a])});
+      INFO("particle " << p << " differs after the wall pass at " << wall << " m from a wall");
+      CHECK(wall <= 1e-6);
+      got.particles[p] = ref.particles[p];
+      ++ambiguous;
+    }
+    CHECK(ambiguous <= ref.particles.size() / 10);
+  }
+  if (pass.shader == ShaderId::GridCount) {
+    // A particle within float rounding (1e-6 m) of a cell face may be binned into the neighbour.
+    std::size_t moved = 0;
+    for (std::size_t p = 0; p < ref.cell_of.size(); ++p) {
+      if (ref.cell_of[p] == got.cell_of[p]) continue;
+      const glm::dvec3 c = (input.particles[p].position - plan.grid.origin) / plan.grid.cell_size;
+      double face = 1e30;
+      for (int a = 0; a < 3; ++a) face = std::min(face, std::abs(c[a] - std::round(c[a])) * plan.grid.cell_size);
+      INFO("particle " << p << " binned differently at " << face << " m from a cell face");
+      CHECK(face <= 1e-6);
+      ++moved;
+    }
+    if (moved > 0) got.cell_of = ref.cell_of, got.cell_count = ref.cell_count, got.rank = ref.rank;
+  }
+  double terrain_tol_x = 0.0, terrain_tol_v = 0.0;
+  if (pass.shader == ShaderId::TerrainCollision) {
+    // Positions within 1e-5 m, velocities within 1e-4 of the largest speed, except particles
+    // whose search took the other branch at a sample within rounding of the surface (<= 1%).
+    double vmax = 0.0;
+    for (const auto& p : ref.particles) vmax = std::max(vmax, glm::length(p.velocity));
+    terrain_tol_x = 1e-5, terrain_tol_v = 1e-4 * vmax;
+    std::size_t far = 0, collided = 0;
+    for (std::size_t i = 0; i < ref.particles.size(); ++i) {
+      collided += ref.particles[i].position != input.particles[i].position;
+      if (glm::length(ref.particles[i].position - got.particles[i].position) <= terrain_tol_x &&
+          glm::length(ref.particles[i].velocity - got.particles[i].velocity) <= terrain_tol_v)
+        continue;
+      got.particles[i] = ref.particles[i];
+      ++far;
+    }
+    INFO(collided << " particles collided; " << far << " differ beyond the tolerance");
+    CHECK(collided > 10);
+    CHECK(far <= ref.particles.size() / 100);
+    CHECK(below_terrain(plan.terrain, got.particles) == 0);
+  }
+  for (const FieldDiff& d : diff_pass_outputs(pass, ref, got)) {
+    INFO("field " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale << ", mismatches "
+                  << d.mismatches << " of " << d.count);
+    CHECK(d.mismatches == 0);
+    if (d.field == "density") {
+      CHECK(d.max_abs <= 1e-5 * scene.fluid.rest_density);
+    } else if (d.field == "pressure") {
+      CHECK(d.max_abs <= 1e-5 * scene.fluid.stiffness * scene.fluid.rest_density);
+    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.position") {
+      CHECK(d.max_abs <= terrain_tol_x);
+    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.velocity") {
+      CHECK(d.max_abs <= terrain_tol_v);
+    } else if (auto t = kTolerance.find(d.field); t != kTolerance.end()) {
+      CHECK(d.max_abs <= t->second * d.scale);
+    } else {
+      CHECK(d.max_abs == 0.0);
+    }
+  }
+}
+
+// Every pass of the step once on the CPU and on D3D11 from the same state (the CPU's output of
+// the pass before).
+void compare_every_pass(const Scene& scene, const Plan& plan, State input) {
+  CpuBackend cpu(plan);
+  auto dx = make_d3d11(plan);
+  for (std::size_t i = 0; i < plan.passes.size(); ++i) {
+    cpu.set_state(input);
+    dx->set_state(input);
+    cpu.run_passes(i, i + 1);
+    dx->run_passes(i, i + 1);
+    const State ref = cpu.get_state();
+    check_pass(scene, plan, plan.passes[i], input, ref, dx->get_state());
+    input = ref;
+  }
+  // Every pass ran once, each timed (unless its interval was disjoint).
+  for (std::size_t i = 0; i < plan.passes.size(); ++i) CHECK(dx->pass_timings()[i].runs <= 1);
+}
+
+// A 0.6 x 0.6 x 0.3 m box over rough ground (a plane at 0.1 m with 5 cm of noise), a block of
+// 1600 particles thrown down onto it; fixed dt (test_hlsl.cpp's scene).
+Scene rough_ground_scene() {
+  Scene s;
+  s.name = "d3d11_rough_ground";
+  s.domain = {{0.0, 0.0, 0.0}, {0.6, 0.6, 0.3}};
+  s.fluid.spacing = 0.02;
+  s.fluid.viscosity = 0.2;
+  s.blocks = {{{0.1, 0.22, 0.05}, {0.5, 0.38, 0.25}}};
+  s.time.dt = 2.5e-4;
+  s.terrain.source = TerrainSource::Shapes;
+  s.terrain.min = {0.0, 0.0};
+  s.terrain.max = {0.6, 0.3};
+  s.terrain.resolution = {120, 60};
+  TerrainShape plane;
+  plane.type = ShapeType::Plane;
+  plane.height = 0.1;
+  TerrainShape noise;
+  noise.type = ShapeType::Noise;
+  noise.wavelength = 0.03;
+  noise.amplitude = 0.05;
+  noise.seed = 5;
+  s.terrain.shapes = {plane, noise};
+  validate_scene(s);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("every pass on D3D11 matches the CPU reference on a mid-run state", "[d3d11][passes]") {
+  const Scene scene = small_dam_break();
+  // 300 steps of real physics (a collapsing column with a surge along the floor), as test_vulkan.cpp.
+  const State input = cpu_state_after(scene, 300);
+  compare_every_pass(scene, build_plan(scene, static_cast<std::uint32_t>(input.particles.size())), input);
+}
+
+TEST_CASE("every pass on D3D11 matches the CPU reference over rough terrain", "[d3d11][passes]") {
+  // The height map is read from structured buffers with the CPU's manual bilinear lookup.
+  const Scene scene = rough_ground_scene();
+  auto ps = seed_particles(scene);
+  for (auto& p : ps) p.velocity = {0.0, -1.5, 0.0};
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  REQUIRE(plan.passes.back().shader == ShaderId::TerrainCollision);
+  REQUIRE(plan.passes[plan.pass_index("density")].shader == ShaderId::DensityTerrain);
+  // 0.06 s: the block has hit the ground and is splashing on it.
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(ps));
+  for (int i = 0; i < 240; ++i) cpu.step();
+  compare_every_pass(scene, plan, cpu.get_state());
+}
+
+// ---- a run --------------------------------------------------------------------------------------
+
+namespace {
+
+struct Summary {
+  double kinetic = 0.0;
+  glm::dvec3 com{0.0}, lo{1e30}, hi{-1e30};
+};
+
+Summary summarise(const std::vector<Particle>& ps, double mass) {
+  Summary s;
+  for (const auto& p : ps) {
+    s.kinetic += 0.5 * mass * glm::dot(p.velocity, p.velocity);
+    s.com += p.position / static_cast<double>(ps.size());
+    s.lo = glm::min(s.lo, p.position);
+    s.hi = glm::max(s.hi, p.position);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a 500-step dam break agrees between D3D11 and the CPU reference", "[d3d11][run]") {
+  const Scene scene = small_dam_break();
+  const auto seeded = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seeded.size()));
+  CpuBackend cpu(plan);
+  auto dx = make_d3d11(plan);
+  cpu.set_state(initial_state(seeded));
+  dx->set_state(initial_state(seeded));
+  for (int step = 1; step <= 500; ++step) {
+    cpu.step();
+    const StepScalars s = dx->step();
+    REQUIRE(s.dt == Approx(*scene.time.dt).epsilon(1e-6));
+    if (step % 100 != 0) continue;
+    const Summary a = summarise(cpu.snapshot().particles, scene.particle_mass());
+    const Summary b = summarise(dx->snapshot().particles, scene.particle_mass());
+    INFO("step " << step << ": kinetic energy " << a.kinetic << " (cpu) vs " << b.kinetic << " (d3d11); "
+                 << "centre of mass distance " << glm::length(a.com - b.com) << " m");
+    // test_vulkan.cpp's bounds: kinetic energy within 1%, the centre of mass within 1e-4 m, the
+    // bounding box within h / 4.
+    REQUIRE(a.kinetic > 0.0);
+    CHECK(std::abs(a.kinetic - b.kinetic) <= 0.01 * a.kinetic);
+    CHECK(glm::length(a.com - b.com) <= 1e-4);
+    for (int ax = 0; ax < 3; ++ax) {
+      CHECK(std::abs(a.lo[ax] - b.lo[ax]) <= 0.25 * scene.h());
+      CHECK(std::abs(a.hi[ax] - b.hi[ax]) <= 0.25 * scene.h());
+    }
+  }
+  const auto timings = dx->pass_timings();
+  REQUIRE(timings.size() == plan.passes.size());
+  CHECK(timings[plan.pass_index("density")].runs > 0);  // not every frame can be disjoint
+}
+
+TEST_CASE("D3D11 emits particles into its capacity and refuses more", "[d3d11][run]") {
+  const Scene scene = small_dam_break();
+  auto ps = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  auto dx = make_d3d11(plan);
+  State s = initial_state(std::vector<Particle>(ps.begin(), ps.begin() + 100));
+  dx->set_state(s);
+  dx->emit(std::vector<Particle>(ps.begin() + 100, ps.end()));
+  const Snapshot snap = dx->snapshot();
+  REQUIRE(snap.particles.size() == ps.size());
+  CHECK(snap.step.n_active == ps.size());
+  CHECK(snap.particles.back().position == glm::dvec3(glm::vec3(ps.back().position)));
+  CHECK_THROWS_AS(dx->emit({ps[0]}), std::length_error);
+}
+
+// ---- the surface --------------------------------------------------------------------------------
+
+namespace {
+
+// test_surface_gpu.cpp's tolerances (the reasons are given there).
+constexpr double kFieldTol = 2e-5;
+constexpr double kPositionTolCells = 1e-3;
+constexpr double kNormalTol = 1e-3;
+
+std::array<std::uint32_t, 3> edge_triangle(const SurfaceMesh& m, const glm::uvec3& t) {
+  std::array<std::uint32_t, 3> e{m.edges[t.x], m.edges[t.y], m.edges[t.z]};
+  while (e[0] > e[1] || e[0] > e[2]) std::rotate(e.begin(), e.begin() + 1, e.end());
+  return e;
+}
+
+Plan surface_plan(const Scene& scene, std::uint32_t n) {
+  PlanOptions o;
+  o.surface = true;
+  return build_plan(scene, n, o);
+}
+
+std::size_t corner_slot_index(const Plan& plan, const std::vector<std::uint32_t>& slot, std::size_t i, std::size_t j,
+                              std::size_t k, bool* marked) {
+  const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
+  *marked = slot[b] != FLUID_NO_SLOT;
+  const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
+  return *marked ? slot[b] * FLUID_GROUP_BRICK + l : 0;
+}
+
+// The D3D11 mesh of the live particles of `state` against the reference mesh of the same
+// particles (corners within kFieldTol of the iso level take the device's value, as in
+// test_surface_gpu.cpp); also the field of every marked brick against the reference field.
+SurfaceMesh check_against_reference(const Scene& scene, const State& state, const Plan* plan_in = nullptr) {
+  const Plan plan = plan_in ? *plan_in : surface_plan(scene, static_cast<std::uint32_t>(state.particles.size()));
+  auto dx = make_d3d11(plan);
+  dx->set_state(state);
+  const SurfaceMesh got = dx->extract_surface();
+
+  const std::vector<Particle> live(state.particles.begin(), state.particles.begin() + state.step.n_active);
+  const SurfaceGrid& g = plan.surface_grid;
+  std::vector<double> phi = surface_field(scene, g, live);
+  std::vector<std::uint32_t> slot(plan.bricks());
+  std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
+  std::memcpy(slot.data(), dx->read_buffer(BufferId::BrickSlot).data(), slot.size() * 4);
+  std::memcpy(field.data(), dx->read_buffer(BufferId::Field).data(), field.size() * 4);
+  double worst = 0.0;
+  std::size_t lost = 0, ambiguous = 0;
+  for (std::size_t k = 0; k <= g.dims.z; ++k)
+    for (std::size_t j = 0; j <= g.dims.y; ++j)
+      for (std::size_t i = 0; i <= g.dims.x; ++i) {
+        double& want = phi[g.corner_index(i, j, k)];
+        bool marked = false;
+        const std::size_t at = corner_slot_index(plan, slot, i, j, k, &marked);
+        if (!marked) {
+          lost += want != 0.0;
+          continue;
+        }
+        worst = std::max(worst, std::abs(double(field[at]) - want));
+        if (std::abs(want - kSurfaceIso) < kFieldTol) want = field[at], ++ambiguous;
+      }
+  const SurfaceMesh ref = marching_cubes(g, phi, kSurfaceIso);
+  INFO(ambiguous << " corners within " << kFieldTol << " of the iso level; field error " << worst << "; lost corners "
+                 << lost);
+  CHECK(lost == 0);
+  CHECK(worst < kFieldTol);
+  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size() << " triangles; D3D11: "
+                     << got.positions.size() << ", " << got.triangles.size());
+  REQUIRE(got.positions.size() == ref.positions.size());
+  REQUIRE(got.triangles.size() == ref.triangles.size());
+  std::unordered_map<std::uint32_t, std::size_t> at;
+  for (std::size_t i = 0; i < ref.edges.size(); ++i) at[ref.edges[i]] = i;
+  double max_position = 0.0, max_normal = 0.0;
+  for (std::size_t i = 0; i < got.edges.size(); ++i) {
+    const auto it = at.find(got.edges[i]);
+    REQUIRE(it != at.end());
+    max_position = std::max(max_position, glm::length(got.positions[i] - ref.positions[it->second]));
+    max_normal = std::max(max_normal, 1.0 - glm::dot(got.normals[i], ref.normals[it->second]));
+  }
+  std::vector<std::array<std::uint32_t, 3>> a, b;
+  for (const auto& t : ref.triangles) a.push_back(edge_triangle(ref, t));
+  for (const auto& t : got.triangles) b.push_back(edge_triangle(got, t));
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  CHECK(a == b);
+  CHECK(max_position < kPositionTolCells * g.cell);
+  CHECK(max_normal < kNormalTol);
+  return got;
+}
+
+}  // namespace
+
+TEST_CASE("D3D11 surface of a seeded block matches the reference mesh", "[d3d11][surface]") {
+  const Scene scene = small_dam_break();
+  const SurfaceMesh m = check_against_reference(scene, initial_state(seed_particles(scene)));
+  REQUIRE(m.triangles.size() > 1000);
+  CHECK(mesh_stats(m).closed());
+}
+
+TEST_CASE("D3D11 surface of a simulated dam break matches the reference", "[d3d11][surface]") {
+  const Scene scene = small_dam_break();
+  const SurfaceMesh m = check_against_reference(scene, cpu_state_after(scene, 400));
+  CHECK(m.triangles.size() > 1000);
+}
+
+TEST_CASE("D3D11 surface: no live particle gives an empty mesh", "[d3d11][surface]") {
+  const Scene scene = small_dam_break();
+  State s = initial_state(seed_particles(scene));
+  s.step.n_active = 0;
+  const SurfaceMesh m = check_against_reference(scene, s);
+  CHECK(m.triangles.empty());
+}
+
+TEST_CASE("D3D11 surface grows its mesh buffers when the mesh does not fit", "[d3d11][surface]") {
+  const Scene scene = small_dam_break();
+  const auto ps = seed_particles(scene);
+  Plan plan = surface_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  plan.params.surface.vertex_capacity = 16;
+  plan.params.surface.triangle_capacity = 16;
+  for (BufferDesc& b : plan.buffers) {
+    if (b.id == BufferId::Vertices) b.count = 16;
+    if (b.id == BufferId::Indices) b.count = 48;
+  }
+  CHECK(check_against_reference(scene, initial_state(ps), &plan).triangles.size() > 1000);
+}
+
+TEST_CASE("the D3D11 geometry-shader surface is the compute surface, triangle for triangle", "[d3d11][surface]") {
+  const Scene scene = small_dam_break();
+  const State state = cpu_state_after(scene, 400);
+  auto dx = make_d3d11(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
+  dx->set_state(state);
+  const SurfaceMesh welded = dx->extract_surface();
+  const SurfaceMesh soup = dx->surface_geometry_shader();
+  REQUIRE(welded.triangles.size() > 1000);
+  REQUIRE(soup.triangles.size() == welded.triangles.size());
+  REQUIRE(soup.positions.size() == 3 * soup.triangles.size());
+  double worst_position = 0.0, worst_normal = 0.0;
+  std::size_t other_edge = 0;
+  for (std::size_t t = 0; t < soup.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = soup.triangles[t][k], b = welded.triangles[t][k];
+      other_edge += soup.edges[a] != welded.edges[b];
+      worst_position = std::max(worst_position, glm::length(soup.positions[a] - welded.positions[b]));
+      worst_normal = std::max(worst_normal, glm::length(soup.normals[a] - welded.normals[b]));
+    }
+  INFO("max position difference " << worst_position << " m, normal " << worst_normal);
+  CHECK(other_edge == 0);
+  CHECK(worst_position < 1e-6);
+  CHECK(worst_normal < 1e-5);
+  // Again after a change of state (the stream-output buffer is reused, and grown when too small).
+  dx->set_state(initial_state(seed_particles(scene)));
+  CHECK(dx->surface_geometry_shader().triangles.size() == dx->extract_surface().triangles.size());
+  CHECK(dx->pass_timings().back().name == "surface_geometry");
+}
+
+TEST_CASE("D3D11 without surface passes says so", "[d3d11][surface]") {
+  Scene scene = small_dam_break();
+  scene.output.surface = false;
+  auto dx = make_d3d11(build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size())));
+  CHECK_THROWS_WITH(dx->extract_surface(), Catch::Contains("no surface passes"));
+  CHECK_THROWS_WITH(dx->surface_geometry_shader(), Catch::Contains("no surface passes"));
+}
+
+// ---- errors -------------------------------------------------------------------------------------
+
+TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
+  const Scene scene = small_dam_break();
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
+  SECTION("an adapter index beyond the machine's") {
+    D3D11Options o;
+    o.adapter_index = 99;
+    try {
+      D3D11Backend b(plan, o);
+      FAIL("made a device on adapter 99");
+    } catch (const NoD3D11DeviceError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("no DXGI adapter 99"));
+    }
+  }
+  SECTION("WARP and an adapter index together") {
+    D3D11Options o;
+    o.warp = true;
+    o.adapter_index = 0;
+    CHECK_THROWS_AS(D3D11Backend(plan, o), std::invalid_argument);
+  }
+  SECTION("a shader that does not compile names itself and the compiler's message") {
+    D3D11Options o;
+    o.sources = {{"grid_clear.hlsl", "#include \"common.hlsli\"\n[numthreads(256, 1, 1)] void main() { undefined_thing = 1; }\n"}};
+    try {
+      make_d3d11(plan, o);
+      FAIL("compiled a broken shader");
+    } catch (const D3D11Error& e) {
+      CHECK_THAT(e.what(), Catch::Contains("grid_clear") && Catch::Contains("undefined_thing"));
+    }
+  }
+  SECTION("a missing include is named") {
+    D3D11Options o;
+    o.sources = {{"grid_clear.hlsl", "#include \"no_such_file.hlsli\"\n"}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("no_such_file.hlsli"));
+  }
+  SECTION("a shader whose registers disagree with its pass") {
+    D3D11Options o;
+    // grid_clear binds cell_count (u5) and step (u11) read-write; t5 read-only is a mismatch.
+    o.sources = {{"grid_clear.hlsl",
+                  "#include \"common.hlsli\"\nStructuredBuffer<uint> c : register(t5);\nRWStructuredBuffer<uint> o : register(u11);\n"
+                  "[numthreads(256, 1, 1)] void main(uint3 id : SV_DispatchThreadID) { o[id.x] = c[id.x] + P.n_particles; }\n"}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("t5"));
+  }
+  SECTION("a group size other than the pass's") {
+    D3D11Options o;
+    o.sources = {{"grid_clear.hlsl",
+                  "#include \"common.hlsli\"\nRWStructuredBuffer<uint> c : register(u5);\n"
+                  "[numthreads(64, 1, 1)] void main(uint3 id : SV_DispatchThreadID) { c[id.x] = P.n_particles; }\n"}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("numthreads(64, 1, 1)"));
+  }
+}
+
+TEST_CASE("every shader of the plan is embedded", "[d3d11]") {
+  std::map<std::string, std::string_view> files;
+  for (const EmbeddedText& t : hlsl_sources()) files[std::string(t.name)] = t.text;
+  REQUIRE(files.count("fluid/interop.h") == 1);
+  CHECK(files["fluid/interop.h"].find("FLUID_SLOT_PARAMS") != std::string_view::npos);
+  for (std::size_t i = 0; i < kShaderIdCount; ++i) {
+    const std::string stem = shader_stem(static_cast<ShaderId>(i));
+    INFO(stem);
+    CHECK((files.count(stem + ".hlsl") + files.count(stem + ".vs.hlsl") + files.count(stem + ".gs.hlsl")) == 1);
+  }
+}

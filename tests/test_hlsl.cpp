@@ -1,0 +1,458 @@
+// The HLSL tree (shaders_hlsl/, compiled by glslang's HLSL front end) on the Vulkan backend
+// ("vulkan-hlsl") against the CPU reference and against the GLSL tree ("vulkan"): every pass of
+// the step on the same mid-run states (with and without a terrain), whole runs of the bundled
+// scenes, the surface mesh, and the compiled modules' interfaces against the plan. The
+// validation layer is on throughout and must print nothing.
+#include "backends.h"
+#include "fluid/collision.h"
+#include "fluid/compare.h"
+#include "fluid/emitters.h"
+#include "fluid/terrain.h"
+#include "test_util.h"
+#include "vk_util.h"
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <span>
+#include <sstream>
+
+using namespace fluid;
+using namespace fluid::test;
+
+namespace {
+
+// ---- the compiled modules against the plan ------------------------------------------------------
+
+// What a SPIR-V module declares, read from its instructions.
+struct ModuleInfo {
+  std::uint32_t model = ~0u;           // OpEntryPoint's execution model
+  std::uint32_t local_size = 0;        // LocalSize x (compute)
+  std::uint32_t output_vertices = 0;   // OutputVertices (geometry)
+  bool triangle_strip = false;         // OutputTriangleStrip (geometry)
+  bool xfb = false;                    // capability TransformFeedback or execution mode Xfb
+  std::map<std::uint32_t, Access> bindings;  // slot -> uniform / read-only / read-write
+};
+
+ModuleInfo inspect(std::span<const std::uint32_t> code) {
+  REQUIRE(code.size() > 5);
+  REQUIRE(code[0] == 0x07230203u);
+  enum : std::uint32_t {
+    kOpEntryPoint = 15, kOpExecutionMode = 16, kOpCapability = 17, kOpTypePointer = 32, kOpVariable = 59,
+    kOpDecorate = 71, kOpMemberDecorate = 72,
+  };
+  ModuleInfo m;
+  std::map<std::uint32_t, std::uint32_t> binding_of, pointee_of, type_of, class_of;  // variable / pointer ids
+  std::set<std::uint32_t> block, non_writable;                             // struct type ids
+  for (std::size_t i = 5; i < code.size();) {
+    const std::uint32_t n = code[i] >> 16, op = code[i] & 0xffffu;
+    if (n == 0 || i + n > code.size()) FAIL("malformed SPIR-V at word " << i);
+    const std::uint32_t* w = &code[i];
+    if (op == kOpEntryPoint) m.model = w[1];
+    if (op == kOpCapability && w[1] == 53) m.xfb = true;  // TransformFeedback
+    if (op == kOpExecutionMode) {
+      if (w[2] == 17) m.local_size = w[3];               // LocalSize
+      if (w[2] == 26) m.output_vertices = w[3];          // OutputVertices
+      if (w[2] == 29) m.triangle_strip = true;           // OutputTriangleStrip
+      if (w[2] == 11) m.xfb = true;                      // Xfb
+    }
+    if (op == kOpDecorate) {
+      if (w[2] == 33) binding_of[w[1]] = w[3];  // Binding
+      if (w[2] == 2) block.insert(w[1]);        // Block: a uniform block (BufferBlock is 3)
+      if (w[2] == 35 || w[2] == 36 || w[2] == 37) m.xfb = true;  // Offset (on a variable), XfbBuffer, XfbStride
+    }
+    if (op == kOpMemberDecorate && w[3] == 24) non_writable.insert(w[1]);  // NonWritable
+    if (op == kOpTypePointer) pointee_of[w[1]] = w[3];
+    if (op == kOpVariable) type_of[w[2]] = w[1], class_of[w[2]] = w[3];
+    i += n;
+  }
+  for (const auto& [var, slot] : binding_of) {
+    const std::uint32_t type = pointee_of.at(type_of.at(var));
+    // A uniform block: storage class Uniform (2) with Block; storage buffers are Uniform with
+    // BufferBlock (glslang's HLSL) or StorageBuffer (12) with Block (its GLSL, SPIR-V 1.3).
+    const bool uniform = class_of.at(var) == 2 && block.count(type);
+    m.bindings[slot] = uniform ? Access::Uniform : non_writable.count(type) ? Access::Read : Access::ReadWrite;
+  }
+  return m;
+}
+
+// The pass's bindings as a module declares them: glslang drops a parameter block that the shader
+// never reads (in either language), so the plan's is left out where the module has none.
+std::map<std::uint32_t, Access> plan_bindings(const PassDesc& pass, const ModuleInfo& m) {
+  std::map<std::uint32_t, Access> out;
+  for (const Binding& b : pass.bindings)
+    if (b.access != Access::Uniform || m.bindings.count(b.slot)) out[b.slot] = b.access;
+  return out;
+}
+
+std::string describe(const std::map<std::uint32_t, Access>& bindings) {
+  std::ostringstream s;
+  for (const auto& [slot, access] : bindings)
+    s << " " << slot << (access == Access::Uniform ? "b" : access == Access::Read ? "t" : "u");
+  return s.str();
+}
+
+// ---- scenes -------------------------------------------------------------------------------------
+
+// A 0.6 x 0.6 x 0.3 m box over rough ground (a plane at 0.1 m with 5 cm of noise at a 3 cm
+// wavelength), a block of 1600 particles thrown down onto it; fixed dt.
+Scene rough_ground_scene() {
+  Scene s;
+  s.name = "hlsl_rough_ground";
+  s.domain = {{0.0, 0.0, 0.0}, {0.6, 0.6, 0.3}};
+  s.fluid.spacing = 0.02;
+  s.fluid.viscosity = 0.2;
+  s.blocks = {{{0.1, 0.22, 0.05}, {0.5, 0.38, 0.25}}};
+  s.time.dt = 2.5e-4;
+  s.terrain.source = TerrainSource::Shapes;
+  s.terrain.min = {0.0, 0.0};
+  s.terrain.max = {0.6, 0.3};
+  s.terrain.resolution = {120, 60};
+  TerrainShape plane;
+  plane.type = ShapeType::Plane;
+  plane.height = 0.1;
+  TerrainShape noise;
+  noise.type = ShapeType::Noise;
+  noise.wavelength = 0.03;
+  noise.amplitude = 0.05;
+  noise.seed = 5;
+  s.terrain.shapes = {plane, noise};
+  validate_scene(s);
+  return s;
+}
+
+// ---- every pass once ----------------------------------------------------------------------------
+
+// Particles more than float rounding of a height (1e-6 m) under the map.
+std::uint64_t below_terrain(const HeightField& f, const std::vector<Particle>& ps) {
+  std::uint64_t n = 0;
+  for (const auto& p : ps) n += !f.empty() && terrain_clearance(f, p.position) < -1e-6;
+  return n;
+}
+
+// test_vulkan.cpp's tolerances, relative to the field's scale unless noted (the reasons are given
+// there); the terrain collision's are test_collision.cpp's.
+const std::map<std::string, double> kTolerance = {
+    {"sorted.position", 1e-7},    {"sorted.velocity", 1e-7}, {"particles.position", 1e-6},
+    {"particles.velocity", 1e-6}, {"accel", 1e-4},           {"step.max_speed", 1e-6},
+    {"step.max_accel", 1e-4},     {"step.dt", 1e-5},
+};
+
+struct Figure {
+  std::string pass, field, against;
+  double max_abs, scale, relative;
+  std::size_t mismatches;
+};
+
+// Checks `got` (vulkan-hlsl's state after `pass`) against `ref` (the CPU's or vulkan's), both run
+// from `input`; records the differences in `figures`.
+void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pass, const State& input, const State& ref,
+                State got, const std::string& against, std::vector<Figure>& figures) {
+  INFO("vulkan-hlsl against " << against << ", pass " << pass.name);
+  if (pass.shader == ShaderId::WallCollision) {
+    // A particle within float rounding (1e-6 m) of a wall may be reflected on one and not the other.
+    std::size_t ambiguous = 0;
+    for (std::size_t p = 0; p < ref.particles.size(); ++p) {
+      const glm::dvec3 dv = ref.particles[p].velocity - got.particles[p].velocity;
+      if (glm::length(dv) <= 1e-6 * glm::length(ref.particles[p].velocity) + 1e-9) continue;
+      const glm::dvec3 x = input.particles[p].position;
+      double wall = 1e30;
+      for (int a = 0; a < 3; ++a)
+        wall = std::min({wall, std::abs(x[a] - scene.domain.min[a]), std::abs(x[a] - scene.domain.max[a])});
+      INFO("particle " << p << " differs after the wall pass at " << wall << " m from a wall");
+      CHECK(wall <= 1e-6);
+      got.particles[p] = ref.particles[p];
+      ++ambiguous;
+    }
+    CHECK(ambiguous <= ref.particles.size() / 10);
+  }
+  if (pass.shader == ShaderId::GridCount) {
+    // A particle within float rounding (1e-6 m) of a cell face may be binned into the neighbour.
+    std::size_t moved = 0;
+    for (std::size_t p = 0; p < ref.cell_of.size(); ++p) {
+      if (ref.cell_of[p] == got.cell_of[p]) continue;
+      const glm::dvec3 c = (input.particles[p].position - plan.grid.origin) / plan.grid.cell_size;
+      double face = 1e30;
+      for (int a = 0; a < 3; ++a) face = std::min(face, std::abs(c[a] - std::round(c[a])) * plan.grid.cell_size);
+      INFO("particle " << p << " binned differently at " << face << " m from a cell face");
+      CHECK(face <= 1e-6);
+      ++moved;
+    }
+    if (moved > 0) got.cell_of = ref.cell_of, got.cell_count = ref.cell_count, got.rank = ref.rank;
+  }
+  double terrain_tol_x = 0.0, terrain_tol_v = 0.0;
+  if (pass.shader == ShaderId::TerrainCollision) {
+    // Positions within 1e-5 m, velocities within 1e-4 of the largest speed, except particles
+    // whose search took the other branch at a sample within rounding of the surface (<= 1%).
+    double vmax = 0.0;
+    for (const auto& p : ref.particles) vmax = std::max(vmax, glm::length(p.velocity));
+    terrain_tol_x = 1e-5, terrain_tol_v = 1e-4 * vmax;
+    std::size_t far = 0, collided = 0;
+    for (std::size_t i = 0; i < ref.particles.size(); ++i) {
+      collided += ref.particles[i].position != input.particles[i].position;
+      if (glm::length(ref.particles[i].position - got.particles[i].position) <= terrain_tol_x &&
+          glm::length(ref.particles[i].velocity - got.particles[i].velocity) <= terrain_tol_v)
+        continue;
+      got.particles[i] = ref.particles[i];
+      ++far;
+    }
+    INFO(collided << " particles collided; " << far << " differ beyond the tolerance");
+    CHECK(collided > 10);
+    CHECK(far <= ref.particles.size() / 100);
+    CHECK(below_terrain(plan.terrain, got.particles) == 0);
+  }
+  for (const FieldDiff& d : diff_pass_outputs(pass, ref, got)) {
+    INFO("field " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale << ", mismatches "
+                  << d.mismatches << " of " << d.count);
+    figures.push_back({pass.name, d.field, against, d.max_abs, d.scale, d.relative(), d.mismatches});
+    CHECK(d.mismatches == 0);
+    if (d.field == "density") {
+      CHECK(d.max_abs <= 1e-5 * scene.fluid.rest_density);
+    } else if (d.field == "pressure") {
+      CHECK(d.max_abs <= 1e-5 * scene.fluid.stiffness * scene.fluid.rest_density);
+      figures.back().relative = d.max_abs / (scene.fluid.stiffness * scene.fluid.rest_density);
+    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.position") {
+      CHECK(d.max_abs <= terrain_tol_x);
+    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.velocity") {
+      CHECK(d.max_abs <= terrain_tol_v);
+    } else if (auto t = kTolerance.find(d.field); t != kTolerance.end()) {
+      CHECK(d.max_abs <= t->second * d.scale);
+    } else {
+      CHECK(d.max_abs == 0.0);
+    }
+  }
+}
+
+// Every pass of the step once on the CPU, vulkan and vulkan-hlsl from the same state (the CPU's
+// output of the pass before, as in test_vulkan.cpp); returns the differences.
+std::vector<Figure> compare_every_pass(const Scene& scene, const Plan& plan, State input) {
+  CpuBackend cpu(plan);
+  auto vk = validated_vulkan(plan);
+  auto hl = validated_vulkan(plan, ShaderSet::Hlsl);
+  REQUIRE(hl->name() == "vulkan-hlsl");
+  std::vector<Figure> figures;
+  for (std::size_t i = 0; i < plan.passes.size(); ++i) {
+    const PassDesc& pass = plan.passes[i];
+    for (Backend* b : {static_cast<Backend*>(&cpu), static_cast<Backend*>(vk.get()), static_cast<Backend*>(hl.get())}) {
+      b->set_state(input);
+      b->run_passes(i, i + 1);
+    }
+    const State ref = cpu.get_state(), glsl = vk->get_state(), hlsl = hl->get_state();
+    check_pass(scene, plan, pass, input, ref, hlsl, "cpu", figures);
+    check_pass(scene, plan, pass, input, glsl, hlsl, "vulkan", figures);
+    input = ref;
+  }
+  require_no_validation_messages(*vk);
+  require_no_validation_messages(*hl);
+  return figures;
+}
+
+// The figures as a table, shown with `-s` (a passing assertion's message).
+void report(const std::string& title, const std::vector<Figure>& figures) {
+  std::ostringstream s;
+  s << title << "\n| pass | field | against | max abs diff | scale | relative | mismatches |\n";
+  for (const Figure& f : figures) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.3g | %.4g | %.2g | %zu |\n", f.pass.c_str(), f.field.c_str(),
+                  f.against.c_str(), f.max_abs, f.scale, f.relative, f.mismatches);
+    s << buf;
+  }
+  SUCCEED(s.str());
+}
+
+}  // namespace
+
+TEST_CASE("the HLSL modules declare what the plan binds, with the plan's group sizes", "[hlsl]") {
+  // A plan with every compute shader but the plain density and forces: terrain (with the
+  // ground's share) and surface; and one without a terrain for those two.
+  PlanOptions with_surface;
+  with_surface.surface = true;
+  const Plan terrain = build_plan(rough_ground_scene(), 64, with_surface);
+  const Plan plain = build_plan(small_dam_break(), 64, with_surface);
+  std::vector<PassDesc> passes = terrain.passes;
+  passes.insert(passes.end(), terrain.surface_passes.begin(), terrain.surface_passes.end());
+  passes.insert(passes.end(), plain.passes.begin(), plain.passes.end());
+  std::set<ShaderId> seen;
+  for (const PassDesc& pass : passes) {
+    INFO("pass " << pass.name << " (" << shader_stem(pass.shader) << ")");
+    const ModuleInfo h = inspect(hlsl_spirv(pass.shader)), g = inspect(glsl_spirv(pass.shader));
+    CHECK(h.model == 5u);  // GLCompute
+    CHECK(h.local_size == pass.group_size);
+    INFO("HLSL:" << describe(h.bindings) << "; plan:" << describe(plan_bindings(pass, h)));
+    // Read bindings are SRVs (NonWritable), ReadWrite ones UAVs, the parameters the cbuffer.
+    CHECK(h.bindings == plan_bindings(pass, h));
+    // The same storage-buffer bindings as the GLSL module.
+    std::set<std::uint32_t> hs, gs;
+    for (const auto& [slot, access] : h.bindings) if (access != Access::Uniform) hs.insert(slot);
+    for (const auto& [slot, access] : g.bindings) if (access != Access::Uniform) gs.insert(slot);
+    CHECK(hs == gs);
+    seen.insert(pass.shader);
+  }
+  // The geometry-shader route: points in, up to 15 vertices (5 triangles) out, the plan's bindings.
+  const ModuleInfo vs = inspect(hlsl_spirv(ShaderId::SurfacePoints));
+  const ModuleInfo gs = inspect(hlsl_spirv(ShaderId::SurfaceGeometry));
+  CHECK(vs.model == 0u);  // Vertex
+  CHECK(vs.bindings.empty());
+  CHECK(gs.model == 3u);  // Geometry
+  CHECK(gs.output_vertices == 15u);
+  CHECK(gs.triangle_strip);
+  CHECK(gs.bindings == plan_bindings(terrain.surface_geometry, gs));
+  seen.insert(ShaderId::SurfacePoints);
+  seen.insert(ShaderId::SurfaceGeometry);
+  CHECK(seen.size() == kShaderIdCount);
+  // The finding of shaders_hlsl/README.md: the GLSL geometry stage says what transform feedback
+  // captures; glslang's HLSL front end emits none of it from plain SM5 (should that change, the
+  // vulkan-hlsl backend could offer the route).
+  CHECK(inspect(glsl_spirv(ShaderId::SurfaceGeometry)).xfb);
+  CHECK_FALSE(gs.xfb);
+}
+
+TEST_CASE("every pass on vulkan-hlsl matches the CPU reference and vulkan on a mid-run state", "[hlsl][passes]") {
+  const Scene scene = small_dam_break();
+  // 300 steps of real physics (a collapsing column with a surge along the floor), as test_vulkan.cpp.
+  const State input = cpu_state_after(scene, 300);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+  report("small dam break after 300 steps, every pass once", compare_every_pass(scene, plan, input));
+}
+
+TEST_CASE("every pass on vulkan-hlsl matches the CPU reference and vulkan over rough terrain", "[hlsl][passes]") {
+  const Scene scene = rough_ground_scene();
+  auto ps = seed_particles(scene);
+  for (auto& p : ps) p.velocity = {0.0, -1.5, 0.0};
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
+  REQUIRE(plan.pass_index("terrain_collision") == plan.passes.size() - 1);
+  REQUIRE(plan.passes[plan.pass_index("density")].shader == ShaderId::DensityTerrain);
+  REQUIRE(plan.passes[plan.pass_index("forces")].shader == ShaderId::ForcesTerrain);
+  // 0.06 s: the block has hit the ground and is splashing on it.
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(ps));
+  for (int i = 0; i < 240; ++i) cpu.step();
+  report("rough ground after 240 steps, every pass once", compare_every_pass(scene, plan, cpu.get_state()));
+}
+
+namespace {
+
+struct Summary {
+  std::size_t n = 0;
+  double kinetic = 0.0;
+  glm::dvec3 com{0.0};
+  std::uint64_t below = 0;
+};
+
+// `steps` fixed steps of the scene on one backend, emitters included, over the height map the
+// CPU builds (so every backend sees the same world).
+Summary run(const std::string& backend, const Scene& scene, const HeightField& terrain, int steps) {
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()), terrain);
+  auto b = make_backend(backend, plan, {true, -1});
+  b->set_state(initial_state(seed_particles(scene)));
+  EmitterSchedule sched(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
+  for (int i = 0; i < steps; ++i) {
+    b->emit(sched.due(i * *scene.time.dt));
+    b->step();
+  }
+  Summary s;
+  const auto ps = b->snapshot().particles;
+  s.n = ps.size();
+  for (const auto& p : ps) {
+    s.kinetic += 0.5 * scene.particle_mass() * glm::dot(p.velocity, p.velocity);
+    s.com += p.position / static_cast<double>(ps.size());
+  }
+  s.below = below_terrain(plan.terrain, ps);
+  if (auto* vk = dynamic_cast<VulkanBackend*>(b.get())) require_no_validation_messages(*vk);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("whole runs on vulkan-hlsl agree with the CPU reference and vulkan", "[hlsl][run]") {
+  // The dam break as test_vulkan.cpp (500 steps, smooth flow: 1% and 1e-4 m); the terrain scenes
+  // as test_scenes.cpp (0.3 s, splashing on rough ground: 2% and 1 mm).
+  struct Case {
+    const char* name;
+    Scene scene;
+    int steps;
+    double kinetic_tol, com_tol;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"dam break", small_dam_break(), 500, 0.01, 1e-4});
+  for (const char* name : {"road_spill", "waterfall"}) {
+    Scene scene = load_scene(std::string(FLUID_SOURCE_DIR "/scenes/") + name + ".json");
+    scene.time.dt = 2.5e-4;  // fixed, so that all take the same steps
+    cases.push_back({name, scene, 1200, 0.02, 1e-3});
+  }
+  for (const Case& c : cases) {
+    SECTION(c.name) {
+      const HeightField terrain = terrain_for(c.scene, "cpu");
+      const Summary cpu = run("cpu", c.scene, terrain, c.steps), vk = run("vulkan", c.scene, terrain, c.steps),
+                    hl = run("vulkan-hlsl", c.scene, terrain, c.steps);
+      REQUIRE(hl.n == cpu.n);
+      REQUIRE(hl.n == vk.n);
+      REQUIRE(cpu.kinetic > 0.0);
+      std::ostringstream s;
+      s << c.name << ", " << c.steps << " steps, " << hl.n << " particles: kinetic energy " << cpu.kinetic << " (cpu), "
+        << vk.kinetic << " (vulkan), " << hl.kinetic << " (vulkan-hlsl); centre of mass "
+        << glm::length(hl.com - cpu.com) << " m from the CPU's, " << glm::length(hl.com - vk.com) << " m from vulkan's";
+      INFO(s.str());
+      CHECK(hl.below == 0);
+      for (const Summary* ref : {&cpu, &vk}) {
+        CHECK(std::abs(hl.kinetic - ref->kinetic) <= c.kinetic_tol * ref->kinetic);
+        CHECK(glm::length(hl.com - ref->com) <= c.com_tol);
+      }
+      SUCCEED(s.str());
+    }
+  }
+}
+
+TEST_CASE("the surface on vulkan-hlsl is vulkan's, vertex for vertex", "[hlsl][surface]") {
+  const Scene scene = small_dam_break();
+  // A splashing state: the surge has hit the far wall.
+  const State state = cpu_state_after(scene, 400);
+  PlanOptions o;
+  o.surface = true;
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(state.particles.size()), o);
+  auto vk = validated_vulkan(plan);
+  auto hl = validated_vulkan(plan, ShaderSet::Hlsl);
+  vk->set_state(state);
+  hl->set_state(state);
+  const SurfaceMesh a = vk->extract_surface(), b = hl->extract_surface();
+  REQUIRE(a.triangles.size() > 1000);
+  // Every surface pass is deterministic (no atomics), so the two meshes come in the same order.
+  REQUIRE(b.positions.size() == a.positions.size());
+  REQUIRE(b.triangles.size() == a.triangles.size());
+  REQUIRE(b.edges.size() == a.edges.size());
+  std::size_t other_edge = 0, other_index = 0;
+  double worst_position = 0.0, worst_normal = 0.0;
+  for (std::size_t i = 0; i < a.positions.size(); ++i) {
+    other_edge += a.edges[i] != b.edges[i];
+    worst_position = std::max(worst_position, glm::length(a.positions[i] - b.positions[i]));
+    worst_normal = std::max(worst_normal, glm::length(a.normals[i] - b.normals[i]));
+  }
+  for (std::size_t t = 0; t < a.triangles.size(); ++t) other_index += a.triangles[t] != b.triangles[t];
+  std::ostringstream s;
+  s << a.positions.size() << " vertices, " << a.triangles.size() << " triangles; max position difference "
+    << worst_position << " m, normal " << worst_normal;
+  INFO(s.str());
+  CHECK(other_edge == 0);
+  CHECK(other_index == 0);
+  CHECK(worst_position <= 1e-6);
+  CHECK(worst_normal <= 1e-5);
+  SUCCEED(s.str());
+  require_no_validation_messages(*vk);
+  require_no_validation_messages(*hl);
+}
+
+TEST_CASE("vulkan-hlsl has no geometry-shader route, and says why", "[hlsl][surface]") {
+  const Scene scene = small_dam_break();
+  PlanOptions o;
+  o.surface = true;
+  const auto ps = seed_particles(scene);
+  auto hl = validated_vulkan(build_plan(scene, static_cast<std::uint32_t>(ps.size()), o), ShaderSet::Hlsl);
+  CHECK_FALSE(hl->has_geometry_shader_route());
+  hl->set_state(initial_state(ps));
+  CHECK_THROWS_WITH(hl->surface_geometry_shader(), Catch::Contains("vulkan-hlsl") && Catch::Contains("Xfb"));
+  CHECK(hl->extract_surface().triangles.size() > 1000);  // the compute route is there
+  require_no_validation_messages(*hl);
+}

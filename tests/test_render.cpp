@@ -1,0 +1,266 @@
+// test_render.cpp - the scene renderer (scene_render.h) on the Vulkan graphics pipeline: a fixed
+// scene against a stored reference picture, what is where in the picture, the toggles, and the
+// errors. The validation layer is on throughout and must print nothing.
+//
+// The reference, tests/data/render_reference.png, is made by the renderer itself; after a
+// deliberate change to the drawing, regenerate it with
+//   FLUID_UPDATE_REFERENCE=1 ./build/tests/fluid_tests_vulkan "[render]"
+// and look at it before committing it.
+#include "fluid/camera.h"
+#include "fluid/image.h"
+#include "fluid/plan.h"
+#include "fluid/scene_render.h"
+#include "fluid/surface.h"
+#include "fluid/terrain.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace fluid;
+
+namespace {
+
+VulkanOptions validated() {
+  VulkanOptions o;
+  o.validation = true;
+  return o;
+}
+
+void require_no_messages(const SceneRenderer& r) {
+  const auto messages = r.validation_messages();
+  for (const auto& m : messages) UNSCOPED_INFO(m);
+  REQUIRE(messages.empty());
+}
+
+// A block of liquid on a ridged terrain in a small box; the liquid's top is rippled and its
+// particles move faster towards +x, so that shading, the surface and the speed ramp all show.
+struct FixedScene {
+  Scene scene;
+  HeightField terrain;
+  std::vector<Particle> particles;
+  SurfaceMesh surface;
+};
+
+FixedScene fixed_scene() {
+  FixedScene f;
+  Scene& s = f.scene;
+  s.name = "render_test";
+  s.domain = {{0.0, 0.0, 0.0}, {0.6, 0.4, 0.3}};
+  s.fluid.spacing = 0.02;
+  s.blocks = {{{0.0, 0.04, 0.0}, {0.2, 0.24, 0.3}}};
+  s.time.dt = 1e-4;
+  s.terrain.source = TerrainSource::Shapes;
+  s.terrain.min = {0.0, 0.0};
+  s.terrain.max = {0.6, 0.3};
+  s.terrain.resolution = {120, 60};
+  TerrainShape plane;
+  plane.type = ShapeType::Plane;
+  plane.height = 0.02;
+  TerrainShape ridges;
+  ridges.type = ShapeType::Ridges;
+  ridges.direction = {1.0, 0.3};
+  ridges.wavelength = 0.12;
+  ridges.amplitude = 0.012;
+  s.terrain.shapes = {plane, ridges};
+  s.render.width = 320;
+  s.render.height = 180;
+  validate_scene(s);
+  f.terrain = build_height_field(s);
+  f.particles = seed_particles(s);
+  for (Particle& p : f.particles) {
+    if (p.position.y > 0.2) p.position.y += 0.012 * std::sin(31.0 * p.position.x) * std::cos(21.0 * p.position.z);
+    p.velocity = {12.0 * p.position.x, 0.0, 0.0};
+  }
+  f.surface = extract_surface(s, f.particles);
+  return f;
+}
+
+struct Diff {
+  double mean = 0.0;           // mean absolute difference per channel, in 1/255
+  double over_fraction = 0.0;  // pixels with a channel off by more than 16/255
+  Image amplified;             // |a - b| x 8 per channel, opaque
+};
+
+Diff compare(const Image& a, const Image& b) {
+  Diff d;
+  d.amplified.width = a.width;
+  d.amplified.height = a.height;
+  d.amplified.rgba.resize(a.rgba.size());
+  double sum = 0.0;
+  std::size_t over = 0;
+  for (std::size_t p = 0; p < a.rgba.size(); p += 4) {
+    int worst = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const int diff = std::abs(int(a.rgba[p + c]) - int(b.rgba[p + c]));
+      sum += diff;
+      worst = std::max(worst, diff);
+      d.amplified.rgba[p + c] = static_cast<std::uint8_t>(std::min(255, 8 * diff));
+    }
+    d.amplified.rgba[p + 3] = 255;
+    if (worst > 16) ++over;
+  }
+  const double pixels = static_cast<double>(a.rgba.size() / 4);
+  d.mean = sum / (3.0 * pixels);
+  d.over_fraction = static_cast<double>(over) / pixels;
+  return d;
+}
+
+bool blueish(const std::uint8_t* p) { return p[2] > p[0] + 40 && p[2] > p[1] + 10; }
+
+bool is_background(const std::uint8_t* p) {
+  // scene_draw.h's kBackground: (0.80, 0.85, 0.90) in UNORM.
+  return std::abs(p[0] - 204) <= 1 && std::abs(p[1] - 217) <= 1 && std::abs(p[2] - 230) <= 1 && p[3] == 255;
+}
+
+const std::uint8_t* at(const Image& img, const Projected& q) {
+  return img.pixel(static_cast<std::uint32_t>(q.x), static_cast<std::uint32_t>(q.y));
+}
+
+}  // namespace
+
+TEST_CASE("a fixed scene renders like its reference picture", "[vulkan][render]") {
+  const FixedScene f = fixed_scene();
+  SceneRenderer r(f.scene.render.width, f.scene.render.height, validated());
+  const Image img = r.render(scene_render_input(f.scene, &f.terrain, &f.surface, &f.particles));
+  REQUIRE(img.width == 320);
+  REQUIRE(img.height == 180);
+  REQUIRE(img.rgba.size() == std::size_t{320} * 180 * 4);
+  require_no_messages(r);
+
+  const std::string reference = std::string(FLUID_SOURCE_DIR) + "/tests/data/render_reference.png";
+  const char* update = std::getenv("FLUID_UPDATE_REFERENCE");
+  if (update && std::string(update) == "1") {
+    write_png(reference, img);
+    WARN("wrote " << reference << " (FLUID_UPDATE_REFERENCE=1): look at it before committing it");
+    return;
+  }
+  REQUIRE(std::filesystem::exists(reference));
+  const Image ref = read_png(reference);
+  REQUIRE(ref.width == img.width);
+  REQUIRE(ref.height == img.height);
+  const Diff d = compare(img, ref);
+  // Rasterisers may differ in coverage at edges and in rounding: allowed are a mean of 2/255 per
+  // channel and 1% of pixels off by more than 16/255.
+  const bool ok = d.mean < 2.0 && d.over_fraction < 0.01;
+  if (!ok) {
+    const std::filesystem::path out = std::filesystem::path(FLUID_TEST_OUTPUT_DIR);
+    std::filesystem::create_directories(out);
+    write_png((out / "render_actual.png").string(), img);
+    write_png((out / "render_diff.png").string(), d.amplified);
+    UNSCOPED_INFO("the picture differs from " << reference << "; written: " << (out / "render_actual.png").string()
+                                              << " and " << (out / "render_diff.png").string()
+                                              << " (|difference| x 8); regenerate with FLUID_UPDATE_REFERENCE=1");
+  }
+  INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction << "% of pixels off by > 16/255");
+  CHECK(ok);
+}
+
+TEST_CASE("the picture shows the liquid where it is, and the background around the domain", "[vulkan][render]") {
+  const FixedScene f = fixed_scene();
+  SceneRenderer r(f.scene.render.width, f.scene.render.height, validated());
+  RenderInput in = scene_render_input(f.scene, &f.terrain, &f.surface, &f.particles);
+  const double w = r.width(), h = r.height();
+  // The middle of the block's front face (z = 0.3 is the domain's front wall, facing the camera)
+  // and the middle of its top; and terrain in front of the block's far side.
+  const Projected front = project(in.camera, in.domain, w, h, {0.1, 0.14, 0.3});
+  const Projected top = project(in.camera, in.domain, w, h, {0.1, 0.25, 0.15});
+  const Projected ground = project(in.camera, in.domain, w, h, {0.45, 0.02, 0.15});
+  const Projected under = project(in.camera, in.domain, w, h, {0.1, sample_height(f.terrain, 0.1, 0.15), 0.15});
+
+  const Image all = r.render(in);
+  INFO("front pixel " << int(at(all, front)[0]) << ", " << int(at(all, front)[1]) << ", " << int(at(all, front)[2]));
+  CHECK(blueish(at(all, front)));
+  CHECK(blueish(at(all, top)));
+  CHECK(blueish(at(all, under)));  // the ground under the block is hidden by the liquid
+  CHECK_FALSE(blueish(at(all, ground)));
+  CHECK_FALSE(is_background(at(all, ground)));
+  // The default camera keeps the domain inside the middle 90%: the border is background.
+  for (std::uint32_t x = 0; x < all.width; ++x) {
+    REQUIRE(is_background(all.pixel(x, 0)));
+    REQUIRE(is_background(all.pixel(x, all.height - 1)));
+  }
+  for (std::uint32_t y = 0; y < all.height; ++y) {
+    REQUIRE(is_background(all.pixel(0, y)));
+    REQUIRE(is_background(all.pixel(all.width - 1, y)));
+  }
+  std::size_t blue = 0;
+  for (std::uint32_t y = 0; y < all.height; ++y)
+    for (std::uint32_t x = 0; x < all.width; ++x) blue += blueish(all.pixel(x, y)) ? 1 : 0;
+  CHECK(blue > all.rgba.size() / 4 / 50);  // the block is a good part of the picture
+
+  SECTION("without the surface, the ground shows through where the liquid was") {
+    in.show_surface = false;
+    const Image none = r.render(in);
+    CHECK_FALSE(blueish(at(none, under)));
+    CHECK_FALSE(is_background(at(none, under)));  // the terrain under the block
+  }
+  SECTION("the particles alone, coloured by speed: slow ones blue, fast ones red") {
+    in.show_surface = false;
+    in.show_particles = true;
+    in.speed_max = 12.0 * 0.2;  // the block's fastest particle is at the ramp's red end
+    const Image parts = r.render(in);
+    const Projected slow = project(in.camera, in.domain, w, h, {0.01, 0.23, 0.29});
+    const Projected fast = project(in.camera, in.domain, w, h, {0.19, 0.23, 0.29});
+    const std::uint8_t* s = at(parts, slow);
+    const std::uint8_t* q = at(parts, fast);
+    INFO("slow " << int(s[0]) << ", " << int(s[1]) << ", " << int(s[2]) << "; fast " << int(q[0]) << ", " << int(q[1])
+                 << ", " << int(q[2]));
+    CHECK(s[2] > s[0] + 40);
+    CHECK(q[0] > q[2] + 40);
+  }
+  SECTION("without the terrain, the floor: flat and lower") {
+    in.show_terrain = false;
+    const Image floor = r.render(in);
+    CHECK_FALSE(is_background(at(floor, ground)));
+    CHECK(blueish(at(floor, front)));
+  }
+  require_no_messages(r);
+}
+
+TEST_CASE("the renderer rejects bad meshes and sizes clearly", "[vulkan][render]") {
+  CHECK_THROWS_AS(SceneRenderer(0, 10, validated()), std::invalid_argument);
+  CHECK_THROWS_AS(SceneRenderer(1u << 20, 16, validated()), DeviceCapacityError);
+  SceneRenderer r(32, 32, validated());
+  const FixedScene f = fixed_scene();
+  RenderInput in = scene_render_input(f.scene, nullptr, nullptr, nullptr);
+  SurfaceMesh bad;
+  bad.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  bad.normals = bad.positions;
+  bad.triangles = {{0, 1, 3}};
+  in.surface = &bad;
+  CHECK_THROWS_WITH(r.render(in), Catch::Contains("out of range"));
+  bad.triangles = {{0, 1, 2}};
+  bad.normals.pop_back();
+  CHECK_THROWS_WITH(r.render(in), Catch::Contains("normals"));
+  // Nothing at all: the floor and the box.
+  in.surface = nullptr;
+  const Image empty = r.render(in);
+  CHECK(empty.width == 32);
+  require_no_messages(r);
+}
+
+#ifndef _WIN32
+TEST_CASE("the renderer without a Vulkan driver says what to do", "[vulkan][render]") {
+  const char* icd = std::getenv("VK_ICD_FILENAMES");
+  const char* drivers = std::getenv("VK_DRIVER_FILES");
+  const std::string saved_icd = icd ? icd : "", saved_drivers = drivers ? drivers : "";
+  setenv("VK_ICD_FILENAMES", "/nonexistent/icd.json", 1);
+  setenv("VK_DRIVER_FILES", "/nonexistent/icd.json", 1);
+  bool threw = false;
+  try {
+    SceneRenderer r(64, 64);
+  } catch (const NoVulkanDeviceError& e) {
+    threw = true;
+    CHECK_THAT(std::string(e.what()), Catch::Contains("mesa-vulkan-drivers") && Catch::Contains("--render"));
+  }
+  if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1); else unsetenv("VK_ICD_FILENAMES");
+  if (drivers) setenv("VK_DRIVER_FILES", saved_drivers.c_str(), 1); else unsetenv("VK_DRIVER_FILES");
+  CHECK(threw);
+}
+#endif
