@@ -8,6 +8,7 @@
 #include "fluid/compare.h"
 #include "fluid/emitters.h"
 #include "fluid/terrain.h"
+#include "pass_check.h"
 #include "test_util.h"
 #include "vk_util.h"
 
@@ -95,137 +96,6 @@ std::string describe(const std::map<std::uint32_t, Access>& bindings) {
   return s.str();
 }
 
-// ---- scenes -------------------------------------------------------------------------------------
-
-// A 0.6 x 0.6 x 0.3 m box over rough ground (a plane at 0.1 m with 5 cm of noise at a 3 cm
-// wavelength), a block of 1600 particles thrown down onto it; fixed dt.
-Scene rough_ground_scene() {
-  Scene s;
-  s.name = "hlsl_rough_ground";
-  s.domain = {{0.0, 0.0, 0.0}, {0.6, 0.6, 0.3}};
-  s.fluid.spacing = 0.02;
-  s.fluid.viscosity = 0.2;
-  s.blocks = {{{0.1, 0.22, 0.05}, {0.5, 0.38, 0.25}}};
-  s.time.dt = 2.5e-4;
-  s.terrain.source = TerrainSource::Shapes;
-  s.terrain.min = {0.0, 0.0};
-  s.terrain.max = {0.6, 0.3};
-  s.terrain.resolution = {120, 60};
-  TerrainShape plane;
-  plane.type = ShapeType::Plane;
-  plane.height = 0.1;
-  TerrainShape noise;
-  noise.type = ShapeType::Noise;
-  noise.wavelength = 0.03;
-  noise.amplitude = 0.05;
-  noise.seed = 5;
-  s.terrain.shapes = {plane, noise};
-  validate_scene(s);
-  return s;
-}
-
-// ---- every pass once ----------------------------------------------------------------------------
-
-// Particles more than float rounding of a height (1e-6 m) under the map.
-std::uint64_t below_terrain(const HeightField& f, const std::vector<Particle>& ps) {
-  std::uint64_t n = 0;
-  for (const auto& p : ps) n += !f.empty() && terrain_clearance(f, p.position) < -1e-6;
-  return n;
-}
-
-// test_vulkan.cpp's tolerances, relative to the field's scale unless noted (the reasons are given
-// there); the terrain collision's are test_collision.cpp's.
-const std::map<std::string, double> kTolerance = {
-    {"sorted.position", 1e-7},    {"sorted.velocity", 1e-7}, {"particles.position", 1e-6},
-    {"particles.velocity", 1e-6}, {"accel", 1e-4},           {"step.max_speed", 1e-6},
-    {"step.max_accel", 1e-4},     {"step.dt", 1e-5},
-};
-
-struct Figure {
-  std::string pass, field, against;
-  double max_abs, scale, relative;
-  std::size_t mismatches;
-};
-
-// Checks `got` (vulkan-hlsl's state after `pass`) against `ref` (the CPU's or vulkan's), both run
-// from `input`; records the differences in `figures`.
-void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pass, const State& input, const State& ref,
-                State got, const std::string& against, std::vector<Figure>& figures) {
-  INFO("vulkan-hlsl against " << against << ", pass " << pass.name);
-  if (pass.shader == ShaderId::WallCollision) {
-    // A particle within float rounding (1e-6 m) of a wall may be reflected on one and not the other.
-    std::size_t ambiguous = 0;
-    for (std::size_t p = 0; p < ref.particles.size(); ++p) {
-      const glm::dvec3 dv = ref.particles[p].velocity - got.particles[p].velocity;
-      if (glm::length(dv) <= 1e-6 * glm::length(ref.particles[p].velocity) + 1e-9) continue;
-      const glm::dvec3 x = input.particles[p].position;
-      double wall = 1e30;
-      for (int a = 0; a < 3; ++a)
-        wall = std::min({wall, std::abs(x[a] - scene.domain.min[a]), std::abs(x[a] - scene.domain.max[a])});
-      INFO("particle " << p << " differs after the wall pass at " << wall << " m from a wall");
-      CHECK(wall <= 1e-6);
-      got.particles[p] = ref.particles[p];
-      ++ambiguous;
-    }
-    CHECK(ambiguous <= ref.particles.size() / 10);
-  }
-  if (pass.shader == ShaderId::GridCount) {
-    // A particle within float rounding (1e-6 m) of a cell face may be binned into the neighbour.
-    std::size_t moved = 0;
-    for (std::size_t p = 0; p < ref.cell_of.size(); ++p) {
-      if (ref.cell_of[p] == got.cell_of[p]) continue;
-      const glm::dvec3 c = (input.particles[p].position - plan.grid.origin) / plan.grid.cell_size;
-      double face = 1e30;
-      for (int a = 0; a < 3; ++a) face = std::min(face, std::abs(c[a] - std::round(c[a])) * plan.grid.cell_size);
-      INFO("particle " << p << " binned differently at " << face << " m from a cell face");
-      CHECK(face <= 1e-6);
-      ++moved;
-    }
-    if (moved > 0) got.cell_of = ref.cell_of, got.cell_count = ref.cell_count, got.rank = ref.rank;
-  }
-  double terrain_tol_x = 0.0, terrain_tol_v = 0.0;
-  if (pass.shader == ShaderId::TerrainCollision) {
-    // Positions within 1e-5 m, velocities within 1e-4 of the largest speed, except particles
-    // whose search took the other branch at a sample within rounding of the surface (<= 1%).
-    double vmax = 0.0;
-    for (const auto& p : ref.particles) vmax = std::max(vmax, glm::length(p.velocity));
-    terrain_tol_x = 1e-5, terrain_tol_v = 1e-4 * vmax;
-    std::size_t far = 0, collided = 0;
-    for (std::size_t i = 0; i < ref.particles.size(); ++i) {
-      collided += ref.particles[i].position != input.particles[i].position;
-      if (glm::length(ref.particles[i].position - got.particles[i].position) <= terrain_tol_x &&
-          glm::length(ref.particles[i].velocity - got.particles[i].velocity) <= terrain_tol_v)
-        continue;
-      got.particles[i] = ref.particles[i];
-      ++far;
-    }
-    INFO(collided << " particles collided; " << far << " differ beyond the tolerance");
-    CHECK(collided > 10);
-    CHECK(far <= ref.particles.size() / 100);
-    CHECK(below_terrain(plan.terrain, got.particles) == 0);
-  }
-  for (const FieldDiff& d : diff_pass_outputs(pass, ref, got)) {
-    INFO("field " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale << ", mismatches "
-                  << d.mismatches << " of " << d.count);
-    figures.push_back({pass.name, d.field, against, d.max_abs, d.scale, d.relative(), d.mismatches});
-    CHECK(d.mismatches == 0);
-    if (d.field == "density") {
-      CHECK(d.max_abs <= 1e-5 * scene.fluid.rest_density);
-    } else if (d.field == "pressure") {
-      CHECK(d.max_abs <= 1e-5 * scene.fluid.stiffness * scene.fluid.rest_density);
-      figures.back().relative = d.max_abs / (scene.fluid.stiffness * scene.fluid.rest_density);
-    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.position") {
-      CHECK(d.max_abs <= terrain_tol_x);
-    } else if (pass.shader == ShaderId::TerrainCollision && d.field == "particles.velocity") {
-      CHECK(d.max_abs <= terrain_tol_v);
-    } else if (auto t = kTolerance.find(d.field); t != kTolerance.end()) {
-      CHECK(d.max_abs <= t->second * d.scale);
-    } else {
-      CHECK(d.max_abs == 0.0);
-    }
-  }
-}
-
 // Every pass of the step once on the CPU, vulkan and vulkan-hlsl from the same state (the CPU's
 // output of the pass before, as in test_vulkan.cpp); returns the differences.
 std::vector<Figure> compare_every_pass(const Scene& scene, const Plan& plan, State input) {
@@ -241,8 +111,9 @@ std::vector<Figure> compare_every_pass(const Scene& scene, const Plan& plan, Sta
       b->run_passes(i, i + 1);
     }
     const State ref = cpu.get_state(), glsl = vk->get_state(), hlsl = hl->get_state();
-    check_pass(scene, plan, pass, input, ref, hlsl, "cpu", figures);
-    check_pass(scene, plan, pass, input, glsl, hlsl, "vulkan", figures);
+    INFO("vulkan-hlsl");
+    check_pass(scene, plan, pass, input, ref, hlsl, "cpu", &figures);
+    check_pass(scene, plan, pass, input, glsl, hlsl, "vulkan", &figures);
     input = ref;
   }
   require_no_validation_messages(*vk);

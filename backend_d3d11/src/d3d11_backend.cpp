@@ -500,20 +500,6 @@ struct D3D11Backend::Impl {
     return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
   }
 
-  static SurfaceMesh unpack_vertices(const std::vector<std::byte>& bytes, std::uint64_t count) {
-    SurfaceMesh mesh;
-    mesh.positions.resize(count);
-    mesh.normals.resize(count);
-    mesh.edges.resize(count);
-    for (std::uint64_t i = 0; i < count; ++i) {
-      gpu::SurfaceVertex v;
-      std::memcpy(&v, bytes.data() + i * sizeof v, sizeof v);
-      mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
-      mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
-      mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
-    }
-    return mesh;
-  }
 
   gpu::SurfaceCounts surface_counts() {
     gpu::SurfaceCounts c;
@@ -543,11 +529,7 @@ struct D3D11Backend::Impl {
     }
     const auto vbytes = download(BufferId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
     const auto ibytes = download(BufferId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
-    SurfaceMesh mesh = unpack_vertices(vbytes, counts.n_vertices);
-    mesh.triangles.resize(counts.n_triangles);
-    std::memcpy(mesh.triangles.data(), ibytes.data(), ibytes.size());
-    fill_flat_normals(mesh);
-    return mesh;
+    return unpack_surface(vbytes, ibytes);
   }
 
   // ---- the geometry-shader route ----------------------------------------------------------------
@@ -633,10 +615,7 @@ struct D3D11Backend::Impl {
       std::memcpy(bytes.data(), m.pData, bytes.size());
       ctx->Unmap(staging.get(), 0);
     }
-    SurfaceMesh mesh = unpack_vertices(bytes, 3 * n);
-    mesh.triangles.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) mesh.triangles[i] = glm::uvec3(3 * i, 3 * i + 1, 3 * i + 2);
-    return mesh;
+    return unpack_surface_soup(bytes);
   }
 
   std::vector<std::string> debug_messages() const {

@@ -3,6 +3,7 @@
 #include "fluid/layout.h"
 #include "mc_tables.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <stdexcept>
@@ -139,6 +140,46 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
       if (auto* a = uint_array(s, id)) unpack<std::uint32_t>(in, *a, same_u32);
       break;  // a surface buffer: no state
   }
+}
+
+namespace {
+
+SurfaceMesh unpack_vertices(const std::vector<std::byte>& bytes) {
+  const std::size_t count = bytes.size() / sizeof(gpu::SurfaceVertex);
+  SurfaceMesh mesh;
+  mesh.positions.resize(count);
+  mesh.normals.resize(count);
+  mesh.edges.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    gpu::SurfaceVertex v;
+    std::memcpy(&v, bytes.data() + i * sizeof v, sizeof v);
+    mesh.positions[i] = glm::dvec3(v.position.x, v.position.y, v.position.z);
+    mesh.normals[i] = glm::dvec3(v.normal.x, v.normal.y, v.normal.z);
+    mesh.edges[i] = std::bit_cast<std::uint32_t>(v.position.w);
+  }
+  return mesh;
+}
+
+}  // namespace
+
+SurfaceMesh unpack_surface(const std::vector<std::byte>& vertices, const std::vector<std::byte>& indices) {
+  SurfaceMesh mesh = unpack_vertices(vertices);
+  mesh.triangles.resize(indices.size() / sizeof(glm::uvec3));
+  std::memcpy(mesh.triangles.data(), indices.data(), mesh.triangles.size() * sizeof(glm::uvec3));
+  for (const glm::uvec3& t : mesh.triangles)
+    if (std::max({t.x, t.y, t.z}) >= mesh.positions.size())
+      throw std::runtime_error("unpack_surface: a triangle names vertex " + std::to_string(std::max({t.x, t.y, t.z})) +
+                               " of " + std::to_string(mesh.positions.size()));
+  fill_flat_normals(mesh);
+  return mesh;
+}
+
+SurfaceMesh unpack_surface_soup(const std::vector<std::byte>& vertices) {
+  SurfaceMesh mesh = unpack_vertices(vertices);
+  const auto n = static_cast<std::uint32_t>(mesh.positions.size() / 3);
+  mesh.triangles.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) mesh.triangles[i] = glm::uvec3(3 * i, 3 * i + 1, 3 * i + 2);
+  return mesh;
 }
 
 }  // namespace fluid

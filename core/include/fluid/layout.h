@@ -4,6 +4,7 @@
 
 #include "fluid/plan.h"
 #include "fluid/state.h"
+#include "fluid/surface.h"
 
 #include <cstddef>
 #include <vector>
@@ -14,5 +15,11 @@ namespace fluid {
 std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, BufferId id);
 // Overwrite the state's array for one buffer from the device bytes.
 void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& bytes, State& state);
+
+// The surface passes' mesh from the bytes of their vertex buffer (SurfaceVertex records) and
+// index buffer (3 per triangle), each holding exactly the counts' worth; flat normals filled.
+SurfaceMesh unpack_surface(const std::vector<std::byte>& vertices, const std::vector<std::byte>& indices);
+// The geometry-shader route's captured triangles: 3 SurfaceVertex records a triangle, not welded.
+SurfaceMesh unpack_surface_soup(const std::vector<std::byte>& vertices);
 
 }  // namespace fluid
