@@ -248,6 +248,12 @@ TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vul
   REQUIRE(with.has_surface());
   CHECK(with.surface_passes.back().name == "surface_generate");
   CHECK(with.buffer(BufferId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
+  // A surface grid beyond 2^27 corners is a scene error naming the field, before any device.
+  Scene huge = scene;
+  huge.domain.max = {8.0, 8.0, 8.0};
+  huge.surface.cell_ratio = 0.25;
+  validate_scene(huge);
+  CHECK_THROWS_WITH(build_plan(huge, n), Catch::Contains("surface.cell_ratio") && Catch::Contains("corners"));
   test::require_no_validation_messages(*vk);
 }
 

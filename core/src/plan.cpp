@@ -185,7 +185,11 @@ Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite};
 // The result equals marching_cubes(surface_field(...)) of surface.cpp, vertex for vertex.
 void add_surface(Plan& plan) {
   const Scene& scene = plan.scene;
-  plan.surface_grid = make_surface_grid(scene, scene.surface.cell_ratio);
+  try {
+    plan.surface_grid = make_surface_grid(scene, scene.surface.cell_ratio);
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(std::string("surface.cell_ratio: ") + e.what());
+  }
   const SurfaceGrid& g = plan.surface_grid;
   for (int a = 0; a < 3; ++a) plan.brick_dims[a] = (g.dims[a] + 1 + FLUID_BRICK - 1) / FLUID_BRICK;
   const std::uint64_t bricks = plan.bricks(), corners = bricks * FLUID_GROUP_BRICK;
