@@ -85,6 +85,7 @@ struct Row {
   std::vector<std::pair<std::string, double>> surface_ms;
   std::size_t vertices = 0, triangles = 0;
   double geometry_wall_ms = 0.0, geometry_gpu_ms = 0.0;  // the geometry-shader route, where there is one
+  std::vector<std::pair<std::string, double>> geometry_passes;  // its passes' GPU ms, last repeat
 };
 
 double median(std::vector<double> v) {
@@ -132,16 +133,24 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
   for (const auto& t : b->pass_timings())
     if (t.runs > 0) row.surface_ms.push_back({t.name, median(surface_passes[t.name])});
 #if FLUID_HAVE_VULKAN
-  if (auto* vk = dynamic_cast<VulkanBackend*>(b.get()); vk && vk->has_geometry_shader_route()) {
+  if (auto* first = dynamic_cast<VulkanBackend*>(b.get()); first && first->has_geometry_shader_route()) {
+    // Each repeat on a fresh backend of the same state: on lavapipe, every timestamp after the
+    // first draw through the geometry stage reads ~0, so only a backend's first one counts.
+    const State state = b->get_state();
     std::vector<double> walls_gs, gpu_gs;
     for (int r = 0; r < repeat; ++r) {
-      vk->reset_timings();
+      auto fresh = make_backend(name, b->plan());
+      fresh->set_state(state);
+      auto* vk = dynamic_cast<VulkanBackend*>(fresh.get());
       const auto t0 = std::chrono::steady_clock::now();
       vk->surface_geometry_shader();
       walls_gs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       double ms = 0.0;
       for (const auto& t : vk->pass_timings()) ms += t.total_ms;
       gpu_gs.push_back(ms);
+      row.geometry_passes.clear();
+      for (const auto& t : vk->pass_timings())
+        if (t.runs > 0) row.geometry_passes.push_back({t.name, t.total_ms});
     }
     row.geometry_wall_ms = median(walls_gs), row.geometry_gpu_ms = median(gpu_gs);
   }
@@ -247,9 +256,15 @@ int main(int argc, char** argv) {
         md << " |\n";
         if (r.geometry_wall_ms > 0.0) {
           js["geometry_shader_wall_ms"] = r.geometry_wall_ms, js["geometry_shader_gpu_ms"] = r.geometry_gpu_ms;
-          std::snprintf(buf, sizeof buf, "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms |\n",
+          std::snprintf(buf, sizeof buf, "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms:",
                         r.backend.c_str(), r.particles, r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
           md << buf;
+          for (const auto& [name, ms] : r.geometry_passes) {
+            std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), ms);
+            md << buf;
+            js["geometry_shader_pass_ms"][name] = ms;
+          }
+          md << " |\n";
         }
         for (auto& jr : j["rows"])
           if (jr["backend"] == r.backend && jr["particles"] == r.particles) jr["surface"] = js;

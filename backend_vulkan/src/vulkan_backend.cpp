@@ -516,15 +516,20 @@ struct VulkanBackend::Impl {
     const auto q = static_cast<std::uint32_t>(2 * lowered.size());
     std::array<std::uint64_t, 2> prims{};  // written, needed
     for (int attempt = 0; attempt < 2; ++attempt) {
+      // The compute passes in a submission of their own: lavapipe's timestamps of compute passes
+      // recorded before a draw in one command buffer read ~0.
       run_once([&](VkCommandBuffer cmd) {
         record_passes(cmd, n_step_passes, field_end);
         compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                         VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+      });
+      collect_timings(n_step_passes, field_end);
+      run_once([&](VkCommandBuffer cmd) {
         vkCmdResetQueryPool(cmd, xfb_query, 0, 1);
         if (queries) {
           vkCmdResetQueryPool(cmd, queries, q, 2);
-          vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, q);
+          vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q);
         }
         VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         rbi.renderPass = gs_pass;
@@ -546,7 +551,6 @@ struct VulkanBackend::Impl {
         compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFORM_FEEDBACK_BIT_EXT, VK_ACCESS_TRANSFORM_FEEDBACK_WRITE_BIT_EXT,
                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
       });
-      collect_timings(n_step_passes, field_end);
       if (queries) collect_timing_at(q, timings.size() - 1);
       VK_CHECK(vkGetQueryPoolResults(device, xfb_query, 0, 1, sizeof prims, prims.data(), sizeof prims,
                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
@@ -586,14 +590,14 @@ struct VulkanBackend::Impl {
       const auto& pass = lowered[i];
       const auto& p = pipelines[i];
       const auto q = static_cast<std::uint32_t>(2 * i);
-      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q);
+      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q);
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
       if (pass.domain == Domain::MarkedBricks)
         vkCmdDispatchIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
       else
         vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
-      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, q + 1);
+      if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
       compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
                           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
