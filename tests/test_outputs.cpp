@@ -267,10 +267,10 @@ TEST_CASE("summary.json has every key", "[outputs]") {
   REQUIRE(p.is_object());
   std::vector<std::string> names;
   for (auto it = p.begin(); it != p.end(); ++it) names.push_back(it.key());
-  CHECK(names == std::vector<std::string>{"grid_clear", "density", "forces"});
+  // A pass that never ran (forces, 0 runs) is left out.
+  CHECK(names == std::vector<std::string>{"grid_clear", "density"});
   CHECK(p["grid_clear"].get<double>() == 0.5);
   CHECK(p["density"].get<double>() == 2.0);
-  CHECK(p["forces"].get<double>() == 0.0);
 
   s.steps = 0;
   fluid::write_summary_json(path.string(), s);

@@ -231,7 +231,8 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   const double work = static_cast<double>(s.particles) * static_cast<double>(s.steps);
   j["ns_per_particle_step"] = work > 0 ? s.wall_time / work * 1e9 : 0.0;
   nlohmann::ordered_json passes = nlohmann::ordered_json::object();
-  for (const PassTiming& p : s.passes) passes[p.name] = p.mean_ms();
+  for (const PassTiming& p : s.passes)
+    if (p.runs > 0) passes[p.name] = p.mean_ms();  // passes the run never ran (e.g. no surface output) left out
   j["pass_ms"] = std::move(passes);
   j["max_speed"] = s.max_speed;
   j["nan_count"] = s.nan_count;
