@@ -9,5 +9,5 @@ fluid_embed_spirv(
     terrain_collision.comp density_terrain.comp forces_terrain.comp
     surface_clear.comp surface_mark.comp surface_scan_local.comp surface_scan_blocks.comp surface_scan_add.comp
     surface_compact.comp surface_field.comp surface_classify.comp surface_generate.comp
-    surface_points.vert surface_geometry.geom)
+    surface_points.vert surface_geometry.geom surface_shade.frag)
 add_subdirectory(render)

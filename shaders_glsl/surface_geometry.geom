@@ -4,7 +4,9 @@
 // whose lowest corner is the incoming point, from the field of the compute passes, emitting up
 // to five separate triangles with their vertices' positions and normals (not welded). Captured
 // by transform feedback in the order of the points, so triangle i here is triangle i of
-// surface_generate.comp.
+// surface_generate.comp. Drawn (VulkanBackend::draw_surface_geometry_shader), the same triangles
+// are rasterised through view_proj and shaded by surface_shade.frag; captured, view_proj is the
+// identity and nothing is rasterised.
 #include "common.glsl"
 layout(std430, binding = FLUID_SLOT_BRICK_SLOT) readonly buffer BrickSlot { uint brick_slot[]; };
 layout(std430, binding = FLUID_SLOT_FIELD) readonly buffer Field { float field[]; };
@@ -12,6 +14,8 @@ layout(std430, binding = FLUID_SLOT_FIELD) readonly buffer Field { float field[]
 #include "surface.glsl"
 layout(std430, binding = FLUID_SLOT_MC_TABLES) readonly buffer Tables { McTables tables; };
 layout(std430, binding = FLUID_SLOT_ACTIVE) readonly buffer Active { uint marked_bricks[]; };
+
+layout(push_constant) uniform Draw { mat4 view_proj; } D;
 
 layout(points) in;
 layout(triangle_strip, max_vertices = 15) out;
@@ -32,7 +36,7 @@ void main() {
       SurfaceVertex v = edge_vertex_data(c + e.xyz, e.w);
       g_position = v.position;
       g_normal = v.normal;
-      gl_Position = vec4(v.position.xyz, 1.0);
+      gl_Position = D.view_proj * vec4(v.position.xyz, 1.0);
       EmitVertex();
     }
     EndPrimitive();

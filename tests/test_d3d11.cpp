@@ -370,6 +370,8 @@ TEST_CASE("every shader of the plan is embedded", "[d3d11]") {
   REQUIRE(files.count("fluid/interop.h") == 1);
   CHECK(files["fluid/interop.h"].find("FLUID_SLOT_PARAMS") != std::string_view::npos);
   for (std::size_t i = 0; i < kShaderIdCount; ++i) {
+    // The drawn geometry route (its fragment stage) is the Vulkan backend's only.
+    if (static_cast<ShaderId>(i) == ShaderId::SurfaceShade) continue;
     const std::string stem = shader_stem(static_cast<ShaderId>(i));
     INFO(stem);
     CHECK((files.count(stem + ".hlsl") + files.count(stem + ".vs.hlsl") + files.count(stem + ".gs.hlsl")) == 1);

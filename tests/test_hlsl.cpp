@@ -173,7 +173,7 @@ TEST_CASE("the HLSL modules declare what the plan binds, with the plan's group s
   CHECK(gs.bindings == plan_bindings(terrain.surface_geometry, gs));
   seen.insert(ShaderId::SurfacePoints);
   seen.insert(ShaderId::SurfaceGeometry);
-  CHECK(seen.size() == kShaderIdCount);
+  CHECK(seen.size() == kShaderIdCount - 1);  // all but SurfaceShade, the Vulkan-only drawn route
   // The finding of shaders_hlsl/README.md: the GLSL geometry stage says what transform feedback
   // captures; glslang's HLSL front end emits none of it from plain SM5 (should that change, the
   // vulkan-hlsl backend could offer the route).

@@ -1,6 +1,7 @@
 // The surface passes on Vulkan against the CPU reference of the extraction (surface.cpp): the
 // field at every corner of the marked bricks, and the mesh vertex for vertex (matched on the
 // grid edge each vertex lies on) and triangle for triangle, on seeded and simulated states.
+#include "fluid/camera.h"
 #include "fluid/cpu_backend.h"
 #include "fluid/surface.h"
 #include "mesh_util.h"
@@ -309,5 +310,69 @@ TEST_CASE("the surface passes' work follows the liquid, not the domain", "[surfa
   CHECK(counts.dispatch.w <= 216);
   CHECK(counts.dispatch.w >= 27);
   CHECK(counts.n_triangles == m.triangles.size());
+  test::require_no_validation_messages(*vk);
+}
+
+namespace {
+
+// The pixels (centres) covered by the mesh's triangles seen through the camera: a plain CPU
+// rasteriser of the projected triangles, both windings.
+std::vector<std::uint8_t> coverage(const SurfaceMesh& m, const Camera& cam, const Box& domain, std::uint32_t w,
+                                   std::uint32_t h) {
+  std::vector<std::uint8_t> mask(std::size_t(w) * h, 0);
+  for (const glm::uvec3& t : m.triangles) {
+    Projected p[3];
+    for (int k = 0; k < 3; ++k) p[k] = project(cam, domain, w, h, m.positions[t[k]]);
+    const double area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
+    if (area == 0.0) continue;
+    const auto lo_x = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x}))));
+    const auto hi_x = std::min(int(w) - 1, int(std::ceil(std::max({p[0].x, p[1].x, p[2].x}))));
+    const auto lo_y = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y}))));
+    const auto hi_y = std::min(int(h) - 1, int(std::ceil(std::max({p[0].y, p[1].y, p[2].y}))));
+    for (int y = lo_y; y <= hi_y; ++y)
+      for (int x = lo_x; x <= hi_x; ++x) {
+        const double px = x + 0.5, py = y + 0.5;
+        double e[3];
+        for (int k = 0; k < 3; ++k) {
+          const Projected& a = p[k];
+          const Projected& b = p[(k + 1) % 3];
+          e[k] = ((b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y)) / area;
+        }
+        if (e[0] >= 0 && e[1] >= 0 && e[2] >= 0) mask[std::size_t(y) * w + x] = 1;
+      }
+  }
+  return mask;
+}
+
+}  // namespace
+
+TEST_CASE("the geometry-shader surface drawn covers what the compute mesh covers", "[surface][vulkan]") {
+  const Scene scene = test::small_dam_break();
+  const State state = test::cpu_state_after(scene, 400);
+  auto vk = test::validated_vulkan(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
+  vk->set_state(state);
+  const std::uint32_t w = 320, h = 200;
+  const Camera cam = default_camera(scene.domain, 45.0, double(w) / h);
+  const ClipRange clip = clip_range(cam, scene.domain);
+  const glm::dmat4 view_proj = projection_matrix(cam, double(w) / h, clip.near, clip.far) * view_matrix(cam);
+  const std::array<float, 4> background{1.0f, 1.0f, 1.0f, 1.0f};
+  const Image img = vk->draw_surface_geometry_shader(view_proj, w, h, background);
+  REQUIRE(img.width == w);
+  REQUIRE(img.rgba.size() == std::size_t(w) * h * 4);
+  const std::vector<std::uint8_t> want = coverage(vk->extract_surface(), cam, scene.domain, w, h);
+  std::size_t covered = 0, differ = 0, lit_min = 255, lit_max = 0;
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 0; x < w; ++x) {
+      const std::uint8_t* px = img.pixel(x, y);
+      const bool drawn = !(px[0] == 255 && px[1] == 255 && px[2] == 255);
+      covered += want[std::size_t(y) * w + x];
+      differ += drawn != (want[std::size_t(y) * w + x] != 0);
+      if (drawn) lit_min = std::min<std::size_t>(lit_min, px[2]), lit_max = std::max<std::size_t>(lit_max, px[2]);
+    }
+  INFO(covered << " pixels covered by the compute mesh, " << differ << " differ; blue " << lit_min << ".." << lit_max);
+  CHECK(covered > 5000);
+  // Only along the silhouette's edges may a pixel centre fall on the other side (rounding).
+  CHECK(differ < covered / 100);
+  CHECK(lit_max - lit_min > 60);  // shaded, not flat
   test::require_no_validation_messages(*vk);
 }

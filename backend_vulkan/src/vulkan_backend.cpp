@@ -6,6 +6,7 @@
 #include "fluid/vulkan_backend.h"
 
 #include "fluid/layout.h"
+#include <glm/mat4x4.hpp>
 #include "vk_check.h"
 #include "vk_instance.h"
 
@@ -91,6 +92,9 @@ struct VulkanBackend::Impl {
   VkFramebuffer gs_framebuffer = VK_NULL_HANDLE;
   VkQueryPool xfb_query = VK_NULL_HANDLE;
   Buffer xfb;  // captured SurfaceVertex, 3 per triangle
+  // The route drawn: colour and depth, the same geometry stage rasterised and shaded.
+  VkRenderPass draw_pass = VK_NULL_HANDLE;
+  VkPipeline draw_pipeline = VK_NULL_HANDLE;
   std::uint64_t xfb_vertices = 0;
 
 
@@ -130,6 +134,8 @@ struct VulkanBackend::Impl {
       vkDestroyPipelineLayout(device, gs.layout, nullptr);
       vkDestroyDescriptorSetLayout(device, gs.set_layout, nullptr);
       vkDestroyFramebuffer(device, gs_framebuffer, nullptr);
+      vkDestroyPipeline(device, draw_pipeline, nullptr);
+      vkDestroyRenderPass(device, draw_pass, nullptr);
       vkDestroyRenderPass(device, gs_pass, nullptr);
       vkDestroyQueryPool(device, xfb_query, nullptr);
       destroy(xfb);
@@ -422,9 +428,13 @@ struct VulkanBackend::Impl {
     lci.bindingCount = static_cast<std::uint32_t>(lb.size());
     lci.pBindings = lb.data();
     VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &gs.set_layout));
+    // The geometry stage's view_proj (the identity when captured).
+    const VkPushConstantRange push{VK_SHADER_STAGE_GEOMETRY_BIT, 0, sizeof(glm::mat4)};
     VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     plci.setLayoutCount = 1;
     plci.pSetLayouts = &gs.set_layout;
+    plci.pushConstantRangeCount = 1;
+    plci.pPushConstantRanges = &push;
     VK_CHECK(vkCreatePipelineLayout(device, &plci, nullptr, &gs.layout));
     VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     ai.descriptorPool = descriptor_pool;
@@ -478,6 +488,63 @@ struct VulkanBackend::Impl {
     gci.layout = gs.layout;
     gci.renderPass = gs_pass;
     VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &gs.pipeline));
+
+    // Drawn: a colour and a depth attachment, the fragment stage, depth test, viewport per draw.
+    std::array<VkAttachmentDescription, 2> att{};
+    att[0].format = kDrawColour;
+    att[0].samples = VK_SAMPLE_COUNT_1_BIT;
+    att[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    att[0].finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    att[1] = att[0];
+    att[1].format = kDrawDepth;
+    att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    const VkAttachmentReference colour_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    const VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription drawn{};
+    drawn.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    drawn.colorAttachmentCount = 1;
+    drawn.pColorAttachments = &colour_ref;
+    drawn.pDepthStencilAttachment = &depth_ref;
+    VkRenderPassCreateInfo dci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    dci.attachmentCount = static_cast<std::uint32_t>(att.size());
+    dci.pAttachments = att.data();
+    dci.subpassCount = 1;
+    dci.pSubpasses = &drawn;
+    VK_CHECK(vkCreateRenderPass(device, &dci, nullptr, &draw_pass));
+    std::array<VkPipelineShaderStageCreateInfo, 3> draw_stages{stages[0], stages[1], {}};
+    draw_stages[2] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    draw_stages[2].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+    draw_stages[2].module = module_for(ShaderId::SurfaceShade);
+    draw_stages[2].pName = "main";
+    VkPipelineRasterizationStateCreateInfo drs = rs;
+    drs.rasterizerDiscardEnable = VK_FALSE;
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_LESS;
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                           VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &blend;
+    const std::array<VkDynamicState, 2> dynamic{VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dyn{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dyn.dynamicStateCount = static_cast<std::uint32_t>(dynamic.size());
+    dyn.pDynamicStates = dynamic.data();
+    gci.stageCount = static_cast<std::uint32_t>(draw_stages.size());
+    gci.pStages = draw_stages.data();
+    gci.pRasterizationState = &drs;
+    gci.pDepthStencilState = &depth;
+    gci.pColorBlendState = &cb;
+    gci.pDynamicState = &dyn;
+    gci.renderPass = draw_pass;
+    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &draw_pipeline));
 
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TRANSFORM_FEEDBACK_STREAM_EXT;
@@ -538,6 +605,8 @@ struct VulkanBackend::Impl {
         vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gs.pipeline);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gs.layout, 0, 1, &gs.set, 0, nullptr);
+        const glm::mat4 identity(1.0f);
+        vkCmdPushConstants(cmd, gs.layout, VK_SHADER_STAGE_GEOMETRY_BIT, 0, sizeof identity, &identity);
         const VkDeviceSize zero = 0, size = xfb.size;
         vkCmdBindTransformFeedbackBuffersEXT(cmd, 0, 1, &xfb.buffer, &zero, &size);
         vkCmdBeginQueryIndexedEXT(cmd, xfb_query, 0, 0, 0);
@@ -571,6 +640,123 @@ struct VulkanBackend::Impl {
     return unpack_surface_soup(bytes);
   }
 
+
+  static constexpr VkFormat kDrawColour = VK_FORMAT_R8G8B8A8_UNORM;
+  static constexpr VkFormat kDrawDepth = VK_FORMAT_D32_SFLOAT;
+
+  struct Target {  // the images of one drawn picture, released by the destructor
+    Impl& impl;
+    VkImage image[2]{};
+    VkDeviceMemory memory[2]{};
+    VkImageView view[2]{};
+    VkFramebuffer framebuffer = VK_NULL_HANDLE;
+    Buffer readback;
+    ~Target() {
+      vkDestroyFramebuffer(impl.device, framebuffer, nullptr);
+      for (int i = 0; i < 2; ++i) {
+        vkDestroyImageView(impl.device, view[i], nullptr);
+        vkDestroyImage(impl.device, image[i], nullptr);
+        vkFreeMemory(impl.device, memory[i], nullptr);
+      }
+      impl.destroy(readback);
+    }
+  };
+
+  // The route drawn: the surface passes up to the field, then the points through the geometry
+  // stage, rasterised through the camera and shaded, into a width x height RGBA8 picture.
+  Image draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width, std::uint32_t height,
+                                     const std::array<float, 4>& background) {
+    if (plan.surface_passes.empty())
+      throw std::logic_error("draw_surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+    if (!gs_supported)
+      throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
+                        std::string(props.deviceName) + "' does not offer");
+    if (width == 0 || height == 0 || width > props.limits.maxFramebufferWidth || height > props.limits.maxFramebufferHeight)
+      throw std::invalid_argument("draw_surface_geometry_shader: a picture of " + std::to_string(width) + " x " +
+                                  std::to_string(height) + " pixels; the device draws 1 to " +
+                                  std::to_string(props.limits.maxFramebufferWidth) + " x " +
+                                  std::to_string(props.limits.maxFramebufferHeight));
+    std::size_t field_end = n_step_passes;
+    while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
+    ++field_end;
+    Target t{*this};
+    const VkFormat formats[2] = {kDrawColour, kDrawDepth};
+    const VkImageUsageFlags usages[2] = {VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT};
+    for (int i = 0; i < 2; ++i) {
+      VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+      ici.imageType = VK_IMAGE_TYPE_2D;
+      ici.format = formats[i];
+      ici.extent = {width, height, 1};
+      ici.mipLevels = 1, ici.arrayLayers = 1;
+      ici.samples = VK_SAMPLE_COUNT_1_BIT;
+      ici.tiling = VK_IMAGE_TILING_OPTIMAL;
+      ici.usage = usages[i];
+      VK_CHECK(vkCreateImage(device, &ici, nullptr, &t.image[i]));
+      VkMemoryRequirements req;
+      vkGetImageMemoryRequirements(device, t.image[i], &req);
+      VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+      ai.allocationSize = req.size;
+      ai.memoryTypeIndex = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+      VK_CHECK(vkAllocateMemory(device, &ai, nullptr, &t.memory[i]));
+      VK_CHECK(vkBindImageMemory(device, t.image[i], t.memory[i], 0));
+      VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+      vci.image = t.image[i];
+      vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
+      vci.format = formats[i];
+      vci.subresourceRange = {i == 0 ? VkImageAspectFlags{VK_IMAGE_ASPECT_COLOR_BIT} : VkImageAspectFlags{VK_IMAGE_ASPECT_DEPTH_BIT},
+                              0, 1, 0, 1};
+      VK_CHECK(vkCreateImageView(device, &vci, nullptr, &t.view[i]));
+    }
+    VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fci.renderPass = draw_pass;
+    fci.attachmentCount = 2;
+    fci.pAttachments = t.view;
+    fci.width = width, fci.height = height, fci.layers = 1;
+    VK_CHECK(vkCreateFramebuffer(device, &fci, nullptr, &t.framebuffer));
+    const VkDeviceSize bytes = VkDeviceSize(width) * height * 4;
+    t.readback = make_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+
+    run_once([&](VkCommandBuffer cmd) {
+      record_passes(cmd, n_step_passes, field_end);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+      std::array<VkClearValue, 2> clear{};
+      for (int c = 0; c < 4; ++c) clear[0].color.float32[c] = background[c];
+      clear[1].depthStencil = {1.0f, 0};
+      VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+      rbi.renderPass = draw_pass;
+      rbi.framebuffer = t.framebuffer;
+      rbi.renderArea = {{0, 0}, {width, height}};
+      rbi.clearValueCount = static_cast<std::uint32_t>(clear.size());
+      rbi.pClearValues = clear.data();
+      vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, draw_pipeline);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gs.layout, 0, 1, &gs.set, 0, nullptr);
+      const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};
+      const VkRect2D scissor{{0, 0}, {width, height}};
+      vkCmdSetViewport(cmd, 0, 1, &viewport);
+      vkCmdSetScissor(cmd, 0, 1, &scissor);
+      const glm::mat4 m(view_proj);
+      vkCmdPushConstants(cmd, gs.layout, VK_SHADER_STAGE_GEOMETRY_BIT, 0, sizeof m, &m);
+      vkCmdDrawIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
+                        sizeof(VkDrawIndirectCommand));
+      vkCmdEndRenderPass(cmd);
+      VkBufferImageCopy region{};
+      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      region.imageExtent = {width, height, 1};
+      vkCmdCopyImageToBuffer(cmd, t.image[0], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+      compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                      VK_ACCESS_HOST_READ_BIT);
+    });
+    collect_timings(n_step_passes, field_end);
+    Image img;
+    img.width = width, img.height = height;
+    img.rgba.resize(bytes);
+    std::memcpy(img.rgba.data(), t.readback.mapped, bytes);
+    return img;
+  }
 
   // ---- command recording ------------------------------------------------------------------------
 
@@ -807,6 +993,10 @@ StepScalars VulkanBackend::step() {
 SurfaceMesh VulkanBackend::extract_surface() { return impl_->extract_surface(); }
 SurfaceMesh VulkanBackend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 bool VulkanBackend::has_geometry_shader_route() const { return impl_->gs_supported; }
+Image VulkanBackend::draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width,
+                                                  std::uint32_t height, const std::array<float, 4>& background) {
+  return impl_->draw_surface_geometry_shader(view_proj, width, height, background);
+}
 
 std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
 

@@ -140,7 +140,8 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::SurfaceClassify:
     case ShaderId::SurfaceGenerate:
     case ShaderId::SurfacePoints:
-    case ShaderId::SurfaceGeometry: break;
+    case ShaderId::SurfaceGeometry:
+    case ShaderId::SurfaceShade: break;
   }
   throw std::logic_error("cpu backend: pass '" + pass.name + "' is not one of the step's passes");
 }

@@ -39,6 +39,7 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::SurfaceGenerate: return "surface_generate";
     case ShaderId::SurfacePoints: return "surface_points";
     case ShaderId::SurfaceGeometry: return "surface_geometry";
+    case ShaderId::SurfaceShade: return "surface_shade";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }

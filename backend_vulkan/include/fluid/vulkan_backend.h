@@ -4,7 +4,11 @@
 #pragma once
 
 #include "fluid/backend.h"
+#include "fluid/image.h"
 
+#include <glm/mat4x4.hpp>
+
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -75,6 +79,11 @@ class VulkanBackend final : public Backend {
   // lacks geometry shaders or transform feedback, and with ShaderSet::Hlsl (has_geometry_shader_route()).
   SurfaceMesh surface_geometry_shader();
   bool has_geometry_shader_route() const;
+  // The same route drawn, as the paper draws it: the geometry stage's triangles rasterised
+  // through view_proj (world to Vulkan clip space, camera.h) with depth test and shaded with a
+  // directional light, over `background` (RGBA in [0, 1]); the picture read back.
+  Image draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width, std::uint32_t height,
+                                     const std::array<float, 4>& background = {0.8f, 0.86f, 0.92f, 1.0f});
 
   // The raw bytes of one of the plan's buffers (for tests of single passes).
   std::vector<std::byte> read_buffer(BufferId id);

@@ -85,8 +85,9 @@ enum class ShaderId : std::uint32_t {
   SurfaceGenerate,
   SurfacePoints,    // the geometry-shader route: its vertex stage (surface_points.vert)
   SurfaceGeometry,  // and its geometry stage (surface_geometry.geom)
+  SurfaceShade,     // and, drawn, its fragment stage (surface_shade.frag)
 };
-inline constexpr std::size_t kShaderIdCount = 25;
+inline constexpr std::size_t kShaderIdCount = 26;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
