@@ -1,5 +1,5 @@
 # The backends a program can pick by name, shared by every app and the tests.
-add_library(fluid_backends STATIC common/backends.cpp common/runner.cpp)
+add_library(fluid_backends STATIC common/backends.cpp common/runner.cpp common/validation.cpp)
 target_include_directories(fluid_backends PUBLIC common)
 target_link_libraries(fluid_backends PUBLIC fluid_core)
 if(FLUID_BUILD_VULKAN)
@@ -12,7 +12,7 @@ if(FLUID_BUILD_D3D11)
 endif()
 fluid_warnings(fluid_backends)
 
-add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp)
+add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp)
 target_link_libraries(fluidsim PRIVATE fluid_backends CLI11::CLI11)
 fluid_warnings(fluidsim)
 

@@ -6,7 +6,7 @@ include(${CMAKE_SOURCE_DIR}/cmake/FluidShaders.cmake)
 set(FLUID_HLSL_SHADERS
     grid_clear.hlsl grid_count.hlsl scan_local.hlsl scan_blocks.hlsl scan_add.hlsl
     grid_scatter.hlsl density.hlsl forces.hlsl timestep.hlsl integrate.hlsl wall_collision.hlsl
-    terrain_collision.hlsl density_terrain.hlsl forces_terrain.hlsl
+    terrain_collision.hlsl density_terrain.hlsl forces_terrain.hlsl forces_inviscid.hlsl forces_terrain_inviscid.hlsl
     surface_clear.hlsl surface_mark.hlsl surface_scan_local.hlsl surface_scan_blocks.hlsl surface_scan_add.hlsl
     surface_compact.hlsl surface_field.hlsl surface_classify.hlsl surface_generate.hlsl
     surface_points.vs.hlsl surface_geometry.gs.hlsl)

@@ -50,8 +50,10 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
               // -grad W_spiky = spiky_scaled (1 - q)^2 r / |r|
               fp += (P.mass * (p_i + pressure[j]) / (2.0 * rho_j)) * (P.spiky_scaled * d * d / len) * r;
             }
+#ifndef FLUID_INVISCID  // the variant for mu = 0 leaves the viscosity term out
             if (P.viscosity > 0.0)
               fv += (P.viscosity * P.mass / rho_j * P.visc_scaled * (1.0 - q)) * (sorted[j].velocity - vi);
+#endif
           }
         }
     if ((P.flags & FLUID_FLAG_WALL_PRESSURE) != 0u && p_i != 0.0) {

@@ -29,13 +29,22 @@ if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
                  test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_hlsl.cpp
-                 test_render.cpp)
-  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_backends Catch2::Catch2)
+                 test_render.cpp test_extremes.cpp)
+  # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
+  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_backends fluid_vulkan_internal
+                        Catch2::Catch2)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
   fluid_warnings(fluid_tests_vulkan)
   catch_discover_tests(fluid_tests_vulkan TEST_PREFIX "vulkan: ")
 endif()
+
+# The measuring machinery of fluidsim accuracy and validate (apps/common/validation.h), CPU runs only.
+add_executable(fluid_tests_validation test_main.cpp test_validation.cpp)
+target_link_libraries(fluid_tests_validation PRIVATE fluid_backends Catch2::Catch2)
+target_compile_definitions(fluid_tests_validation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+fluid_warnings(fluid_tests_validation)
+catch_discover_tests(fluid_tests_validation TEST_PREFIX "validation: ")
 
 # The apps end to end: the default command and the error paths, each checked for its exit code
 # and its message.
@@ -50,8 +59,23 @@ add_test(NAME "app: fluidsim rejects a malformed scene"
          COMMAND ${EXPECT} 1 "invalid scene: .*fluid.spacing" $<TARGET_FILE:fluidsim> run
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_spacing.json --backend cpu)
 add_test(NAME "app: fluidsim stops a blow-up with a message and keeps its outputs"
-         COMMAND ${EXPECT} 4 "blew up at step" $<TARGET_FILE:fluidsim> run
+         COMMAND ${EXPECT} 4 "blew up at step [0-9]+ .*: particle [0-9]+ at \\(.*\\) has speed" $<TARGET_FILE:fluidsim> run
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu --out ${CMAKE_BINARY_DIR}/test-out/blowup)
+add_test(NAME "app: fluidsim warns about a fixed time.dt above the adaptive bound"
+         COMMAND ${EXPECT} 4 "warning: time.dt = 0.01 s is above the adaptive step's bound 5.06e-07 s at t = 0 \\(set by the CFL"
+                 $<TARGET_FILE:fluidsim> run ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu
+                 --out ${CMAKE_BINARY_DIR}/test-out/blowup_warn)
+# (the picture only with gnuplot installed: else the command says it was skipped)
+find_program(GNUPLOT gnuplot)
+if(GNUPLOT)
+  set(stability_files "stability.md, stability.png")
+else()
+  set(stability_files "stability.md \\(no picture\\)")
+endif()
+add_test(NAME "app: fluidsim stability maps a small scene on the CPU"
+         COMMAND ${EXPECT} 0 "blow_up stability: 2 of 4 runs stable \\(2 k x 2 factors\\) on cpu.*${stability_files}"
+                 $<TARGET_FILE:fluidsim> stability ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu
+                 --k-values 100,1e4 --factors 0.5,50 --max-steps 100 --out ${CMAKE_BINARY_DIR}/test-out/stability)
 add_test(NAME "app: fluidsim rejects an unknown backend"
          COMMAND ${EXPECT} 105 "backend" $<TARGET_FILE:fluidsim> run ${CMAKE_SOURCE_DIR}/scenes/dam_break.json
                  --backend d3d12)
@@ -89,6 +113,9 @@ set_tests_properties("app: fluidsim plan leaves the terrain out of the dam break
 add_test(NAME "app: fluidsim plan lists the surface passes of the dam break"
          COMMAND ${EXPECT} 0 "surface_generate .*vertices:rw" $<TARGET_FILE:fluidsim> plan
                  ${CMAKE_SOURCE_DIR}/scenes/dam_break.json)
+add_test(NAME "app: fluidsim plan gives a liquid without viscosity the forces without the term"
+         COMMAND ${EXPECT} 0 "forces +shader forces_inviscid" $<TARGET_FILE:fluidsim> plan
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json)
 add_test(NAME "app: fluidsim plan leaves the surface out of a scene without surface output"
          COMMAND ${EXPECT} 0 "no surface passes" $<TARGET_FILE:fluidsim> plan ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json)
 set_tests_properties("app: fluidsim plan leaves the surface out of a scene without surface output" PROPERTIES

@@ -3,6 +3,7 @@
 #include "fluid/collision.h"
 #include "fluid/compare.h"
 #include "fluid/outputs.h"
+#include "runner.h"
 #include "test_util.h"
 #include "vk_util.h"
 
@@ -10,6 +11,8 @@
 #include <glm/trigonometric.hpp>
 
 #include <cmath>
+#include <optional>
+#include <string>
 
 using namespace fluid;
 using namespace fluid::test;
@@ -129,13 +132,24 @@ TEST_CASE("no particle ends below extreme terrain on the CPU reference", "[colli
       double t = 0.0;
       std::uint64_t worst = 0;
       int steps = 0;
+      double max_ratio = 0.0;
+      std::optional<std::string> blew_up;  // the runner's blow-up check (runner.h), at every step
       while (t < e.duration && steps < 5000) {
         t += cpu.step().dt;
         ++steps;
-        worst = std::max(worst, below(plan.terrain, cpu.snapshot().particles, 0.0));
+        const Snapshot snap = cpu.snapshot();
+        worst = std::max(worst, below(plan.terrain, snap.particles, 0.0));
+        if (!blew_up) blew_up = find_blow_up(snap, e.scene);
+        for (double rho : snap.density) max_ratio = std::max(max_ratio, rho / e.scene.fluid.rest_density);
       }
+      INFO("max density ratio " << max_ratio);
       INFO(e.name << ": " << steps << " steps to t = " << t);
       CHECK(worst == 0);
+      // Spikes, cliffs and pits at any speed here stay sane: finite, below the speed limit, the
+      // density within [min_density_ratio, kMaxDensityRatio] rho_0 (measured peaks: 1.3 to 1.6, the
+      // 30 m/s drop onto spikes 3.35).
+      INFO(blew_up.value_or(""));
+      CHECK_FALSE(blew_up.has_value());
       // And the liquid did reach the terrain.
       const StatsRow row = compute_stats(cpu.snapshot(), e.scene.particle_mass(), 0, t, 0, &plan.terrain);
       CHECK(row.min_clearance < 0.02);

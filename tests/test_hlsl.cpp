@@ -143,9 +143,16 @@ TEST_CASE("the HLSL modules declare what the plan binds, with the plan's group s
   with_surface.surface = true;
   const Plan terrain = build_plan(rough_ground_scene(), 64, with_surface);
   const Plan plain = build_plan(small_dam_break(), 64, with_surface);
+  // And both without viscosity, for the forces variants without the term.
+  Scene inviscid_terrain = rough_ground_scene(), inviscid_plain = small_dam_break();
+  inviscid_terrain.fluid.viscosity = inviscid_plain.fluid.viscosity = 0.0;
   std::vector<PassDesc> passes = terrain.passes;
   passes.insert(passes.end(), terrain.surface_passes.begin(), terrain.surface_passes.end());
   passes.insert(passes.end(), plain.passes.begin(), plain.passes.end());
+  for (const Scene& sc : {inviscid_terrain, inviscid_plain}) {
+    const Plan p = build_plan(sc, 64);
+    passes.insert(passes.end(), p.passes.begin(), p.passes.end());
+  }
   std::set<ShaderId> seen;
   for (const PassDesc& pass : passes) {
     INFO("pass " << pass.name << " (" << shader_stem(pass.shader) << ")");

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 using namespace fluid;
@@ -117,7 +118,60 @@ TEST_CASE("a run that blows up stops with the step, and keeps what it wrote", "[
   const std::string dir = (std::filesystem::temp_directory_path() / "fluid_runner_blowup").string();
   RunConfig config;
   config.out_dir = dir;
-  REQUIRE_THROWS_WITH(run_simulation(cpu, config), Catch::Contains("blew up at step") && Catch::Contains("limit"));
+  // The step, the particle (id and position) and the quantity against its bound.
+  REQUIRE_THROWS_MATCHES(run_simulation(cpu, config), std::runtime_error,
+                         Catch::Matchers::Predicate<std::runtime_error>(
+                             [](const std::runtime_error& e) {
+                               const std::string m = e.what();
+                               return std::regex_search(
+                                   m, std::regex("blew up at step [0-9]+ \\(t = [0-9.]+ s\\): particle [0-9]+ at "
+                                                 "\\([-0-9.e+]+, [-0-9.e+]+, [-0-9.e+]+\\) has speed [0-9.e+]+ m/s, "
+                                                 "over the scene's limit [0-9.e+]+ m/s"));
+                             },
+                             "names the step, the particle and its speed over the limit"));
   CHECK(csv_rows(dir + "/stats.csv") >= 2);  // t = 0 and the failing step
   CHECK_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  for (const auto& e : std::filesystem::directory_iterator(dir)) CHECK(e.path().extension() != ".tmp");
+}
+
+TEST_CASE("the blow-up check names the particle and the quantity", "[runner]") {
+  const Scene scene = unit_box_scene();
+  const auto particles = seed_particles(scene);
+  CpuBackend cpu(build_plan(scene, static_cast<std::uint32_t>(particles.size())));
+  cpu.set_state(initial_state(particles));
+  cpu.run_passes(0, cpu.plan().pass_index("density") + 1);
+  State st = cpu.get_state();
+  Snapshot snap{st.sorted, st.density, st.pressure, st.step};
+  snap.particles.resize(st.step.n_active), snap.density.resize(st.step.n_active);
+  REQUIRE_FALSE(find_blow_up(snap, scene).has_value());  // the seeded block is sane
+
+  Snapshot s = snap;
+  s.particles[3].velocity.y = std::nan("");
+  auto what = find_blow_up(s, scene);
+  REQUIRE(what);
+  CHECK_THAT(*what, Catch::StartsWith("particle " + std::to_string(s.particles[3].id) + " at (") &&
+                        Catch::Contains("non-finite velocity"));
+
+  s = snap;
+  s.particles[5].velocity = {0.0, 2.0 * speed_limit(scene), 0.0};
+  what = find_blow_up(s, scene);
+  REQUIRE(what);
+  CHECK_THAT(*what, Catch::Contains("particle " + std::to_string(s.particles[5].id)) && Catch::Contains("has speed") &&
+                        Catch::Contains("over the scene's limit"));
+
+  s = snap;
+  s.density[7] = 4.9 * scene.fluid.rest_density;  // inside the range
+  CHECK_FALSE(find_blow_up(s, scene).has_value());
+  s.density[7] = 5.5 * scene.fluid.rest_density;  // compressed past kMaxDensityRatio
+  what = find_blow_up(s, scene);
+  REQUIRE(what);
+  CHECK_THAT(*what, Catch::Contains("particle " + std::to_string(s.particles[7].id)) &&
+                        Catch::Contains("density ratio rho/rho0 = 5.5") && Catch::Contains(", 5]"));
+  s.density[7] = 0.0;  // below half of a lone particle's own share
+  what = find_blow_up(s, scene);
+  REQUIRE(what);
+  CHECK_THAT(*what, Catch::Contains("density ratio rho/rho0 = 0,"));
+  // A lone particle's own share is inside the range: a splash is not a blow-up.
+  s.density[7] = 2.0 * min_density_ratio(scene) * scene.fluid.rest_density;
+  CHECK_FALSE(find_blow_up(s, scene).has_value());
 }

@@ -14,15 +14,15 @@ using namespace fluid;
 using namespace fluid::test;
 
 
-TEST_CASE("every pass on Vulkan matches the CPU reference on a mid-run state", "[vulkan][passes]") {
-  const Scene scene = small_dam_break();
-  // 300 steps of real physics (gravity, pressure, viscosity, wall collisions): a collapsing
-  // column with a surge along the floor.
-  State input = cpu_state_after(scene, 300);
+namespace {
+
+// Every pass of the step once on the CPU and on Vulkan from the same state, `steps` CPU steps
+// into the scene (each pass fed the reference's output of the one before).
+void compare_every_pass(const Scene& scene, int steps) {
+  State input = cpu_state_after(scene, steps);
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
   CpuBackend cpu(plan);
   auto vk = validated_vulkan(plan);
-
   for (std::size_t i = 0; i < plan.passes.size(); ++i) {
     const PassDesc& pass = plan.passes[i];
     cpu.set_state(input);
@@ -31,9 +31,27 @@ TEST_CASE("every pass on Vulkan matches the CPU reference on a mid-run state", "
     vk->run_passes(i, i + 1);
     const State ref = cpu.get_state();
     check_pass(scene, plan, pass, input, ref, vk->get_state());
-    input = ref;  // the next pass's input is the reference's state after this one
+    input = ref;
   }
   require_no_validation_messages(*vk);
+}
+
+}  // namespace
+
+TEST_CASE("every pass on Vulkan matches the CPU reference on a mid-run state", "[vulkan][passes]") {
+  // 300 steps of real physics (gravity, pressure, viscosity, wall collisions): a collapsing
+  // column with a surge along the floor.
+  compare_every_pass(small_dam_break(), 300);
+}
+
+TEST_CASE("without viscosity the plan leaves the term out, and Vulkan still matches the CPU", "[vulkan][passes]") {
+  Scene scene = small_dam_break();
+  const auto n = static_cast<std::uint32_t>(seed_particles(scene).size());
+  CHECK(build_plan(scene, n).passes[build_plan(scene, n).pass_index("forces")].shader == ShaderId::Forces);
+  scene.fluid.viscosity = 0.0;
+  const Plan plan = build_plan(scene, n);
+  CHECK(plan.passes[plan.pass_index("forces")].shader == ShaderId::ForcesInviscid);
+  compare_every_pass(scene, 300);
 }
 
 namespace {

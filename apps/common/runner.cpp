@@ -3,10 +3,13 @@
 #include "fluid/emitters.h"
 #include "fluid/surface.h"
 
+#include <glm/geometric.hpp>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -36,7 +39,57 @@ void clear_outputs(const fs::path& dir) {
                            " s): " + what + ". Lower fluid.stiffness or time.dt / time.cfl, or raise fluid.viscosity");
 }
 
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string where(const Particle& p) {
+  return "particle " + std::to_string(p.id) + " at (" + num(p.position.x) + ", " + num(p.position.y) + ", " +
+         num(p.position.z) + ")";
+}
+
+bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
 }  // namespace
+
+std::optional<std::string> find_blow_up(const Snapshot& snap, const Scene& scene) {
+  const std::size_t n = snap.particles.size();
+  // A non-finite position or velocity first: everything else follows from it.
+  std::size_t bad = 0, first = n;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!finite(snap.particles[i].position) || !finite(snap.particles[i].velocity)) bad += 1, first = std::min(first, i);
+  if (bad > 0) {
+    const Particle& p = snap.particles[first];
+    const bool pos = !finite(p.position);
+    const glm::dvec3 v = pos ? p.position : p.velocity;
+    return where(p) + " has a non-finite " + (pos ? "position" : "velocity") + " (" + num(v.x) + ", " + num(v.y) +
+           ", " + num(v.z) + ")" + (bad > 1 ? " (" + std::to_string(bad) + " particles are non-finite)" : "");
+  }
+  const double limit = speed_limit(scene);
+  std::size_t fastest = n;
+  double top = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = glm::length(snap.particles[i].velocity);
+    if (v > top) top = v, fastest = i;
+  }
+  if (top > limit)
+    return where(snap.particles[fastest]) + " has speed " + num(top) + " m/s, over the scene's limit " + num(limit) +
+           " m/s";
+  const double rho0 = scene.fluid.rest_density, lo = min_density_ratio(scene), hi = kMaxDensityRatio;
+  std::size_t worst = n;
+  double worst_excess = 0.0;
+  for (std::size_t i = 0; i < std::min(n, snap.density.size()); ++i) {
+    const double r = snap.density[i] / rho0;
+    const double excess = !std::isfinite(r) ? std::numeric_limits<double>::infinity() : r > hi ? r / hi : r < lo ? lo / r : 0.0;
+    if (excess > worst_excess) worst_excess = excess, worst = i;
+  }
+  if (worst < n)
+    return where(snap.particles[worst]) + " has density ratio rho/rho0 = " + num(snap.density[worst] / rho0) +
+           ", outside [" + num(lo) + ", " + num(hi) + "]";
+  return std::nullopt;
+}
 
 RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   const Plan& plan = backend.plan();
@@ -83,8 +136,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     }
     if (config.frame) config.frame(output_index, snap, config.frame_surface ? &*mesh : nullptr);
     ++output_index;
-    if (row.nan_count > 0)
-      blow_up(step, t, std::to_string(row.nan_count) + " particles have a non-finite position or velocity");
+    if (const auto what = find_blow_up(snap, scene)) blow_up(step, t, *what);
   };
 
   // Emitters release their particles into the unused capacity, the same ones on every backend.
@@ -124,10 +176,18 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     ++step;
     if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||
         s.max_speed > max_speed) {
-      output(backend.snapshot(), step, t, s.dt);  // throws when a particle is non-finite
-      blow_up(step, t, "the step's maximum speed is " + std::to_string(s.max_speed) + " m/s (the scene's limit is " +
-                           std::to_string(max_speed) + " m/s), maximum acceleration " + std::to_string(s.max_accel) +
-                           " m/s^2, dt " + std::to_string(s.dt) + " s");
+      const Snapshot snap = backend.snapshot();
+      output(snap, step, t, s.dt);  // throws naming the particle when one is out of bounds
+      // The maxima tripped but no particle is (e.g. a non-finite acceleration or dt): name the
+      // fastest one with the step's figures.
+      std::size_t fastest = 0;
+      for (std::size_t i = 1; i < snap.particles.size(); ++i)
+        if (glm::length(snap.particles[i].velocity) > glm::length(snap.particles[fastest].velocity)) fastest = i;
+      blow_up(step, t, "the step's maximum speed is " + num(s.max_speed) + " m/s (the scene's limit " + num(max_speed) +
+                           " m/s), maximum acceleration " + num(s.max_accel) + " m/s^2, dt " + num(s.dt) + " s" +
+                           (snap.particles.empty() ? std::string()
+                                                   : "; the fastest, " + where(snap.particles[fastest]) + ", has speed " +
+                                                         num(glm::length(snap.particles[fastest].velocity)) + " m/s"));
     }
     dt = fixed_dt ? *fixed_dt : s.dt;
     t = fixed_dt ? static_cast<double>(step) * *fixed_dt : t + dt;

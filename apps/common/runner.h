@@ -24,9 +24,17 @@ struct RunConfig {
   bool frame_surface = false;
 };
 
+// The blow-up check of a snapshot (run at every output and whenever a step's maxima trip): the
+// first particle with a non-finite position or velocity, else the fastest if over
+// speed_limit(scene), else the one whose density ratio rho / rho_0 is furthest outside
+// [min_density_ratio(scene), kMaxDensityRatio] (plan.h); what is wrong with it, naming its id,
+// position and the quantity. Nothing when the snapshot is sane.
+std::optional<std::string> find_blow_up(const Snapshot& snapshot, const Scene& scene);
+
 // Runs the backend (already holding its initial state) and writes stats.csv, the PLY snapshots
 // (when the scene asks for them) and summary.json into out_dir. Throws std::runtime_error when the
-// state blows up (non-finite or non-positive dt); the outputs written so far stay.
+// state blows up (find_blow_up, or a non-finite or non-positive dt): "the simulation blew up at step N (t = T s):
+// particle I at (x, y, z) has ..."; the outputs written so far stay, the failing state the last.
 RunSummary run_simulation(Backend& backend, const RunConfig& config);
 
 }  // namespace fluid

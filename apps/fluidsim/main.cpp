@@ -1,8 +1,10 @@
 // fluidsim - the command-line simulator.
 //   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR] [--render]
+//   fluidsim stability SCENE [--backend B] [--k-values ...] [--factors ...] [--time T] [--out DIR]
 #include "backends.h"
 #include "fluid/plan.h"
 #include "fluid/scene.h"
+#include "validation.h"
 #if FLUID_HAVE_VULKAN
 #include "fluid/vulkan_backend.h"
 #endif
@@ -11,12 +13,20 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <vector>
 
 namespace fluid {
 int plan_command(const std::string& scene_path);
 int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
                 bool warp);
+int stability_command(const std::string& scene_path, const std::string& backend, std::vector<double> ks,
+                      std::vector<double> factors, std::optional<double> time, std::uint64_t max_steps,
+                      const std::string& out_dir, bool validation, int device);
+int accuracy_command(const std::string& scene_path, const AccuracyOptions& options, const std::string& out_dir);
+int validate_command(const std::string& scene_path, const std::string& kind, const ValidationOptions& options,
+                     const std::string& out_dir);
 }
 
 int main(int argc, char** argv) {
@@ -55,7 +65,78 @@ int main(int argc, char** argv) {
   auto* plan = app.add_subcommand("plan", "print the passes, shader variants and buffers a scene needs");
   plan->add_option("scene", plan_scene, "scene file (JSON)")->required();
 
+  std::string stab_scene, stab_out, stab_backend = backend;
+  std::vector<double> stab_ks, stab_factors;
+  std::optional<double> stab_time;
+  std::uint64_t stab_max_steps = 2000;
+  auto* stab = app.add_subcommand("stability", "map stability over stiffness k x step factor: CSV, Markdown, PNG");
+  stab->add_option("scene", stab_scene, "scene file (JSON)")->required();
+  stab->add_option("--backend", stab_backend, "cpu, vulkan, vulkan-hlsl or d3d11 (those built in)")
+      ->check(CLI::IsMember(fluid::backend_names()));
+  stab->add_option("--k-values", stab_ks, "stiffness values, comma-separated (default 1,10,...,1e7)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  stab->add_option("--factors", stab_factors,
+                   "step factors f, dt = f x the adaptive bound at t = 0 (default 0.1,0.25,0.5,1,1.5,2)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  stab->add_option("--time", stab_time, "simulated seconds per run (default: min(time.duration, 0.1))")
+      ->check(CLI::PositiveNumber);
+  stab->add_option("--max-steps", stab_max_steps, "at most this many steps per run (default 2000)")
+      ->check(CLI::PositiveNumber);
+  stab->add_option("--out", stab_out, "output folder (default: out/<scene name>_stability)");
+  stab->add_flag("--validation", validation, "Vulkan: enable the Khronos validation layer");
+  stab->add_option("--device", device, "Vulkan: physical device index (default: the best)");
+
+  // Error against run time: a sweep against a finer CPU reference (validation.h, README "Error against run time").
+  std::string acc_scene, acc_out;
+  fluid::AccuracyOptions acc;
+  auto* accuracy = app.add_subcommand("accuracy", "error against wall and GPU time over a sweep, against a finer CPU "
+                                                  "reference: accuracy.csv, accuracy.md, accuracy.png");
+  accuracy->add_option("scene", acc_scene, "scene file (JSON)")->required();
+  accuracy->add_option("--backends", acc.backends, "backends to sweep (comma-separated; default cpu)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(fluid::backend_names()));
+  accuracy->add_option("--spacings", acc.spacings, "particle spacings, m (default: the scene's)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  accuracy->add_option("--dt-factors", acc.dt_factors, "fixed steps as multiples of the step bound (default 0.4,0.2)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  accuracy->add_option("--cell-ratios", acc.cell_ratios, "surface cell / spacing (default: the scene's)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.25, 4.0));
+  accuracy->add_option("--time", acc.time, "simulated seconds of every run (default 0.2)")->check(CLI::PositiveNumber);
+  accuracy->add_option("--ref-spacing", acc.ref_spacing, "the reference's spacing (default: the smallest / 2)")
+      ->check(CLI::PositiveNumber);
+  accuracy->add_option("--ref-dt-factor", acc.ref_dt_factor, "the reference's dt factor (default: the smallest / 2)")
+      ->check(CLI::PositiveNumber);
+  accuracy->add_option("--ref-cell-ratio", acc.ref_cell_ratio, "the reference's cell ratio (default: the smallest)")
+      ->check(CLI::Range(0.25, 4.0));
+  accuracy->add_option("--out", acc_out, "output folder (default: out/<scene name>_accuracy)");
+  accuracy->add_flag("--validation", acc.backend_options.validation, "Vulkan: enable the Khronos validation layer");
+
+  // Physical validation scenes (scenes/validation/): a report against the analytic solution.
+  std::string val_scene, val_out, val_kind;
+  fluid::ValidationOptions val;
+  auto* validate = app.add_subcommand("validate", "run a validation scene and write validation.md, .csv and .png");
+  validate->add_option("scene", val_scene, "scene file (JSON), e.g. scenes/validation/hydrostatic.json")->required();
+  validate->add_option("--kind", val_kind, "hydrostatic, dam_break or still_tank (default: from the scene's name)");
+  validate->add_option("--backend", val.backend, "backend (default cpu)")->check(CLI::IsMember(fluid::backend_names()));
+  validate->add_option("--time", val.time, "simulated seconds (default: the scene's time.duration)")
+      ->check(CLI::PositiveNumber);
+  validate->add_option("--out", val_out, "output folder (default: out/<scene name>_validation)");
+  validate->add_flag("--validation", val.backend_options.validation, "Vulkan: enable the Khronos validation layer");
+
   CLI11_PARSE(app, argc, argv);
+  if (*accuracy) {
+    acc.verbose = true;
+    return fluid::accuracy_command(acc_scene, acc, acc_out);
+  }
+  if (*validate) return fluid::validate_command(val_scene, val_kind, val, val_out);
+  if (*stab)
+    return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps, stab_out,
+                                    validation, device);
   if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp);
   if (*plan) return fluid::plan_command(plan_scene);
   return 2;

@@ -1,5 +1,6 @@
 // The `run` command: scene -> backend -> outputs, with a progress bar and a one-line summary.
 #include "backends.h"
+#include "exit_codes.h"
 #include "fluid/plan.h"
 #include "fluid/scene.h"
 #include "runner.h"
@@ -47,9 +48,20 @@ void progress_bar(std::uint64_t step, double t, double end) {
 
 }  // namespace
 
+// A fixed step above the adaptive bound at t = 0 is accepted, with one line on stderr.
+void warn_fixed_dt(const Scene& scene) {
+  if (!scene.time.dt) return;
+  const DtBound b = dt_bounds(scene);
+  if (*scene.time.dt > b.dt())
+    std::fprintf(stderr,
+                 "fluidsim: warning: time.dt = %.4g s is above the adaptive step's bound %.4g s at t = 0 (set by the %s "
+                 "term); the run may blow up\n",
+                 *scene.time.dt, b.dt(), b.term());
+}
+
 // `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
 int plan_command(const std::string& scene_path) {
-  try {
+  return with_exit_codes([&] {
     const Scene scene = load_scene(scene_path);
     const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()));
     std::printf("scene %s: %u particle slots (%zu seeded), grid %ux%ux%u cells of %.4g m, h = %.4g m\n",
@@ -92,20 +104,15 @@ int plan_command(const std::string& scene_path) {
     std::printf("total device memory: %llu B (%.2f MiB)\n", static_cast<unsigned long long>(plan.device_bytes()),
                 static_cast<double>(plan.device_bytes()) / (1024.0 * 1024.0));
     return 0;
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "fluidsim: invalid scene: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fluidsim: %s\n", e.what());
-    return 4;
-  }
+  });
 }
 
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
                 bool warp) {
-  try {
+  return with_exit_codes([&] {
     const Scene scene = load_scene(scene_path);
+    warn_fixed_dt(scene);
     PlanOptions po;
     po.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
     const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()),
@@ -157,26 +164,7 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
                   renderer->device_name().c_str(), render_ms / static_cast<double>(frames));
 #endif
     return 0;
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "fluidsim: invalid scene: %s\n", e.what());
-    return 1;
-#if FLUID_HAVE_D3D11
-  } catch (const NoD3D11DeviceError& e) {
-    std::fprintf(stderr, "\nfluidsim: %s\n", e.what());
-    return 3;
-#endif
-#if FLUID_HAVE_VULKAN
-  } catch (const NoVulkanDeviceError& e) {
-    std::fprintf(stderr, "\nfluidsim: %s\n", e.what());
-    return 3;
-  } catch (const DeviceCapacityError& e) {
-    std::fprintf(stderr, "\nfluidsim: %s\n", e.what());
-    return 3;
-#endif
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "\nfluidsim: %s\n", e.what());
-    return 4;
-  }
+  }, true);
 }
 
 }  // namespace fluid

@@ -123,7 +123,9 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::Density:
     case ShaderId::DensityTerrain: return density();
     case ShaderId::Forces:
-    case ShaderId::ForcesTerrain: return forces();
+    case ShaderId::ForcesTerrain:
+    case ShaderId::ForcesInviscid:
+    case ShaderId::ForcesTerrainInviscid: return forces();
     case ShaderId::Timestep: return timestep();
     case ShaderId::Integrate: return integrate();
     case ShaderId::WallCollision: return wall_collision();

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -40,6 +41,8 @@ const char* shader_stem(ShaderId id) {
     case ShaderId::SurfacePoints: return "surface_points";
     case ShaderId::SurfaceGeometry: return "surface_geometry";
     case ShaderId::SurfaceShade: return "surface_shade";
+    case ShaderId::ForcesInviscid: return "forces_inviscid";
+    case ShaderId::ForcesTerrainInviscid: return "forces_terrain_inviscid";
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }
@@ -71,6 +74,30 @@ double Scene::wall_scale() const {
 double speed_limit(const Scene& scene) {
   const double diagonal = glm::length(scene.domain.max - scene.domain.min);
   return 10.0 * (std::sqrt(scene.fluid.stiffness) + std::sqrt(2.0 * glm::length(scene.gravity) * diagonal));
+}
+
+double DtBound::dt() const { return std::min({cfl, viscous, max}); }
+
+const char* DtBound::term() const {
+  if (cfl <= viscous && cfl <= max) return "CFL (cfl h / c_s)";
+  if (viscous <= max) return "viscous (kViscLambda h^2 rho_0 / mu)";
+  return "kDtMax";
+}
+
+DtBound dt_bounds(const Scene& scene) {
+  const double h = scene.h();
+  DtBound b;
+  b.cfl = scene.time.cfl * h / std::sqrt(scene.fluid.stiffness);
+  b.viscous = scene.fluid.viscosity > 0.0 ? kViscLambda * h * h * scene.fluid.rest_density / scene.fluid.viscosity
+                                          : std::numeric_limits<double>::infinity();
+  b.max = kDtMax;
+  return b;
+}
+
+double dt_bound(const Scene& scene) { return dt_bounds(scene).dt(); }
+
+double min_density_ratio(const Scene& scene) {
+  return kMinDensityRatio * scene.particle_mass() * kernels::poly6(0.0, scene.h()) / scene.fluid.rest_density;
 }
 
 Grid make_grid(const Scene& scene) {
@@ -394,6 +421,15 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       p.bindings.push_back(r(FLUID_SLOT_HEIGHTS, B::Heights));
       p.bindings.push_back(r(FLUID_SLOT_NORMALS, B::Normals));
       p.method += "; the ground's share of the density from the height map";
+    }
+  }
+  // A liquid without viscosity gets the forces variant without the term.
+  if (scene.fluid.viscosity == 0.0) {
+    for (PassDesc& p : plan.passes) {
+      if (p.shader == ShaderId::Forces) p.shader = ShaderId::ForcesInviscid;
+      else if (p.shader == ShaderId::ForcesTerrain) p.shader = ShaderId::ForcesTerrainInviscid;
+      else continue;
+      p.method += "; no viscosity term (mu = 0)";
     }
   }
   if (has_terrain)

@@ -86,8 +86,10 @@ enum class ShaderId : std::uint32_t {
   SurfacePoints,    // the geometry-shader route: its vertex stage (surface_points.vert)
   SurfaceGeometry,  // and its geometry stage (surface_geometry.geom)
   SurfaceShade,     // and, drawn, its fragment stage (surface_shade.frag)
+  ForcesInviscid,   // forces without the viscosity term (mu = 0), without and with a terrain
+  ForcesTerrainInviscid,
 };
-inline constexpr std::size_t kShaderIdCount = 26;
+inline constexpr std::size_t kShaderIdCount = 28;
 
 // The file stem of a shader (shaders_glsl/<stem>.comp); also its name in the embedded table.
 const char* shader_stem(ShaderId id);
@@ -174,6 +176,28 @@ struct Plan {
 // the speed of sound and L the domain's diagonal (free fall across the whole box). A run whose
 // particles exceed it has blown up.
 double speed_limit(const Scene& scene);
+
+// The adaptive step's bound at t = 0 (liquid at rest, |v| = 0): the smallest of the CFL bound
+// cfl h / c_s, the viscous bound kViscLambda h^2 rho_0 / mu (infinite for mu = 0) and kDtMax.
+// The force bound needs the accelerations and is left out. A fixed time.dt above it is likely
+// to blow up (fluidsim warns); `fluidsim stability` runs multiples of it.
+struct DtBound {
+  double cfl = 0.0, viscous = 0.0, max = kDtMax;  // s
+  double dt() const;
+  const char* term() const;  // "CFL (cfl h / c_s)", "viscous (...)" or "kDtMax": the smallest
+};
+DtBound dt_bounds(const Scene& scene);
+double dt_bound(const Scene& scene);  // dt_bounds(scene).dt()
+
+// Densities a sane run keeps: rho / rho_0 in [kMinDensityRatio x the density of a particle
+// alone (m W_poly6(0) / rho_0), kMaxDensityRatio] (the runner's blow-up check). No density can be
+// below a particle's own share, so the lower end catches broken densities; the upper end catches
+// a collapsed liquid (particles clumped at 0.58 of their spacing; 64 coincident particles: 12).
+// Not 2: a 30 m/s drop onto spikes at k = 1000 (Mach 0.95) peaks at 3.35 rho_0 on impact and is
+// otherwise sane (no penetration, speeds far below the limit; test_collision.cpp).
+inline constexpr double kMaxDensityRatio = 5.0;
+inline constexpr double kMinDensityRatio = 0.5;
+double min_density_ratio(const Scene& scene);  // kMinDensityRatio m W_poly6(0) / rho_0
 
 Grid make_grid(const Scene& scene);
 // Particles on the lattice of each block, ids in order.

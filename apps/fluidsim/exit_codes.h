@@ -1,0 +1,51 @@
+// exit_codes.h - fluidsim's exit codes (README): every command's body runs through
+// with_exit_codes, which prints what went wrong and maps it to 1 (invalid scene), 3 (no usable
+// device, or a scene too large for it) or 4 (anything else).
+#pragma once
+
+#include "fluid/scene.h"
+#if FLUID_HAVE_VULKAN
+#include "fluid/vulkan_backend.h"
+#endif
+#if FLUID_HAVE_D3D11
+#include "fluid/d3d11_backend.h"
+#endif
+
+#include <cstdio>
+#include <exception>
+
+namespace fluid {
+
+inline constexpr int kExitInvalidScene = 1;
+inline constexpr int kExitNoDevice = 3;
+inline constexpr int kExitFailure = 4;
+
+// `newline`: start the message on a line of its own (after a progress bar).
+template <class Body>
+int with_exit_codes(Body&& body, bool newline = false) {
+  const char* nl = newline ? "\n" : "";
+  try {
+    return body();
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "%sfluidsim: invalid scene: %s\n", nl, e.what());
+    return kExitInvalidScene;
+#if FLUID_HAVE_D3D11
+  } catch (const NoD3D11DeviceError& e) {
+    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
+    return kExitNoDevice;
+#endif
+#if FLUID_HAVE_VULKAN
+  } catch (const NoVulkanDeviceError& e) {
+    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
+    return kExitNoDevice;
+  } catch (const DeviceCapacityError& e) {
+    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
+    return kExitNoDevice;
+#endif
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace fluid
