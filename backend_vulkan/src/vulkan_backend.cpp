@@ -500,7 +500,10 @@ struct VulkanBackend::Impl {
     att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     att[0].finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
     att[1] = att[0];
-    att[1].format = kDrawDepth;
+    VkFormatProperties fp{};
+    vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_D32_SFLOAT, &fp);
+    if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT)) draw_depth = VK_FORMAT_D16_UNORM;
+    att[1].format = draw_depth;
     att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
     att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
     const VkAttachmentReference colour_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
@@ -642,7 +645,8 @@ struct VulkanBackend::Impl {
 
 
   static constexpr VkFormat kDrawColour = VK_FORMAT_R8G8B8A8_UNORM;
-  static constexpr VkFormat kDrawDepth = VK_FORMAT_D32_SFLOAT;
+  // D32_SFLOAT where the device draws depth in it, else D16_UNORM (which every device must).
+  VkFormat draw_depth = VK_FORMAT_D32_SFLOAT;
 
   struct Target {  // the images of one drawn picture, released by the destructor
     Impl& impl;
@@ -680,7 +684,7 @@ struct VulkanBackend::Impl {
     while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
     ++field_end;
     Target t{*this};
-    const VkFormat formats[2] = {kDrawColour, kDrawDepth};
+    const VkFormat formats[2] = {kDrawColour, draw_depth};
     const VkImageUsageFlags usages[2] = {VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                          VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT};
     for (int i = 0; i < 2; ++i) {
