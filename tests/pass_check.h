@@ -8,6 +8,7 @@
 #include "fluid/terrain.h"
 #include "test_util.h"
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -160,6 +161,23 @@ inline void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pas
       CHECK(d.max_abs == 0.0);
     }
   }
+}
+
+// What the whole-run comparisons hold two backends' particles against each other by.
+struct ParticleSummary {
+  double kinetic = 0.0;
+  glm::dvec3 com{0.0}, lo{1e30}, hi{-1e30};
+};
+
+inline ParticleSummary summarise_particles(const std::vector<Particle>& ps, double mass) {
+  ParticleSummary s;
+  for (const auto& p : ps) {
+    s.kinetic += 0.5 * mass * glm::dot(p.velocity, p.velocity);
+    s.com += p.position / static_cast<double>(ps.size());
+    s.lo = glm::min(s.lo, p.position);
+    s.hi = glm::max(s.hi, p.position);
+  }
+  return s;
 }
 
 }  // namespace fluid::test

@@ -10,6 +10,7 @@
 #include "fluid/terrain.h"
 #include "mesh_util.h"
 #include "pass_check.h"
+#include "surface_check.h"
 #include "test_util.h"
 
 #include <glm/geometric.hpp>
@@ -82,25 +83,6 @@ TEST_CASE("every pass on D3D11 matches the CPU reference over rough terrain", "[
 
 // ---- a run --------------------------------------------------------------------------------------
 
-namespace {
-
-struct Summary {
-  double kinetic = 0.0;
-  glm::dvec3 com{0.0}, lo{1e30}, hi{-1e30};
-};
-
-Summary summarise(const std::vector<Particle>& ps, double mass) {
-  Summary s;
-  for (const auto& p : ps) {
-    s.kinetic += 0.5 * mass * glm::dot(p.velocity, p.velocity);
-    s.com += p.position / static_cast<double>(ps.size());
-    s.lo = glm::min(s.lo, p.position);
-    s.hi = glm::max(s.hi, p.position);
-  }
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("a 500-step dam break agrees between D3D11 and the CPU reference", "[d3d11][run]") {
   const Scene scene = small_dam_break();
@@ -115,8 +97,8 @@ TEST_CASE("a 500-step dam break agrees between D3D11 and the CPU reference", "[d
     const StepScalars s = dx->step();
     REQUIRE(s.dt == Approx(*scene.time.dt).epsilon(1e-6));
     if (step % 100 != 0) continue;
-    const Summary a = summarise(cpu.snapshot().particles, scene.particle_mass());
-    const Summary b = summarise(dx->snapshot().particles, scene.particle_mass());
+    const ParticleSummary a = summarise_particles(cpu.snapshot().particles, scene.particle_mass());
+    const ParticleSummary b = summarise_particles(dx->snapshot().particles, scene.particle_mass());
     INFO("step " << step << ": kinetic energy " << a.kinetic << " (cpu) vs " << b.kinetic << " (d3d11); "
                  << "centre of mass distance " << glm::length(a.com - b.com) << " m");
     // test_vulkan.cpp's bounds: kinetic energy within 1%, the centre of mass within 1e-4 m, the
@@ -153,89 +135,12 @@ TEST_CASE("D3D11 emits particles into its capacity and refuses more", "[d3d11][r
 
 namespace {
 
-// test_surface_gpu.cpp's tolerances (the reasons are given there).
-constexpr double kFieldTol = 2e-5;
-constexpr double kPositionTolCells = 1e-3;
-constexpr double kNormalTol = 1e-3;
-
-std::array<std::uint32_t, 3> edge_triangle(const SurfaceMesh& m, const glm::uvec3& t) {
-  std::array<std::uint32_t, 3> e{m.edges[t.x], m.edges[t.y], m.edges[t.z]};
-  while (e[0] > e[1] || e[0] > e[2]) std::rotate(e.begin(), e.begin() + 1, e.end());
-  return e;
-}
-
-Plan surface_plan(const Scene& scene, std::uint32_t n) {
-  PlanOptions o;
-  o.surface = true;
-  return build_plan(scene, n, o);
-}
-
-std::size_t corner_slot_index(const Plan& plan, const std::vector<std::uint32_t>& slot, std::size_t i, std::size_t j,
-                              std::size_t k, bool* marked) {
-  const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
-  *marked = slot[b] != FLUID_NO_SLOT;
-  const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
-  return *marked ? slot[b] * FLUID_GROUP_BRICK + l : 0;
-}
-
-// The D3D11 mesh of the live particles of `state` against the reference mesh of the same
-// particles (corners within kFieldTol of the iso level take the device's value, as in
-// test_surface_gpu.cpp); also the field of every marked brick against the reference field.
+// The D3D11 mesh of the live particles of `state` against the reference (surface_check.h).
 SurfaceMesh check_against_reference(const Scene& scene, const State& state, const Plan* plan_in = nullptr) {
   const Plan plan = plan_in ? *plan_in : surface_plan(scene, static_cast<std::uint32_t>(state.particles.size()));
   auto dx = make_d3d11(plan);
   dx->set_state(state);
-  const SurfaceMesh got = dx->extract_surface();
-
-  const std::vector<Particle> live(state.particles.begin(), state.particles.begin() + state.step.n_active);
-  const SurfaceGrid& g = plan.surface_grid;
-  std::vector<double> phi = surface_field(scene, g, live);
-  std::vector<std::uint32_t> slot(plan.bricks());
-  std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
-  std::memcpy(slot.data(), dx->read_buffer(BufferId::BrickSlot).data(), slot.size() * 4);
-  std::memcpy(field.data(), dx->read_buffer(BufferId::Field).data(), field.size() * 4);
-  double worst = 0.0;
-  std::size_t lost = 0, ambiguous = 0;
-  for (std::size_t k = 0; k <= g.dims.z; ++k)
-    for (std::size_t j = 0; j <= g.dims.y; ++j)
-      for (std::size_t i = 0; i <= g.dims.x; ++i) {
-        double& want = phi[g.corner_index(i, j, k)];
-        bool marked = false;
-        const std::size_t at = corner_slot_index(plan, slot, i, j, k, &marked);
-        if (!marked) {
-          lost += want != 0.0;
-          continue;
-        }
-        worst = std::max(worst, std::abs(double(field[at]) - want));
-        if (std::abs(want - kSurfaceIso) < kFieldTol) want = field[at], ++ambiguous;
-      }
-  const SurfaceMesh ref = marching_cubes(g, phi, kSurfaceIso);
-  INFO(ambiguous << " corners within " << kFieldTol << " of the iso level; field error " << worst << "; lost corners "
-                 << lost);
-  CHECK(lost == 0);
-  CHECK(worst < kFieldTol);
-  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size() << " triangles; D3D11: "
-                     << got.positions.size() << ", " << got.triangles.size());
-  REQUIRE(got.positions.size() == ref.positions.size());
-  REQUIRE(got.triangles.size() == ref.triangles.size());
-  std::unordered_map<std::uint32_t, std::size_t> at;
-  for (std::size_t i = 0; i < ref.edges.size(); ++i) at[ref.edges[i]] = i;
-  double max_position = 0.0, max_normal = 0.0;
-  for (std::size_t i = 0; i < got.edges.size(); ++i) {
-    const auto it = at.find(got.edges[i]);
-    REQUIRE(it != at.end());
-    max_position = std::max(max_position, glm::length(got.positions[i] - ref.positions[it->second]));
-    max_normal = std::max(max_normal, 1.0 - glm::dot(got.normals[i], ref.normals[it->second]));
-  }
-  std::vector<std::array<std::uint32_t, 3>> a, b;
-  for (const auto& t : ref.triangles) a.push_back(edge_triangle(ref, t));
-  for (const auto& t : got.triangles) b.push_back(edge_triangle(got, t));
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  CHECK(a == b);
-  CHECK(max_position < kPositionTolCells * g.cell);
-  CHECK(max_normal < kNormalTol);
-  return got;
+  return check_surface_against_reference(*dx, scene, plan, state);
 }
 
 }  // namespace
@@ -280,23 +185,7 @@ TEST_CASE("the D3D11 geometry-shader surface is the compute surface, triangle fo
   auto dx = make_d3d11(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
   dx->set_state(state);
   const SurfaceMesh welded = dx->extract_surface();
-  const SurfaceMesh soup = dx->surface_geometry_shader();
-  REQUIRE(welded.triangles.size() > 1000);
-  REQUIRE(soup.triangles.size() == welded.triangles.size());
-  REQUIRE(soup.positions.size() == 3 * soup.triangles.size());
-  double worst_position = 0.0, worst_normal = 0.0;
-  std::size_t other_edge = 0;
-  for (std::size_t t = 0; t < soup.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = soup.triangles[t][k], b = welded.triangles[t][k];
-      other_edge += soup.edges[a] != welded.edges[b];
-      worst_position = std::max(worst_position, glm::length(soup.positions[a] - welded.positions[b]));
-      worst_normal = std::max(worst_normal, glm::length(soup.normals[a] - welded.normals[b]));
-    }
-  INFO("max position difference " << worst_position << " m, normal " << worst_normal);
-  CHECK(other_edge == 0);
-  CHECK(worst_position < 1e-6);
-  CHECK(worst_normal < 1e-5);
+  check_soup_matches(dx->surface_geometry_shader(), welded);
   // Again after a change of state (the stream-output buffer is reused, and grown when too small).
   dx->set_state(initial_state(seed_particles(scene)));
   CHECK(dx->surface_geometry_shader().triangles.size() == dx->extract_surface().triangles.size());

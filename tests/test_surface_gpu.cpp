@@ -5,6 +5,7 @@
 #include "fluid/cpu_backend.h"
 #include "fluid/surface.h"
 #include "mesh_util.h"
+#include "surface_check.h"
 #include "test_util.h"
 #include "vk_util.h"
 
@@ -22,115 +23,14 @@ using namespace fluid;
 
 namespace {
 
-// Float rounding of the field (sums of up to ~100 terms of order 0.01, in float): 2e-5. A corner
-// this close to the iso level may fall on the other side of it on the GPU and change the mesh's
-// topology there; the reference mesh is then made with the GPU's value at those corners only.
-constexpr double kFieldTol = 2e-5;
-// Vertex positions: the field's error over its gradient along the edge (~1 / cell) is well
-// under 1e-3 of a cell; normals within 1e-3 rad.
-constexpr double kPositionTolCells = 1e-3;
-constexpr double kNormalTol = 1e-3;
+using test::surface_plan;
 
-// A triangle as the edges of its vertices, rotated so that the smallest comes first (winding
-// kept).
-std::array<std::uint32_t, 3> edge_triangle(const SurfaceMesh& m, const glm::uvec3& t) {
-  std::array<std::uint32_t, 3> e{m.edges[t.x], m.edges[t.y], m.edges[t.z]};
-  while (e[0] > e[1] || e[0] > e[2]) std::rotate(e.begin(), e.begin() + 1, e.end());
-  return e;
-}
-
-struct MeshDiff {
-  bool same_topology = false;
-  double max_position = 0.0;  // m
-  double max_normal = 0.0;    // 1 - n_ref . n_gpu
-};
-
-MeshDiff compare_meshes(const SurfaceMesh& ref, const SurfaceMesh& got) {
-  MeshDiff d;
-  REQUIRE(ref.edges.size() == ref.positions.size());
-  REQUIRE(got.edges.size() == got.positions.size());
-  if (ref.positions.size() != got.positions.size() || ref.triangles.size() != got.triangles.size()) return d;
-  std::unordered_map<std::uint32_t, std::size_t> at;
-  for (std::size_t i = 0; i < ref.edges.size(); ++i) at[ref.edges[i]] = i;
-  for (std::size_t i = 0; i < got.edges.size(); ++i) {
-    const auto it = at.find(got.edges[i]);
-    if (it == at.end()) return d;
-    d.max_position = std::max(d.max_position, glm::length(got.positions[i] - ref.positions[it->second]));
-    d.max_normal = std::max(d.max_normal, 1.0 - glm::dot(got.normals[i], ref.normals[it->second]));
-  }
-  std::vector<std::array<std::uint32_t, 3>> a, b;
-  for (const auto& t : ref.triangles) a.push_back(edge_triangle(ref, t));
-  for (const auto& t : got.triangles) b.push_back(edge_triangle(got, t));
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  d.same_topology = a == b;
-  return d;
-}
-
-Plan surface_plan(const Scene& scene, std::uint32_t n) {
-  PlanOptions o;
-  o.surface = true;
-  return build_plan(scene, n, o);
-}
-
-// The GPU mesh of the live particles of `state`, checked against the reference mesh of the same
-// particles; also the field of every marked brick against the reference field.
+// The Vulkan mesh of the live particles of `state` against the reference (surface_check.h).
 SurfaceMesh check_against_reference(const Scene& scene, const State& state, const Plan* plan_in = nullptr) {
   const Plan plan = plan_in ? *plan_in : surface_plan(scene, static_cast<std::uint32_t>(state.particles.size()));
   auto vk = test::validated_vulkan(plan);
   vk->set_state(state);
-  const SurfaceMesh got = vk->extract_surface();
-
-  const std::vector<Particle> live(state.particles.begin(), state.particles.begin() + state.step.n_active);
-  const SurfaceGrid& g = plan.surface_grid;
-  std::vector<double> phi = surface_field(scene, g, live);
-
-  // The field: every corner of a marked brick within kFieldTol; every corner of an unmarked
-  // brick exactly 0 in the reference (nothing was lost by marking).
-  std::vector<std::uint32_t> slot(plan.bricks());
-  std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
-  std::memcpy(slot.data(), vk->read_buffer(BufferId::BrickSlot).data(), slot.size() * 4);
-  std::memcpy(field.data(), vk->read_buffer(BufferId::Field).data(), field.size() * 4);
-  double worst = 0.0;
-  std::size_t lost = 0, marked = 0;
-  for (std::size_t k = 0; k <= g.dims.z; ++k)
-    for (std::size_t j = 0; j <= g.dims.y; ++j)
-      for (std::size_t i = 0; i <= g.dims.x; ++i) {
-        const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
-        const double want = phi[g.corner_index(i, j, k)];
-        if (slot[b] == FLUID_NO_SLOT) {
-          lost += want != 0.0;
-          continue;
-        }
-        const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
-        worst = std::max(worst, std::abs(double(field[slot[b] * FLUID_GROUP_BRICK + l]) - want));
-      }
-  for (std::uint32_t s : slot) marked += s != FLUID_NO_SLOT;
-  // Corners within kFieldTol of the iso level take the GPU's value (and side).
-  std::size_t ambiguous = 0;
-  for (std::size_t k = 0; k <= g.dims.z; ++k)
-    for (std::size_t j = 0; j <= g.dims.y; ++j)
-      for (std::size_t i = 0; i <= g.dims.x; ++i) {
-        double& v = phi[g.corner_index(i, j, k)];
-        if (std::abs(v - kSurfaceIso) >= kFieldTol) continue;
-        const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
-        const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
-        v = field[slot[b] * FLUID_GROUP_BRICK + l];
-        ++ambiguous;
-      }
-  const SurfaceMesh ref = marching_cubes(g, phi, kSurfaceIso);
-  INFO(ambiguous << " corners within " << kFieldTol << " of the iso level");
-  INFO("marked bricks " << marked << " of " << plan.bricks() << "; field error " << worst << "; lost corners " << lost);
-  CHECK(lost == 0);
-  CHECK(worst < kFieldTol);
-
-  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size() << " triangles; GPU: "
-                     << got.positions.size() << ", " << got.triangles.size());
-  const MeshDiff d = compare_meshes(ref, got);
-  INFO("max position difference " << d.max_position << " m, max normal 1 - cos " << d.max_normal);
-  CHECK(d.same_topology);
-  CHECK(d.max_position < kPositionTolCells * g.cell);
-  CHECK(d.max_normal < kNormalTol);
+  const SurfaceMesh got = test::check_surface_against_reference(*vk, scene, plan, state);
   test::require_no_validation_messages(*vk);
   return got;
 }
@@ -265,24 +165,7 @@ TEST_CASE("the geometry-shader surface is the compute surface, triangle for tria
   REQUIRE(vk->has_geometry_shader_route());  // lavapipe has geometry shaders and transform feedback
   vk->set_state(state);
   const SurfaceMesh welded = vk->extract_surface();
-  const SurfaceMesh soup = vk->surface_geometry_shader();
-  REQUIRE(welded.triangles.size() > 1000);
-  REQUIRE(soup.triangles.size() == welded.triangles.size());
-  REQUIRE(soup.positions.size() == 3 * soup.triangles.size());
-  double worst_position = 0.0, worst_normal = 0.0;
-  std::size_t other_edge = 0;
-  for (std::size_t t = 0; t < soup.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = soup.triangles[t][k], b = welded.triangles[t][k];
-      other_edge += soup.edges[a] != welded.edges[b];
-      worst_position = std::max(worst_position, glm::length(soup.positions[a] - welded.positions[b]));
-      worst_normal = std::max(worst_normal, glm::length(soup.normals[a] - welded.normals[b]));
-    }
-  INFO("max position difference " << worst_position << " m, normal " << worst_normal);
-  CHECK(other_edge == 0);
-  // The same float arithmetic on the same field: equal up to the compiler's contractions.
-  CHECK(worst_position < 1e-6);
-  CHECK(worst_normal < 1e-5);
+  test::check_soup_matches(vk->surface_geometry_shader(), welded);
   // Again after a change of state (the capture buffer is reused, and grown when too small).
   vk->set_state(initial_state(seed_particles(scene)));
   const SurfaceMesh block = vk->surface_geometry_shader();

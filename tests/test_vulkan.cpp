@@ -54,25 +54,6 @@ TEST_CASE("without viscosity the plan leaves the term out, and Vulkan still matc
   compare_every_pass(scene, 300);
 }
 
-namespace {
-
-struct Summary {
-  double kinetic = 0.0;
-  glm::dvec3 com{0.0}, lo{1e30}, hi{-1e30};
-};
-
-Summary summarise(const std::vector<Particle>& ps, double mass) {
-  Summary s;
-  for (const auto& p : ps) {
-    s.kinetic += 0.5 * mass * glm::dot(p.velocity, p.velocity);
-    s.com += p.position / static_cast<double>(ps.size());
-    s.lo = glm::min(s.lo, p.position);
-    s.hi = glm::max(s.hi, p.position);
-  }
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("a 500-step dam break agrees between Vulkan and the CPU reference", "[vulkan][run]") {
   const Scene scene = small_dam_break();
@@ -86,8 +67,8 @@ TEST_CASE("a 500-step dam break agrees between Vulkan and the CPU reference", "[
     cpu.step();
     vk->step();
     if (step % 100 != 0) continue;
-    const Summary a = summarise(cpu.snapshot().particles, scene.particle_mass());
-    const Summary b = summarise(vk->snapshot().particles, scene.particle_mass());
+    const ParticleSummary a = summarise_particles(cpu.snapshot().particles, scene.particle_mass());
+    const ParticleSummary b = summarise_particles(vk->snapshot().particles, scene.particle_mass());
     INFO("step " << step << ": kinetic energy " << a.kinetic << " (cpu) vs " << b.kinetic << " (vulkan); "
                  << "centre of mass distance " << glm::length(a.com - b.com) << " m");
     // The flow is smooth over these 0.125 s (a collapsing column, the surge not yet at the far

@@ -469,23 +469,14 @@ struct D3D11Backend::Impl {
   }
 
   void set_state(const State& s) {
-    if (s.particles.size() > plan.n_particles || s.step.n_active > s.particles.size())
-      throw std::invalid_argument("set_state: " + std::to_string(s.particles.size()) + " particles (" +
-                                  std::to_string(s.step.n_active) + " live) for a capacity of " +
-                                  std::to_string(plan.n_particles));
+    check_state_fits(plan, s);
     for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
     n_active = s.step.n_active;
   }
 
   void emit(const std::vector<Particle>& fresh) {
     if (fresh.empty()) return;
-    if (n_active + fresh.size() > plan.n_particles)
-      throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +
-                              std::to_string(plan.n_particles) + " (" + std::to_string(n_active) + " live)");
-    State s;
-    s.particles = fresh;
-    std::vector<std::byte> bytes = pack_buffer(plan, s, BufferId::Particles);
-    bytes.resize(fresh.size() * sizeof(gpu::Particle));
+    const std::vector<std::byte> bytes = pack_emitted(plan, fresh, n_active);
     upload(BufferId::Particles, bytes, std::uint64_t{n_active} * sizeof(gpu::Particle));
     const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
     std::vector<std::byte> count(sizeof after);

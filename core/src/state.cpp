@@ -182,4 +182,22 @@ SurfaceMesh unpack_surface_soup(const std::vector<std::byte>& vertices) {
   return mesh;
 }
 
+void check_state_fits(const Plan& plan, const State& s) {
+  if (s.particles.size() > plan.n_particles || s.step.n_active > s.particles.size())
+    throw std::invalid_argument("set_state: " + std::to_string(s.particles.size()) + " particles (" +
+                                std::to_string(s.step.n_active) + " live) for a capacity of " +
+                                std::to_string(plan.n_particles));
+}
+
+std::vector<std::byte> pack_emitted(const Plan& plan, const std::vector<Particle>& fresh, std::uint32_t n_active) {
+  if (n_active + fresh.size() > plan.n_particles)
+    throw std::length_error("emit: " + std::to_string(fresh.size()) + " particles do not fit the capacity of " +
+                            std::to_string(plan.n_particles) + " (" + std::to_string(n_active) + " live)");
+  State s;
+  s.particles = fresh;
+  std::vector<std::byte> bytes = pack_buffer(plan, s, BufferId::Particles);
+  bytes.resize(fresh.size() * sizeof(gpu::Particle));
+  return bytes;
+}
+
 }  // namespace fluid

@@ -16,6 +16,13 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, BufferI
 // Overwrite the state's array for one buffer from the device bytes.
 void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& bytes, State& state);
 
+// set_state's check, for every GPU backend: std::invalid_argument when the state holds more
+// particles than the plan's capacity, or more live ones than it holds.
+void check_state_fits(const Plan& plan, const State& state);
+// emit()'s upload, for every GPU backend: the Particle records of `fresh`, to be written at slot
+// n_active; std::length_error when they do not fit the capacity beside the n_active live ones.
+std::vector<std::byte> pack_emitted(const Plan& plan, const std::vector<Particle>& fresh, std::uint32_t n_active);
+
 // The surface passes' mesh from the bytes of their vertex buffer (SurfaceVertex records) and
 // index buffer (3 per triangle), each holding exactly the counts' worth; flat normals filled.
 SurfaceMesh unpack_surface(const std::vector<std::byte>& vertices, const std::vector<std::byte>& indices);
