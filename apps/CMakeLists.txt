@@ -12,7 +12,7 @@ if(FLUID_BUILD_D3D11)
 endif()
 fluid_warnings(fluid_backends)
 
-add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp)
+add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp)
 target_link_libraries(fluidsim PRIVATE fluid_backends CLI11::CLI11)
 fluid_warnings(fluidsim)
 

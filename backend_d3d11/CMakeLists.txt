@@ -1,16 +1,19 @@
 # backend_d3d11: lowers the core's Plan to Direct3D 11 compute (Windows; MSVC or mingw-w64).
-# The HLSL is embedded as text (every .hlsl/.hlsli of shaders_hlsl/ and fluid/interop.h) and
-# compiled with D3DCompile when the device is made; no compiled blob is committed or built.
-include(${CMAKE_SOURCE_DIR}/cmake/FluidText.cmake)
-fluid_embed_text(TARGET fluid_hlsl_text FUNCTION hlsl_text
-                 DIRECTORY ${CMAKE_SOURCE_DIR}/shaders_hlsl PATTERNS *.hlsl *.hlsli
-                 FILES fluid/interop.h=${CMAKE_SOURCE_DIR}/core/include/fluid/interop.h)
+# Every HLSL entry point of shaders_hlsl/ is compiled to DXBC at build time (cmake/FluidDxbc.cmake:
+# fxc with MSVC, vkd3d-compiler in the mingw-w64 cross build) and embedded; nothing is compiled
+# at run time.
+include(${CMAKE_SOURCE_DIR}/cmake/FluidDxbc.cmake)
+include(${CMAKE_SOURCE_DIR}/shaders_hlsl/Shaders.cmake)  # FLUID_HLSL_SHADERS: the one table of entry points
+fluid_embed_dxbc(TARGET fluid_hlsl_dxbc FUNCTION hlsl_dxbc
+                 DIRECTORY ${CMAKE_SOURCE_DIR}/shaders_hlsl SOURCES ${FLUID_HLSL_SHADERS}
+                 INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
 
 add_library(fluid_d3d11 STATIC src/d3d11_backend.cpp src/d3d11_shaders.cpp src/d3d11_check.cpp)
 target_include_directories(fluid_d3d11 PUBLIC include)
-target_link_libraries(fluid_d3d11 PUBLIC fluid_core PRIVATE fluid_hlsl_text d3d11 dxgi)
+target_link_libraries(fluid_d3d11 PUBLIC fluid_core PRIVATE fluid_hlsl_dxbc d3d11 dxgi)
 target_compile_definitions(fluid_d3d11 PRIVATE NOMINMAX WIN32_LEAN_AND_MEAN)
 fluid_warnings(fluid_d3d11)
+# D3DReflect (the compiled shaders' resources held against their passes) is d3dcompiler's.
 if(MINGW)
   # mingw-w64's import library for the d3dcompiler_47.dll that ships with Windows (its plain
   # libd3dcompiler.a may name an older DLL).

@@ -8,6 +8,7 @@
 # table (the graphics stages: the stage follows the file extension, e.g. .vert).
 # HLSL compiles with glslang's HLSL front end (entry point main, register N -> binding N); the
 # stage follows the file name: .hlsl compute, .vs.hlsl vertex, .gs.hlsl geometry.
+include(${CMAKE_CURRENT_LIST_DIR}/../shaders_hlsl/Shaders.cmake)  # fluid_hlsl_stage
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 # HLSL sampler registers are numbered from FLUID_SAMPLER_SLOT_BASE (interop.h: Direct3D 11 has 16
@@ -40,14 +41,11 @@ function(fluid_embed_spirv)
     if(ARG_HLSL)
       # The stage follows the file name: <stem>.hlsl compute, <stem>.vs.hlsl vertex,
       # <stem>.gs.hlsl geometry; the stem stays the ShaderId's.
-      get_filename_component(ext ${src} EXT)
-      if(ext STREQUAL ".vs.hlsl")
-        set(stage vert)
-      elseif(ext STREQUAL ".gs.hlsl")
-        set(stage geom)
-      else()
-        set(stage comp)
-      endif()
+      fluid_hlsl_stage(${src} hlsl_stage)
+      set(stage_vs vert)
+      set(stage_gs geom)
+      set(stage_cs comp)
+      set(stage ${stage_${hlsl_stage}})
       # -Od: for HLSL glslangValidator otherwise runs spirv-opt's legalisation and optimisation,
       # whose folding turns x / 9.0 into x * 0.111111112 (not the same float); the GLSL path is
       # never optimised. spirv-val below still checks that the unoptimised module is legal.

@@ -2,10 +2,14 @@
 // and the grid helpers. Mirrors shaders_glsl/common.glsl step for step; kernels follow METHOD.md
 // §1 in the scaled form documented in interop.h.
 //
-// Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is
-// b0; a buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, one it
-// writes (Access::ReadWrite) a UAV u<slot>, with the slot numbers of interop.h. glslang's
-// --hlsl-iomap maps register N of any class to SPIR-V binding N of set 0, the GLSL binding.
+// Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is b0; a
+// buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, with the slot
+// numbers of interop.h; a buffer it writes (Access::ReadWrite) a UAV. Under Direct3D 11
+// (FLUID_D3D11) a pass's UAVs are u0, u1, ... in the order of its bindings in plan.cpp
+// (Binding::reg, assign_registers): feature level 11_0 has 8 UAV registers, while the slots
+// reach 28. Elsewhere (glslang's --hlsl-iomap for Vulkan, which maps register N of any class to
+// SPIR-V binding N of set 0) a UAV is u<slot>, the GLSL binding. The backend checks each
+// compiled shader's registers against its pass (D3DReflect) when the device is made.
 #ifndef FLUID_COMMON_HLSLI
 #define FLUID_COMMON_HLSLI
 
@@ -17,7 +21,11 @@
 #define FLUID_PASTE_(a, b) a##b
 #define FLUID_PASTE(a, b) FLUID_PASTE_(a, b)
 #define FLUID_SRV(slot) register(FLUID_PASTE(t, slot))  // Access::Read
-#define FLUID_UAV(slot) register(FLUID_PASTE(u, slot))  // Access::ReadWrite
+#if defined(FLUID_D3D11)
+#define FLUID_UAV(slot, reg) register(FLUID_PASTE(u, reg))  // Access::ReadWrite: the pass's reg-th UAV
+#else
+#define FLUID_UAV(slot, reg) register(FLUID_PASTE(u, slot))
+#endif
 
 cbuffer ParamsBlock : register(FLUID_PASTE(b, FLUID_SLOT_PARAMS)) { SimParams P; };
 
@@ -26,6 +34,21 @@ static const uint kBrick = FLUID_BRICK;
 static const uint kGroupBrick = FLUID_GROUP_BRICK;
 static const uint kScanBlock = FLUID_SCAN_BLOCK;
 static const uint kGroupParticles = FLUID_GROUP_PARTICLES;
+
+// Plain Shader Model 5 for every compiler (fxc, vkd3d-shader, glslang): no isnan/isinf (not in
+// vkd3d-shader 2.1, and a compiler that assumes finite floats may fold them), no store into a
+// vector component chosen at run time (vkd3d-shader 2.1: E5017). Bit tests and selects instead.
+bool non_finite(float x) { return (asuint(x) & 0x7fffffffu) >= 0x7f800000u; }  // NaN or +-inf
+bool any_non_finite(float3 x) { return any((asuint(x) & 0x7fffffffu) >= 0x7f800000u); }
+// v with component a (0, 1, 2) replaced by x.
+float3 with_component(float3 v, uint a, float x) {
+  return float3(a == 0u ? x : v.x, a == 1u ? x : v.y, a == 2u ? x : v.z);
+}
+uint3 with_component(uint3 v, uint a, uint x) {
+  return uint3(a == 0u ? x : v.x, a == 1u ? x : v.y, a == 2u ? x : v.z);
+}
+// The unit step along axis a.
+uint3 axis_step(uint a) { return with_component(uint3(0u, 0u, 0u), a, 1u); }
 
 // Integer cell coordinates of a position, clamped into the grid.
 int3 cell_coord(float3 x) {
@@ -69,6 +92,7 @@ float wall_slope(float d) {  // dPhi/dd
 }
 
 float wall_share(float3 x, out float3 grad) {
+  grad = float3(0.0, 0.0, 0.0);
   float f[6], df[6];
   float inside = 1.0;
   for (int a = 0; a < 3; ++a) {
@@ -83,7 +107,7 @@ float wall_share(float3 x, out float3 grad) {
     float others = 1.0;
     for (int w = 0; w < 6; ++w)
       if (w / 2 != b) others *= f[w];
-    grad[b] = -others * (df[2 * b] * f[2 * b + 1] + f[2 * b] * df[2 * b + 1]);
+    grad = with_component(grad, uint(b), -others * (df[2 * b] * f[2 * b + 1] + f[2 * b] * df[2 * b + 1]));
   }
   return 1.0 - inside;
 }

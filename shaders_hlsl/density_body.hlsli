@@ -8,8 +8,8 @@
 StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-RWStructuredBuffer<float> density : FLUID_UAV(FLUID_SLOT_DENSITY);
-RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE);
+RWStructuredBuffer<float> density : FLUID_UAV(FLUID_SLOT_DENSITY, 0);
+RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE, 1);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 #ifdef FLUID_TERRAIN_SHARE
 #include "terrain.hlsli"

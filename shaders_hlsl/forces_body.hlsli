@@ -11,8 +11,8 @@ StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 StructuredBuffer<float> pressure : FLUID_SRV(FLUID_SLOT_PRESSURE);
-RWStructuredBuffer<float4> accel : FLUID_UAV(FLUID_SLOT_ACCEL);
-RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP);
+RWStructuredBuffer<float4> accel : FLUID_UAV(FLUID_SLOT_ACCEL, 0);
+RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
 #ifdef FLUID_TERRAIN_SHARE
 #include "terrain.hlsli"
 #endif
@@ -75,8 +75,8 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     amag = length(a);
     // max() may drop a NaN: a non-finite value counts as infinite, so that it reaches dt.
     const float inf = asfloat(0x7f800000u);
-    if (isnan(speed) || isinf(speed)) speed = inf;
-    if (isnan(amag) || isinf(amag)) amag = inf;
+    if (non_finite(speed)) speed = inf;
+    if (non_finite(amag)) amag = inf;
   }
   s_speed[lid] = speed;
   s_accel[lid] = amag;

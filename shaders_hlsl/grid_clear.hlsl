@@ -1,7 +1,7 @@
 // Zero the per-cell counts, and the step maxima that the forces pass accumulates.
 #include "common.hlsli"
-RWStructuredBuffer<uint> cell_count : FLUID_UAV(FLUID_SLOT_CELL_COUNT);
-RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP);
+RWStructuredBuffer<uint> cell_count : FLUID_UAV(FLUID_SLOT_CELL_COUNT, 0);
+RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

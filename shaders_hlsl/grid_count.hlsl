@@ -2,9 +2,9 @@
 // counter (any order within a cell is valid).
 #include "common.hlsli"
 StructuredBuffer<Particle> particles : FLUID_SRV(FLUID_SLOT_PARTICLES);
-RWStructuredBuffer<uint> cell_of : FLUID_UAV(FLUID_SLOT_CELL_OF);
-RWStructuredBuffer<uint> rank : FLUID_UAV(FLUID_SLOT_RANK);
-RWStructuredBuffer<uint> cell_count : FLUID_UAV(FLUID_SLOT_CELL_COUNT);
+RWStructuredBuffer<uint> cell_of : FLUID_UAV(FLUID_SLOT_CELL_OF, 0);
+RWStructuredBuffer<uint> rank : FLUID_UAV(FLUID_SLOT_RANK, 1);
+RWStructuredBuffer<uint> cell_count : FLUID_UAV(FLUID_SLOT_CELL_COUNT, 2);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]

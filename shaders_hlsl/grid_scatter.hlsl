@@ -4,7 +4,7 @@ StructuredBuffer<Particle> particles : FLUID_SRV(FLUID_SLOT_PARTICLES);
 StructuredBuffer<uint> cell_of : FLUID_SRV(FLUID_SLOT_CELL_OF);
 StructuredBuffer<uint> rank : FLUID_SRV(FLUID_SLOT_RANK);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-RWStructuredBuffer<Particle> sorted : FLUID_UAV(FLUID_SLOT_SORTED);
+RWStructuredBuffer<Particle> sorted : FLUID_UAV(FLUID_SLOT_SORTED, 0);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]

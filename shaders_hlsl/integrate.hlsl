@@ -4,7 +4,7 @@
 StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<float4> accel : FLUID_SRV(FLUID_SLOT_ACCEL);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
-RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES);
+RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

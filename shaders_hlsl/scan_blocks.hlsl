@@ -1,7 +1,7 @@
 // Counting sort, step 2b: exclusive prefix sum of the block totals, in place, by one group that
 // walks them FLUID_SCAN_BLOCK at a time with a running carry (any number of blocks).
 #include "common.hlsli"
-RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS);
+RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS, 0);
 
 groupshared uint tmp[FLUID_SCAN_BLOCK];
 

@@ -2,8 +2,8 @@
 // FLUID_SCAN_BLOCK cells (Hillis-Steele in shared memory); each block's total to block_sums.
 #include "common.hlsli"
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-RWStructuredBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START);
-RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS);
+RWStructuredBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START, 0);
+RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS, 1);
 
 groupshared uint tmp[FLUID_SCAN_BLOCK];
 

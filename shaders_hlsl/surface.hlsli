@@ -58,8 +58,7 @@ uint crossed_edges(uint3 c) {
   bool in0 = corner_value(c) >= S.iso;
   uint bits = 0u;
   for (uint a = 0u; a < 3u; ++a) {
-    uint3 d = uint3(0u, 0u, 0u);
-    d[a] = 1u;
+    uint3 d = axis_step(a);
     if (c[a] + 1u < S.corner_dims[a]) {
       if ((corner_value(c + d) >= S.iso) != in0) bits |= 1u << a;
     }
@@ -71,10 +70,10 @@ float3 corner_gradient(uint3 c) {
   float3 g = float3(0.0, 0.0, 0.0);
   for (uint a = 0u; a < 3u; ++a) {
     uint3 lo = c, hi = c;
-    if (c[a] > 0u) lo[a] -= 1u;
-    if (c[a] + 1u < S.corner_dims[a]) hi[a] += 1u;
+    if (c[a] > 0u) lo -= axis_step(a);
+    if (c[a] + 1u < S.corner_dims[a]) hi += axis_step(a);
     float span = float(hi[a] - lo[a]) * S.origin.w;
-    if (span > 0.0) g[a] = (corner_value(hi) - corner_value(lo)) / span;
+    if (span > 0.0) g = with_component(g, a, (corner_value(hi) - corner_value(lo)) / span);
   }
   return g;
 }
@@ -83,8 +82,7 @@ float3 corner_gradient(uint3 c) {
 // clamped to [min_t, 1 - min_t], with the normal -grad(phi) interpolated along the edge (zero
 // where the field is flat); position.w holds the edge's key 3 c + a as uint bits.
 SurfaceVertex edge_vertex_data(uint3 c, uint a) {
-  uint3 d = uint3(0u, 0u, 0u);
-  d[a] = 1u;
+  uint3 d = axis_step(a);
   float v0 = corner_value(c), v1 = corner_value(c + d);
   float t = clamp((S.iso - v0) / (v1 - v0), S.min_t, 1.0 - S.min_t);
   float3 g = lerp(corner_gradient(c), corner_gradient(c + d), t);

@@ -9,9 +9,9 @@ StructuredBuffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 #include "surface.hlsli"
 StructuredBuffer<int> tri_table : FLUID_SRV(FLUID_SLOT_MC_TABLES);  // McTables::tri_table
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
-RWStructuredBuffer<uint2> items : FLUID_UAV(FLUID_SLOT_ITEMS);
-RWStructuredBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES);
-RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS);
+RWStructuredBuffer<uint2> items : FLUID_UAV(FLUID_SLOT_ITEMS, 0);
+RWStructuredBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES, 1);
+RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS, 2);
 
 groupshared uint2 tmp[FLUID_GROUP_BRICK];
 

@@ -2,8 +2,8 @@
 // reads all of them).
 #include "common.hlsli"
 #include "surface.hlsli"
-RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS);
-RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS);
+RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS, 0);
+RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS, 1);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

@@ -5,9 +5,9 @@
 #include "surface.hlsli"
 StructuredBuffer<uint2> brick_flags : FLUID_SRV(FLUID_SLOT_BRICK_FLAGS);
 StructuredBuffer<uint2> slot_scan : FLUID_SRV(FLUID_SLOT_SCAN_OUT);
-RWStructuredBuffer<uint> brick_slot : FLUID_UAV(FLUID_SLOT_BRICK_SLOT);
-RWStructuredBuffer<uint> marked_bricks : FLUID_UAV(FLUID_SLOT_ACTIVE);
-RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS);
+RWStructuredBuffer<uint> brick_slot : FLUID_UAV(FLUID_SLOT_BRICK_SLOT, 0);
+RWStructuredBuffer<uint> marked_bricks : FLUID_UAV(FLUID_SLOT_ACTIVE, 1);
+RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS, 2);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

@@ -8,7 +8,7 @@ StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
-RWStructuredBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD);
+RWStructuredBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
 
 [numthreads(FLUID_GROUP_BRICK, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {

@@ -6,14 +6,14 @@
 #include "surface.hlsli"
 StructuredBuffer<Particle> particles : FLUID_SRV(FLUID_SLOT_PARTICLES);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
-RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS);
+RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS, 0);
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {
   uint i = id.x;
   if (i >= step_state[0].n_active) return;
   float3 x = particles[i].position;
-  if (any(isnan(x)) || any(isinf(x))) return;
+  if (any_non_finite(x)) return;
   float3 lo = floor((x - P.h - S.origin.xyz) / S.origin.w) - 2.0;  // -1 for the cube, -1 for rounding
   float3 hi = floor((x + P.h - S.origin.xyz) / S.origin.w) + 1.0;
   float3 top = float3(S.corner_dims.xyz) - 1.0;

@@ -2,7 +2,7 @@
 #include "common.hlsli"
 #include "surface.hlsli"
 StructuredBuffer<uint2> scan_sums : FLUID_SRV(FLUID_SLOT_SCAN_SUMS);
-RWStructuredBuffer<uint2> scan_out : FLUID_UAV(FLUID_SLOT_SCAN_OUT);
+RWStructuredBuffer<uint2> scan_out : FLUID_UAV(FLUID_SLOT_SCAN_OUT, 0);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

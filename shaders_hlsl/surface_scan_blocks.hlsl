@@ -2,7 +2,7 @@
 // walking them FLUID_SCAN_BLOCK at a time with a running carry.
 #include "common.hlsli"
 #include "surface.hlsli"
-RWStructuredBuffer<uint2> scan_sums : FLUID_UAV(FLUID_SLOT_SCAN_SUMS);
+RWStructuredBuffer<uint2> scan_sums : FLUID_UAV(FLUID_SLOT_SCAN_SUMS, 0);
 
 groupshared uint2 tmp[FLUID_SCAN_BLOCK];
 

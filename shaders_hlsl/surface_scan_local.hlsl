@@ -4,8 +4,8 @@
 #include "common.hlsli"
 #include "surface.hlsli"
 StructuredBuffer<uint2> scan_in : FLUID_SRV(FLUID_SLOT_SCAN_IN);
-RWStructuredBuffer<uint2> scan_out : FLUID_UAV(FLUID_SLOT_SCAN_OUT);
-RWStructuredBuffer<uint2> scan_sums : FLUID_UAV(FLUID_SLOT_SCAN_SUMS);
+RWStructuredBuffer<uint2> scan_out : FLUID_UAV(FLUID_SLOT_SCAN_OUT, 0);
+RWStructuredBuffer<uint2> scan_sums : FLUID_UAV(FLUID_SLOT_SCAN_SUMS, 1);
 
 groupshared uint2 tmp[FLUID_SCAN_BLOCK];
 

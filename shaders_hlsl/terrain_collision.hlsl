@@ -8,7 +8,7 @@
 // shaders_glsl/terrain_collision.comp.
 #include "common.hlsli"
 StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
-RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES);
+RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 #include "terrain.hlsli"  // and the height and normal maps with their sampler
 

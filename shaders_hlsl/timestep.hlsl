@@ -1,6 +1,6 @@
 // The step's dt: time.dt, or the smallest of the CFL, force and viscous bounds (METHOD.md §1).
 #include "common.hlsli"
-RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP);
+RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 0);
 
 [numthreads(FLUID_GROUP_SINGLE, 1, 1)]
 void main() {

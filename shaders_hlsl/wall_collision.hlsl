@@ -1,7 +1,7 @@
 // Reflection off the domain walls with the paper's coefficient c (METHOD.md §2, the wall as the
 // surface): x' = x + c ((C - x) . n) n, and v' = v - c (v . n) n when moving into the wall.
 #include "common.hlsli"
-RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES);
+RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]

@@ -5,12 +5,18 @@ endif()
 if(FLUID_BUILD_D3D11)
   # Direct3D 11 against the CPU reference: every pass, a short run, the surface, device errors.
   # Runs on the WARP device unless FLUID_D3D11_DEVICE=hardware.
-  add_executable(fluid_tests_d3d11 test_main.cpp test_d3d11.cpp)
-  target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 Catch2::Catch2)
+  # The stand-in shaders of its error tests, compiled at build time as shaders_hlsl/ is.
+  include(${CMAKE_SOURCE_DIR}/cmake/FluidDxbc.cmake)
+  fluid_embed_dxbc(TARGET fluid_test_dxbc FUNCTION test_dxbc DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/hlsl
+                   SOURCES wrong_register.hlsl wrong_stride.hlsl wrong_group.hlsl uav_slots.hlsl atomic_count.hlsl
+                   INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
+  add_executable(fluid_tests_d3d11 test_main.cpp test_d3d11.cpp test_d3d11_platform.cpp)
+  target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 fluid_test_dxbc Catch2::Catch2 d3d11)
+  target_compile_definitions(fluid_tests_d3d11 PRIVATE NOMINMAX WIN32_LEAN_AND_MEAN)
   fluid_warnings(fluid_tests_d3d11)
 endif()
 if(CMAKE_CROSSCOMPILING)
-  return()  # the cross build (scripts/cross_build_windows.sh) compiles the D3D11 tests; they run on Windows
+  return()  # the cross build (scripts/cross_build_windows.sh) compiles the D3D11 tests; they run under Wine or on Windows
 endif()
 include(Catch)
 if(FLUID_BUILD_D3D11)
@@ -100,11 +106,19 @@ if(FLUID_BUILD_VULKAN)
                    --out ${CMAKE_BINARY_DIR}/test-out/vulkan-hlsl)
   set_tests_properties("app: fluidsim runs a short dam break on vulkan-hlsl with validation" PROPERTIES
                        FAIL_REGULAR_EXPRESSION "\\[validation")
+  # fluidsim compare: a vulkan-hlsl run agrees with cpu; other physics (less gravity) does not;
+  # runs of different lengths cannot be compared. (.ci/run compares d3d11 the same way.)
+  add_test(NAME "app: fluidsim compare tells agreeing backends from other physics"
+           COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
+                   -DSCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
+                   -DOTHER_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/backend_compare_other.json
+                   -DOUT=${CMAKE_BINARY_DIR}/test-out/compare -DBACKEND=vulkan-hlsl
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_runs.cmake)
 endif()
 # What the plan holds: the terrain pass and its variants only where the scene has a terrain,
 # which samples the maps (s) as textures through their sampler.
 add_test(NAME "app: fluidsim plan lists the terrain pass for road_spill"
-         COMMAND ${EXPECT} 0 "terrain_collision.*heights:s normals:s terrain_sampler:s" $<TARGET_FILE:fluidsim> plan
+         COMMAND ${EXPECT} 0 "terrain_collision.*particles:rw/u0.*heights:s/t12 normals:s/t13 terrain_sampler:s/s0" $<TARGET_FILE:fluidsim> plan
                  ${CMAKE_SOURCE_DIR}/scenes/road_spill.json)
 add_test(NAME "app: fluidsim plan lists road_spill's maps as textures with their size and format"
          COMMAND ${EXPECT} 0 "normals +texture 2D 256x128 R32G32B32A32_FLOAT, 16 B a texel = +524288 B"

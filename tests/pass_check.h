@@ -13,9 +13,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,44 @@ struct Figure {
   double max_abs, scale, relative;
   std::size_t mismatches;
 };
+
+// A block of liquid thrown at rough ground (rough_ground_scene) with the given pressure force,
+// 240 CPU steps on (0.06 s: it has hit the ground and is splashing on it): the state every
+// pass of a GPU backend is checked from over a terrain. Its plan has the terrain variants.
+struct TerrainSplash {
+  Scene scene;
+  Plan plan;
+  State state;
+};
+inline TerrainSplash rough_ground_splash(PressureForce force) {
+  TerrainSplash t;
+  t.scene = rough_ground_scene();
+  t.scene.fluid.pressure_force = force;
+  auto ps = seed_particles(t.scene);
+  for (auto& p : ps) p.velocity = {0.0, -1.5, 0.0};
+  t.plan = build_plan(t.scene, static_cast<std::uint32_t>(ps.size()));
+  REQUIRE(t.plan.pass_index("terrain_collision") == t.plan.passes.size() - 1);
+  REQUIRE(t.plan.passes[t.plan.pass_index("density")].shader == ShaderId::DensityTerrain);
+  REQUIRE(t.plan.passes[t.plan.pass_index("forces")].shader == ShaderId::ForcesTerrain);
+  CpuBackend cpu(t.plan);
+  cpu.set_state(initial_state(ps));
+  for (int i = 0; i < 240; ++i) cpu.step();
+  t.state = cpu.get_state();
+  return t;
+}
+
+// The figures as a Markdown table, shown with `-s` (a passing assertion's message).
+inline void report_figures(const std::string& title, const std::vector<Figure>& figures) {
+  std::ostringstream s;
+  s << title << "\n| pass | field | against | max abs diff | scale | relative | mismatches |\n";
+  for (const Figure& f : figures) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.3g | %.4g | %.2g | %zu |\n", f.pass.c_str(), f.field.c_str(),
+                  f.against.c_str(), f.max_abs, f.scale, f.relative, f.mismatches);
+    s << buf;
+  }
+  SUCCEED(s.str());
+}
 
 // Checks `got` (a GPU backend's state after `pass`) against `ref` (the CPU's, or another
 // backend's), both run from `input`, with the tolerances above; records the differences in

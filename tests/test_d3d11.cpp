@@ -6,6 +6,7 @@
 #include "fluid/collision.h"
 #include "fluid/compare.h"
 #include "fluid/d3d11_backend.h"
+#include "fluid/dxbc.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"
 #include "mesh_util.h"
@@ -28,6 +29,10 @@
 using namespace fluid;
 using namespace fluid::test;
 
+namespace fluid {
+std::vector<EmbeddedDxbc> test_dxbc();  // tests/hlsl/, compiled at build time (tests/CMakeLists.txt)
+}
+
 namespace {
 
 std::unique_ptr<D3D11Backend> make_d3d11(const Plan& plan, D3D11Options o = {}) {
@@ -39,10 +44,11 @@ std::unique_ptr<D3D11Backend> make_d3d11(const Plan& plan, D3D11Options o = {}) 
 // ---- every pass once ----------------------------------------------------------------------------
 
 // Every pass of the step once on the CPU and on D3D11 from the same state (the CPU's output of
-// the pass before).
-void compare_every_pass(const Scene& scene, const Plan& plan, State input) {
+// the pass before); the differences as a table (shown with -s), as test_hlsl.cpp's.
+void compare_every_pass(const std::string& title, const Scene& scene, const Plan& plan, State input) {
   CpuBackend cpu(plan);
   auto dx = make_d3d11(plan);
+  std::vector<Figure> figures;
   for (std::size_t i = 0; i < plan.passes.size(); ++i) {
     cpu.set_state(input);
     dx->set_state(input);
@@ -50,36 +56,49 @@ void compare_every_pass(const Scene& scene, const Plan& plan, State input) {
     dx->run_passes(i, i + 1);
     const State ref = cpu.get_state();
     INFO("d3d11");
-    check_pass(scene, plan, plan.passes[i], input, ref, dx->get_state());
+    check_pass(scene, plan, plan.passes[i], input, ref, dx->get_state(), "cpu", &figures);
     input = ref;
   }
   // Every pass ran once, each timed (unless its interval was disjoint).
   for (std::size_t i = 0; i < plan.passes.size(); ++i) CHECK(dx->pass_timings()[i].runs <= 1);
+  report_figures("d3d11: " + title, figures);
 }
 
 }  // namespace
 
 TEST_CASE("every pass on D3D11 matches the CPU reference on a mid-run state", "[d3d11][passes]") {
-  const Scene scene = small_dam_break();
-  // 300 steps of real physics (a collapsing column with a surge along the floor), as test_vulkan.cpp.
-  const State input = cpu_state_after(scene, 300);
-  compare_every_pass(scene, build_plan(scene, static_cast<std::uint32_t>(input.particles.size())), input);
+  for (const PressureForce force : {PressureForce::Conservative, PressureForce::Paper}) {
+    DYNAMIC_SECTION(pressure_force_name(force)) {
+      Scene scene = small_dam_break();
+      scene.fluid.pressure_force = force;
+      // 300 steps of real physics (a collapsing column with a surge along the floor), as test_vulkan.cpp.
+      const State input = cpu_state_after(scene, 300);
+      compare_every_pass(std::string("small dam break after 300 steps, every pass once, ") + pressure_force_name(force),
+                         scene, build_plan(scene, static_cast<std::uint32_t>(input.particles.size())), input);
+    }
+  }
 }
 
 TEST_CASE("every pass on D3D11 matches the CPU reference over rough terrain", "[d3d11][passes]") {
   // The height and normal maps are textures read through a point sampler, blended in the
   // shaders' arithmetic as the CPU blends its arrays (terrain.hlsli).
-  const Scene scene = rough_ground_scene();
-  auto ps = seed_particles(scene);
-  for (auto& p : ps) p.velocity = {0.0, -1.5, 0.0};
-  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
-  REQUIRE(plan.passes.back().shader == ShaderId::TerrainCollision);
-  REQUIRE(plan.passes[plan.pass_index("density")].shader == ShaderId::DensityTerrain);
-  // 0.06 s: the block has hit the ground and is splashing on it.
-  CpuBackend cpu(plan);
-  cpu.set_state(initial_state(ps));
-  for (int i = 0; i < 240; ++i) cpu.step();
-  compare_every_pass(scene, plan, cpu.get_state());
+  for (const PressureForce force : {PressureForce::Conservative, PressureForce::Paper}) {
+    DYNAMIC_SECTION(pressure_force_name(force)) {
+      const TerrainSplash t = rough_ground_splash(force);
+      compare_every_pass(std::string("rough ground after 240 steps, every pass once, ") + pressure_force_name(force),
+                         t.scene, t.plan, t.state);
+    }
+  }
+}
+
+TEST_CASE("every pass on D3D11 matches the CPU reference without viscosity", "[d3d11][passes]") {
+  // The forces variant without the viscosity term (mu = 0).
+  Scene scene = small_dam_break();
+  scene.fluid.viscosity = 0.0;
+  const State input = cpu_state_after(scene, 100);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+  REQUIRE(plan.passes[plan.pass_index("forces")].shader == ShaderId::ForcesInviscid);
+  compare_every_pass("small dam break without viscosity after 100 steps", scene, plan, input);
 }
 
 TEST_CASE("the terrain's textures on D3D11 are sampled as the reference samples its maps, on tiny maps",
@@ -133,13 +152,26 @@ TEST_CASE("D3D11 emits particles into its capacity and refuses more", "[d3d11][r
   auto ps = seed_particles(scene);
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
   auto dx = make_d3d11(plan);
-  State s = initial_state(std::vector<Particle>(ps.begin(), ps.begin() + 100));
-  dx->set_state(s);
-  dx->emit(std::vector<Particle>(ps.begin() + 100, ps.end()));
-  const Snapshot snap = dx->snapshot();
-  REQUIRE(snap.particles.size() == ps.size());
-  CHECK(snap.step.n_active == ps.size());
-  CHECK(snap.particles.back().position == glm::dvec3(glm::vec3(ps.back().position)));
+  // Several rounds on one device: live particles, then the rest emitted in two batches.
+  const std::size_t n = ps.size();
+  for (const std::size_t live : {std::size_t{100}, std::size_t{1}, n / 2, n - 1}) {
+    INFO(live << " live, " << n - live << " emitted");
+    dx->set_state(initial_state(std::vector<Particle>(ps.begin(), ps.begin() + static_cast<std::ptrdiff_t>(live))));
+    const std::size_t mid = live + (n - live) / 2;
+    dx->emit(std::vector<Particle>(ps.begin() + static_cast<std::ptrdiff_t>(live), ps.begin() + static_cast<std::ptrdiff_t>(mid)));
+    dx->emit(std::vector<Particle>(ps.begin() + static_cast<std::ptrdiff_t>(mid), ps.end()));
+    const Snapshot snap = dx->snapshot();
+    REQUIRE(snap.particles.size() == n);
+    CHECK(snap.step.n_active == n);
+    // Every particle where it was put, the emitted ones after the live (in float, as uploaded).
+    std::size_t misplaced = 0, first = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (snap.particles[i].position != glm::dvec3(glm::vec3(ps[i].position)) ||
+          snap.particles[i].velocity != glm::dvec3(glm::vec3(ps[i].velocity)))
+        first = std::min(first, i), ++misplaced;
+    INFO("first misplaced: " << first);
+    CHECK(misplaced == 0);
+  }
   CHECK_THROWS_AS(dx->emit({ps[0]}), std::length_error);
 }
 
@@ -233,48 +265,88 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
     o.adapter_index = 0;
     CHECK_THROWS_AS(D3D11Backend(plan, o), std::invalid_argument);
   }
-  SECTION("a shader that does not compile names itself and the compiler's message") {
+  // Shaders are compiled at build time (a broken one stops the build: scripts/cross_build_windows.sh
+  // checks that); what the device is given is checked where it is loaded.
+  const auto stand_in = [](std::string_view file) {
+    for (const EmbeddedDxbc& e : test_dxbc())
+      if (e.file == file) return std::vector<unsigned char>(e.code.begin(), e.code.end());
+    FAIL("no stand-in shader " << file);
+    return std::vector<unsigned char>{};
+  };
+  SECTION("bytes that are not DXBC are named with the shader they replace") {
     D3D11Options o;
-    o.sources = {{"grid_clear.hlsl", "#include \"common.hlsli\"\n[numthreads(256, 1, 1)] void main() { undefined_thing = 1; }\n"}};
-    try {
-      make_d3d11(plan, o);
-      FAIL("compiled a broken shader");
-    } catch (const D3D11Error& e) {
-      CHECK_THAT(e.what(), Catch::Contains("grid_clear") && Catch::Contains("undefined_thing"));
-    }
+    o.shaders = {{"grid_clear", {'n', 'o', 't', ' ', 'D', 'X', 'B', 'C'}}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("not a readable DXBC"));
   }
-  SECTION("a missing include is named") {
+  SECTION("a shader of another stage is refused") {
     D3D11Options o;
-    o.sources = {{"grid_clear.hlsl", "#include \"no_such_file.hlsli\"\n"}};
-    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("no_such_file.hlsli"));
+    const std::vector<EmbeddedDxbc> all = hlsl_dxbc();
+    const auto vs = std::find_if(all.begin(), all.end(), [](const EmbeddedDxbc& e) { return e.profile == "vs_5_0"; });
+    REQUIRE(vs != all.end());
+    o.shaders = {{"grid_clear", std::vector<unsigned char>(vs->code.begin(), vs->code.end())}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("numthreads(0, 0, 0)"));
   }
   SECTION("a shader whose registers disagree with its pass") {
     D3D11Options o;
-    // grid_clear binds cell_count (u5) and step (u11) read-write; t5 read-only is a mismatch.
-    o.sources = {{"grid_clear.hlsl",
-                  "#include \"common.hlsli\"\nStructuredBuffer<uint> c : register(t5);\nRWStructuredBuffer<uint> o : register(u11);\n"
-                  "[numthreads(256, 1, 1)] void main(uint3 id : SV_DispatchThreadID) { o[id.x] = c[id.x] + P.n_particles; }\n"}};
-    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("t5"));
+    // grid_clear binds cell_count (u0) and step (u1) read-write; an SRV t5 is not bound.
+    o.shaders = {{"grid_clear", stand_in("wrong_register.hlsl")}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("grid_clear") && Catch::Contains("'c' at t5") &&
+                                               Catch::Contains("u0 cell_count, u1 step"));
+  }
+  SECTION("a shader whose element size disagrees with the buffer") {
+    D3D11Options o;
+    o.shaders = {{"grid_clear", stand_in("wrong_stride.hlsl")}};
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("stride of 4 bytes") && Catch::Contains("16 bytes"));
   }
   SECTION("a group size other than the pass's") {
     D3D11Options o;
-    o.sources = {{"grid_clear.hlsl",
-                  "#include \"common.hlsli\"\nRWStructuredBuffer<uint> c : register(u5);\n"
-                  "[numthreads(64, 1, 1)] void main(uint3 id : SV_DispatchThreadID) { c[id.x] = P.n_particles; }\n"}};
+    o.shaders = {{"grid_clear", stand_in("wrong_group.hlsl")}};
     CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("numthreads(64, 1, 1)"));
+  }
+  SECTION("a shader folder without the file keeps the build's shader; with it, its file is used") {
+    D3D11Options o;
+    o.shader_dir = "no_such_folder";
+    CHECK_NOTHROW(make_d3d11(plan, o));
   }
 }
 
-TEST_CASE("every shader of the plan is embedded", "[d3d11]") {
-  std::map<std::string, std::string_view> files;
-  for (const EmbeddedText& t : hlsl_sources()) files[std::string(t.name)] = t.text;
-  REQUIRE(files.count("fluid/interop.h") == 1);
-  CHECK(files["fluid/interop.h"].find("FLUID_SLOT_PARAMS") != std::string_view::npos);
+TEST_CASE("every pass stays within feature level 11_0's registers", "[d3d11]") {
+  // The plan gives each pass its UAVs u0.. in binding order (assign_registers); the shaders were
+  // compiled with the same numbers, and the device checks them (above) for every pass it loads.
+  Scene scene = rough_ground_scene();
+  scene.output.surface = true;
+  const Plan plan = build_plan(scene, 64);
+  std::vector<PassDesc> passes = plan.passes;
+  passes.insert(passes.end(), plan.surface_passes.begin(), plan.surface_passes.end());
+  passes.push_back(plan.surface_geometry);
+  for (const PassDesc& pass : passes) {
+    INFO(pass.name);
+    std::uint32_t uavs = 0;
+    for (const Binding& b : pass.bindings)
+      if (b.access == Access::ReadWrite) CHECK(b.reg == uavs++);
+    CHECK(uavs <= 8u);
+  }
+  auto dx = make_d3d11(plan);  // every shader of a terrain plan with a surface, reflected and created
+  CHECK(!dx->device_name().empty());
+}
+
+TEST_CASE("every shader of the plan is embedded as DXBC", "[d3d11]") {
+  std::map<std::string, EmbeddedDxbc> files;
+  for (const EmbeddedDxbc& e : hlsl_dxbc()) files.emplace(std::string(e.file), e);
   for (std::size_t i = 0; i < kShaderIdCount; ++i) {
     // The drawn geometry route (its fragment stage) is the Vulkan backend's only.
     if (static_cast<ShaderId>(i) == ShaderId::SurfaceShade) continue;
     const std::string stem = shader_stem(static_cast<ShaderId>(i));
     INFO(stem);
-    CHECK((files.count(stem + ".hlsl") + files.count(stem + ".vs.hlsl") + files.count(stem + ".gs.hlsl")) == 1);
+    const auto cs = files.find(stem + ".hlsl"), vs = files.find(stem + ".vs.hlsl"), gs = files.find(stem + ".gs.hlsl");
+    REQUIRE((cs != files.end()) + (vs != files.end()) + (gs != files.end()) == 1);
+    const EmbeddedDxbc& e = cs != files.end() ? cs->second : vs != files.end() ? vs->second : gs->second;
+    CHECK(e.profile == (cs != files.end() ? "cs_5_0" : vs != files.end() ? "vs_5_0" : "gs_5_0"));
+    // A DXBC container: the magic, then (after the 16-byte checksum and the version) its size.
+    REQUIRE(e.code.size() > 32);
+    CHECK(std::string(reinterpret_cast<const char*>(e.code.data()), 4) == "DXBC");
+    std::uint32_t size = 0;
+    std::memcpy(&size, e.code.data() + 24, 4);
+    CHECK(size == e.code.size());
   }
 }

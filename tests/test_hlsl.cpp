@@ -168,19 +168,6 @@ std::vector<Figure> compare_every_pass(const Scene& scene, const Plan& plan, Sta
   return figures;
 }
 
-// The figures as a table, shown with `-s` (a passing assertion's message).
-void report(const std::string& title, const std::vector<Figure>& figures) {
-  std::ostringstream s;
-  s << title << "\n| pass | field | against | max abs diff | scale | relative | mismatches |\n";
-  for (const Figure& f : figures) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.3g | %.4g | %.2g | %zu |\n", f.pass.c_str(), f.field.c_str(),
-                  f.against.c_str(), f.max_abs, f.scale, f.relative, f.mismatches);
-    s << buf;
-  }
-  SUCCEED(s.str());
-}
-
 }  // namespace
 
 TEST_CASE("the HLSL modules declare what the plan binds, with the plan's group sizes", "[hlsl]") {
@@ -254,7 +241,7 @@ TEST_CASE("every pass on vulkan-hlsl matches the CPU reference and vulkan on a m
   // 300 steps of real physics (a collapsing column with a surge along the floor), as test_vulkan.cpp.
   const State input = cpu_state_after(scene, 300);
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
-  report("small dam break after 300 steps, every pass once", compare_every_pass(scene, plan, input));
+  report_figures("small dam break after 300 steps, every pass once", compare_every_pass(scene, plan, input));
 }
 
 TEST_CASE("every pass on vulkan-hlsl matches the CPU and vulkan with the paper's pressure force", "[hlsl][passes]") {
@@ -262,26 +249,15 @@ TEST_CASE("every pass on vulkan-hlsl matches the CPU and vulkan with the paper's
   scene.fluid.pressure_force = PressureForce::Paper;
   const State input = cpu_state_after(scene, 300);
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
-  report("small dam break, paper's pressure force, after 300 steps", compare_every_pass(scene, plan, input));
+  report_figures("small dam break, paper's pressure force, after 300 steps", compare_every_pass(scene, plan, input));
 }
 
 TEST_CASE("every pass on vulkan-hlsl matches the CPU reference and vulkan over rough terrain", "[hlsl][passes]") {
   for (const PressureForce force : {PressureForce::Conservative, PressureForce::Paper}) {
   DYNAMIC_SECTION(pressure_force_name(force)) {
-  Scene scene = rough_ground_scene();
-  scene.fluid.pressure_force = force;
-  auto ps = seed_particles(scene);
-  for (auto& p : ps) p.velocity = {0.0, -1.5, 0.0};
-  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
-  REQUIRE(plan.pass_index("terrain_collision") == plan.passes.size() - 1);
-  REQUIRE(plan.passes[plan.pass_index("density")].shader == ShaderId::DensityTerrain);
-  REQUIRE(plan.passes[plan.pass_index("forces")].shader == ShaderId::ForcesTerrain);
-  // 0.06 s: the block has hit the ground and is splashing on it.
-  CpuBackend cpu(plan);
-  cpu.set_state(initial_state(ps));
-  for (int i = 0; i < 240; ++i) cpu.step();
-  report(std::string("rough ground after 240 steps, every pass once, ") + pressure_force_name(force),
-         compare_every_pass(scene, plan, cpu.get_state()));
+  const TerrainSplash t = rough_ground_splash(force);
+  report_figures(std::string("rough ground after 240 steps, every pass once, ") + pressure_force_name(force),
+                 compare_every_pass(t.scene, t.plan, t.state));
   }
   }
 }

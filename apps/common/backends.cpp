@@ -59,6 +59,7 @@ std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, const 
     o.warp = options.warp;
     o.adapter_index = options.device_index;
     o.debug_layer = options.validation;
+    o.shader_dir = options.shader_dir;
     return std::make_unique<D3D11Backend>(std::move(plan), o);
   }
 #endif

@@ -14,6 +14,7 @@ struct BackendOptions {
   bool validation = false;  // Vulkan: enable the Khronos validation layer; D3D11: the debug layer
   int device_index = -1;    // Vulkan: physical device; D3D11: DXGI adapter; -1 picks the best / default
   bool warp = false;        // D3D11: the WARP software device
+  std::string shader_dir{};  // D3D11: <stem>.dxbc files here replace the build's shaders (development)
 };
 
 std::vector<std::string> backend_names();

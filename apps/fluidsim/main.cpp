@@ -18,9 +18,10 @@
 
 namespace fluid {
 int plan_command(const std::string& scene_path);
+int compare_command(const std::string& scene_path, const std::string& ref_dir, const std::string& got_dir);
 int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
-                bool warp);
+                bool warp, const std::string& shader_dir);
 int stability_command(const std::string& scene_path, const std::string& backend, std::vector<double> ks,
                       std::vector<double> factors, std::optional<double> time, std::uint64_t max_steps,
                       const std::string& out_dir, bool validation, int device);
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
 #else
   std::string scene, backend = "cpu", out;
 #endif
+  std::string shader_dir;
   std::optional<std::uint64_t> steps;
   std::optional<double> time;
   bool validation = false, render = false, warp = false;
@@ -57,9 +59,21 @@ int main(int argc, char** argv) {
   run->add_flag("--validation", validation, "Vulkan: enable the Khronos validation layer");
   run->add_option("--device", device, "Vulkan: physical device index (default: the best); D3D11: DXGI adapter index");
   run->add_flag("--warp", warp, "D3D11: the WARP software device instead of a hardware adapter");
+  run->add_option("--shader-dir", shader_dir,
+                  "D3D11: a folder of <stem>.dxbc files that replace the shaders compiled at build time (development)")
+      ->check(CLI::ExistingDirectory);
   run->add_flag("--render", render,
                 "write a picture per output, frame_NNNNN.png (the scene's render settings; needs a Vulkan device, "
                 "also with --backend cpu)");
+
+  std::string cmp_scene, cmp_ref, cmp_got;
+  auto* compare = app.add_subcommand("compare", "hold one run's outputs against another's of the same scene "
+                                                "(two backends): exit 0 if they agree, 5 if not");
+  compare->add_option("scene", cmp_scene, "the scene both ran (its h bounds the bounding boxes' difference)")
+      ->required()->check(CLI::ExistingFile);
+  compare->add_option("reference", cmp_ref, "output folder of the reference run (e.g. --backend cpu)")
+      ->required()->check(CLI::ExistingDirectory);
+  compare->add_option("other", cmp_got, "output folder of the run to check")->required()->check(CLI::ExistingDirectory);
 
   std::string plan_scene;
   auto* plan = app.add_subcommand("plan", "print the passes, shader variants and buffers a scene needs");
@@ -137,7 +151,8 @@ int main(int argc, char** argv) {
   if (*stab)
     return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps, stab_out,
                                     validation, device);
-  if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp);
+  if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp, shader_dir);
   if (*plan) return fluid::plan_command(plan_scene);
+  if (*compare) return fluid::compare_command(cmp_scene, cmp_ref, cmp_got);
   return 2;
 }

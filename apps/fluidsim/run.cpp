@@ -87,11 +87,14 @@ int plan_command(const std::string& scene_path) {
                              : b.access == Access::Read  ? "r"
                              : b.access == Access::Sampled ? "s"
                                                            : "rw";
-        std::printf(" %s:%s", plan.buffer(b.buffer).name.c_str(), access);
+        // With the Direct3D 11 register (Binding::reg): a pass's UAVs are u0, u1, ...
+        const bool sampler = plan.buffer(b.buffer).kind == ResourceKind::Sampler;
+        const char file = b.access == Access::Uniform ? 'b' : b.access == Access::ReadWrite ? 'u' : sampler ? 's' : 't';
+        std::printf(" %s:%s/%c%u", plan.buffer(b.buffer).name.c_str(), access, file, b.reg);
       }
       std::printf("\n");
     };
-    std::printf("\npasses (one step):\n");
+    std::printf("\npasses (one step; each binding as buffer:access/Direct3D 11 register):\n");
     for (const PassDesc& p : plan.passes) print_pass(p);
     if (plan.has_surface()) {
       std::printf("\nsurface passes (per output; grid %ux%ux%u cells of %.4g m, %u bricks of %d^3 corners; "
@@ -127,14 +130,14 @@ int plan_command(const std::string& scene_path) {
 
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
-                bool warp) {
+                bool warp, const std::string& shader_dir) {
   return with_exit_codes([&] {
     const Scene scene = load_scene(scene_path);
     warn_fixed_dt(scene);
     PlanOptions po;
     po.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
     const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()),
-                                 terrain_for(scene, backend_name, {validation, device, warp}), po);
+                                 terrain_for(scene, backend_name, {validation, device, warp, shader_dir}), po);
     RunConfig config;
     config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
 #if FLUID_HAVE_VULKAN
@@ -160,7 +163,7 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
 #else
     if (render) throw std::runtime_error("--render needs the Vulkan backend, which this build leaves out");
 #endif
-    auto backend = make_backend(backend_name, plan, {validation, device, warp});
+    auto backend = make_backend(backend_name, plan, {validation, device, warp, shader_dir});
     backend->set_state(initial_state(seed_particles(scene)));
 
     config.steps = steps;

@@ -3,8 +3,8 @@
 // Resources come from the plan's resource list (structured and constant buffers; the terrain's
 // maps as 2D textures and their sampler), shaders and their bindings from its pass list; nothing
 // here knows the method. Per pass: a timestamp, the shader with its views bound at the plan's
-// registers (Access::Read -> SRV t<slot>, ReadWrite -> UAV u<slot>, Uniform -> b<slot>, Sampled
-// -> a texture's SRV t<slot> or a sampler s<slot - FLUID_SAMPLER_SLOT_BASE>), the dispatch, every
+// registers (Binding::reg: Access::Read -> SRV t<reg>, ReadWrite -> UAV u<reg>, the pass's UAVs
+// numbered from u0, Uniform -> b0, Sampled -> a texture's SRV t<reg> or a sampler s<reg>), the dispatch, every
 // view unbound again (so that no buffer is ever bound as SRV and UAV at once), a timestamp.
 // D3D11 orders dependent dispatches itself: no barriers.
 #include "fluid/d3d11_backend.h"
@@ -15,7 +15,6 @@
 
 #include <d3d11_1.h>
 #include <d3d11sdklayers.h>
-#include <d3dcompiler.h>
 #include <dxgi1_2.h>
 
 #include <algorithm>
@@ -105,9 +104,6 @@ DXGI_FORMAT dxgi_format(TexelFormat f) {
   throw std::logic_error("a texture without a texel format");
 }
 
-// A sampler binding's register: its slot less FLUID_SAMPLER_SLOT_BASE (interop.h).
-UINT sampler_register(const Binding& b) { return b.slot - FLUID_SAMPLER_SLOT_BASE; }
-
 }  // namespace
 
 struct D3D11Backend::Impl {
@@ -186,12 +182,12 @@ struct D3D11Backend::Impl {
       which = "adapter " + std::to_string(options.adapter_index);
     }
     const UINT flags = options.debug_layer ? UINT{D3D11_CREATE_DEVICE_DEBUG} : 0u;
-    const D3D_FEATURE_LEVEL levels[] = {D3D_FEATURE_LEVEL_11_1, D3D_FEATURE_LEVEL_11_0};
-    HRESULT hr = D3D11CreateDevice(adapter.get(), type, nullptr, flags, levels, 2, D3D11_SDK_VERSION, device.put(),
-                                   &level, ctx.put());
-    if (hr == E_INVALIDARG)  // a D3D11.0 runtime does not know level 11_1: ask for 11_0 to say so below
-      hr = D3D11CreateDevice(adapter.get(), type, nullptr, flags, levels + 1, 1, D3D11_SDK_VERSION, device.put(), &level,
-                             ctx.put());
+    // Feature level 11_0, the paper's hardware class (8 UAV registers; the plan keeps every pass
+    // within them, assign_registers). Asked for alone: nothing of 11_1 is used, and a device
+    // that reports 11_1 with the 8 UAV slots of 11_0 (Wine's) then runs as what it is.
+    const D3D_FEATURE_LEVEL levels[] = {D3D_FEATURE_LEVEL_11_0, D3D_FEATURE_LEVEL_10_1, D3D_FEATURE_LEVEL_10_0};
+    const HRESULT hr = D3D11CreateDevice(adapter.get(), type, nullptr, flags, levels, 3, D3D11_SDK_VERSION,
+                                         device.put(), &level, ctx.put());
     if (hr == DXGI_ERROR_SDK_COMPONENT_MISSING && options.debug_layer)
       throw NoD3D11DeviceError("D3D11CreateDevice with the debug layer failed: " + d3d::hresult_text(hr) +
                                "; the layer comes with the Windows optional feature 'Graphics Tools'");
@@ -205,11 +201,10 @@ struct D3D11Backend::Impl {
     DXGI_ADAPTER_DESC ad{};
     D3D_CHECK(a->GetDesc(&ad));
     adapter_name = utf8(ad.Description);
-    if (level < D3D_FEATURE_LEVEL_11_1)
+    if (level < D3D_FEATURE_LEVEL_11_0)
       throw NoD3D11DeviceError("the Direct3D 11 device '" + adapter_name + "' offers feature level " +
-                               level_name(level) + " only; this backend needs 11_1, since its compute shaders bind "
-                               "up to u28 and t28 (level 11_0 has 8 UAV slots)" +
-                               (options.warp ? "" : "; try the WARP software device"));
+                               level_name(level) + " only; this backend needs 11_0 (cs_5_0 compute shaders with "
+                               "read-write buffers)" + (options.warp ? "" : "; try the WARP software device"));
     if (options.debug_layer)
       D3D_CHECK(device->QueryInterface(__uuidof(ID3D11InfoQueue), reinterpret_cast<void**>(info_queue.put())));
   }
@@ -233,12 +228,24 @@ struct D3D11Backend::Impl {
                          " x " + std::to_string(b.height) + " texels, at most " + std::to_string(kMaxTexels) +
                          " per axis are allowed (a coarser map)");
     }
-    for (const auto& pass : lowered)
-      for (const auto& b : pass.bindings)
-        if (plan.buffer(b.buffer).kind == ResourceKind::Sampler &&
-            (b.slot < FLUID_SAMPLER_SLOT_BASE || sampler_register(b) >= D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT))
-          throw std::logic_error("pass '" + pass.name + "' binds a sampler at slot " + std::to_string(b.slot) +
-                                 ", outside Direct3D 11's sampler registers s0-s15 from FLUID_SAMPLER_SLOT_BASE");
+    // The registers (set by build_plan) within what the device has; a pass list built by hand
+    // and never given registers shows here too.
+    for (const auto& pass : lowered) {
+      std::uint32_t uavs = 0;
+      for (const auto& b : pass.bindings) {
+        const bool sampler = plan.buffer(b.buffer).kind == ResourceKind::Sampler;
+        const std::uint32_t limit = b.access == Access::ReadWrite ? D3D11_PS_CS_UAV_REGISTER_COUNT
+                                    : b.access == Access::Uniform ? 1u
+                                    : sampler                     ? D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT
+                                                                  : D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT;
+        if (b.access == Access::ReadWrite && b.reg != uavs++)
+          throw std::logic_error("pass '" + pass.name + "': its UAV registers are not u0, u1, ... in binding order "
+                                 "(assign_registers)");
+        if (b.reg >= limit)
+          throw std::logic_error("pass '" + pass.name + "' binds register " + std::to_string(b.reg) +
+                                 ", beyond Direct3D 11 feature level 11_0's " + std::to_string(limit));
+      }
+    }
   }
 
   std::string call(const char* what, const std::string& name) const { return std::string(what) + " (" + name + ")"; }
@@ -380,23 +387,22 @@ struct D3D11Backend::Impl {
   // ---- shaders ----------------------------------------------------------------------------------
 
   void create_shaders() {
-    const d3d::SourceTable sources = d3d::source_table(options);
-    std::array<Com<ID3DBlob>, kShaderIdCount> blobs;
-    const auto blob_of = [&](ShaderId id, const char* target) -> ID3DBlob* {
-      auto& b = blobs[static_cast<std::size_t>(id)];
-      if (!b) b.reset(d3d::compile_shader(sources, id, target));
-      return b.get();
-    };
-    const auto describe = [&](const Binding& b) {
-      const BufferDesc& d = plan.buffer(b.buffer);
-      return d3d::BoundResource{d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u};
+    d3d::ShaderTable table(options);
+    const auto bound = [&](const PassDesc& pass) {
+      std::vector<d3d::BoundResource> out;
+      for (const Binding& b : pass.bindings) {
+        const BufferDesc& d = plan.buffer(b.buffer);
+        out.push_back({d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u, d.name});
+      }
+      return out;
     };
     for (const auto& pass : lowered) {
-      ID3DBlob* blob = blob_of(pass.shader, "cs_5_0");
-      d3d::check_resources(blob, pass, true, describe);
+      const auto code = table.code(pass.shader, "cs_5_0");
+      const std::string origin = table.origin(pass.shader, "cs_5_0");
+      d3d::check_resources(code, origin, pass, true, bound(pass));
       shaders.emplace_back();
-      check(device->CreateComputeShader(blob->GetBufferPointer(), blob->GetBufferSize(), nullptr, shaders.back().put()),
-            call("ID3D11Device::CreateComputeShader", shader_stem(pass.shader)));
+      check(device->CreateComputeShader(code.data(), code.size(), nullptr, shaders.back().put()),
+            call("ID3D11Device::CreateComputeShader", origin));
     }
     if (!plan.has_surface()) return;
     const PassDesc& gs = plan.surface_geometry;
@@ -404,17 +410,18 @@ struct D3D11Backend::Impl {
       if (b.access == Access::ReadWrite || plan.buffer(b.buffer).kind == ResourceKind::Sampler)
         throw D3D11Error("pass '" + gs.name + "' binds slot " + std::to_string(b.slot) +
                          " read-write or as a sampler; the geometry-shader route binds constant buffers and SRVs only");
-    ID3DBlob* vs = blob_of(ShaderId::SurfacePoints, "vs_5_0");
-    check(device->CreateVertexShader(vs->GetBufferPointer(), vs->GetBufferSize(), nullptr, points_vs.put()),
-          "ID3D11Device::CreateVertexShader (surface_points)");
-    ID3DBlob* g = blob_of(gs.shader, "gs_5_0");
-    d3d::check_resources(g, gs, false, describe);
+    const auto vs = table.code(ShaderId::SurfacePoints, "vs_5_0");
+    check(device->CreateVertexShader(vs.data(), vs.size(), nullptr, points_vs.put()),
+          call("ID3D11Device::CreateVertexShader", table.origin(ShaderId::SurfacePoints, "vs_5_0")));
+    const auto g = table.code(gs.shader, "gs_5_0");
+    const std::string g_origin = table.origin(gs.shader, "gs_5_0");
+    d3d::check_resources(g, g_origin, gs, false, bound(gs));
     // The captured vertex has the layout of SurfaceVertex (interop.h): two float4, 32 bytes.
     const D3D11_SO_DECLARATION_ENTRY decl[] = {{0, "SURFACE_POSITION", 0, 0, 4, 0}, {0, "SURFACE_NORMAL", 0, 0, 4, 0}};
     const UINT so_stride = sizeof(gpu::SurfaceVertex);
-    check(device->CreateGeometryShaderWithStreamOutput(g->GetBufferPointer(), g->GetBufferSize(), decl, 2, &so_stride, 1,
+    check(device->CreateGeometryShaderWithStreamOutput(g.data(), g.size(), decl, 2, &so_stride, 1,
                                                        D3D11_SO_NO_RASTERIZED_STREAM, nullptr, surface_gs.put()),
-          call("ID3D11Device::CreateGeometryShaderWithStreamOutput", shader_stem(gs.shader)));
+          call("ID3D11Device::CreateGeometryShaderWithStreamOutput", g_origin));
     D3D11_QUERY_DESC qd{D3D11_QUERY_SO_STATISTICS, 0};
     check(device->CreateQuery(&qd, so_stats.put()), "ID3D11Device::CreateQuery (SO statistics)");
   }
@@ -435,23 +442,23 @@ struct D3D11Backend::Impl {
     ctx->CopySubresourceRegion(args.get(), 0, 0, 0, 0, buf(BufferId::SurfCounts).buffer.get(), 0, &box);
   }
 
-  // One binding of a compute pass at its register, or (bound = false) that register cleared: the
-  // constant buffer b<slot>, the UAV u<slot>, the sampler s<slot - FLUID_SAMPLER_SLOT_BASE>, or
-  // the SRV t<slot> of a buffer read or a texture sampled.
+  // One binding of a compute pass at its register (Binding::reg), or (bound = false) that register
+  // cleared: the constant buffer b<reg>, the UAV u<reg>, the sampler s<reg>, or the SRV t<reg> of
+  // a buffer read or a texture sampled.
   void bind_cs(const Binding& b, bool bound) {
     Buffer& r = buf(b.buffer);
     if (b.access == Access::Uniform) {
       ID3D11Buffer* cb = bound ? r.buffer.get() : nullptr;
-      ctx->CSSetConstantBuffers(b.slot, 1, &cb);
+      ctx->CSSetConstantBuffers(b.reg, 1, &cb);
     } else if (b.access == Access::ReadWrite) {
       ID3D11UnorderedAccessView* v = bound ? r.uav.get() : nullptr;
-      ctx->CSSetUnorderedAccessViews(b.slot, 1, &v, nullptr);
+      ctx->CSSetUnorderedAccessViews(b.reg, 1, &v, nullptr);
     } else if (plan.buffer(b.buffer).kind == ResourceKind::Sampler) {
       ID3D11SamplerState* smp = bound ? r.sampler.get() : nullptr;
-      ctx->CSSetSamplers(sampler_register(b), 1, &smp);
+      ctx->CSSetSamplers(b.reg, 1, &smp);
     } else {
       ID3D11ShaderResourceView* v = bound ? r.srv.get() : nullptr;
-      ctx->CSSetShaderResources(b.slot, 1, &v);
+      ctx->CSSetShaderResources(b.reg, 1, &v);
     }
   }
 
@@ -662,10 +669,10 @@ struct D3D11Backend::Impl {
       Buffer& r = buf(b.buffer);
       if (b.access == Access::Uniform) {
         ID3D11Buffer* cb = r.buffer.get();
-        ctx->GSSetConstantBuffers(b.slot, 1, &cb);
+        ctx->GSSetConstantBuffers(b.reg, 1, &cb);
       } else {
         ID3D11ShaderResourceView* v = r.srv.get();
-        ctx->GSSetShaderResources(b.slot, 1, &v);
+        ctx->GSSetShaderResources(b.reg, 1, &v);
       }
     }
     ID3D11Buffer* target = so_buffer.get();
@@ -679,8 +686,8 @@ struct D3D11Backend::Impl {
     ID3D11Buffer* no_cb = nullptr;
     ID3D11ShaderResourceView* no_srv = nullptr;
     for (const Binding& b : pass.bindings) {
-      if (b.access == Access::Uniform) ctx->GSSetConstantBuffers(b.slot, 1, &no_cb);
-      else ctx->GSSetShaderResources(b.slot, 1, &no_srv);
+      if (b.access == Access::Uniform) ctx->GSSetConstantBuffers(b.reg, 1, &no_cb);
+      else ctx->GSSetShaderResources(b.reg, 1, &no_srv);
     }
     ctx->VSSetShader(nullptr, nullptr, 0);
     ctx->GSSetShader(nullptr, nullptr, 0);

@@ -507,7 +507,47 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   }
   // clang-format on
   if (options.surface.value_or(scene.output.surface)) add_surface(plan);
+  for (PassDesc& p : plan.passes) assign_registers(p, plan.buffers);
+  for (PassDesc& p : plan.surface_passes) assign_registers(p, plan.buffers);
+  if (plan.has_surface()) assign_registers(plan.surface_geometry, plan.buffers);
   return plan;
+}
+
+void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
+  std::uint32_t uavs = 0, uniforms = 0;
+  const auto fail = [&](const std::string& what) {
+    throw std::logic_error("pass '" + pass.name + "' " + what + " (Direct3D 11 feature level 11_0)");
+  };
+  for (Binding& b : pass.bindings) {
+    switch (b.access) {
+      case Access::Uniform:
+        if (uniforms++ > 0) fail("binds more than one parameter block; the shaders read theirs at b0");
+        b.reg = 0;
+        break;
+      case Access::ReadWrite:
+        if (uavs == kMaxUavRegisters)
+          fail("writes more than " + std::to_string(kMaxUavRegisters) + " buffers; UAV registers are u0-u7");
+        b.reg = uavs++;
+        break;
+      case Access::Read:
+        if (b.slot >= kMaxSrvRegisters) fail("reads slot " + std::to_string(b.slot) + "; SRV registers are t0-t127");
+        b.reg = b.slot;
+        break;
+      case Access::Sampled:
+        // A texture is an SRV at its slot; a sampler has its own register file, numbered from
+        // FLUID_SAMPLER_SLOT_BASE (interop.h).
+        if (std::any_of(buffers.begin(), buffers.end(),
+                        [&](const BufferDesc& d) { return d.id == b.buffer && d.kind == ResourceKind::Sampler; })) {
+          if (b.slot < FLUID_SAMPLER_SLOT_BASE || b.slot - FLUID_SAMPLER_SLOT_BASE >= kMaxSamplerRegisters)
+            fail("binds a sampler at slot " + std::to_string(b.slot) + "; sampler registers are s0-s15");
+          b.reg = b.slot - FLUID_SAMPLER_SLOT_BASE;
+        } else {
+          if (b.slot >= kMaxSrvRegisters) fail("samples slot " + std::to_string(b.slot) + "; SRV registers are t0-t127");
+          b.reg = b.slot;
+        }
+        break;
+    }
+  }
 }
 
 const BufferDesc& Plan::buffer(BufferId id) const {

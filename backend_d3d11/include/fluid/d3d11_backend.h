@@ -1,9 +1,9 @@
 // d3d11_backend.h - lowers a Plan to Direct3D 11 compute (Shader Model 5, the paper's target):
 // structured buffers with SRV and UAV views (the terrain's maps: textures with SRVs, and their
-// sampler), one compute shader per pass bound at the plan's
-// register indices, SRV/UAV hazards avoided by unbinding after every pass, timestamp queries per
-// pass. The HLSL of shaders_hlsl/ is embedded as text and compiled with D3DCompile when the
-// device is made. Windows only; no D3D11 type leaks out of this header.
+// sampler), one compute shader per pass bound at the plan's registers (Binding::reg: at most 8
+// UAVs a pass, feature level 11_0), SRV/UAV hazards avoided by unbinding after every pass,
+// timestamp queries per pass. The HLSL of shaders_hlsl/ is compiled to DXBC at build time and
+// embedded (fluid/dxbc.h). Windows only; no D3D11 type leaks out of this header.
 #pragma once
 
 #include "fluid/backend.h"
@@ -18,16 +18,15 @@
 
 namespace fluid {
 
-// Any failed Direct3D call (the message names the call and its HRESULT), a shader that does not
-// compile (its name and the compiler's message), or a shader whose resources disagree with its
-// pass description.
+// Any failed Direct3D call (the message names the call and its HRESULT), a shader that is missing
+// or not valid DXBC (its name), or a shader whose resources disagree with its pass description.
 class D3D11Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
 // No Direct3D 11 device: no adapter, no d3d11.dll, the adapter index out of range, or a device
-// below feature level 11_1 (the plan's registers go up to u28 / t28; level 11_0 has 8 UAV slots).
+// below feature level 11_0 (compute shaders with UAVs, the paper's hardware class).
 class NoD3D11DeviceError : public D3D11Error {
  public:
   using D3D11Error::D3D11Error;
@@ -37,17 +36,12 @@ struct D3D11Options {
   bool warp = false;         // the WARP software rasteriser instead of a hardware adapter
   int adapter_index = -1;    // DXGI adapter (IDXGIFactory1::EnumAdapters1); -1: the default one
   bool debug_layer = false;  // D3D11_CREATE_DEVICE_DEBUG, its messages in debug_messages()
-  // Shader sources that replace or add to the embedded ones, by name ("density.hlsl",
-  // "common.hlsli", "fluid/interop.h"): to try a shader without rebuilding, and for tests.
-  std::vector<std::pair<std::string, std::string>> sources;
+  // DXBC that replaces the build's, by shader stem ("density", "surface_points"): for tests.
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> shaders;
+  // A folder whose <stem>.dxbc files replace the build's (fluidsim --shader-dir): to try a shader
+  // compiled by hand (fxc or vkd3d-compiler, as cmake/FluidDxbc.cmake does) without rebuilding.
+  std::string shader_dir{};
 };
-
-// The embedded text of shaders_hlsl/ (*.hlsl, *.hlsli) and of fluid/interop.h, by name.
-struct EmbeddedText {
-  std::string_view name;
-  std::string_view text;
-};
-std::vector<EmbeddedText> hlsl_sources();
 
 class D3D11Backend final : public Backend {
  public:

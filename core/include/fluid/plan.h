@@ -117,10 +117,21 @@ enum class Domain : std::uint32_t {
 };
 
 struct Binding {
-  std::uint32_t slot;  // SPIR-V binding (set 0) and HLSL register index
+  std::uint32_t slot;  // SPIR-V binding (set 0), interop.h's FLUID_SLOT_*
   BufferId buffer;
   Access access;
+  // The HLSL register index under Direct3D 11 (set by build_plan, assign_registers): a pass's
+  // read-write buffers are its UAVs u0, u1, ... in the order of its bindings (feature level 11_0
+  // has 8 UAV registers, u0-u7); what it reads is the SRV t<slot> (t0-t127), a sampler
+  // s<slot - FLUID_SAMPLER_SLOT_BASE> (s0-s15), the parameters b0. (Vulkan binds by slot.)
+  std::uint32_t reg = 0;
 };
+
+// Direct3D 11's register files at feature level 11_0 (the paper's hardware class): the limits
+// that assign_registers holds every pass to.
+inline constexpr std::uint32_t kMaxUavRegisters = 8;     // D3D11_PS_CS_UAV_REGISTER_COUNT
+inline constexpr std::uint32_t kMaxSrvRegisters = 128;   // D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT
+inline constexpr std::uint32_t kMaxSamplerRegisters = 16;  // D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT
 
 struct PassDesc {
   std::string name;    // e.g. "density"
@@ -244,6 +255,14 @@ struct PlanOptions {
 };
 Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions& options = {});
 Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terrain, const PlanOptions& options = {});
+
+// Sets every binding's Direct3D 11 register (Binding::reg) from the pass's binding list, and
+// holds the pass to feature level 11_0's register files: at most kMaxUavRegisters read-write
+// buffers, SRV slots below kMaxSrvRegisters, samplers within s0-s15, one parameter block.
+// Throws std::logic_error naming the pass and the limit (a pass list that breaks them is a bug
+// of the plan, not of a scene). build_plan calls it for every pass; `buffers` tells samplers
+// from textures.
+void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers);
 
 // Initial capacities of the surface mesh buffers for n particles; a backend grows them when a
 // surface needs more (SurfaceCounts holds the exact totals).
