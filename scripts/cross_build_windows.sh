@@ -104,9 +104,9 @@ if [ ! -x "$linux" ]; then
   exit 1
 fi
 "$linux" run "$scene" --backend cpu --steps $steps --out "$out/cpu"
-"$linux" compare "$out/cpu" "$out/d3d11"
+"$linux" compare "$scene" "$out/cpu" "$out/d3d11"
 if "$linux" run "$scene" --backend vulkan --steps $steps --out "$out/vulkan"; then
-  "$linux" compare "$out/vulkan" "$out/d3d11"
+  "$linux" compare "$scene" "$out/vulkan" "$out/d3d11"
 else
   echo "wine: no Vulkan device here; d3d11 compared with cpu only"
 fi

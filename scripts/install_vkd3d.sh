@@ -12,7 +12,9 @@
 #   bash scripts/install_vkd3d.sh [DIR]     # default DIR: .deps/vkd3d (in the checkout, ignored by git)
 #
 # Prints the wrapper's path (DIR/vkd3d-compiler) on its last line. Safe to run again: an
-# existing wrapper that reports version 2.1 is kept.
+# existing wrapper is kept. The unstable suite carries one version at a time; 2.1 is what the
+# shaders were written and tested against, and any later version is taken (the Direct3D 11 tests
+# would show a change in what it compiles), an earlier one refused (1.x has no SM5 compute).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-.deps/vkd3d}"
@@ -20,7 +22,13 @@ mkdir -p "$dir"
 dir="$(cd "$dir" && pwd)"
 wrapper="$dir/vkd3d-compiler"
 want="2.1"
-if [ -x "$wrapper" ] && "$wrapper" --version 2>/dev/null | grep -q "version $want "; then
+# "vkd3d shader compiler version 2.1 using ..." -> 2.1; true when at least $want.
+recent_enough() {
+  local v
+  v=$("$1" --version 2>/dev/null | sed -n 's/.*compiler version \([0-9][0-9.]*\).*/\1/p' | head -n 1)
+  [ -n "$v" ] && [ "$(printf '%s\n%s\n' "$want" "$v" | sort -V | head -n 1)" = "$want" ]
+}
+if [ -x "$wrapper" ] && recent_enough "$wrapper"; then
   echo "$wrapper"
   exit 0
 fi
@@ -70,8 +78,8 @@ chmod +x "$wrapper"
 rm -rf "$apt_dir" "$dir/debs"
 version=$("$wrapper" --version)
 echo "$version" >&2
-echo "$version" | grep -q "version $want " || {
-  echo "install_vkd3d.sh: expected vkd3d-compiler $want, the archive gave: $version" >&2
+recent_enough "$wrapper" || {
+  echo "install_vkd3d.sh: need vkd3d-compiler $want or later, the archive gave: $version" >&2
   exit 1
 }
 echo "$wrapper"

@@ -146,3 +146,50 @@ TEST_CASE("emitting past the plan's capacity is an error, not an overflow", "[cp
   cpu.step();  // the emitted particles take part in the step
   CHECK(cpu.get_state().step.n_active == ps.size() + 2);
 }
+
+TEST_CASE("the plan gives every pass Direct3D 11 registers within feature level 11_0", "[plan]") {
+  // A pass's UAVs are u0, u1, ... in binding order; what it reads is t<slot>; its sampler s0;
+  // the parameters b0 (assign_registers, core/src/plan.cpp). The D3D11 backend checks each
+  // compiled shader against these.
+  Scene scene = unit_box_scene();
+  scene.blocks = {{{0.3, 0.3, 0.3}, {0.7, 0.7, 0.7}}};
+  scene.terrain.shapes = {TerrainShape{}};  // a flat plane: the terrain passes and maps
+  scene.terrain.shapes[0].height = 0.05;
+  scene.terrain.source = TerrainSource::Shapes;
+  scene.terrain.min = {scene.domain.min.x, scene.domain.min.z};
+  scene.terrain.max = {scene.domain.max.x, scene.domain.max.z};
+  scene.terrain.resolution = {8, 8};
+  scene.output.surface = true;
+  validate_scene(scene);
+  const Plan plan = build_plan(scene, 64);
+  REQUIRE(plan.pass_index("terrain_collision") > 0);
+  std::vector<PassDesc> passes = plan.passes;
+  passes.insert(passes.end(), plan.surface_passes.begin(), plan.surface_passes.end());
+  passes.push_back(plan.surface_geometry);
+  for (const PassDesc& pass : passes) {
+    INFO(pass.name);
+    std::uint32_t uavs = 0;
+    for (const Binding& b : pass.bindings) {
+      const bool sampler = plan.buffer(b.buffer).kind == ResourceKind::Sampler;
+      if (b.access == Access::ReadWrite) CHECK(b.reg == uavs++);
+      else if (b.access == Access::Uniform) CHECK(b.reg == 0u);
+      else if (sampler) CHECK(b.reg == b.slot - FLUID_SAMPLER_SLOT_BASE);
+      else CHECK(b.reg == b.slot);
+    }
+    CHECK(uavs <= kMaxUavRegisters);
+  }
+  CHECK(plan.passes[plan.pass_index("density")].bindings[4].reg == 0u);  // density: u0
+  CHECK(plan.passes[plan.pass_index("density")].bindings[5].reg == 1u);  // pressure: u1
+
+  // A pass that writes more buffers than 11_0 has UAV registers is refused, named.
+  PassDesc wide = plan.passes[0];
+  wide.name = "too_wide";
+  wide.bindings.clear();
+  for (std::uint32_t k = 0; k < 9; ++k) wide.bindings.push_back({k + 1, BufferId::Density, Access::ReadWrite});
+  CHECK_THROWS_WITH(assign_registers(wide, plan.buffers),
+                    Catch::Contains("too_wide") && Catch::Contains("more than 8") && Catch::Contains("u0-u7"));
+  PassDesc far = plan.passes[0];
+  far.name = "far_read";
+  far.bindings = {{200, BufferId::Density, Access::Read}};
+  CHECK_THROWS_WITH(assign_registers(far, plan.buffers), Catch::Contains("far_read") && Catch::Contains("t0-t127"));
+}

@@ -12,6 +12,7 @@
 #include "mesh_util.h"
 #include "pass_check.h"
 #include "surface_check.h"
+#include "temp_dir.h"
 #include "test_util.h"
 
 #include <glm/geometric.hpp>
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -304,9 +306,16 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
     CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("numthreads(64, 1, 1)"));
   }
   SECTION("a shader folder without the file keeps the build's shader; with it, its file is used") {
+    TempDir dir;
     D3D11Options o;
-    o.shader_dir = "no_such_folder";
-    CHECK_NOTHROW(make_d3d11(plan, o));
+    o.shader_dir = dir.path.string();
+    CHECK_NOTHROW(make_d3d11(plan, o));  // an empty folder: the build's shaders
+    const std::vector<unsigned char> blob = stand_in("wrong_group.hlsl");
+    std::ofstream(dir.file("grid_clear.dxbc"), std::ios::binary)
+        .write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
+    // The file replaces grid_clear, and the message says where the DXBC came from.
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("numthreads(64, 1, 1)") &&
+                                               Catch::Contains(dir.file("grid_clear.dxbc")));
   }
 }
 

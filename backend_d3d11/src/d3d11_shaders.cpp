@@ -6,6 +6,7 @@
 #include <d3dcompiler.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -65,7 +66,7 @@ std::span<const unsigned char> ShaderTable::code(ShaderId id, const char* profil
   const std::string stem = shader_stem(id), file = hlsl_file(id, profile);
   if (const auto it = replaced_.find(stem); it != replaced_.end()) return it->second;
   if (!options_.shader_dir.empty()) {
-    const std::string path = options_.shader_dir + "/" + stem + ".dxbc";
+    const std::string path = (std::filesystem::path(options_.shader_dir) / (stem + ".dxbc")).string();
     std::ifstream in(path, std::ios::binary);
     if (in) {
       std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
