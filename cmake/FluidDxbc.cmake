@@ -1,11 +1,12 @@
-# fluid_embed_dxbc(TARGET <lib> FUNCTION <name> DIRECTORY <dir> SOURCES <files...> INCLUDES <dirs...>)
+# fluid_embed_dxbc(TARGET <lib> FUNCTION <name> DIRECTORY <dir> SOURCES <entries...> INCLUDES <dirs...>)
 #
-# Compiles each HLSL file under DIRECTORY to Shader Model 5 DXBC at build time and embeds all of
+# Compiles each entry of a shader table (shaders_hlsl/Shaders.cmake: a file under DIRECTORY, or a
+# variant <stem>=<file>:<DEFINE>[,...]) to Shader Model 5 DXBC at build time and embeds all of
 # them into a static library <lib> that defines
 #   std::vector<fluid::EmbeddedDxbc> fluid::<name>()
-# (file name, profile, the bytes; sorted by file name). The profile follows the file name:
+# (stem, file, profile, the bytes; in table order). The profile follows the file name:
 # <stem>.vs.hlsl vs_5_0, <stem>.gs.hlsl gs_5_0, any other <stem>.hlsl cs_5_0; entry point main;
-# the define FLUID_D3D11=1. No compiled blob is committed.
+# the define FLUID_D3D11=1 and the entry's own. No compiled blob is committed.
 #
 # The compiler (FLUID_HLSL_COMPILER):
 #   * MSVC: the Windows SDK's fxc (/O3 /Gis: IEEE strictness, no reassociation), includes by /I;
@@ -21,15 +22,30 @@
 if(CMAKE_SCRIPT_MODE_FILE AND DEFINED FLUID_DXBC_MODE)
   if(FLUID_DXBC_MODE STREQUAL "compile")
     # In: FLUID_DXBC_COMPILER, FLUID_DXBC_KIND (fxc|vkd3d), FLUID_DXBC_CPP, FLUID_DXBC_SOURCE,
-    # FLUID_DXBC_PROFILE, FLUID_DXBC_INCLUDES (;-list), FLUID_DXBC_OUT (the .dxbc).
+    # FLUID_DXBC_PROFILE, FLUID_DXBC_INCLUDES, FLUID_DXBC_DEFINES (,-lists), FLUID_DXBC_OUT (the .dxbc).
     get_filename_component(name ${FLUID_DXBC_SOURCE} NAME)
+    string(REPLACE "," ";" FLUID_DXBC_INCLUDES "${FLUID_DXBC_INCLUDES}")
+    set(defines FLUID_D3D11=1)
+    if(FLUID_DXBC_DEFINES)
+      string(REPLACE "," ";" extra "${FLUID_DXBC_DEFINES}")
+      list(APPEND defines ${extra})
+      set(name "${name} with ${FLUID_DXBC_DEFINES}")
+    endif()
+    set(def_flags)
+    foreach(d IN LISTS defines)
+      if(FLUID_DXBC_KIND STREQUAL "fxc")
+        list(APPEND def_flags /D ${d})
+      else()
+        list(APPEND def_flags -D${d})
+      endif()
+    endforeach()
     set(inc_flags)
     if(FLUID_DXBC_KIND STREQUAL "fxc")
       foreach(inc IN LISTS FLUID_DXBC_INCLUDES)
         list(APPEND inc_flags /I ${inc})
       endforeach()
       execute_process(
-        COMMAND ${FLUID_DXBC_COMPILER} /nologo /T ${FLUID_DXBC_PROFILE} /E main /D FLUID_D3D11=1 /O3 /Gis
+        COMMAND ${FLUID_DXBC_COMPILER} /nologo /T ${FLUID_DXBC_PROFILE} /E main ${def_flags} /O3 /Gis
                 ${inc_flags} /Fo ${FLUID_DXBC_OUT} ${FLUID_DXBC_SOURCE}
         RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
     else()
@@ -38,7 +54,7 @@ if(CMAKE_SCRIPT_MODE_FILE AND DEFINED FLUID_DXBC_MODE)
       endforeach()
       set(flat ${FLUID_DXBC_OUT}.hlsl)
       execute_process(
-        COMMAND ${FLUID_DXBC_CPP} -P -undef -x c -DFLUID_D3D11=1 ${inc_flags} ${FLUID_DXBC_SOURCE} -o ${flat}
+        COMMAND ${FLUID_DXBC_CPP} -P -undef -x c ${def_flags} ${inc_flags} ${FLUID_DXBC_SOURCE} -o ${flat}
         RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
       if(rc EQUAL 0)
         # Messages point into the flattened file (kept beside the blob, with the disassembly).
@@ -66,19 +82,24 @@ if(CMAKE_SCRIPT_MODE_FILE AND DEFINED FLUID_DXBC_MODE)
     endif()
     return()
   elseif(FLUID_DXBC_MODE STREQUAL "embed")
-    # In: FLUID_DXBC_FUNCTION, FLUID_DXBC_FILES, FLUID_DXBC_PROFILES, FLUID_DXBC_BLOBS (;-lists), FLUID_DXBC_OUT.
+    # In: FLUID_DXBC_FUNCTION, FLUID_DXBC_STEMS, FLUID_DXBC_FILES, FLUID_DXBC_PROFILES,
+    # FLUID_DXBC_BLOBS (,-lists), FLUID_DXBC_OUT.
+    foreach(v STEMS FILES PROFILES BLOBS)
+      string(REPLACE "," ";" FLUID_DXBC_${v} "${FLUID_DXBC_${v}}")
+    endforeach()
     set(arrays "")
     set(entries "")
     set(i 0)
-    foreach(name IN LISTS FLUID_DXBC_FILES)
+    foreach(stem IN LISTS FLUID_DXBC_STEMS)
+      list(GET FLUID_DXBC_FILES ${i} name)
       list(GET FLUID_DXBC_PROFILES ${i} profile)
       list(GET FLUID_DXBC_BLOBS ${i} blob)
       file(READ ${blob} hex HEX)
       string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
       string(REPEAT "0x[0-9a-f][0-9a-f]," 24 line)
       string(REGEX REPLACE "(${line})" "\\1\n    " bytes "${bytes}")
-      string(APPEND arrays "// ${name}, ${profile}\nconst unsigned char dxbc_${i}[] = {\n    ${bytes}};\n")
-      string(APPEND entries "      {\"${name}\", \"${profile}\", {dxbc_${i}, sizeof(dxbc_${i})}},\n")
+      string(APPEND arrays "// ${stem}: ${name}, ${profile}\nconst unsigned char dxbc_${i}[] = {\n    ${bytes}};\n")
+      string(APPEND entries "      {\"${stem}\", \"${name}\", \"${profile}\", {dxbc_${i}, sizeof(dxbc_${i})}},\n")
       math(EXPR i "${i} + 1")
     endforeach()
     file(WRITE ${FLUID_DXBC_OUT}.tmp
@@ -137,34 +158,49 @@ function(fluid_embed_dxbc)
   cmake_parse_arguments(ARG "" "TARGET;FUNCTION;DIRECTORY" "SOURCES;INCLUDES" ${ARGN})
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/${ARG_TARGET})
   file(MAKE_DIRECTORY ${out_dir})
+  string(REPLACE ";" "," includes "${ARG_INCLUDES}")
   file(GLOB_RECURSE deps CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/include/fluid/interop.h ${ARG_DIRECTORY}/*.hlsli)
+  set(stems)
   set(files)
   set(profiles)
   set(blobs)
-  foreach(src IN LISTS ARG_SOURCES)
+  foreach(entry IN LISTS ARG_SOURCES)
+    fluid_shader_entry(${entry} stem src defines)
+    string(REPLACE ";" "," defines "${defines}")
+    set(with "")
+    if(defines)
+      set(with " with ${defines}")
+    endif()
     fluid_hlsl_stage(${src} stage)
     set(profile ${stage}_5_0)
-    set(blob ${out_dir}/${src}.dxbc)
+    set(blob ${out_dir}/${stem}.${stage}.dxbc)
     add_custom_command(
       OUTPUT ${blob}
       COMMAND ${CMAKE_COMMAND} -DFLUID_DXBC_MODE=compile -DFLUID_DXBC_COMPILER=${FLUID_HLSL_COMPILER}
               -DFLUID_DXBC_KIND=${FLUID_HLSL_COMPILER_KIND} -DFLUID_DXBC_CPP=${FLUID_HLSL_CPP}
               -DFLUID_DXBC_SOURCE=${ARG_DIRECTORY}/${src} -DFLUID_DXBC_PROFILE=${profile}
-              "-DFLUID_DXBC_INCLUDES=${ARG_INCLUDES}" -DFLUID_DXBC_OUT=${blob} -P ${FLUID_DXBC_SCRIPT}
+              -DFLUID_DXBC_INCLUDES=${includes} -DFLUID_DXBC_DEFINES=${defines} -DFLUID_DXBC_OUT=${blob}
+              -P ${FLUID_DXBC_SCRIPT}
       DEPENDS ${ARG_DIRECTORY}/${src} ${deps} ${FLUID_DXBC_SCRIPT}
-      COMMENT "DXBC: ${src} (${profile})"
+      COMMENT "DXBC: ${stem} (${src}${with}, ${profile})"
       VERBATIM)
+    list(APPEND stems ${stem})
     list(APPEND files ${src})
     list(APPEND profiles ${profile})
     list(APPEND blobs ${blob})
   endforeach()
   set(table ${out_dir}/${ARG_TARGET}.cpp)
+  # Lists travel to the script comma-separated (a ';' would split the command's arguments).
+  set(blob_files ${blobs})
+  foreach(v stems files profiles blobs)
+    string(REPLACE ";" "," ${v} "${${v}}")
+  endforeach()
   add_custom_command(
     OUTPUT ${table}
     COMMAND ${CMAKE_COMMAND} -DFLUID_DXBC_MODE=embed -DFLUID_DXBC_FUNCTION=${ARG_FUNCTION}
-            "-DFLUID_DXBC_FILES=${files}" "-DFLUID_DXBC_PROFILES=${profiles}" "-DFLUID_DXBC_BLOBS=${blobs}"
-            -DFLUID_DXBC_OUT=${table} -P ${FLUID_DXBC_SCRIPT}
-    DEPENDS ${blobs} ${FLUID_DXBC_SCRIPT}
+            -DFLUID_DXBC_STEMS=${stems} -DFLUID_DXBC_FILES=${files} -DFLUID_DXBC_PROFILES=${profiles}
+            -DFLUID_DXBC_BLOBS=${blobs} -DFLUID_DXBC_OUT=${table} -P ${FLUID_DXBC_SCRIPT}
+    DEPENDS ${blob_files} ${FLUID_DXBC_SCRIPT}
     COMMENT "Embedding the DXBC of ${ARG_TARGET}"
     VERBATIM)
   add_library(${ARG_TARGET} STATIC ${table})

@@ -1,9 +1,11 @@
-# fluid_embed_spirv(TARGET <lib> NAMESPACE <c++ function> SOURCES <files...> [HLSL] [BY_NAME])
+# fluid_embed_spirv(TARGET <lib> NAMESPACE <c++ function> SOURCES <entries...> [HLSL] [BY_NAME])
 #
 # Compiles each shader to SPIR-V at build time with glslangValidator, validates it with
 # spirv-val, and embeds all of them into a static library <lib> that defines
 #   std::span<const std::uint32_t> <function>(fluid::ShaderId)
-# looking shaders up by file stem (fluid::shader_stem). No compiled blob is ever committed.
+# looking shaders up by stem (fluid::shader_stem). SOURCES are shader-table entries: a file, or a
+# variant <stem>=<file>:<DEFINE>[,...] (shaders_hlsl/Shaders.cmake, fluid_shader_entry). No
+# compiled blob is ever committed.
 # BY_NAME defines <function>(std::string_view stem) instead, for shaders outside the ShaderId
 # table (the graphics stages: the stage follows the file extension, e.g. .vert).
 # HLSL compiles with glslang's HLSL front end (entry point main, register N -> binding N); the
@@ -34,8 +36,13 @@ function(fluid_embed_spirv)
   file(GLOB_RECURSE shader_deps CONFIGURE_DEPENDS
        ${CMAKE_SOURCE_DIR}/core/include/fluid/interop.h
        ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli)
-  foreach(src ${ARG_SOURCES})
-    get_filename_component(stem ${src} NAME_WE)
+  foreach(entry ${ARG_SOURCES})
+    # <file>, or a variant <stem>=<file>:<DEFINE>[,...] (shaders_hlsl/Shaders.cmake).
+    fluid_shader_entry(${entry} stem src defines)
+    set(def_flags)
+    foreach(d IN LISTS defines)
+      list(APPEND def_flags -D${d})
+    endforeach()
     set(spv ${out_dir}/${stem}.spv)
     set(hdr ${out_dir}/${stem}.h)
     if(ARG_HLSL)
@@ -55,13 +62,13 @@ function(fluid_embed_spirv)
     endif()
     add_custom_command(
       OUTPUT ${spv} ${hdr}
-      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${lang_flags} ${inc_flags}
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${lang_flags} ${inc_flags} ${def_flags}
               ${CMAKE_CURRENT_SOURCE_DIR}/${src} -o ${spv}
       COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
-      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${lang_flags} ${inc_flags}
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${lang_flags} ${inc_flags} ${def_flags}
               --vn spirv_${stem} ${CMAKE_CURRENT_SOURCE_DIR}/${src} -o ${hdr}
       DEPENDS ${src} ${shader_deps}
-      COMMENT "SPIR-V: ${src}"
+      COMMENT "SPIR-V: ${stem} (${src} ${defines})"
       VERBATIM)
     list(APPEND headers ${hdr})
     string(APPEND includes "#include \"${stem}.h\"\n")

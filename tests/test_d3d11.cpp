@@ -319,38 +319,30 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
   }
 }
 
-TEST_CASE("every pass stays within feature level 11_0's registers", "[d3d11]") {
-  // The plan gives each pass its UAVs u0.. in binding order (assign_registers); the shaders were
-  // compiled with the same numbers, and the device checks them (above) for every pass it loads.
+TEST_CASE("every shader of a terrain plan with a surface loads at feature level 11_0", "[d3d11]") {
+  // The plan numbers each pass's UAVs from u0 (assign_registers; test_cpu.cpp checks the
+  // numbers); the shaders were compiled with the same, and the device holds every one it loads
+  // against its pass (above: a disagreement is refused).
   Scene scene = rough_ground_scene();
   scene.output.surface = true;
-  const Plan plan = build_plan(scene, 64);
-  std::vector<PassDesc> passes = plan.passes;
-  passes.insert(passes.end(), plan.surface_passes.begin(), plan.surface_passes.end());
-  passes.push_back(plan.surface_geometry);
-  for (const PassDesc& pass : passes) {
-    INFO(pass.name);
-    std::uint32_t uavs = 0;
-    for (const Binding& b : pass.bindings)
-      if (b.access == Access::ReadWrite) CHECK(b.reg == uavs++);
-    CHECK(uavs <= 8u);
-  }
-  auto dx = make_d3d11(plan);  // every shader of a terrain plan with a surface, reflected and created
-  CHECK(!dx->device_name().empty());
+  auto dx = make_d3d11(build_plan(scene, 64));
+  CHECK_THAT(dx->device_name(), Catch::Contains("feature level 11_0"));
 }
 
 TEST_CASE("every shader of the plan is embedded as DXBC", "[d3d11]") {
-  std::map<std::string, EmbeddedDxbc> files;
-  for (const EmbeddedDxbc& e : hlsl_dxbc()) files.emplace(std::string(e.file), e);
+  std::map<std::string, EmbeddedDxbc> stems;
+  for (const EmbeddedDxbc& e : hlsl_dxbc()) CHECK(stems.emplace(std::string(e.stem), e).second);  // once each
   for (std::size_t i = 0; i < kShaderIdCount; ++i) {
     // The drawn geometry route (its fragment stage) is the Vulkan backend's only.
     if (static_cast<ShaderId>(i) == ShaderId::SurfaceShade) continue;
     const std::string stem = shader_stem(static_cast<ShaderId>(i));
     INFO(stem);
-    const auto cs = files.find(stem + ".hlsl"), vs = files.find(stem + ".vs.hlsl"), gs = files.find(stem + ".gs.hlsl");
-    REQUIRE((cs != files.end()) + (vs != files.end()) + (gs != files.end()) == 1);
-    const EmbeddedDxbc& e = cs != files.end() ? cs->second : vs != files.end() ? vs->second : gs->second;
-    CHECK(e.profile == (cs != files.end() ? "cs_5_0" : vs != files.end() ? "vs_5_0" : "gs_5_0"));
+    const auto it = stems.find(stem);
+    REQUIRE(it != stems.end());
+    const EmbeddedDxbc& e = it->second;
+    // The profile follows the file: <stem>.vs.hlsl, <stem>.gs.hlsl, else compute.
+    const std::string file(e.file);
+    CHECK(e.profile == (file.ends_with(".vs.hlsl") ? "vs_5_0" : file.ends_with(".gs.hlsl") ? "gs_5_0" : "cs_5_0"));
     // A DXBC container: the magic, then (after the 16-byte checksum and the version) its size.
     REQUIRE(e.code.size() > 32);
     CHECK(std::string(reinterpret_cast<const char*>(e.code.data()), 4) == "DXBC");
@@ -358,4 +350,8 @@ TEST_CASE("every shader of the plan is embedded as DXBC", "[d3d11]") {
     std::memcpy(&size, e.code.data() + 24, 4);
     CHECK(size == e.code.size());
   }
+  // The variants are one source compiled with defines (shaders_hlsl/Shaders.cmake).
+  CHECK(stems.at("density_terrain").file == "density.hlsl");
+  CHECK(stems.at("forces_terrain_inviscid").file == "forces.hlsl");
+  CHECK(stems.at("forces_terrain_inviscid").code.size() != stems.at("forces").code.size());
 }

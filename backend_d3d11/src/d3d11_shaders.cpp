@@ -25,13 +25,6 @@ struct Released {
   }
 };
 
-// The HLSL file of a shader for a profile: "<stem>.vs.hlsl" / "<stem>.gs.hlsl" for the graphics
-// stages, "<stem>.hlsl" for compute.
-std::string hlsl_file(ShaderId id, const char* profile) {
-  const std::string stem = shader_stem(id), stage(profile, 2);
-  return stage == "cs" ? stem + ".hlsl" : stem + "." + stage + ".hlsl";
-}
-
 const char* kind_name(Access a) {
   switch (a) {
     case Access::Uniform: return "a constant buffer (b)";
@@ -63,7 +56,7 @@ ShaderTable::ShaderTable(const D3D11Options& options) : options_(options) {
 }
 
 std::span<const unsigned char> ShaderTable::code(ShaderId id, const char* profile) {
-  const std::string stem = shader_stem(id), file = hlsl_file(id, profile);
+  const std::string stem = shader_stem(id);
   if (const auto it = replaced_.find(stem); it != replaced_.end()) return it->second;
   if (!options_.shader_dir.empty()) {
     const std::string path = (std::filesystem::path(options_.shader_dir) / (stem + ".dxbc")).string();
@@ -77,23 +70,26 @@ std::span<const unsigned char> ShaderTable::code(ShaderId id, const char* profil
   }
   std::string have;
   for (const EmbeddedDxbc& e : hlsl_dxbc()) {
-    if (e.file == file) {
+    if (e.stem == stem) {
       if (e.profile != profile)
-        throw D3D11Error("shader '" + stem + "': the embedded " + file + " was compiled for " + std::string(e.profile) +
-                         ", the backend runs it as " + profile);
+        throw D3D11Error("shader '" + stem + "': the embedded one (shaders_hlsl/" + std::string(e.file) +
+                         ") was compiled for " + std::string(e.profile) + ", the backend runs it as " + profile);
       return e.code;
     }
-    have += (have.empty() ? "" : ", ") + std::string(e.file);
+    have += (have.empty() ? "" : ", ") + std::string(e.stem);
   }
-  throw D3D11Error("shader '" + stem + "': no DXBC of shaders_hlsl/" + file + " (" + profile +
-                   ") is embedded (the build compiled: " + (have.empty() ? "none" : have) + ")");
+  throw D3D11Error("shader '" + stem + "' (" + profile + "): no DXBC of it is embedded (the build compiled: " +
+                   (have.empty() ? "none" : have) + "; shaders_hlsl/Shaders.cmake lists them)");
 }
 
 std::string ShaderTable::origin(ShaderId id, const char* profile) const {
   const std::string stem = shader_stem(id);
   if (const auto it = replaced_from_.find(stem); it != replaced_from_.end())
     return "the DXBC of " + stem + " from " + it->second;
-  return "shaders_hlsl/" + hlsl_file(id, profile) + " (" + profile + ", compiled at build time)";
+  for (const EmbeddedDxbc& e : hlsl_dxbc())
+    if (e.stem == stem)
+      return "shaders_hlsl/" + std::string(e.file) + " (" + profile + ", compiled at build time)";
+  return stem + " (" + profile + ")";
 }
 
 void check_resources(std::span<const unsigned char> code, const std::string& origin, const PassDesc& pass,

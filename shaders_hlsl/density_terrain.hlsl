@@ -1,3 +1,0 @@
-// The density pass over a terrain: the walls' share of the density includes the ground (terrain.hlsli).
-#define FLUID_TERRAIN_SHARE 1
-#include "density_body.hlsli"

@@ -1,4 +1,0 @@
-// The forces pass over a terrain, for mu = 0: no viscosity term (see forces_body.hlsli).
-#define FLUID_TERRAIN_SHARE 1
-#define FLUID_INVISCID 1
-#include "forces_body.hlsli"
