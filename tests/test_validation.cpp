@@ -110,7 +110,7 @@ TEST_CASE("hydrostatic validation: pressure grows with depth at the order of rho
 TEST_CASE("still tank: liquid at rest stays at rest with the conservative pressure force", "[validation]") {
   // 0.4 s of the bundled still tank (2,000 particles, mu = 0.1) on the CPU reference. The
   // conservative force measured 0.2 J and 0.84 m/s at most; the paper's eq. 11 32 J and 5.7 m/s,
-  // from energy its pressure force puts in (README, "Pressure force").
+  // from energy its pressure force puts in (docs/design.md, "Four choices").
   ValidationOptions o;
   o.time = 0.4;
   Scene scene = load("still_tank.json");
