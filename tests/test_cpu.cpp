@@ -193,3 +193,15 @@ TEST_CASE("the plan gives every pass Direct3D 11 registers within feature level 
   far.bindings = {{200, BufferId::Density, Access::Read}};
   CHECK_THROWS_WITH(assign_registers(far, plan.buffers), Catch::Contains("far_read") && Catch::Contains("t0-t127"));
 }
+
+TEST_CASE("the CPU reference has no geometry-shader route, and says so", "[cpu]") {
+  // An optional capability of the Backend interface (the GPU backends' paper route).
+  Scene scene = unit_box_scene();
+  scene.blocks = {{{0.3, 0.3, 0.3}, {0.7, 0.7, 0.7}}};
+  scene.output.surface = true;
+  validate_scene(scene);
+  CpuBackend cpu(build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size())));
+  const Backend& b = cpu;
+  CHECK_FALSE(b.has_geometry_shader_route());
+  CHECK_THROWS_WITH(cpu.surface_geometry_shader(), Catch::Contains("'cpu'") && Catch::Contains("geometry-shader route"));
+}

@@ -231,7 +231,10 @@ TEST_CASE("the D3D11 geometry-shader surface is the compute surface, triangle fo
   auto dx = make_d3d11(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
   dx->set_state(state);
   const SurfaceMesh welded = dx->extract_surface();
-  check_soup_matches(dx->surface_geometry_shader(), welded);
+  // Asked for through the Backend interface, as fluidbench does.
+  Backend& b = *dx;
+  REQUIRE(b.has_geometry_shader_route());
+  check_soup_matches(b.surface_geometry_shader(), welded);
   // Again after a change of state (the stream-output buffer is reused, and grown when too small).
   dx->set_state(initial_state(seed_particles(scene)));
   CHECK(dx->surface_geometry_shader().triangles.size() == dx->extract_surface().triangles.size());

@@ -13,9 +13,6 @@
 #include "backends.h"
 #include "fluid/compare.h"
 #include "fluid/plan.h"
-#if FLUID_HAVE_VULKAN
-#include "fluid/vulkan_backend.h"
-#endif
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -134,8 +131,7 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
   row.surface_wall_ms = median(surface_walls);
   for (const auto& t : b->pass_timings())
     if (t.runs > 0) row.surface_ms.push_back({t.name, median(surface_passes[t.name])});
-#if FLUID_HAVE_VULKAN
-  if (auto* first = dynamic_cast<VulkanBackend*>(b.get()); first && first->has_geometry_shader_route()) {
+  if (b->has_geometry_shader_route()) {
     // Each repeat on a fresh backend of the same state: on lavapipe, every timestamp after the
     // first draw through the geometry stage reads ~0, so only a backend's first one counts.
     const State state = b->get_state();
@@ -143,20 +139,18 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
     for (int r = 0; r < repeat; ++r) {
       auto fresh = make_backend(name, b->plan());
       fresh->set_state(state);
-      auto* vk = dynamic_cast<VulkanBackend*>(fresh.get());
       const auto t0 = std::chrono::steady_clock::now();
-      vk->surface_geometry_shader();
+      fresh->surface_geometry_shader();
       walls_gs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       double ms = 0.0;
-      for (const auto& t : vk->pass_timings()) ms += t.total_ms;
+      for (const auto& t : fresh->pass_timings()) ms += t.total_ms;
       gpu_gs.push_back(ms);
       row.geometry_passes.clear();
-      for (const auto& t : vk->pass_timings())
+      for (const auto& t : fresh->pass_timings())
         if (t.runs > 0) row.geometry_passes.push_back({t.name, t.total_ms});
     }
     row.geometry_wall_ms = median(walls_gs), row.geometry_gpu_ms = median(gpu_gs);
   }
-#endif
   return row;
 }
 

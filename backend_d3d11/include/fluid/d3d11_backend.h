@@ -67,7 +67,9 @@ class D3D11Backend final : public Backend {
   // surface passes up to the field, then a DrawInstancedIndirect of points through a geometry
   // shader with stream output. Triangle i (vertices 3i..3i+2, not welded) is triangle i of
   // extract_surface().
-  SurfaceMesh surface_geometry_shader();
+  SurfaceMesh surface_geometry_shader() override;
+  // Always: feature level 11_0 has geometry shaders with stream output.
+  bool has_geometry_shader_route() const override { return true; }
 
   // The raw bytes of one of the plan's buffers (for tests of single passes); of a texture, its
   // texels, rows tightly packed (as uploaded); none of a sampler.

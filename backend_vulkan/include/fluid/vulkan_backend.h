@@ -78,8 +78,8 @@ class VulkanBackend final : public Backend {
   // cubes in a geometry shader, its triangles captured by transform feedback. Triangle i (vertices
   // 3i..3i+2, not welded) is triangle i of extract_surface(). Throws VulkanError where the device
   // lacks geometry shaders or transform feedback, and with ShaderSet::Hlsl (has_geometry_shader_route()).
-  SurfaceMesh surface_geometry_shader();
-  bool has_geometry_shader_route() const;
+  SurfaceMesh surface_geometry_shader() override;
+  bool has_geometry_shader_route() const override;
   // The same route drawn, as the paper draws it: the geometry stage's triangles rasterised
   // through view_proj (world to Vulkan clip space, camera.h) with depth test and shaded with a
   // directional light, over `background` (RGBA in [0, 1]); the picture read back.

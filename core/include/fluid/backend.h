@@ -6,6 +6,7 @@
 #include "fluid/surface.h"
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,16 @@ class Backend {
   // surface of the volume-fraction field on make_surface_grid(scene, surface.cell_ratio). The GPU
   // backends run the plan's surface passes; the CPU backend is their double-precision reference.
   virtual SurfaceMesh extract_surface() = 0;
+
+  // The same surface by the paper's own route (METHOD.md §3): marching cubes in a geometry
+  // shader whose triangles stream output (Direct3D 11) or transform feedback (Vulkan) captures;
+  // triangle i (vertices 3i..3i+2, not welded) is triangle i of extract_surface(). An optional
+  // capability: has_geometry_shader_route() says whether this backend on its device has it;
+  // without it surface_geometry_shader() throws std::logic_error naming the backend.
+  virtual bool has_geometry_shader_route() const { return false; }
+  virtual SurfaceMesh surface_geometry_shader() {
+    throw std::logic_error("backend '" + name() + "' has no geometry-shader route to the surface");
+  }
 
   // Per-pass timings accumulated since construction or the last reset_timings().
   virtual std::vector<PassTiming> pass_timings() const = 0;
