@@ -13,7 +13,7 @@ endif()
 fluid_warnings(fluid_backends)
 
 add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp)
-target_link_libraries(fluidsim PRIVATE fluid_backends CLI11::CLI11)
+target_link_libraries(fluidsim PRIVATE fluid_backends CLI11::CLI11 nlohmann_json::nlohmann_json)
 fluid_warnings(fluidsim)
 
 add_executable(fluidbench fluidbench/main.cpp)

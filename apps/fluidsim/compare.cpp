@@ -9,13 +9,13 @@
 #include "fluid/outputs.h"
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -89,13 +89,11 @@ long long obj_triangles(const fs::path& path) {
   return n;
 }
 
+// A string field of the run's summary.json (write_summary_json); "?" when it cannot be read.
 std::string summary_field(const std::string& dir, const std::string& key) {
   std::ifstream in(fs::path(dir) / "summary.json");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find("\"" + key + "\"");
-  if (at == std::string::npos) return "?";
-  const auto q1 = text.find('"', text.find(':', at) + 1), q2 = text.find('"', q1 + 1);
-  return q1 == std::string::npos || q2 == std::string::npos ? "?" : text.substr(q1 + 1, q2 - q1 - 1);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "?";
 }
 
 }  // namespace

@@ -84,6 +84,11 @@ const char* level_name(D3D_FEATURE_LEVEL l) {
 constexpr std::uint32_t kMaxStride = 2048;
 std::uint32_t stride_of(const BufferDesc& d) { return d.element_size <= kMaxStride ? d.element_size : 4u; }
 
+// The plan's register limits (plan.h, assign_registers) are Direct3D 11's at feature level 11_0.
+static_assert(kMaxUavRegisters == D3D11_PS_CS_UAV_REGISTER_COUNT);
+static_assert(kMaxSrvRegisters == D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT);
+static_assert(kMaxSamplerRegisters == D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT);
+
 // One resource of the plan: a buffer (with its SRV and UAV, or a constant buffer alone), a
 // texture with its SRV, or a sampler.
 struct Buffer {
@@ -141,6 +146,11 @@ struct D3D11Backend::Impl {
   static constexpr double kTimeoutS = 120.0;  // a query not answered by then is an error, not a hang
 
   Impl(Plan p, const D3D11Options& o) : plan(std::move(p)), options(o) {
+    // The registers from the binding lists, within feature level 11_0's (build_plan sets them
+    // too; set again here, a plan edited by hand gets them as well).
+    for (PassDesc& pass : plan.passes) assign_registers(pass, plan.buffers);
+    for (PassDesc& pass : plan.surface_passes) assign_registers(pass, plan.buffers);
+    if (plan.has_surface()) assign_registers(plan.surface_geometry, plan.buffers);
     lowered = plan.passes;
     n_step_passes = lowered.size();
     lowered.insert(lowered.end(), plan.surface_passes.begin(), plan.surface_passes.end());
@@ -227,24 +237,6 @@ struct D3D11Backend::Impl {
         throw D3D11Error("scene too large for Direct3D 11: texture '" + b.name + "' has " + std::to_string(b.width) +
                          " x " + std::to_string(b.height) + " texels, at most " + std::to_string(kMaxTexels) +
                          " per axis are allowed (a coarser map)");
-    }
-    // The registers (set by build_plan) within what the device has; a pass list built by hand
-    // and never given registers shows here too.
-    for (const auto& pass : lowered) {
-      std::uint32_t uavs = 0;
-      for (const auto& b : pass.bindings) {
-        const bool sampler = plan.buffer(b.buffer).kind == ResourceKind::Sampler;
-        const std::uint32_t limit = b.access == Access::ReadWrite ? D3D11_PS_CS_UAV_REGISTER_COUNT
-                                    : b.access == Access::Uniform ? 1u
-                                    : sampler                     ? D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT
-                                                                  : D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT;
-        if (b.access == Access::ReadWrite && b.reg != uavs++)
-          throw std::logic_error("pass '" + pass.name + "': its UAV registers are not u0, u1, ... in binding order "
-                                 "(assign_registers)");
-        if (b.reg >= limit)
-          throw std::logic_error("pass '" + pass.name + "' binds register " + std::to_string(b.reg) +
-                                 ", beyond Direct3D 11 feature level 11_0's " + std::to_string(limit));
-      }
     }
   }
 
