@@ -6,6 +6,7 @@
 #include "fluid/collision.h"
 #include "fluid/compare.h"
 #include "fluid/d3d11_backend.h"
+#include "dxbc_util.h"
 #include "fluid/dxbc.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"
@@ -30,10 +31,6 @@
 
 using namespace fluid;
 using namespace fluid::test;
-
-namespace fluid {
-std::vector<EmbeddedDxbc> test_dxbc();  // tests/hlsl/, compiled at build time (tests/CMakeLists.txt)
-}
 
 namespace {
 
@@ -272,12 +269,6 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
   }
   // Shaders are compiled at build time (a broken one stops the build: scripts/cross_build_windows.sh
   // checks that); what the device is given is checked where it is loaded.
-  const auto stand_in = [](std::string_view file) {
-    for (const EmbeddedDxbc& e : test_dxbc())
-      if (e.file == file) return std::vector<unsigned char>(e.code.begin(), e.code.end());
-    FAIL("no stand-in shader " << file);
-    return std::vector<unsigned char>{};
-  };
   SECTION("bytes that are not DXBC are named with the shader they replace") {
     D3D11Options o;
     o.shaders = {{"grid_clear", {'n', 'o', 't', ' ', 'D', 'X', 'B', 'C'}}};

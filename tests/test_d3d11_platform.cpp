@@ -2,7 +2,7 @@
 // minimal shaders (tests/hlsl/, compiled at build time like shaders_hlsl/): the defects found
 // under Wine and the workarounds in backend_d3d11/README.md, kept as tests that show when a
 // workaround can go. Plain D3D11 calls, no backend; WARP unless FLUID_D3D11_DEVICE=hardware.
-#include "fluid/dxbc.h"
+#include "dxbc_util.h"
 
 #include <catch2/catch.hpp>
 
@@ -15,11 +15,9 @@
 #include <string>
 #include <vector>
 
-namespace fluid {
-std::vector<EmbeddedDxbc> test_dxbc();
-}
-
 namespace {
+
+using fluid::test::stand_in;
 
 template <class T>
 struct Com {
@@ -40,13 +38,6 @@ std::string wine_version() {
   using Fn = const char*(__cdecl*)();
   const auto fn = reinterpret_cast<Fn>(reinterpret_cast<void*>(GetProcAddress(ntdll, "wine_get_version")));
   return fn ? fn() : std::string{};
-}
-
-std::vector<unsigned char> stand_in(const std::string& file) {
-  for (const fluid::EmbeddedDxbc& e : fluid::test_dxbc())
-    if (e.file == file) return {e.code.begin(), e.code.end()};
-  FAIL("no stand-in shader " << file);
-  return {};
 }
 
 struct Device {
