@@ -1,7 +1,9 @@
 # core: scenes, the pass plan and the double-precision CPU reference. No graphics-API types.
 add_library(fluid_core STATIC
-  src/scene.cpp
+  src/scene_read.cpp
+  src/scene_validate.cpp
   src/plan.cpp
+  src/policy.cpp
   src/state.cpp
   src/cpu_backend.cpp
   src/collision.cpp

@@ -5,6 +5,7 @@
 
 #include "fluid/collision.h"
 #include "fluid/compare.h"
+#include "fluid/policy.h"
 #include "fluid/terrain.h"
 #include "test_util.h"
 

@@ -1,5 +1,6 @@
 // The CPU reference's passes on hand-made states: rest density, wall reflection, time step.
 #include "fluid/cpu_backend.h"
+#include "fluid/policy.h"
 #include "test_util.h"
 
 #include <glm/geometric.hpp>

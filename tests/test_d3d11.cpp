@@ -8,6 +8,7 @@
 #include "fluid/d3d11_backend.h"
 #include "dxbc_util.h"
 #include "fluid/dxbc.h"
+#include "fluid/policy.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"
 #include "mesh_util.h"

@@ -4,6 +4,7 @@
 // (validation on). The high-speed drop onto spikes is in test_collision.cpp, with the blow-up
 // check of the runner added there.
 #include "backends.h"
+#include "fluid/policy.h"
 #include "fluid/vulkan_backend.h"
 #include "runner.h"
 #include "test_util.h"

@@ -6,6 +6,7 @@
 // sub-pixel grid, which has at least 4 bits), so the GPU's vertex snapping moves no edge and the
 // two rasterisers decide coverage on the same edges.
 #include "fluid/height_render.h"
+#include "fluid/policy.h"
 #include "fluid/terrain.h"
 #include "test_util.h"
 #include "vk_util.h"

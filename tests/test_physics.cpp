@@ -1,6 +1,7 @@
 // Physics of the reference and of Vulkan: momentum conservation of the symmetric forces, and the
 // dam break's basic behaviour.
 #include "fluid/compare.h"
+#include "fluid/policy.h"
 #include "test_util.h"
 #include "vk_util.h"
 

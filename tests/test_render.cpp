@@ -9,6 +9,7 @@
 #include "fluid/camera.h"
 #include "fluid/image.h"
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 #include "fluid/scene_render.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"

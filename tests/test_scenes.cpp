@@ -2,6 +2,7 @@
 #include "backends.h"
 #include "fluid/collision.h"
 #include "fluid/compare.h"
+#include "fluid/policy.h"
 #include "fluid/vulkan_backend.h"
 #include "fluid/emitters.h"
 #include "fluid/outputs.h"

@@ -3,6 +3,7 @@
 // grid edge each vertex lies on) and triangle for triangle, on seeded and simulated states.
 #include "fluid/camera.h"
 #include "fluid/cpu_backend.h"
+#include "fluid/policy.h"
 #include "fluid/surface.h"
 #include "mesh_util.h"
 #include "surface_check.h"

@@ -3,6 +3,7 @@
 
 #include "fluid/cpu_backend.h"
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 #include "fluid/scene.h"
 
 #include <catch2/catch.hpp>

@@ -4,6 +4,7 @@
 // same buffers, but in double and sequentially where the GPU uses atomics (so ranks within a
 // cell follow particle order here, and may be any permutation on a GPU).
 #include "fluid/cpu_backend.h"
+#include "fluid/policy.h"
 
 #include "fluid/collision.h"
 #include "fluid/kernels.h"

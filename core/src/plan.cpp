@@ -1,14 +1,10 @@
 // plan.cpp - assembles the buffers and the pass list of one SPH time step for a scene.
 #include "fluid/plan.h"
 
-#include "fluid/kernels.h"
-
-#include <glm/geometric.hpp>
+#include "fluid/policy.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numbers>
 #include <stdexcept>
 
 namespace fluid {
@@ -75,73 +71,6 @@ const char* resource_kind_name(ResourceKind k) {
   throw std::logic_error("resource_kind_name: unknown resource kind");
 }
 
-kernels::DensityKernel Scene::density_kernel() const {
-  return fluid.pressure_force == PressureForce::Paper ? kernels::DensityKernel::Poly6 : kernels::DensityKernel::Spiky;
-}
-
-namespace {
-
-// Sums of the kernel over the seeding lattice around a particle: all of it, and the part with
-// k < 0, beyond a wall at s/2 below the particle (the layer next to a wall).
-struct LatticeSums {
-  double all = 0.0, beyond = 0.0;
-};
-LatticeSums lattice_sums(const Scene& scene, kernels::DensityKernel kernel) {
-  const double s = scene.fluid.spacing, h = scene.h();
-  const int n = static_cast<int>(std::ceil(h / s));
-  LatticeSums sums;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j)
-      for (int k = -n; k <= n; ++k) {
-        const double w = kernels::density_kernel(kernel, s * s * (i * i + j * j + k * k), h);
-        sums.all += w;
-        if (k < 0) sums.beyond += w;
-      }
-  return sums;
-}
-
-}  // namespace
-
-double Scene::particle_mass() const { return fluid.rest_density / lattice_sums(*this, density_kernel()).all; }
-
-double Scene::particle_volume() const { return 1.0 / lattice_sums(*this, kernels::DensityKernel::Poly6).all; }
-
-double Scene::wall_scale() const {
-  const LatticeSums sums = lattice_sums(*this, density_kernel());
-  return (sums.beyond / sums.all) / kernels::wall_fraction(density_kernel(), 0.5 * fluid.spacing, h());
-}
-
-double speed_limit(const Scene& scene) {
-  const double diagonal = glm::length(scene.domain.max - scene.domain.min);
-  double emitted = 0.0;
-  for (const Emitter& e : scene.emitters) emitted = std::max(emitted, e.speed);
-  return 10.0 * (std::sqrt(2.0 * glm::length(scene.gravity) * diagonal) + emitted) + 0.5 * std::sqrt(scene.fluid.stiffness);
-}
-
-double DtBound::dt() const { return std::min({cfl, viscous, max}); }
-
-const char* DtBound::term() const {
-  if (cfl <= viscous && cfl <= max) return "CFL (cfl h / c_s)";
-  if (viscous <= max) return "viscous (kViscLambda h^2 rho_0 / mu)";
-  return "kDtMax";
-}
-
-DtBound dt_bounds(const Scene& scene) {
-  const double h = scene.h();
-  DtBound b;
-  b.cfl = scene.time.cfl * h / std::sqrt(scene.fluid.stiffness);
-  b.viscous = scene.fluid.viscosity > 0.0 ? kViscLambda * h * h * scene.fluid.rest_density / scene.fluid.viscosity
-                                          : std::numeric_limits<double>::infinity();
-  b.max = kDtMax;
-  return b;
-}
-
-double dt_bound(const Scene& scene) { return dt_bounds(scene).dt(); }
-
-double min_density_ratio(const Scene& scene) {
-  return kMinDensityRatio * scene.particle_mass() * kernels::density_kernel(scene.density_kernel(), 0.0, scene.h()) / scene.fluid.rest_density;
-}
-
 Grid make_grid(const Scene& scene) {
   Grid g;
   g.origin = scene.domain.min;
@@ -157,26 +86,6 @@ Grid make_grid(const Scene& scene) {
   return g;
 }
 
-std::vector<Particle> seed_particles(const Scene& scene) {
-  std::vector<Particle> out;
-  const double s = scene.fluid.spacing;
-  for (const Box& b : scene.blocks) {
-    // Lattice points at min + s (i + 1/2) that lie inside the block.
-    const glm::dvec3 extent = b.max - b.min;
-    const auto n = [&](int a) { return static_cast<std::uint32_t>(std::floor(extent[a] / s + 1e-9)); };
-    const std::uint32_t nx = n(0), ny = n(1), nz = n(2);
-    for (std::uint32_t k = 0; k < nz; ++k)
-      for (std::uint32_t j = 0; j < ny; ++j)
-        for (std::uint32_t i = 0; i < nx; ++i) {
-          Particle p;
-          p.position = b.min + s * (glm::dvec3(i, j, k) + 0.5);
-          p.id = static_cast<std::uint32_t>(out.size());
-          out.push_back(p);
-        }
-  }
-  return out;
-}
-
 namespace {
 
 gpu::float4 f4(const glm::dvec3& v) {
@@ -184,8 +93,6 @@ gpu::float4 f4(const glm::dvec3& v) {
 }
 
 gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n) {
-  const double h = scene.h();
-  const double pi = std::numbers::pi;
   gpu::SimParams p{};
   p.domain_min = f4(scene.domain.min);
   p.domain_max = f4(scene.domain.max);
@@ -194,57 +101,8 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   p.cell_size = static_cast<float>(grid.cell_size);
   p.n_particles = n;
   p.n_scan_blocks = grid.scan_blocks();
-  p.flags = (scene.time.dt ? 0u : FLUID_FLAG_ADAPTIVE_DT) |
-            (scene.fluid.clamp_negative_pressure ? FLUID_FLAG_CLAMP_PRESSURE : 0u) |
-            (scene.wall_pressure ? FLUID_FLAG_WALL_PRESSURE : 0u) |
-            (scene.fluid.pressure_force == PressureForce::Paper ? FLUID_FLAG_PAPER_PRESSURE : 0u);
-  p.h = static_cast<float>(h);
-  p.h2 = static_cast<float>(h * h);
-  p.mass = static_cast<float>(scene.particle_mass());
-  p.rest_density = static_cast<float>(scene.fluid.rest_density);
-  p.stiffness = static_cast<float>(scene.fluid.stiffness);
-  p.viscosity = static_cast<float>(scene.fluid.viscosity);
-  p.collision_c = static_cast<float>(scene.collision_coefficient);
-  p.cfl = static_cast<float>(scene.time.cfl);
-  p.poly6_scaled = static_cast<float>(315.0 / (64.0 * pi * h * h * h));
-  p.spiky_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 4)));
-  p.visc_scaled = static_cast<float>(45.0 / (pi * std::pow(h, 5)));
-  p.spiky_w_scaled = static_cast<float>(15.0 / (pi * h * h * h));
-  p.wall_push = static_cast<float>(wall_force_scale(scene.fluid.pressure_force));
-  p.inv_h = static_cast<float>(1.0 / h);
-  p.wall_scale = static_cast<float>(scene.wall_scale());
-  p.sound_speed = static_cast<float>(std::sqrt(scene.fluid.stiffness));
-  p.dt_fixed = static_cast<float>(scene.time.dt.value_or(0.0));
-  p.dt_max = static_cast<float>(kDtMax);
-  p.visc_lambda = static_cast<float>(kViscLambda);
+  set_physics_params(p, scene);
   return p;
-}
-
-void set_terrain_params(gpu::SimParams& p, const HeightField& t) {
-  if (t.empty()) return;
-  p.flags |= FLUID_FLAG_TERRAIN;
-  const glm::dvec2 texel = t.texel();
-  const double tau = std::min(texel.x, texel.y);
-  double top = 0.0, slope = 0.0;
-  for (float hgt : t.height) top = std::max(top, std::abs(static_cast<double>(hgt)));
-  for (std::uint32_t k = 0; k < t.nz; ++k)
-    for (std::uint32_t i = 0; i < t.nx; ++i) {
-      const double hgt = t.height[i + t.nx * k];
-      if (i + 1 < t.nx) slope = std::max(slope, std::abs(t.height[i + 1 + t.nx * k] - hgt) / texel.x);
-      if (k + 1 < t.nz) slope = std::max(slope, std::abs(t.height[i + t.nx * (k + 1)] - hgt) / texel.y);
-    }
-  const double reach = std::max({std::abs(t.min.x), std::abs(t.min.y), std::abs(t.max.x), std::abs(t.max.y)});
-  p.terrain_box = {static_cast<float>(t.min.x), static_cast<float>(t.min.y), static_cast<float>(t.max.x),
-                   static_cast<float>(t.max.y)};
-  p.terrain_texel = {static_cast<float>(texel.x), static_cast<float>(texel.y), static_cast<float>(1.0 / texel.x),
-                     static_cast<float>(1.0 / texel.y)};
-  p.terrain_dims = {t.nx, t.nz, 0u, 0u};
-  p.terrain_step = static_cast<float>(kTerrainStepTexels * tau);
-  p.terrain_tolerance = static_cast<float>(kTerrainToleranceTexels * tau);
-  // The lift clears float rounding: of a height of magnitude `top` (6e-8 top, 8 times over), and
-  // of a horizontal position of magnitude `reach` on the steepest slope of the map (a cliff of
-  // slope 100 turns a 3e-8 m error in x into 3e-6 m in height).
-  p.terrain_eps = static_cast<float>(kTerrainEpsTexels * tau + 5e-7 * top + 4.0 * 6e-8 * reach * slope);
 }
 
 Binding u(BufferId b) { return {0, b, Access::Uniform}; }

@@ -1,9 +1,12 @@
 // scene.h - a simulation scene: what the JSON scene file describes, validated, in SI units.
+// Read from JSON in scene_read.cpp, its values checked in scene_validate.cpp; the terrain's part
+// of it is terrain_spec.h's (the map it describes is built by terrain.h, which depends on this
+// header and not the other way round).
 #pragma once
 
 #include "fluid/kernels.h"
+#include "fluid/terrain_spec.h"
 
-#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <cstddef>
@@ -81,38 +84,6 @@ struct RenderParams {
   bool particles = false;  // draw the particles as spheres coloured by speed
   bool surface = true;     // draw the liquid's surface mesh
   bool terrain = true;     // draw the terrain (false, or no terrain: the domain's floor)
-};
-
-// One procedural shape of the terrain; the terrain's height is the sum of its shapes' heights.
-// Coordinates are world x and z; heights are world y.
-enum class ShapeType { Plane, Slope, Step, Pit, Ridges, Spikes, Noise };
-struct TerrainShape {
-  ShapeType type = ShapeType::Plane;
-  double height = 0.0;     // plane: its height; step: rise; spikes: spike height
-  double angle_deg = 0.0;  // slope: angle to the horizontal, degrees, in [0, 89.9]
-  glm::dvec2 point{0.0};   // slope: where its height is 0; step: a point on the edge; pit: centre
-  glm::dvec2 direction{1.0, 0.0};  // slope: uphill; step: towards the raised side; ridges: across them
-  double radius = 0.0;      // pit: radius; spikes: base radius of each cone
-  double depth = 0.0;       // pit: depth (vertical walls)
-  double wavelength = 0.0;  // ridges / noise: horizontal period
-  double amplitude = 0.0;   // ridges / noise: peak height
-  double spacing = 0.0;     // spikes: distance between spikes (square lattice)
-  std::uint32_t seed = 1;   // noise
-};
-
-enum class TerrainSource { None, Shapes, Png, Mesh };
-struct TerrainSpec {
-  TerrainSource source = TerrainSource::None;
-  glm::dvec2 min{0.0}, max{0.0};  // x and z extents of the map (default: the domain's)
-  glm::uvec2 resolution{0u};      // texels along x and z (png: the image's, unless given)
-  std::vector<TerrainShape> shapes;
-  std::string path;  // png or obj file, resolved against the scene file's folder
-  double height_scale = 1.0;   // png: height = height_offset + height_scale * value / max value
-  double height_offset = 0.0;
-  double mesh_scale = 1.0;        // mesh: vertices are scaled, then offset
-  glm::dvec3 mesh_offset{0.0};
-  bool gpu_render = true;  // mesh: render the height map on the GPU (else the CPU rasteriser)
-  bool present() const { return source != TerrainSource::None; }
 };
 
 // A stream of particles: a disc of `radius` at `position`, facing `direction`, emitting `rate`

@@ -1,0 +1,80 @@
+// policy.h - the method's numbers that are choices, apart from the pass schema of plan.h.
+//
+// What a scene's liquid starts as and what a sane run of it keeps to: the particles seeded on
+// the lattice (and, defined in policy.cpp, Scene::particle_mass, particle_volume and wall_scale,
+// the lattice sums they come from), the adaptive step's constants and its bound at t = 0, the
+// speeds and densities past which a run has blown up, the collision search's lengths in texels
+// of the height map, and the physics of the uniform block a backend uploads. plan.cpp builds
+// the pass list from these; the CPU reference, the runner and the tests read them directly.
+#pragma once
+
+#include "fluid/interop.h"
+#include "fluid/scene.h"
+#include "fluid/state.h"
+#include "fluid/terrain.h"
+
+#include <vector>
+
+namespace fluid {
+
+// Constants of the adaptive time step (METHOD.md §1), documented in the README:
+//   dt = min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), kViscLambda h^2 rho_0 / mu, kDtMax)
+// The viscous bound: explicit viscosity, eq. (14), damps the mode v_j = -v_i at the rate
+// 2 mu / rho sum_j (m / rho) lap W_visc = 27.2 mu / (rho h^2) on the seeding lattice (h = 2
+// spacings), so a step of 2 / rate = 0.0736 h^2 rho / mu or longer makes it grow. 0.05 keeps a
+// third of margin for compressed liquid (more neighbours). tests/test_extremes.cpp holds a block at
+// mu = 1e3 at rest on this bound (at 0.125 it blew up within 50 steps).
+inline constexpr double kViscLambda = 0.05;
+inline constexpr double kDtMax = 5e-3;        // s, upper bound on any adaptive step
+
+// Fastest speed a sane run of the scene can reach: 10 x (sqrt(2 |g| L) + the fastest emitter)
+// + c_s / 2, with L the domain's diagonal (free fall across the whole box) and c_s = sqrt(k) the
+// speed of sound. The liquid's speeds come from falling and pouring; a weakly compressible liquid
+// whose pressure drives particles to Mach 0.5 (a density error of the order of 25%) has left the
+// model. A run whose particles exceed it has blown up. (It was 10 (c_s + sqrt(2 |g| L)): at
+// k = 1e7 that let 1,730 m/s through.)
+double speed_limit(const Scene& scene);
+
+// The adaptive step's bound at t = 0 (liquid at rest, |v| = 0): the smallest of the CFL bound
+// cfl h / c_s, the viscous bound kViscLambda h^2 rho_0 / mu (infinite for mu = 0) and kDtMax.
+// The force bound needs the accelerations and is left out. A fixed time.dt above it is likely
+// to blow up (fluidsim warns); `fluidsim stability` runs multiples of it.
+struct DtBound {
+  double cfl = 0.0, viscous = 0.0, max = kDtMax;  // s
+  double dt() const;
+  const char* term() const;  // "CFL (cfl h / c_s)", "viscous (...)" or "kDtMax": the smallest
+};
+DtBound dt_bounds(const Scene& scene);
+double dt_bound(const Scene& scene);  // dt_bounds(scene).dt()
+
+// Densities a sane run keeps: rho / rho_0 in [kMinDensityRatio x the density of a particle
+// alone (m W_poly6(0) / rho_0), kMaxDensityRatio] (the runner's blow-up check). No density can be
+// below a particle's own share, so the lower end catches broken densities; the upper end catches
+// a collapsed liquid (particles clumped at 0.58 of their spacing; 64 coincident particles: 12).
+// Not 2: a 30 m/s drop onto spikes at k = 1000 (Mach 0.95) peaks at 3.35 rho_0 on impact and is
+// otherwise sane (no penetration, speeds far below the limit; test_collision.cpp).
+inline constexpr double kMaxDensityRatio = 5.0;
+inline constexpr double kMinDensityRatio = 0.5;
+double min_density_ratio(const Scene& scene);  // kMinDensityRatio m W_poly6(0) / rho_0
+
+// Particles on the lattice of each block, ids in order.
+std::vector<Particle> seed_particles(const Scene& scene);
+
+// The collision search's constants, tied to the height map's texel (METHOD.md §2): samples of
+// the linear search at most half a texel apart horizontally (a bilinear map cannot turn twice
+// within a texel), bisection down to a thousandth of a texel, corrected particles put a
+// ten-thousandth of a texel (plus float rounding of the height) above the surface.
+inline constexpr double kTerrainStepTexels = 0.5;
+inline constexpr double kTerrainToleranceTexels = 1e-3;
+inline constexpr double kTerrainEpsTexels = 1e-4;
+
+// The uniform block's physics for a scene: the method's flags (adaptive step, clamped pressure,
+// the walls' share, the pressure force), the kernels' scaled constants, mass, stiffness,
+// viscosity, the walls' share and push, and the step's bounds. The layout (domain, grid,
+// counts) is build_plan's.
+void set_physics_params(gpu::SimParams& p, const Scene& scene);
+// With a terrain (a non-empty map): FLUID_FLAG_TERRAIN, the map's box, texel and size, and the
+// collision search's step, tolerance and lift in metres for that texel.
+void set_terrain_params(gpu::SimParams& p, const HeightField& t);
+
+}  // namespace fluid
