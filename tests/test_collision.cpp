@@ -4,6 +4,7 @@
 #include "fluid/collision.h"
 #include "fluid/compare.h"
 #include "fluid/outputs.h"
+#include "fluid/policy.h"
 #include "pass_check.h"
 #include "runner.h"
 #include "test_util.h"

@@ -7,6 +7,7 @@
 #include "fluid/collision.h"
 #include "fluid/compare.h"
 #include "fluid/emitters.h"
+#include "fluid/policy.h"
 #include "fluid/terrain.h"
 #include "pass_check.h"
 #include "test_util.h"

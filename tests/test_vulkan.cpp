@@ -1,6 +1,7 @@
 // Vulkan against the double-precision CPU reference: every pass on the same real mid-run state,
 // and whole runs. The validation layer is on throughout and must print nothing.
 #include "fluid/compare.h"
+#include "fluid/policy.h"
 #include "pass_check.h"
 #include "test_util.h"
 #include "vk_util.h"

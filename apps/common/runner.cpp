@@ -1,6 +1,7 @@
 #include "runner.h"
 
 #include "fluid/emitters.h"
+#include "fluid/policy.h"
 #include "fluid/surface.h"
 
 #include <glm/geometric.hpp>

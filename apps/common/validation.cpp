@@ -1,6 +1,7 @@
 #include "validation.h"
 
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 #include "runner.h"
 
 #include <glm/geometric.hpp>

@@ -13,6 +13,7 @@
 #include "backends.h"
 #include "fluid/compare.h"
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>

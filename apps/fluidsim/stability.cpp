@@ -8,6 +8,7 @@
 #include "backends.h"
 #include "exit_codes.h"
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 #include "fluid/scene.h"
 #include "runner.h"
 #if FLUID_HAVE_VULKAN

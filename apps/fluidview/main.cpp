@@ -13,6 +13,7 @@
 #include "fluid/emitters.h"
 #include "fluid/image.h"
 #include "fluid/plan.h"
+#include "fluid/policy.h"
 #include "fluid/scene.h"
 #include "fluid/scene_render.h"
 #include "fluid/vulkan_backend.h"
