@@ -1,23 +1,17 @@
-# The backends a program can pick by name, shared by every app and the tests.
-add_library(fluid_backends STATIC common/backends.cpp common/runner.cpp common/validation.cpp)
-target_include_directories(fluid_backends PUBLIC common)
-target_link_libraries(fluid_backends PUBLIC fluid_core)
-if(FLUID_BUILD_VULKAN)
-  target_link_libraries(fluid_backends PUBLIC fluid_vulkan)
-  target_compile_definitions(fluid_backends PUBLIC FLUID_HAVE_VULKAN=1)
-endif()
-if(FLUID_BUILD_D3D11)
-  target_link_libraries(fluid_backends PUBLIC fluid_d3d11)
-  target_compile_definitions(fluid_backends PUBLIC FLUID_HAVE_D3D11=1)
-endif()
-fluid_warnings(fluid_backends)
+# Measuring runs (fluidsim accuracy and validate): metrics, the accuracy sweep, the physical
+# validations and their reports; every run a fluid::Simulation (simulation/).
+add_library(fluid_measure STATIC common/metrics.cpp common/run_scene.cpp common/accuracy_sweep.cpp
+            common/validations.cpp common/reports.cpp)
+target_include_directories(fluid_measure PUBLIC common)
+target_link_libraries(fluid_measure PUBLIC fluid_simulation)
+fluid_warnings(fluid_measure)
 
 add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp)
-target_link_libraries(fluidsim PRIVATE fluid_backends CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fluidsim PRIVATE fluid_measure CLI11::CLI11 nlohmann_json::nlohmann_json)
 fluid_warnings(fluidsim)
 
 add_executable(fluidbench fluidbench/main.cpp)
-target_link_libraries(fluidbench PRIVATE fluid_backends CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fluidbench PRIVATE fluid_simulation CLI11::CLI11 nlohmann_json::nlohmann_json)
 fluid_warnings(fluidbench)
 
 # The viewer: a GLFW window with a Vulkan swapchain, drawing with the scene renderer.
@@ -27,7 +21,7 @@ if(FLUID_BUILD_VULKAN)
   if(glfw3_FOUND AND STB_INCLUDE_DIR)
     add_executable(fluidview fluidview/main.cpp)
     target_include_directories(fluidview SYSTEM PRIVATE ${STB_INCLUDE_DIR})
-    target_link_libraries(fluidview PRIVATE fluid_backends fluid_vulkan_internal glfw CLI11::CLI11)
+    target_link_libraries(fluidview PRIVATE fluid_simulation fluid_vulkan_internal glfw CLI11::CLI11)
     fluid_warnings(fluidview)
     if(NOT MSVC)
       target_compile_options(fluidview PRIVATE -Wno-missing-field-initializers)

@@ -37,7 +37,7 @@ if(FLUID_BUILD_VULKAN)
                  test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_hlsl.cpp
                  test_render.cpp test_extremes.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
-  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_backends fluid_vulkan_internal
+  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
                         Catch2::Catch2)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
@@ -47,10 +47,17 @@ endif()
 
 # The measuring machinery of fluidsim accuracy and validate (apps/common/validation.h), CPU runs only.
 add_executable(fluid_tests_validation test_main.cpp test_validation.cpp)
-target_link_libraries(fluid_tests_validation PRIVATE fluid_backends Catch2::Catch2)
+target_link_libraries(fluid_tests_validation PRIVATE fluid_measure Catch2::Catch2)
 target_compile_definitions(fluid_tests_validation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_validation)
 catch_discover_tests(fluid_tests_validation TEST_PREFIX "validation: ")
+
+# fluid::Simulation: one terrain for every backend, its errors, stepping as the runner does.
+add_executable(fluid_tests_simulation test_main.cpp test_simulation.cpp)
+target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation Catch2::Catch2)
+target_compile_definitions(fluid_tests_simulation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+fluid_warnings(fluid_tests_simulation)
+catch_discover_tests(fluid_tests_simulation TEST_PREFIX "simulation: ")
 
 # The apps end to end: the default command and the error paths, each checked for its exit code
 # and its message.

@@ -1,8 +1,8 @@
 // Whole runs through the runner that fluidsim uses: step counts, output times, blow-up stops.
-#include "backends.h"
+#include "fluid/backends.h"
 #include "fluid/outputs.h"
 #include "fluid/policy.h"
-#include "runner.h"
+#include "fluid/runner.h"
 #include "test_util.h"
 
 #include <filesystem>

@@ -10,10 +10,10 @@
 // mesh's size and the extraction's share of a frame (one step plus one extraction).
 // Scene: a dam break (a block of water at rest in the left third of a box) with the requested
 // particle count; timings start after `warmup` steps, when the column is collapsing.
-#include "backends.h"
 #include "fluid/compare.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
+#include "fluid/simulation.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -94,27 +94,28 @@ double median(std::vector<double> v) {
 }
 
 Row measure(const std::string& name, const Scene& scene, int warmup, int steps, int repeat, bool surface) {
-  const auto ps = seed_particles(scene);
-  PlanOptions options;
+  SimulationOptions options;
+  options.backend = name;
   options.surface = surface;
-  auto b = make_backend(name, build_plan(scene, static_cast<std::uint32_t>(ps.size()), options));
-  b->set_state(initial_state(ps));
-  for (int i = 0; i < warmup; ++i) b->step();
+  Simulation sim(scene, options);
+  Backend* const b = &sim.backend();  // the timings are the backend's
+  for (int i = 0; i < warmup; ++i) sim.step();
+  const std::uint32_t particles = sim.plan().n_particles;
   Row row;
-  row.backend = name, row.device = b->device_name(), row.particles = static_cast<std::uint32_t>(ps.size());
+  row.backend = name, row.device = b->device_name(), row.particles = particles;
   std::vector<double> walls;
   std::map<std::string, std::vector<double>> per_pass;
-  const double n = static_cast<double>(ps.size()) * steps;
+  const double n = static_cast<double>(particles) * steps;
   for (int r = 0; r < repeat; ++r) {
     b->reset_timings();
     const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < steps; ++i) b->step();
+    for (int i = 0; i < steps; ++i) sim.step();
     walls.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n);
     for (const auto& t : b->pass_timings())
       if (t.runs > 0) per_pass[t.name].push_back(t.total_ms * 1e6 / n);
   }
   row.wall_ns = median(walls);
-  row.step_ms = row.wall_ns * static_cast<double>(ps.size()) * 1e-6;
+  row.step_ms = row.wall_ns * static_cast<double>(particles) * 1e-6;
   for (const auto& t : b->pass_timings())
     if (t.runs > 0) row.pass_ns.push_back({t.name, median(per_pass[t.name])});
   if (!surface) return row;
@@ -123,7 +124,7 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
   for (int r = 0; r < repeat; ++r) {
     b->reset_timings();
     const auto t0 = std::chrono::steady_clock::now();
-    const SurfaceMesh mesh = b->extract_surface();
+    const SurfaceMesh mesh = sim.surface();
     surface_walls.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     row.vertices = mesh.positions.size(), row.triangles = mesh.triangles.size();
     for (const auto& t : b->pass_timings())
@@ -159,13 +160,12 @@ Row measure(const std::string& name, const Scene& scene, int warmup, int steps, 
 // `warmup` steps, then `ref`'s output of the pass before.
 std::vector<std::pair<std::string, FieldDiff>> compare_passes(const Scene& scene, int warmup, const std::string& got,
                                                               const std::string& ref) {
-  const auto ps = seed_particles(scene);
-  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()));
-  auto cpu = make_backend("cpu", plan);
-  cpu->set_state(initial_state(ps));
-  for (int i = 0; i < warmup; ++i) cpu->step();
-  State input = cpu->get_state();
-  auto a = make_backend(ref, plan), b = make_backend(got, plan);
+  SimulationOptions options;  // the CPU reference
+  Simulation cpu(scene, options);
+  for (int i = 0; i < warmup; ++i) cpu.step();
+  State input = cpu.backend().get_state();
+  const Plan& plan = cpu.plan();
+  auto a = make_backend(ref, plan), b = make_backend(got, plan);  // the same plan, terrain included
   std::vector<std::pair<std::string, FieldDiff>> out;
   for (std::size_t i = 0; i < plan.passes.size(); ++i) {
     a->set_state(input);

@@ -1,7 +1,7 @@
 // fluidsim - the command-line simulator.
 //   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR] [--render]
 //   fluidsim stability SCENE [--backend B] [--k-values ...] [--factors ...] [--time T] [--out DIR]
-#include "backends.h"
+#include "fluid/backends.h"
 #include "fluid/plan.h"
 #include "fluid/scene.h"
 #include "validation.h"

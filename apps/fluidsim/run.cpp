@@ -1,10 +1,9 @@
 // The `run` command: scene -> backend -> outputs, with a progress bar and a one-line summary.
-#include "backends.h"
 #include "exit_codes.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
 #include "fluid/scene.h"
-#include "runner.h"
+#include "fluid/simulation.h"
 #if FLUID_HAVE_VULKAN
 #include "fluid/scene_render.h"
 #include "fluid/vulkan_backend.h"
@@ -63,8 +62,9 @@ void warn_fixed_dt(const Scene& scene) {
 // `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
 int plan_command(const std::string& scene_path) {
   return with_exit_codes([&] {
-    const Scene scene = load_scene(scene_path);
-    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()));
+    const Simulation sim(load_scene(scene_path));  // on the CPU: the plan as every backend gets it, terrain baked
+    const Scene& scene = sim.scene();
+    const Plan& plan = sim.plan();
     std::printf("scene %s: %u particle slots (%zu seeded), grid %ux%ux%u cells of %.4g m, h = %.4g m\n",
                 scene.name.c_str(), plan.n_particles, seed_particles(scene).size(), plan.grid.dims.x, plan.grid.dims.y,
                 plan.grid.dims.z, plan.grid.cell_size, scene.h());
@@ -135,14 +135,16 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
   return with_exit_codes([&] {
     const Scene scene = load_scene(scene_path);
     warn_fixed_dt(scene);
-    PlanOptions po;
-    po.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
-    const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()),
-                                 terrain_for(scene, backend_name, {validation, device, warp, shader_dir}), po);
+    SimulationOptions so;
+    so.backend = backend_name;
+    so.backend_options = {validation, device, warp, shader_dir};
+    so.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
+    Simulation sim(scene, so);
+    const Plan& plan = sim.plan();
     RunConfig config;
     config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
 #if FLUID_HAVE_VULKAN
-    // Made before the backend and the first step: without a device the run stops before it starts.
+    // Made before the first step: without a device the run stops before it starts.
     std::unique_ptr<SceneRenderer> renderer;
     double render_ms = 0.0;
     std::uint64_t frames = 0;
@@ -164,14 +166,11 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
 #else
     if (render) throw std::runtime_error("--render needs the Vulkan backend, which this build leaves out");
 #endif
-    auto backend = make_backend(backend_name, plan, {validation, device, warp, shader_dir});
-    backend->set_state(initial_state(seed_particles(scene)));
-
     config.steps = steps;
     config.time = time;
     const bool tty = isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
     if (tty) config.progress = progress_bar;
-    const RunSummary s = run_simulation(*backend, config);
+    const RunSummary s = sim.run(config);
     if (tty) std::fprintf(stderr, "\n");
     const double ns = s.steps ? s.wall_time * 1e9 / (static_cast<double>(s.particles) * static_cast<double>(s.steps)) : 0.0;
     std::printf("%s: %s on %s, %llu particles, %llu steps, %.4f s simulated in %.2f s (%.1f ns/particle-step), "

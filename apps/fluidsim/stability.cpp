@@ -5,12 +5,11 @@
 // time.dt = f x dt_bound (plan.h: the adaptive step's bound at t = 0 for that k) for T simulated
 // seconds or at most N steps; a run is stable when the runner's blow-up check never trips.
 // Writes stability.csv, stability.md and, with gnuplot installed, stability.png.
-#include "backends.h"
 #include "exit_codes.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
 #include "fluid/scene.h"
-#include "runner.h"
+#include "fluid/simulation.h"
 #if FLUID_HAVE_VULKAN
 #include "fluid/vulkan_backend.h"
 #endif
@@ -174,9 +173,14 @@ int stability_command(const std::string& scene_path, const std::string& backend_
     const double run_time = time.value_or(std::min(base.time.duration, 0.1));
     const fs::path out_dir = out_arg.empty() ? fs::path("out") / (base.name + "_stability") : fs::path(out_arg);
     fs::create_directories(out_dir);
-    const BackendOptions bo{validation, device, false};
-    const HeightField terrain = terrain_for(base, backend_name, bo);
+    SimulationOptions so;
+    so.backend = backend_name;
+    so.backend_options = {validation, device, false};
     const auto particles = static_cast<std::uint32_t>(base.capacity());
+    so.capacity = particles;
+    so.surface = false;
+    check_backend_name(backend_name);
+    const HeightField terrain = bake_terrain(base, so.backend_options);  // once, for every run of the map
 
     std::vector<Cell> cells;
     const auto t_all = std::chrono::steady_clock::now();
@@ -198,11 +202,8 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         sc.output.every = std::max(c.dt, static_cast<double>(steps) * c.dt / 20.0);
         sc.output.particles = false, sc.output.surface = false;
         validate_scene(sc);
-        PlanOptions po;
-        po.surface = false;
-        auto backend = make_backend(backend_name, build_plan(sc, particles, terrain, po), bo);
-        device_name = backend->device_name();
-        backend->set_state(initial_state(seed_particles(sc)));
+        Simulation sim(sc, so, terrain);
+        device_name = sim.backend().device_name();
         RunConfig config;
         config.steps = steps;
         config.progress = [&](std::uint64_t s, double, double) { c.steps = s; };
@@ -220,7 +221,7 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         };
         const auto t0 = std::chrono::steady_clock::now();
         try {
-          const RunSummary s = run_simulation(*backend, config);
+          const RunSummary s = sim.run(config);
           c.steps = s.steps, c.simulated = s.simulated_time;
         } catch (const std::runtime_error& e) {
           const std::string what = e.what();

@@ -8,7 +8,6 @@
 // it runs N frames (one step each) and exits; with --screenshot too, the last frame is written
 // as a PNG. Exit codes as fluidsim's: 0 done, 1 invalid scene, 3 no display or no usable Vulkan
 // device, 4 any other failure.
-#include "backends.h"
 #include "fluid/camera.h"
 #include "fluid/emitters.h"
 #include "fluid/image.h"
@@ -16,6 +15,7 @@
 #include "fluid/policy.h"
 #include "fluid/scene.h"
 #include "fluid/scene_render.h"
+#include "fluid/simulation.h"
 #include "fluid/vulkan_backend.h"
 #include "scene_draw.h"
 #include "vk_check.h"
@@ -38,6 +38,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fluid {
@@ -557,10 +558,12 @@ struct GlfwSession {
 
 int view(const Options& opt) {
   const Scene scene = load_scene(opt.scene);
-  const BackendOptions bo{opt.validation, opt.device};
-  PlanOptions po;
-  po.surface = true;  // S toggles the surface at any time: its passes are always there
-  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()), terrain_for(scene, opt.backend, bo), po);
+  SimulationOptions so;
+  so.backend = opt.backend;
+  so.backend_options = {opt.validation, opt.device};
+  so.surface = true;  // S toggles the surface at any time: its passes are always there
+  check_backend_name(so.backend);
+  HeightField terrain = bake_terrain(scene, so.backend_options);  // before the window, as a bad map stops it
 
   GlfwSession glfw;
   if (!glfwVulkanSupported()) throw NoVulkanDeviceError("GLFW finds no Vulkan loader" + std::string(kNoDeviceHint));
@@ -575,7 +578,10 @@ int view(const Options& opt) {
   } window_guard{window};
 
   Viewer viewer(window, opt.validation, opt.device);
-  auto backend = make_backend(opt.backend, plan, bo);
+  // After the viewer: volk's global functions then belong to the backend's instance.
+  Simulation sim(scene, so, std::move(terrain));
+  const Plan& plan = sim.plan();
+  Backend* const backend = &sim.backend();
 
   Controls controls;
   controls.orbit = Orbit::from(scene_camera(scene));

@@ -1,4 +1,4 @@
-#include "runner.h"
+#include "fluid/runner.h"
 
 #include "fluid/emitters.h"
 #include "fluid/policy.h"

@@ -19,10 +19,20 @@ struct BackendOptions {
 
 std::vector<std::string> backend_names();
 
-// The height map of the scene's terrain for a run on `backend`: a mesh with "render": "gpu"
-// is rendered by the Vulkan graphics pipeline (as the paper does) when the backend is a Vulkan
-// one; everything else is built on the CPU (build_height_field). Empty without a terrain.
+// The scene's height map, the same for every backend (what a Simulation runs on): a mesh with
+// "render": "gpu" is rendered by the Vulkan height renderer whenever this build has the Vulkan
+// backend, whatever backend then runs the liquid; every other terrain is built on the CPU
+// (build_height_field). Empty without a terrain. Throws NoVulkanDeviceError (Vulkan built, no
+// device) or std::runtime_error (Vulkan left out of the build) for a "gpu" mesh, each saying
+// that "render": "cpu" rasterises it on the CPU instead; load_obj's errors for a bad mesh file.
+HeightField bake_terrain(const Scene& scene, const BackendOptions& options = {});
+// The height map by the route a backend named `backend` once took: the Vulkan renderer for a
+// "gpu" mesh on a Vulkan backend, the CPU otherwise. For tests that compare the two routes
+// (terrain_for(scene, "cpu") is the CPU rasteriser's map); a run uses bake_terrain.
 HeightField terrain_for(const Scene& scene, const std::string& backend, const BackendOptions& options = {});
+// Throws std::invalid_argument "unknown backend 'NAME' (allowed: cpu, vulkan, ...)" unless
+// `name` is one of backend_names().
+void check_backend_name(const std::string& name);
 // Throws std::invalid_argument naming the allowed backends for an unknown name, and the
 // backend's own errors (e.g. NoVulkanDeviceError) when it cannot start.
 std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, const BackendOptions& options = {});

@@ -1,0 +1,105 @@
+// simulation.h - one simulation of a scene, set up as every app sets it up: the terrain baked,
+// the plan built, a backend made by name and holding the scene's initial state. fluidsim (run,
+// plan, validate, stability, accuracy), fluidbench and fluidview all start from here, so they
+// run the same pipeline and see the same terrain whatever the backend.
+//
+//   Simulation sim(load_scene("scenes/dam_break.json"), {.backend = "vulkan"});
+//   sim.advance(0.5);                      // step for 0.5 simulated seconds
+//   const Snapshot s = sim.snapshot();     // particles, density, pressure
+//   const SurfaceMesh mesh = sim.surface();
+//   // or the whole run with its files, as `fluidsim run` writes them:
+//   const RunSummary summary = sim.run({.out_dir = "out/dam_break"});
+#pragma once
+
+#include "fluid/backend.h"
+#include "fluid/backends.h"
+#include "fluid/emitters.h"
+#include "fluid/outputs.h"
+#include "fluid/plan.h"
+#include "fluid/runner.h"
+#include "fluid/scene.h"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace fluid {
+
+struct SimulationOptions {
+  std::string backend = "cpu";               // one of backend_names()
+  BackendOptions backend_options{};          // validation layer, device index, WARP, shader_dir
+  std::optional<std::uint32_t> capacity{};   // particle slots; default Scene::capacity() (seeded + emitters)
+  // The surface passes and their buffers; default: when the scene writes surfaces (PlanOptions).
+  std::optional<bool> surface{};
+};
+
+// Owns the backend (and through it the plan, the scene and the terrain's maps) and the
+// emitters' schedule; neither copyable nor movable (the backend holds device memory).
+//
+// Costs: the constructor bakes the terrain (bake_terrain: the CPU height field, or a draw on a
+// Vulkan device of its own for a mesh with "render": "gpu"), builds the plan (no device work),
+// makes the backend (a device, pipelines and every buffer on a GPU backend) and uploads the
+// seeded particles. step() is one step of the backend: on the GPU one submission, no readback
+// but the step's scalars. snapshot() and surface() read back from the device (the surface runs
+// the surface passes first); reset() uploads the initial state again.
+//
+// Errors, all from the constructor: std::invalid_argument "unknown backend 'NAME' (allowed: ...)"
+// before anything else is done; SceneError for a scene with no particles ("scene has no
+// particles: 'blocks' must hold at least one particle") or a terrain above the domain;
+// std::invalid_argument for a capacity below the seeded particles; bake_terrain's errors for a
+// mesh with "render": "gpu" that cannot be rendered (no Vulkan device, or Vulkan left out of the
+// build); the backend's own (NoVulkanDeviceError, DeviceCapacityError, NoD3D11DeviceError, ...).
+class Simulation {
+ public:
+  explicit Simulation(const Scene& scene, const SimulationOptions& options = {});
+  // With a height map baked already (bake_terrain(scene, ...)): for many simulations of variants
+  // of one scene that share its terrain (fluidsim stability, fluidbench's comparison).
+  Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain);
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const Scene& scene() const { return plan().scene; }
+  const Plan& plan() const { return backend_->plan(); }
+  const HeightField& terrain() const { return plan().terrain; }  // empty without a terrain
+  // The Backend interface, for the few callers that need it (per-pass timings, run_passes, the
+  // geometry-shader route). Setting its state behind the Simulation's back leaves time() and
+  // the emitters where they were.
+  Backend& backend() { return *backend_; }
+
+  // One step: first the emitters' particles due by time(), then the backend's step. Returns the
+  // step's scalars; a fixed time.dt advances time() by exactly that (as run_simulation does).
+  // No blow-up check (run() has one; find_blow_up on a snapshot). Throws std::logic_error
+  // after run() until reset().
+  StepScalars step();
+  // Steps until time() has advanced by `seconds` (at least one step for seconds > 0); returns
+  // the number of steps taken.
+  std::uint64_t advance(double seconds);
+  double time() const { return time_; }            // simulated seconds since the initial state
+  std::uint64_t steps() const { return steps_; }   // steps since the initial state
+
+  // The particles with their density and pressure, read back (densities are those of the last
+  // step: zero before the first).
+  Snapshot snapshot() { return backend_->snapshot(); }
+  // The liquid's surface as it is now (Backend::extract_surface; the plan needs its surface
+  // passes on a GPU backend: options.surface or the scene's output.surface).
+  SurfaceMesh surface() { return backend_->extract_surface(); }
+
+  // Back to the initial state: the seeded particles, the emitters from the start, time 0.
+  void reset();
+  // The whole run from the initial state (reset() first if it has stepped), with its outputs,
+  // as run_simulation does it (runner.h: stats.csv, PLY/OBJ snapshots, summary.json, the
+  // blow-up check and its errors). Afterwards the state is the run's end; step() needs reset().
+  RunSummary run(const RunConfig& config);
+
+ private:
+  std::unique_ptr<Backend> backend_;
+  std::optional<EmitterSchedule> emitters_;
+  std::uint32_t seeded_ = 0;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  bool pristine_ = true;  // at the initial state
+  bool ran_ = false;      // run() has run since the last reset()
+};
+
+}  // namespace fluid

@@ -1,0 +1,78 @@
+#include "fluid/simulation.h"
+
+#include "fluid/policy.h"
+
+#include <stdexcept>
+#include <utility>
+
+namespace fluid {
+
+namespace {
+
+// The backend's name is checked before the terrain is baked (which may take a device).
+const Scene& checked(const Scene& scene, const SimulationOptions& options) {
+  check_backend_name(options.backend);
+  return scene;
+}
+
+}  // namespace
+
+Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
+    : Simulation(scene, options, bake_terrain(checked(scene, options), options.backend_options)) {}
+
+Simulation::Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain) {
+  check_backend_name(options.backend);
+  seeded_ = static_cast<std::uint32_t>(seed_particles(scene).size());
+  const auto capacity = options.capacity.value_or(static_cast<std::uint32_t>(scene.capacity()));
+  if (capacity > 0 && capacity < seeded_)
+    throw std::invalid_argument("capacity " + std::to_string(capacity) + " is below the scene's " +
+                                std::to_string(seeded_) + " seeded particles (allowed: at least " +
+                                std::to_string(seeded_) + ", or none for the scene's own)");
+  PlanOptions po;
+  po.surface = options.surface;
+  backend_ = make_backend(options.backend, build_plan(scene, capacity, std::move(terrain), po), options.backend_options);
+  reset();
+}
+
+void Simulation::reset() {
+  backend_->set_state(initial_state(seed_particles(scene())));
+  emitters_.emplace(scene(), seeded_);
+  time_ = 0.0;
+  steps_ = 0;
+  pristine_ = true;
+  ran_ = false;
+}
+
+StepScalars Simulation::step() {
+  if (ran_) throw std::logic_error("Simulation::step after run(): reset() first");
+  // As run_simulation: the particles due by now (at t = 0 those of the start), then the step.
+  backend_->emit(emitters_->due(time_));
+  const StepScalars s = backend_->step();
+  ++steps_;
+  pristine_ = false;
+  const std::optional<double> fixed_dt = scene().time.dt;
+  time_ = fixed_dt ? static_cast<double>(steps_) * *fixed_dt : time_ + s.dt;
+  return s;
+}
+
+std::uint64_t Simulation::advance(double seconds) {
+  const double end = time_ + seconds;
+  std::uint64_t n = 0;
+  while (time_ < end * (1.0 - 1e-9) || (n == 0 && seconds > 0.0)) {
+    step();
+    ++n;
+  }
+  return n;
+}
+
+RunSummary Simulation::run(const RunConfig& config) {
+  if (!pristine_) reset();
+  pristine_ = false;
+  ran_ = true;
+  const RunSummary s = run_simulation(*backend_, config);
+  time_ = s.simulated_time;
+  steps_ = s.steps;
+  return s;
+}
+
+}  // namespace fluid

@@ -1,0 +1,121 @@
+// fluid::Simulation (simulation/include/fluid/simulation.h): the same terrain on every backend,
+// its errors for bad input, and stepping as the runner steps. Vulkan with the validation layer on.
+#include "fluid/policy.h"
+#include "fluid/simulation.h"
+#if FLUID_HAVE_VULKAN
+#include "fluid/vulkan_backend.h"
+#endif
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <string>
+
+using namespace fluid;
+using Catch::Matchers::Contains;
+
+namespace {
+
+SimulationOptions on(const std::string& backend) {
+  SimulationOptions o;
+  o.backend = backend;
+  o.backend_options.validation = true;
+  o.surface = false;
+  return o;
+}
+
+// A small dam break: 4 x 8 x 4 particles.
+Scene small_scene() {
+  Scene sc = load_scene(FLUID_SOURCE_DIR "/scenes/dam_break.json");
+  sc.domain = {{0.0, 0.0, 0.0}, {0.4, 0.3, 0.1}};
+  sc.fluid.spacing = 0.02;
+  sc.blocks = {{{0.0, 0.0, 0.0}, {0.08, 0.16, 0.08}}};
+  sc.output.particles = sc.output.surface = false;
+  validate_scene(sc);
+  return sc;
+}
+
+}  // namespace
+
+#if FLUID_HAVE_VULKAN
+TEST_CASE("Simulation gives a mesh terrain with render gpu the same height map on cpu and vulkan",
+          "[simulation][vulkan]") {
+  const Scene scene = load_scene(FLUID_SOURCE_DIR "/scenes/waterfall.json");
+  REQUIRE(scene.terrain.source == TerrainSource::Mesh);
+  REQUIRE(scene.terrain.gpu_render);
+  const Simulation cpu(scene, on("cpu"));
+  Simulation vk(scene, on("vulkan"));
+  const HeightField &a = cpu.terrain(), &b = vk.terrain();
+  REQUIRE(!a.empty());
+  REQUIRE(a.nx == b.nx);
+  REQUIRE(a.nz == b.nz);
+  REQUIRE(a.height.size() == b.height.size());
+  REQUIRE(a.normal.size() == b.normal.size());
+  // Bit for bit: one map, rendered once by the Vulkan height renderer for each.
+  CHECK(std::memcmp(a.height.data(), b.height.data(), a.height.size() * sizeof(float)) == 0);
+  CHECK(std::memcmp(a.normal.data(), b.normal.data(), a.normal.size() * sizeof(glm::vec3)) == 0);
+  // ... and the Vulkan renderer's, not the CPU rasteriser's (they differ at triangle edges).
+  const HeightField raster = terrain_for(scene, "cpu");
+  CHECK(std::memcmp(a.height.data(), raster.height.data(), a.height.size() * sizeof(float)) != 0);
+  auto* backend = dynamic_cast<VulkanBackend*>(&vk.backend());
+  REQUIRE(backend != nullptr);
+  CHECK(backend->validation_messages().empty());
+}
+#endif
+
+TEST_CASE("Simulation names the allowed backends for an unknown one", "[simulation]") {
+  SimulationOptions o;
+  o.backend = "d3d12";
+  try {
+    const Simulation sim(small_scene(), o);
+    FAIL("no error for backend 'd3d12'");
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    CHECK_THAT(what, Contains("unknown backend 'd3d12' (allowed: cpu"));
+    for (const std::string& name : backend_names()) CHECK_THAT(what, Contains(name));
+  }
+}
+
+TEST_CASE("Simulation rejects a scene without particles", "[simulation]") {
+  Scene sc = small_scene();
+  sc.blocks.clear();
+  REQUIRE_THROWS_AS(Simulation(sc), SceneError);
+  REQUIRE_THROWS_WITH(Simulation(sc), Contains("scene has no particles"));
+}
+
+TEST_CASE("Simulation rejects a capacity below the seeded particles", "[simulation]") {
+  SimulationOptions o;
+  o.capacity = 10;
+  REQUIRE_THROWS_AS(Simulation(small_scene(), o), std::invalid_argument);
+  REQUIRE_THROWS_WITH(Simulation(small_scene(), o), Contains("capacity 10 is below the scene's 128 seeded"));
+}
+
+TEST_CASE("Simulation steps as the runner does, and resets to the seeded state", "[simulation]") {
+  Scene sc = small_scene();
+  sc.time.dt = 2.5e-4;
+  Simulation stepped(sc);
+  CHECK(stepped.plan().n_particles == 128);
+  CHECK(stepped.advance(10 * 2.5e-4) == 10);
+  CHECK(stepped.steps() == 10);
+  CHECK(stepped.time() == 10 * 2.5e-4);
+  Simulation whole(sc);
+  RunConfig config;
+  config.steps = 10;
+  const RunSummary s = whole.run(config);
+  CHECK(s.steps == 10);
+  CHECK(whole.time() == s.simulated_time);
+  CHECK_THROWS_AS(whole.step(), std::logic_error);
+  const Snapshot a = stepped.snapshot(), b = whole.snapshot();
+  REQUIRE(a.particles.size() == b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    CHECK(a.particles[i].position == b.particles[i].position);
+    CHECK(a.particles[i].velocity == b.particles[i].velocity);
+  }
+  stepped.reset();
+  CHECK(stepped.time() == 0.0);
+  CHECK(stepped.steps() == 0);
+  const auto seeded = seed_particles(sc);
+  const Snapshot c = stepped.snapshot();
+  REQUIRE(c.particles.size() == seeded.size());
+  CHECK(c.particles[0].position == seeded[0].position);
+}
