@@ -62,9 +62,8 @@ void warn_fixed_dt(const Scene& scene) {
 // `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
 int plan_command(const std::string& scene_path) {
   return with_exit_codes([&] {
-    const Simulation sim(load_scene(scene_path));  // on the CPU: the plan as every backend gets it, terrain baked
-    const Scene& scene = sim.scene();
-    const Plan& plan = sim.plan();
+    const Plan plan = Simulation::plan_for(load_scene(scene_path));  // as every backend gets it, terrain baked
+    const Scene& scene = plan.scene;
     std::printf("scene %s: %u particle slots (%zu seeded), grid %ux%ux%u cells of %.4g m, h = %.4g m\n",
                 scene.name.c_str(), plan.n_particles, seed_particles(scene).size(), plan.grid.dims.x, plan.grid.dims.y,
                 plan.grid.dims.z, plan.grid.cell_size, scene.h());

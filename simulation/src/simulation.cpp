@@ -20,17 +20,26 @@ const Scene& checked(const Scene& scene, const SimulationOptions& options) {
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
     : Simulation(scene, options, bake_terrain(checked(scene, options), options.backend_options)) {}
 
-Simulation::Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain) {
+Plan Simulation::plan_for(const Scene& scene, const SimulationOptions& options, HeightField terrain) {
   check_backend_name(options.backend);
-  seeded_ = static_cast<std::uint32_t>(seed_particles(scene).size());
+  const auto seeded = seed_particles(scene).size();
   const auto capacity = options.capacity.value_or(static_cast<std::uint32_t>(scene.capacity()));
-  if (capacity > 0 && capacity < seeded_)
+  if (capacity > 0 && capacity < seeded)
     throw std::invalid_argument("capacity " + std::to_string(capacity) + " is below the scene's " +
-                                std::to_string(seeded_) + " seeded particles (allowed: at least " +
-                                std::to_string(seeded_) + ", or none for the scene's own)");
+                                std::to_string(seeded) + " seeded particles (allowed: at least " +
+                                std::to_string(seeded) + ", or none for the scene's own)");
   PlanOptions po;
   po.surface = options.surface;
-  backend_ = make_backend(options.backend, build_plan(scene, capacity, std::move(terrain), po), options.backend_options);
+  return build_plan(scene, capacity, std::move(terrain), po);
+}
+
+Plan Simulation::plan_for(const Scene& scene, const SimulationOptions& options) {
+  return plan_for(scene, options, bake_terrain(checked(scene, options), options.backend_options));
+}
+
+Simulation::Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain)
+    : backend_(make_backend(options.backend, plan_for(scene, options, std::move(terrain)), options.backend_options)),
+      seeded_(static_cast<std::uint32_t>(seed_particles(scene).size())) {
   reset();
 }
 

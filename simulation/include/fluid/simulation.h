@@ -56,6 +56,11 @@ class Simulation {
   // With a height map baked already (bake_terrain(scene, ...)): for many simulations of variants
   // of one scene that share its terrain (fluidsim stability, fluidbench's comparison).
   Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain);
+  // The plan such a simulation runs, terrain baked, without making its backend (nothing is
+  // allocated on a device but a "gpu" terrain's bake): fluidsim plan. The constructors' errors
+  // but the backend's.
+  static Plan plan_for(const Scene& scene, const SimulationOptions& options = {});
+  static Plan plan_for(const Scene& scene, const SimulationOptions& options, HeightField terrain);
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
