@@ -54,7 +54,8 @@ class Simulation {
  public:
   explicit Simulation(const Scene& scene, const SimulationOptions& options = {});
   // With a height map baked already (bake_terrain(scene, ...)): for many simulations of variants
-  // of one scene that share its terrain (fluidsim stability, fluidbench's comparison).
+  // of one scene that share its terrain (fluidsim stability), or a map baked before the backend
+  // is due (fluidview bakes it before it opens its window).
   Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain);
   // The plan such a simulation runs, terrain baked, without making its backend (nothing is
   // allocated on a device but a "gpu" terrain's bake): fluidsim plan. The constructors' errors
