@@ -22,6 +22,16 @@ option(FLUID_BUILD_D3D11 "Build the Direct3D 11 backend (Windows, or a mingw-w64
 # PNG files (libpng): PNG terrains and --render pictures. Off in the mingw cross build, which has
 # no libpng; those features then fail with a clear error.
 option(FLUID_WITH_PNG "PNG support through libpng" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on every target (scripts/sanitize.sh): any
+# finding stops the program.
+option(FLUID_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(FLUID_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  # GCC 12's -Wmaybe-uninitialized misfires on libstdc++'s <regex> (std::function inside
+  # _State) in instrumented code; the build without sanitizers keeps the warning.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+endif()
 
 function(fluid_warnings target)
   if(MSVC)
