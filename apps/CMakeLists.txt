@@ -19,7 +19,7 @@ if(FLUID_BUILD_VULKAN)
   find_package(glfw3 3.3 QUIET)
   find_path(STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb)  # Debian: include/stb/, vcpkg: include/
   if(glfw3_FOUND AND STB_INCLUDE_DIR)
-    add_executable(fluidview fluidview/main.cpp)
+    add_executable(fluidview fluidview/main.cpp fluidview/swapchain.cpp fluidview/input.cpp fluidview/overlay.cpp)
     target_include_directories(fluidview SYSTEM PRIVATE ${STB_INCLUDE_DIR})
     target_link_libraries(fluidview PRIVATE fluid_simulation fluid_vulkan_internal glfw CLI11::CLI11)
     fluid_warnings(fluidview)

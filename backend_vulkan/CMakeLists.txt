@@ -7,10 +7,10 @@ target_include_directories(fluid_volk PUBLIC ${VOLK_INCLUDE_DIR})
 target_compile_definitions(fluid_volk PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(fluid_volk PUBLIC Vulkan::Headers ${CMAKE_DL_LIBS})
 
-add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
+add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vulkan_context.cpp src/spirv_module.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
             src/scene_draw.cpp src/scene_render.cpp)
 target_include_directories(fluid_vulkan PUBLIC include)
-target_link_libraries(fluid_vulkan PUBLIC fluid_core PRIVATE fluid_volk fluid_shaders_glsl fluid_shaders_hlsl
+target_link_libraries(fluid_vulkan PUBLIC fluid_core Vulkan::Headers PRIVATE fluid_volk fluid_shaders_glsl fluid_shaders_hlsl
                       fluid_shaders_render)
 fluid_warnings(fluid_vulkan)
 # `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-initialises the rest on purpose.

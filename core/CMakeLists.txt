@@ -6,6 +6,7 @@ add_library(fluid_core STATIC
   src/policy.cpp
   src/state.cpp
   src/cpu_backend.cpp
+  src/gpu_backend.cpp
   src/collision.cpp
   src/emitters.cpp
   src/compare.cpp

@@ -4,7 +4,7 @@
 // whose lowest corner is the incoming point, from the field of the compute passes, emitting up
 // to five separate triangles with their vertices' positions and normals (not welded). Captured
 // by transform feedback in the order of the points, so triangle i here is triangle i of
-// surface_generate.comp. Drawn (VulkanBackend::draw_surface_geometry_shader), the same triangles
+// surface_generate (shaders_hlsl/surface_generate.hlsl). Drawn (VulkanBackend::draw_surface_geometry_shader), the same triangles
 // are rasterised through view_proj and shaded by surface_shade.frag; captured, view_proj is the
 // identity and nothing is rasterised.
 #include "common.glsl"

@@ -1,7 +1,7 @@
-# The HLSL tree (Shader Model 5): compiled here to SPIR-V with glslang's HLSL front end,
-# validated with spirv-val and embedded as hlsl_spirv(ShaderId), for the vulkan-hlsl backend
-# that proves these sources against the CPU reference and the GLSL tree. The same sources are
-# compiled to DXBC for the Direct3D 11 backend (backend_d3d11/CMakeLists.txt).
+# The one source of every compute pass (Shader Model 5 HLSL): compiled here to SPIR-V with
+# glslang's HLSL front end, validated with spirv-val and embedded as hlsl_spirv(ShaderId) for the
+# Vulkan backend; the same table is compiled to DXBC for the Direct3D 11 backend
+# (backend_d3d11/CMakeLists.txt).
 include(${CMAKE_SOURCE_DIR}/cmake/FluidShaders.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/Shaders.cmake)  # FLUID_HLSL_SHADERS
 fluid_embed_spirv(

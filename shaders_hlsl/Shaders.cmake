@@ -1,20 +1,36 @@
-# The shader table: one entry per compiled shader (ShaderId, fluid::shader_stem), as
+# The shader table: one entry per compiled shader, made from the plan's list of shaders
+# (core/include/fluid/shaders.def, where a shader is added: one line), as
 #   <file>                              the stem is the file's name up to its first dot
 #   <stem>=<file>:<DEFINE>[,<DEFINE>]   a variant: <file> compiled with each DEFINE set to 1
 # The stage follows the file name (.hlsl compute, .vs.hlsl vertex, .gs.hlsl geometry; GLSL:
-# .comp, .vert, .geom, .frag). FLUID_HLSL_SHADERS is compiled to SPIR-V for vulkan-hlsl
+# .vert, .geom, .frag). FLUID_HLSL_SHADERS is compiled to SPIR-V for Vulkan
 # (shaders_hlsl/CMakeLists.txt) and to DXBC for Direct3D 11 (backend_d3d11/CMakeLists.txt).
-set(FLUID_HLSL_SHADERS
-    grid_clear.hlsl grid_count.hlsl scan_local.hlsl scan_blocks.hlsl scan_add.hlsl
-    grid_scatter.hlsl density.hlsl forces.hlsl timestep.hlsl integrate.hlsl wall_collision.hlsl
-    terrain_collision.hlsl
-    density_terrain=density.hlsl:FLUID_TERRAIN_SHARE
-    forces_terrain=forces.hlsl:FLUID_TERRAIN_SHARE
-    forces_inviscid=forces.hlsl:FLUID_INVISCID
-    forces_terrain_inviscid=forces.hlsl:FLUID_TERRAIN_SHARE,FLUID_INVISCID
-    surface_clear.hlsl surface_mark.hlsl surface_scan_local.hlsl surface_scan_blocks.hlsl surface_scan_add.hlsl
-    surface_compact.hlsl surface_field.hlsl surface_classify.hlsl surface_generate.hlsl
-    surface_points.vs.hlsl surface_geometry.gs.hlsl)
+set(_fluid_shaders_def ${CMAKE_CURRENT_LIST_DIR}/../core/include/fluid/shaders.def)
+if(NOT CMAKE_SCRIPT_MODE_FILE)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_fluid_shaders_def})  # configure again when it changes
+endif()
+file(STRINGS ${_fluid_shaders_def} _fluid_shader_lines REGEX "^FLUID_SHADER\\(")
+set(FLUID_HLSL_SHADERS)
+foreach(line IN LISTS _fluid_shader_lines)
+  if(NOT line MATCHES "^FLUID_SHADER\\([A-Za-z0-9]+, ([a-z0-9_]+), ([-a-z0-9_.]+), ([-A-Z0-9_|]+)\\)$")
+    message(FATAL_ERROR "core/include/fluid/shaders.def: cannot read '${line}' (FLUID_SHADER(Id, stem, file, defines))")
+  endif()
+  set(_stem ${CMAKE_MATCH_1})
+  set(_file ${CMAKE_MATCH_2})
+  set(_defines ${CMAKE_MATCH_3})
+  if(_file STREQUAL "-")
+    continue()  # no HLSL source (the drawn route's GLSL fragment stage)
+  endif()
+  if(_defines STREQUAL "-")
+    if(NOT _file MATCHES "^${_stem}\\.")
+      message(FATAL_ERROR "core/include/fluid/shaders.def: ${_stem} without defines must be compiled from ${_stem}.*, not ${_file}")
+    endif()
+    list(APPEND FLUID_HLSL_SHADERS ${_file})
+  else()
+    string(REPLACE "|" "," _defines "${_defines}")
+    list(APPEND FLUID_HLSL_SHADERS "${_stem}=${_file}:${_defines}")
+  endif()
+endforeach()
 
 # fluid_shader_entry(<entry> <stem var> <file var> <defines var>): one entry of a shader table
 # taken apart; the defines as a list of NAME=1.

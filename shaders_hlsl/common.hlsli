@@ -1,6 +1,5 @@
 // common.hlsli - included by every shader of this tree: the interop header, the parameter block
-// and the grid helpers. Mirrors shaders_glsl/common.glsl step for step; kernels follow METHOD.md
-// §1 in the scaled form documented in interop.h.
+// and the grid helpers; kernels follow METHOD.md §1 in the scaled form documented in interop.h.
 //
 // Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is b0; a
 // buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, with the slot
@@ -8,8 +7,9 @@
 // (FLUID_D3D11) a pass's UAVs are u0, u1, ... in the order of its bindings in plan.cpp
 // (Binding::reg, assign_registers): feature level 11_0 has 8 UAV registers, while the slots
 // reach 28. Elsewhere (glslang's --hlsl-iomap for Vulkan, which maps register N of any class to
-// SPIR-V binding N of set 0) a UAV is u<slot>, the GLSL binding. The backend checks each
-// compiled shader's registers against its pass (D3DReflect) when the device is made.
+// SPIR-V binding N of set 0) a UAV is u<slot>, its Vulkan binding. Both backends check each
+// compiled shader's registers against its pass when the device is made (D3DReflect; the Vulkan
+// backend reads the SPIR-V, backend_vulkan/src/spirv_module.h).
 #ifndef FLUID_COMMON_HLSLI
 #define FLUID_COMMON_HLSLI
 
@@ -29,7 +29,7 @@
 
 cbuffer ParamsBlock : register(FLUID_PASTE(b, FLUID_SLOT_PARAMS)) { SimParams P; };
 
-// The interop macros as unsigned constants, so that index arithmetic stays in uint as in GLSL.
+// The interop macros as unsigned constants, so that index arithmetic stays in uint.
 static const uint kBrick = FLUID_BRICK;
 static const uint kGroupBrick = FLUID_GROUP_BRICK;
 static const uint kScanBlock = FLUID_SCAN_BLOCK;

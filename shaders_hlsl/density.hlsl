@@ -2,8 +2,8 @@
 //   rho_i = sum_j m W(x_i - x_j, h),  p_i = k (rho_i - rho_0),  W = W_poly6 with
 //   FLUID_FLAG_PAPER_PRESSURE, else W_spiky (the conservative pressure force's; scene.h)
 // (negative p clamped to 0 with FLUID_FLAG_CLAMP_PRESSURE, the default; see scene.h), plus the
-// walls' share of the density with FLUID_FLAG_WALL_PRESSURE (common.hlsli). Mirrors
-// shaders_glsl/density.comp. Compiled twice (Shaders.cmake): density, and density_terrain with
+// walls' share of the density with FLUID_FLAG_WALL_PRESSURE (common.hlsli). Compiled
+// twice (Shaders.cmake): density, and density_terrain with
 // FLUID_TERRAIN_SHARE, whose share of the walls includes the ground (terrain.hlsli).
 #include "common.hlsli"
 StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);

@@ -4,7 +4,7 @@
 //   f_i^v = mu sum_j m (v_j - v_i) / rho_j lap W_visc,  a_i = (f_i^p + f_i^v) / rho_i + g
 // With FLUID_FLAG_WALL_PRESSURE, the walls' share of the density pushes back (common.hlsli).
 // Also the step maxima of |v| and |a| for the time-step bounds, reduced per group first.
-// Mirrors shaders_glsl/forces.comp. Compiled four times (Shaders.cmake): forces, and with
+// Compiled four times (Shaders.cmake): forces, and with
 // FLUID_TERRAIN_SHARE (the ground's share, terrain.hlsli) and / or FLUID_INVISCID (mu = 0: no
 // viscosity term) forces_terrain, forces_inviscid, forces_terrain_inviscid.
 #include "common.hlsli"

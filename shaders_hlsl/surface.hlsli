@@ -1,8 +1,8 @@
 // surface.hlsli - the surface passes' grid (METHOD.md §3; core/include/fluid/surface.h): corners
 // of the surface grid, their bricks of FLUID_BRICK^3 and the field looked up through the slot of
 // a brick. Corner c of the grid lies at origin + cell c; brick b holds corners FLUID_BRICK b + l,
-// l in [0, FLUID_BRICK)^3, at index l.x + 4 (l.y + 4 l.z) of its slot's 64 values. Mirrors
-// shaders_glsl/surface.glsl step for step.
+// l in [0, FLUID_BRICK)^3, at index l.x + 4 (l.y + 4 l.z) of its slot's 64 values. The
+// geometry route's GLSL stage has its own copy (shaders_glsl/surface.glsl), step for step.
 #ifndef FLUID_SURFACE_HLSLI
 #define FLUID_SURFACE_HLSLI
 
@@ -52,8 +52,8 @@ uint cube_case(uint3 c) {
 
 bool cube_inside(uint3 c) { return all(c + 1u < S.corner_dims.xyz); }
 
-// The crossed edges of corner c along +x, +y, +z (bits 0, 1, 2): one vertex each. (Nested ifs
-// where GLSL has &&: SM5's && need not short-circuit, and the neighbour may lie off the grid.)
+// The crossed edges of corner c along +x, +y, +z (bits 0, 1, 2): one vertex each. (Nested ifs,
+// not &&: SM5's && need not short-circuit, and the neighbour may lie off the grid.)
 uint crossed_edges(uint3 c) {
   bool in0 = corner_value(c) >= S.iso;
   uint bits = 0u;

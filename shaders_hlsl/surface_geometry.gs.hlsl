@@ -2,8 +2,8 @@
 // whose lowest corner is the incoming point, from the field of the compute passes, emitting up
 // to five separate triangles with their vertices' positions and normals (not welded). Captured
 // by stream output (Direct3D 11) in the order of the points, so triangle i here is triangle i
-// of surface_generate.hlsl. Mirrors shaders_glsl/surface_geometry.geom, except that plain SM5
-// HLSL cannot say what transform feedback captures under Vulkan (see README.md).
+// of surface_generate.hlsl. Vulkan runs its GLSL twin, shaders_glsl/surface_geometry.geom, since
+// plain SM5 HLSL cannot say what transform feedback captures (see README.md).
 #include "common.hlsli"
 StructuredBuffer<uint> brick_slot : FLUID_SRV(FLUID_SLOT_BRICK_SLOT);
 StructuredBuffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);

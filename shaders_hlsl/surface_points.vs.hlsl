@@ -1,6 +1,6 @@
 // The paper's route to the surface (METHOD.md §3), vertex stage: one point per corner of the
 // marked bricks (an indirect draw of SurfaceCounts::draw); the geometry stage does the rest.
-// Mirrors shaders_glsl/surface_points.vert.
+// Vulkan runs its GLSL twin, shaders_glsl/surface_points.vert.
 #include "surface_stages.hlsli"
 
 SurfacePoint main(uint vertex_id : SV_VertexID) {

@@ -1,6 +1,5 @@
 // terrain.hlsli - height and normal lookups in the terrain's maps, and the ground's share of the
-// density. Mirrors shaders_glsl/terrain.glsl (and so core/src/terrain.cpp, sample_height and
-// sample_normal) step for step.
+// density, step for step as core/src/terrain.cpp's sample_height and sample_normal.
 //
 // The maps are 2D textures (texel (i, k) = the map's [i + nx k]) read through one sampler with
 // point filtering, clamp-to-edge addressing and LOD 0: the lookups fetch the texels unfiltered
@@ -32,8 +31,8 @@ void terrain_texels(float2 p, out uint i0, out uint i1, out uint k0, out uint k1
 // ((i0 + 1) / nx, (k0 + 1) / nz): half a texel from every centre, so the float rounding of the
 // coordinate cannot move the 2 x 2 footprint. Gather's order: w = (i0, k0), z = (i1, k0),
 // x = (i0, k1), y = (i1, k1). Along an axis of one texel the footprint's second texel is
-// clamped to the first: i1 = i0 = 0, as terrain_texels gives. lerp is GLSL's mix: glslang emits
-// the same FMix for both.
+// clamped to the first: i1 = i0 = 0, as terrain_texels gives. lerp is
+// SPIR-V's FMix.
 float terrain_height(float2 p) {
   uint i0, i1, k0, k1;
   float2 f;

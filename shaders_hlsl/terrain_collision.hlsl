@@ -4,8 +4,7 @@
 // the first pair of samples that straddles the surface, so that a segment crossing a thin ridge
 // twice finds the first crossing; bisection between them down to terrain_tolerance gives C;
 // then D = B + c ((C - B) . n) n and v' = v - c (v . n) n with n the normal at C. A last guard
-// lifts D above the surface if the surface's curvature left it below. Mirrors
-// shaders_glsl/terrain_collision.comp.
+// lifts D above the surface if the surface's curvature left it below.
 #include "common.hlsli"
 StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);

@@ -34,7 +34,7 @@ catch_discover_tests(fluid_tests_core TEST_PREFIX "core: ")
 if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
-                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_hlsl.cpp
+                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_shaders.cpp
                  test_render.cpp test_extremes.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
   target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
@@ -106,20 +106,13 @@ if(FLUID_BUILD_VULKAN)
                    --out ${CMAKE_BINARY_DIR}/test-out/vulkan)
   set_tests_properties("app: fluidsim runs a short dam break on Vulkan with validation" PROPERTIES
                        FAIL_REGULAR_EXPRESSION "\\[validation")
-  # The same on the HLSL tree (shaders_hlsl/, compiled by glslang), surfaces included.
-  add_test(NAME "app: fluidsim runs a short dam break on vulkan-hlsl with validation"
-           COMMAND ${EXPECT} 0 "dam_break: vulkan-hlsl .* 5 steps" $<TARGET_FILE:fluidsim> run
-                   ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend vulkan-hlsl --steps 5 --validation
-                   --out ${CMAKE_BINARY_DIR}/test-out/vulkan-hlsl)
-  set_tests_properties("app: fluidsim runs a short dam break on vulkan-hlsl with validation" PROPERTIES
-                       FAIL_REGULAR_EXPRESSION "\\[validation")
-  # fluidsim compare: a vulkan-hlsl run agrees with cpu; other physics (less gravity) does not;
+  # fluidsim compare: a vulkan run agrees with cpu; other physics (less gravity) does not;
   # runs of different lengths cannot be compared. (.ci/run compares d3d11 the same way.)
   add_test(NAME "app: fluidsim compare tells agreeing backends from other physics"
            COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
                    -DSCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
                    -DOTHER_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/backend_compare_other.json
-                   -DOUT=${CMAKE_BINARY_DIR}/test-out/compare -DBACKEND=vulkan-hlsl
+                   -DOUT=${CMAKE_BINARY_DIR}/test-out/compare -DBACKEND=vulkan
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_runs.cmake)
 endif()
 # What the plan holds: the terrain pass and its variants only where the scene has a terrain,
@@ -161,6 +154,14 @@ if(FLUID_BUILD_VULKAN)
            COMMAND ${CMAKE_COMMAND} -DCLEAN=${render_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
                    "-DCMD=$<TARGET_FILE:fluidsim>|run|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|cpu|--steps|2|--render|--validation|--out|${render_out}"
                    "-DPNGS=${render_out}/frame_00000.png|${render_out}/frame_00001.png" -P ${CHECK_PNG})
+  # A scene that writes no mesh: on vulkan the pictures draw the liquid from the backend's buffers.
+  set(device_out ${CMAKE_BINARY_DIR}/test-out/render_on_device)
+  add_test(NAME "app: fluidsim --render on Vulkan draws the liquid from the backend's buffers"
+           COMMAND ${CMAKE_COMMAND} -DCLEAN=${device_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=320|180
+                   "-DCMD=$<TARGET_FILE:fluidsim>|run|${CMAKE_CURRENT_SOURCE_DIR}/data/render_on_device.json|--backend|vulkan|--steps|2|--render|--validation|--out|${device_out}"
+                   "-DPNGS=${device_out}/frame_00000.png|${device_out}/frame_00001.png" -P ${CHECK_PNG})
+  set_tests_properties("app: fluidsim --render on Vulkan draws the liquid from the backend's buffers" PROPERTIES
+                       FAIL_REGULAR_EXPRESSION "\\[validation")
   add_test(NAME "app: fluidsim --render without a Vulkan device stops before simulating"
            COMMAND ${EXPECT} 3 "pictures need a Vulkan device.*mesa-vulkan-drivers" $<TARGET_FILE:fluidsim> run
                    ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend cpu --steps 2 --render

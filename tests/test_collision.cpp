@@ -356,16 +356,13 @@ TEST_CASE("a terrain that rises through the top of the domain is an error", "[co
 }
 
 TEST_CASE("the terrain's textures are sampled as the reference samples its maps, on tiny maps",
-          "[collision][terrain][vulkan][hlsl]") {
+          "[collision][terrain][vulkan]") {
   for (const glm::uvec2 size : tiny_map_sizes()) {
     SECTION(std::to_string(size.x) + " x " + std::to_string(size.y) + " texels") {
       const TinyMapRun run = tiny_map_run(size);
-      for (const ShaderSet shaders : {ShaderSet::Glsl, ShaderSet::Hlsl}) {
-        auto vk = validated_vulkan(run.plan, shaders);
-        INFO(vk->name());
-        check_tiny_map(*vk, run);
-        require_no_validation_messages(*vk);
-      }
+      auto vk = validated_vulkan(run.plan);
+      check_tiny_map(*vk, run);
+      require_no_validation_messages(*vk);
     }
   }
 }

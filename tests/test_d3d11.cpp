@@ -44,7 +44,7 @@ std::unique_ptr<D3D11Backend> make_d3d11(const Plan& plan, D3D11Options o = {}) 
 // ---- every pass once ----------------------------------------------------------------------------
 
 // Every pass of the step once on the CPU and on D3D11 from the same state (the CPU's output of
-// the pass before); the differences as a table (shown with -s), as test_hlsl.cpp's.
+// the pass before); the differences as a table (shown with -s), as test_vulkan.cpp's.
 void compare_every_pass(const std::string& title, const Scene& scene, const Plan& plan, State input) {
   CpuBackend cpu(plan);
   auto dx = make_d3d11(plan);

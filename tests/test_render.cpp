@@ -13,6 +13,8 @@
 #include "fluid/scene_render.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"
+#include "fluid/vulkan_backend.h"
+#include "fluid/vulkan_context.h"
 
 #include <catch2/catch.hpp>
 
@@ -222,6 +224,52 @@ TEST_CASE("the picture shows the liquid where it is, and the background around t
     CHECK(blueish(at(floor, front)));
   }
   require_no_messages(r);
+}
+
+TEST_CASE("the liquid drawn from a Vulkan backend's own buffers is the picture of its read-back mesh",
+          "[vulkan][render]") {
+  // One device for both (one VulkanContext): the simulation's vertex, index and particle buffers
+  // are drawn where they are, without a readback, beside the same mesh and particles read back.
+  const FixedScene f = fixed_scene();
+  VulkanContextOptions co;
+  co.validation = true;
+  VulkanOptions vo;
+  vo.context = std::make_shared<VulkanContext>(co);
+  PlanOptions po;
+  po.surface = true;
+  VulkanBackend vk(build_plan(f.scene, static_cast<std::uint32_t>(f.particles.size()), f.terrain, po), vo);
+  vk.set_state(initial_state(f.particles));
+  SceneRenderer r(f.scene.render.width, f.scene.render.height, vo);
+  REQUIRE(vk.has_device_buffers());
+  const SurfaceMesh mesh = vk.extract_surface();  // (grows the mesh buffers if it must, once)
+  const std::vector<Particle> particles = vk.snapshot().particles;
+  const Backend::DeviceBuffers on_gpu = vk.surface_on_device();
+  REQUIRE(on_gpu.index_count == 3 * mesh.triangles.size());
+  REQUIRE(on_gpu.vertex_count == mesh.positions.size());
+  REQUIRE(on_gpu.particle_count == f.particles.size());
+  RenderInput host = scene_render_input(f.scene, &f.terrain, &mesh, &particles);
+  RenderInput device = scene_render_input(f.scene, &f.terrain, nullptr, nullptr);
+  device.device = &on_gpu;
+  for (const bool show_particles : {false, true}) {
+    DYNAMIC_SECTION((show_particles ? "the particles" : "the surface")) {
+      host.show_surface = device.show_surface = !show_particles;
+      host.show_particles = device.show_particles = show_particles;
+      const Image a = r.render(host), b = r.render(device);
+      const Diff d = compare(a, b);
+      std::size_t blue = 0;
+      for (std::uint32_t y = 0; y < b.height; ++y)
+        for (std::uint32_t x = 0; x < b.width; ++x) blue += blueish(b.pixel(x, y)) ? 1 : 0;
+      INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction << "% of pixels off by > 16/255; "
+                              << blue << " blue pixels");
+      CHECK(blue > b.rgba.size() / 4 / 100);  // the liquid is there
+      // World coordinates on the device, coordinates about the domain's centre from the host:
+      // float rounding moves an edge pixel at most.
+      CHECK(d.mean <= 0.5);
+      CHECK(d.over_fraction <= 0.005);
+    }
+  }
+  require_no_messages(r);
+  CHECK(vk.validation_messages().empty());
 }
 
 TEST_CASE("the renderer rejects bad meshes and sizes clearly", "[vulkan][render]") {

@@ -17,11 +17,10 @@ using namespace fluid::test;
 
 namespace {
 
-// Every pass of the step once on the CPU and on Vulkan from the same state, `steps` CPU steps
-// into the scene (each pass fed the reference's output of the one before).
-void compare_every_pass(const Scene& scene, int steps) {
-  State input = cpu_state_after(scene, steps);
-  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+// Every pass of the step once on the CPU and on Vulkan from the same state (each pass fed the
+// reference's output of the one before); the differences.
+std::vector<Figure> compare_every_pass(const Scene& scene, const Plan& plan, State input) {
+  std::vector<Figure> figures;
   CpuBackend cpu(plan);
   auto vk = validated_vulkan(plan);
   for (std::size_t i = 0; i < plan.passes.size(); ++i) {
@@ -31,10 +30,18 @@ void compare_every_pass(const Scene& scene, int steps) {
     cpu.run_passes(i, i + 1);
     vk->run_passes(i, i + 1);
     const State ref = cpu.get_state();
-    check_pass(scene, plan, pass, input, ref, vk->get_state());
+    check_pass(scene, plan, pass, input, ref, vk->get_state(), "cpu", &figures);
     input = ref;
   }
   require_no_validation_messages(*vk);
+  return figures;
+}
+
+// The same, `steps` CPU steps into the scene.
+void compare_every_pass(const Scene& scene, int steps) {
+  State input = cpu_state_after(scene, steps);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+  compare_every_pass(scene, plan, std::move(input));
 }
 
 }  // namespace
@@ -43,6 +50,16 @@ TEST_CASE("every pass on Vulkan matches the CPU reference on a mid-run state", "
   // 300 steps of real physics (gravity, pressure, viscosity, wall collisions): a collapsing
   // column with a surge along the floor.
   compare_every_pass(small_dam_break(), 300);
+}
+
+TEST_CASE("every pass on Vulkan matches the CPU reference over rough terrain", "[vulkan][passes][terrain]") {
+  for (const PressureForce force : {PressureForce::Conservative, PressureForce::Paper}) {
+    DYNAMIC_SECTION(pressure_force_name(force)) {
+      const TerrainSplash t = rough_ground_splash(force);
+      report_figures(std::string("rough ground after 240 steps, every pass once, ") + pressure_force_name(force),
+                     compare_every_pass(t.scene, t.plan, t.state));
+    }
+  }
 }
 
 TEST_CASE("the paper's pressure force (eq. 11, poly6 density) on Vulkan matches the CPU on every pass", "[vulkan][passes]") {

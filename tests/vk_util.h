@@ -10,10 +10,9 @@
 
 namespace fluid::test {
 
-inline std::unique_ptr<VulkanBackend> validated_vulkan(const Plan& plan, ShaderSet shaders = ShaderSet::Glsl) {
+inline std::unique_ptr<VulkanBackend> validated_vulkan(const Plan& plan) {
   VulkanOptions o;
   o.validation = true;
-  o.shaders = shaders;
   return std::make_unique<VulkanBackend>(plan, o);
 }
 

@@ -1,7 +1,7 @@
 // fluidbench - per-pass cost of the SPH step on each backend, and how far Vulkan is from the
 // CPU reference pass by pass. A benchmark, not a test: it asserts nothing about time.
 //
-//   fluidbench [--backends cpu,vulkan,vulkan-hlsl] [--particles 16384,65536] [--steps 10] [--repeat 3]
+//   fluidbench [--backends cpu,vulkan,d3d11] [--particles 16384,65536] [--steps 10] [--repeat 3]
 //              [--warmup 20] [--out DIR] [--no-compare] [--terrain] [--surface] [--viscosity MU]
 //              [--pressure-force conservative|paper]
 //
@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
   app.add_option("--compare-steps", compare_steps, "CPU steps before the per-pass comparison")
       ->check(CLI::Range(0, 100000));
   app.add_flag("--no-compare", no_compare,
-               "skip the per-pass comparison of each GPU backend with the CPU reference (and vulkan-hlsl with vulkan)");
+               "skip the per-pass comparison of each GPU backend with the CPU reference");
   app.add_flag("--terrain", terrain, "put a rough height-map floor under the block (adds the terrain pass)");
   app.add_option("--viscosity", viscosity, "mu of the bench liquid, Pa s (0: the forces variant without the term)")
       ->check(CLI::Range(0.0, 1e6));
@@ -284,13 +284,10 @@ int main(int argc, char** argv) {
         }
     md << "\n";
 
-    // Each GPU backend against the CPU reference; vulkan-hlsl also against vulkan (the two
-    // shader trees on the same device).
+    // Each GPU backend against the CPU reference.
     std::vector<std::pair<std::string, std::string>> pairs;  // (backend, reference)
-    const auto has = [&](const char* b) { return std::find(backends.begin(), backends.end(), b) != backends.end(); };
-    for (const char* b : {"vulkan", "vulkan-hlsl"})
-      if (has(b)) pairs.push_back({b, "cpu"});
-    if (has("vulkan") && has("vulkan-hlsl")) pairs.push_back({"vulkan-hlsl", "vulkan"});
+    for (const std::string& b : backends)
+      if (b != "cpu") pairs.push_back({b, "cpu"});
     for (const auto& [got, ref] : no_compare ? decltype(pairs){} : pairs) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
       std::fprintf(stderr, "comparing %s with %s pass by pass at %u particles...\n", got.c_str(), ref.c_str(), n);

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   int device = -1;
   auto* run = app.add_subcommand("run", "simulate a scene and write its outputs");
   run->add_option("scene", scene, "scene file (JSON)")->required();
-  run->add_option("--backend", backend, "cpu (double-precision reference), vulkan, vulkan-hlsl or d3d11 (those built in)")
+  run->add_option("--backend", backend, "cpu (double-precision reference), vulkan or d3d11 (those built in)")
       ->check(CLI::IsMember(fluid::backend_names()));
   auto* o_steps = run->add_option("--steps", steps, "number of time steps to run")->check(CLI::PositiveNumber);
   run->add_option("--time", time, "simulated seconds to run (default: the scene's time.duration)")
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   std::uint64_t stab_max_steps = 2000;
   auto* stab = app.add_subcommand("stability", "map stability over stiffness k x step factor: CSV, Markdown, PNG");
   stab->add_option("scene", stab_scene, "scene file (JSON)")->required();
-  stab->add_option("--backend", stab_backend, "cpu, vulkan, vulkan-hlsl or d3d11 (those built in)")
+  stab->add_option("--backend", stab_backend, "cpu, vulkan or d3d11 (those built in)")
       ->check(CLI::IsMember(fluid::backend_names()));
   stab->add_option("--k-values", stab_ks, "stiffness values, comma-separated (default 1,10,...,1e7)")
       ->delimiter(',')

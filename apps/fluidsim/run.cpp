@@ -138,8 +138,18 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
     so.backend = backend_name;
     so.backend_options = {validation, device, warp, shader_dir};
     so.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
+#if FLUID_HAVE_VULKAN
+    // With --render, one Vulkan device for the pictures, the terrain's bake and a Vulkan backend.
+    if (render) {
+      VulkanContextOptions co;
+      co.validation = validation;
+      co.device_index = device;
+      co.app_name = "fluidsim";
+      co.no_device_hint = kPictureNoDeviceHint;
+      so.backend_options.vulkan_context = std::make_shared<VulkanContext>(co);
+    }
+#endif
     Simulation sim(scene, so);
-    const Plan& plan = sim.plan();
     RunConfig config;
     config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
 #if FLUID_HAVE_VULKAN
@@ -149,12 +159,21 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
     std::uint64_t frames = 0;
     if (render) {
       VulkanOptions vo;
-      vo.validation = validation;
-      vo.device_index = device;
+      vo.context = so.backend_options.vulkan_context;
       renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
-      config.frame_surface = scene.render.surface;
-      config.frame = [&](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
-        const Image img = renderer->render(scene_render_input(scene, &plan.terrain, surface, &snap.particles));
+      // A Vulkan backend on the renderer's device: when no file needs the mesh, the surface is
+      // drawn from the backend's own buffers, not read back for the picture.
+      const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface;
+      config.frame_surface = scene.render.surface && !on_device;
+      config.frame = [&, on_device](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
+        RenderInput in = scene_render_input(scene, &sim.plan().terrain, surface, &snap.particles);
+        Backend::DeviceBuffers liquid;
+        if (on_device) {
+          liquid = sim.backend().surface_on_device();
+          in.device = &liquid;
+          in.particles = nullptr;  // drawn from the device's particle buffer too
+        }
+        const Image img = renderer->render(in);
         render_ms += renderer->last_render_ms();
         ++frames;
         char name[64];

@@ -2,7 +2,7 @@
 //   fluidsim stability SCENE [--backend B] [--k-values 1,10,...] [--factors 0.1,...] [--time T]
 //                            [--max-steps N] [--out DIR]
 // For each k and each factor f the scene runs with fluid.stiffness = k and a fixed
-// time.dt = f x dt_bound (plan.h: the adaptive step's bound at t = 0 for that k) for T simulated
+// time.dt = f x dt_bound (policy.h: the adaptive step's bound at t = 0 for that k) for T simulated
 // seconds or at most N steps; a run is stable when the runner's blow-up check never trips.
 // Writes stability.csv, stability.md and, with gnuplot installed, stability.png.
 #include "exit_codes.h"

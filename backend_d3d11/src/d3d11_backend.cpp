@@ -112,7 +112,11 @@ DXGI_FORMAT dxgi_format(TexelFormat f) {
 }  // namespace
 
 struct D3D11Backend::Impl {
-  Plan plan;
+  // The GpuBackend's plan, lowered passes and timings (gpu_backend.h), which this device lowers.
+  Plan& plan;
+  const std::vector<PassDesc>& lowered;
+  std::vector<PassTiming>& timings;  // and the geometry-shader draw's last, with a surface
+  const std::size_t n_step_passes;
   D3D11Options options;
 
   Com<ID3D11Device> device;
@@ -120,18 +124,13 @@ struct D3D11Backend::Impl {
   Com<ID3D11InfoQueue> info_queue;
   D3D_FEATURE_LEVEL level{};
   std::string adapter_name;
-  std::uint32_t n_active = 0;  // host mirror of StepState::n_active
 
   std::array<Buffer, kBufferIdCount> buffers{};
   Com<ID3D11Buffer> args;     // copy of SurfCounts, readable as indirect arguments
   Com<ID3D11Buffer> staging;  // CPU-readable, as large as the largest readback
   std::uint64_t staging_bytes = 0;
 
-  // The step's passes, then the surface passes (if any): shaders and timings are indexed alike.
-  std::vector<PassDesc> lowered;
-  std::size_t n_step_passes = 0;
   std::vector<Com<ID3D11ComputeShader>> shaders;  // one per lowered pass
-  std::vector<PassTiming> timings;                // and the geometry-shader draw's last, with a surface
 
   Com<ID3D11Query> disjoint;
   std::vector<Com<ID3D11Query>> stamps;  // 2 per lowered pass, then 2 for the geometry-shader draw
@@ -145,23 +144,16 @@ struct D3D11Backend::Impl {
 
   static constexpr double kTimeoutS = 120.0;  // a query not answered by then is an error, not a hang
 
-  Impl(Plan p, const D3D11Options& o) : plan(std::move(p)), options(o) {
-    // The registers from the binding lists, within feature level 11_0's (build_plan sets them
-    // too; set again here, a plan edited by hand gets them as well).
-    for (PassDesc& pass : plan.passes) assign_registers(pass, plan.buffers);
-    for (PassDesc& pass : plan.surface_passes) assign_registers(pass, plan.buffers);
-    if (plan.has_surface()) assign_registers(plan.surface_geometry, plan.buffers);
-    lowered = plan.passes;
-    n_step_passes = lowered.size();
-    lowered.insert(lowered.end(), plan.surface_passes.begin(), plan.surface_passes.end());
-    for (const auto& pass : lowered) timings.push_back({pass.name, 0.0, 0});
+  // (The registers are the binding lists', within feature level 11_0's: GpuBackend sets them.)
+  Impl(Plan& p, const std::vector<PassDesc>& passes, std::vector<PassTiming>& t, std::size_t n_step,
+       const D3D11Options& o)
+      : plan(p), lowered(passes), timings(t), n_step_passes(n_step), options(o) {
     if (plan.has_surface()) timings.push_back({plan.surface_geometry.name, 0.0, 0});
     create_device();
     check_capacity();
     create_buffers();
     create_shaders();
     create_queries();
-    set_state(State{});
   }
 
   // ---- device -----------------------------------------------------------------------------------
@@ -576,61 +568,6 @@ struct D3D11Backend::Impl {
     return out;
   }
 
-  void set_state(const State& s) {
-    check_state_fits(plan, s);
-    for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
-    n_active = s.step.n_active;
-  }
-
-  void emit(const std::vector<Particle>& fresh) {
-    if (fresh.empty()) return;
-    const std::vector<std::byte> bytes = pack_emitted(plan, fresh, n_active);
-    upload(BufferId::Particles, bytes, std::uint64_t{n_active} * sizeof(gpu::Particle));
-    const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
-    std::vector<std::byte> count(sizeof after);
-    std::memcpy(count.data(), &after, sizeof after);
-    upload(BufferId::Step, count, offsetof(gpu::StepState, n_active));
-    n_active = after;
-  }
-
-  StepScalars last_step() {
-    gpu::StepState st;
-    std::memcpy(&st, download(BufferId::Step).data(), sizeof st);
-    return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
-  }
-
-
-  gpu::SurfaceCounts surface_counts() {
-    gpu::SurfaceCounts c;
-    std::memcpy(&c, download(BufferId::SurfCounts).data(), sizeof c);
-    return c;
-  }
-
-  // The surface passes, then the mesh read back; the mesh buffers grow when it does not fit.
-  SurfaceMesh extract_surface() {
-    if (plan.surface_passes.empty())
-      throw std::logic_error("extract_surface: the plan has no surface passes (build it with PlanOptions::surface)");
-    const std::size_t begin = n_step_passes, end = lowered.size();
-    run(begin, end);
-    const gpu::SurfaceCounts counts = surface_counts();
-    gpu::SurfaceParams& sp = plan.params.surface;
-    if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
-      // Grow by a quarter beyond what is needed now, and generate again.
-      const auto grown = [](std::uint32_t need, std::uint32_t have) {
-        return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
-      };
-      sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
-      sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
-      resize_buffer(BufferId::Vertices, sp.vertex_capacity);
-      resize_buffer(BufferId::Indices, 3ull * sp.triangle_capacity);
-      upload(BufferId::Params, pack_buffer(plan, State{}, BufferId::Params));
-      run(end - 1, end);  // the totals (counts) were exact already
-    }
-    const auto vbytes = download(BufferId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
-    const auto ibytes = download(BufferId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
-    return unpack_surface(vbytes, ibytes);
-  }
-
   // ---- the geometry-shader route ----------------------------------------------------------------
 
   void grow_so(std::uint64_t vertices) {
@@ -737,7 +674,10 @@ struct D3D11Backend::Impl {
 };
 
 D3D11Backend::D3D11Backend(Plan plan, const D3D11Options& options)
-    : impl_(std::make_unique<Impl>(std::move(plan), options)) {}
+    : GpuBackend(std::move(plan)),
+      impl_(std::make_unique<Impl>(plan_mut(), lowered(), timings(), n_step_passes(), options)) {
+  set_state(State{});
+}
 D3D11Backend::~D3D11Backend() = default;
 
 std::string D3D11Backend::device_name() const {
@@ -745,44 +685,22 @@ std::string D3D11Backend::device_name() const {
          level_name(impl_->level) + ")";
 }
 
-const Plan& D3D11Backend::plan() const { return impl_->plan; }
-void D3D11Backend::set_state(const State& state) { impl_->set_state(state); }
+// ---- the device interface (gpu_backend.h) ----
 
-State D3D11Backend::get_state() {
-  State s;
-  for (const auto& d : impl_->plan.buffers)  // the parameters, textures and samplers are not state
-    if (d.kind == ResourceKind::Storage) unpack_buffer(impl_->plan, d.id, impl_->download(d.id), s);
-  return s;
+void D3D11Backend::upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
+  impl_->upload(id, bytes, offset);
 }
 
-Snapshot D3D11Backend::snapshot() {
-  State s;
-  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
-    unpack_buffer(impl_->plan, id, impl_->download(id), s);
-  const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
-  s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
-  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+std::vector<std::byte> D3D11Backend::download(BufferId id, std::optional<std::uint64_t> limit) {
+  return impl_->download(id, limit);
 }
 
-void D3D11Backend::emit(const std::vector<Particle>& fresh) { impl_->emit(fresh); }
+void D3D11Backend::run(std::size_t begin, std::size_t end) { impl_->run(begin, end); }
+void D3D11Backend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
-void D3D11Backend::run_passes(std::size_t begin, std::size_t end) {
-  impl_->run(begin, std::min(end, impl_->n_step_passes));
-}
-
-StepScalars D3D11Backend::step() {
-  impl_->run(0, impl_->n_step_passes);
-  return impl_->last_step();
-}
-
-SurfaceMesh D3D11Backend::extract_surface() { return impl_->extract_surface(); }
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 std::vector<std::byte> D3D11Backend::read_buffer(BufferId id) { return impl_->download(id); }
 
-std::vector<PassTiming> D3D11Backend::pass_timings() const { return impl_->timings; }
-void D3D11Backend::reset_timings() {
-  for (auto& t : impl_->timings) t.total_ms = 0.0, t.runs = 0;
-}
 
 std::vector<std::string> D3D11Backend::debug_messages() const { return impl_->debug_messages(); }
 

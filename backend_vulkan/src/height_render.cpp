@@ -54,9 +54,10 @@ struct Buffer {
 struct Context {
   VulkanOptions options;
   std::vector<std::string>* out_messages = nullptr;
-  vk::MessageLog log;  // before `vkinst`: its messenger writes here until destroyed
-  vk::Instance vkinst;
-  VkInstance instance = VK_NULL_HANDLE;
+  // The device (options.context, or one of its own), declared first so that it outlives what
+  // is made on it; the validation messages it had before this render.
+  std::shared_ptr<VulkanContext> context;
+  std::size_t first_message = 0;
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceFeatures features{};
@@ -64,14 +65,12 @@ struct Context {
   std::uint32_t queue_family = 0;
   bool depth_clamp = false;
   VkDevice device = VK_NULL_HANDLE;
-  // Device calls go through a table of their own: volk's global device pointers may belong to a
-  // live VulkanBackend, which must keep them.
+  // Device calls go through the context's table.
   VolkDeviceTable d{};
   VkQueue queue = VK_NULL_HANDLE;
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
-  bool lost = false;
 
   Buffer vertices, indices, readback;
   VkImage image = VK_NULL_HANDLE;
@@ -89,7 +88,7 @@ struct Context {
 
   ~Context() {
     if (device) {
-      if (!lost) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
+      if (!context->lost()) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
       d.vkDestroyPipeline(device, pipeline, nullptr);
       d.vkDestroyPipelineLayout(device, layout, nullptr);
       d.vkDestroyShaderModule(device, module, nullptr);
@@ -104,30 +103,29 @@ struct Context {
       }
       d.vkDestroyFence(device, fence, nullptr);
       d.vkDestroyCommandPool(device, pool, nullptr);
-      d.vkDestroyDevice(device, nullptr);
     }
-    vkinst.destroy();
-    if (out_messages) {
-      const auto messages = log.copy();
-      out_messages->insert(out_messages->end(), messages.begin(), messages.end());
+    if (out_messages && context) {
+      const auto messages = context->validation_messages();
+      out_messages->insert(out_messages->end(), messages.begin() + static_cast<std::ptrdiff_t>(first_message),
+                           messages.end());
     }
   }
 
-  void create_instance() {
-    vkinst = vk::create_instance("fluidsim height map", options.validation, &log, kNoDeviceHint);
-    instance = vkinst.instance;
-  }
-
-  void pick_device() {
-    // Graphics implies transfer.
-    const vk::PickedDevice picked =
-        vk::pick_device(instance, options.device_index, VK_QUEUE_GRAPHICS_BIT, "graphics", kNoDeviceHint);
-    physical = picked.physical;
-    props = picked.props;
-    queue_family = picked.queue_family;
+  // The shared device (vulkan_context.h); the render needs its graphics queue (graphics implies
+  // transfer).
+  void take_device() {
+    context = context_or_new(options.context, options.validation, options.device_index, "fluidsim height map",
+                             kNoDeviceHint);
+    first_message = context->validation_messages().size();
+    physical = context->physical_device();
+    props = context->properties();
+    mem_props = context->memory_properties();
+    queue_family = context->queue_family();
     vkGetPhysicalDeviceFeatures(physical, &features);
-    vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
-    depth_clamp = features.depthClamp == VK_TRUE;
+    features.fullDrawIndexUint32 = context->full_draw_index_uint32() ? VK_TRUE : VK_FALSE;
+    depth_clamp = context->depth_clamp();
+    if (!context->has_graphics())
+      throw NoVulkanDeviceError(device_label() + " has no graphics queue for the height-map render" + kNoDeviceHint);
   }
 
   std::string device_label() const { return "the device '" + std::string(props.deviceName) + "'"; }
@@ -172,21 +170,9 @@ struct Context {
   }
 
   void create_device() {
-    const float priority = 1.0f;
-    VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    q.queueFamilyIndex = queue_family;
-    q.queueCount = 1;
-    q.pQueuePriorities = &priority;
-    VkPhysicalDeviceFeatures enabled{};
-    enabled.depthClamp = depth_clamp ? VK_TRUE : VK_FALSE;
-    enabled.fullDrawIndexUint32 = features.fullDrawIndexUint32;
-    VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    ci.queueCreateInfoCount = 1;
-    ci.pQueueCreateInfos = &q;
-    ci.pEnabledFeatures = &enabled;
-    VK_CHECK(vkCreateDevice(physical, &ci, nullptr, &device));
-    volkLoadDeviceTable(&d, device);
-    d.vkGetDeviceQueue(device, queue_family, 0, &queue);
+    device = context->device();
+    queue = context->queue();
+    d = context->functions();
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.queueFamilyIndex = queue_family;
@@ -411,7 +397,7 @@ struct Context {
   // Host writes to coherent memory before the submission are visible to it without a barrier.
   void submit_and_wait() {
     vk::submit_and_wait({d.vkResetFences, d.vkQueueSubmit, d.vkWaitForFences}, device, queue, cmd, fence,
-                        options.timeout_s, "the height-map render", props.deviceName, lost);
+                        options.timeout_s, "the height-map render", props.deviceName, context->lost());
   }
 };
 
@@ -440,8 +426,7 @@ HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min,
                                        std::vector<std::string>* validation_messages) {
   check_arguments(mesh, min, max, resolution, floor, top);
   Context ctx(options, validation_messages);
-  ctx.create_instance();
-  ctx.pick_device();
+  ctx.take_device();
   ctx.check_capacity(resolution, mesh);
   if (!ctx.depth_clamp)
     for (const auto& v : mesh.vertices)

@@ -7,6 +7,8 @@
 // shaded as spheres; the domain's edges are lines.
 #include "scene_draw.h"
 
+#include "fluid/interop.h"
+
 #include "vk_check.h"
 #include "vk_instance.h"
 
@@ -15,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <stdexcept>
 
@@ -223,6 +226,14 @@ void SceneTargets::destroy() {
 
 // --- SceneDraw ---
 
+void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd) {
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
+  dev.d->vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &b, 0,
+                              nullptr, 0, nullptr);
+}
+
 SceneDraw::SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountFlagBits samples)
     : dev_(dev), pass_(pass), samples_(samples) {
   try {
@@ -251,6 +262,22 @@ SceneDraw::SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountF
     const VkVertexInputAttributeDescription sprite_attribute{0, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 0};
     sprites_ = make_pipeline("sprite", "sprite_ball", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, {&sprite_binding, 1},
                              {&sprite_attribute, 1}, true, false, layout_);
+    // From the simulation's buffers: SurfaceVertex (float4 position, float4 normal) and
+    // gpu::Particle (float3 position, uint id, float3 velocity, float).
+    const VkVertexInputBindingDescription surface_binding{0, sizeof(gpu::SurfaceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    const std::array<VkVertexInputAttributeDescription, 2> surface_attributes{{
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::SurfaceVertex, position)},
+        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::SurfaceVertex, normal)},
+    }};
+    device_water_ = make_pipeline("mesh", "water", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, {&surface_binding, 1},
+                                  surface_attributes, true, false, layout_);
+    const VkVertexInputBindingDescription particle_binding{0, sizeof(gpu::Particle), VK_VERTEX_INPUT_RATE_INSTANCE};
+    const std::array<VkVertexInputAttributeDescription, 2> particle_attributes{{
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::Particle, position)},
+        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::Particle, velocity)},
+    }};
+    device_sprites_ = make_pipeline("sprite_device", "sprite_ball", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
+                                    {&particle_binding, 1}, particle_attributes, true, false, layout_);
     const VkVertexInputBindingDescription overlay_binding{0, sizeof(OverlayVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     const std::array<VkVertexInputAttributeDescription, 2> overlay_attributes{{
         {0, 0, VK_FORMAT_R32G32_SFLOAT, 0},
@@ -270,7 +297,7 @@ void SceneDraw::destroy() {
   for (Buffer* b : {&ground_vertices_, &ground_indices_, &surface_vertices_, &surface_indices_, &particle_buffer_,
                     &box_buffer_, &overlay_buffer_})
     release(*b);
-  for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_}) {
+  for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_, &device_water_, &device_sprites_}) {
     dev_.d->vkDestroyPipeline(dev_.device, *p, nullptr);
     *p = VK_NULL_HANDLE;
   }
@@ -468,6 +495,20 @@ void SceneDraw::update(const RenderInput& in) {
     surface_index_count_ = static_cast<std::uint32_t>(idx.size());
   }
 
+  device_ = {};
+  if (in.device) {
+    const auto buffer = [](std::uint64_t h) { return reinterpret_cast<VkBuffer>(h); };
+    if (in.show_surface) {
+      device_.surface_vertices = buffer(in.device->vertices);
+      device_.surface_indices = buffer(in.device->indices);
+      device_.surface_index_count = in.device->index_count;
+    }
+    if (in.show_particles) {
+      device_.particles = buffer(in.device->particles);
+      device_.particle_count = in.device->particle_count;
+    }
+  }
+
   particle_count_ = 0;
   if (in.show_particles && in.particles && !in.particles->empty()) {
     std::vector<float> v;
@@ -545,7 +586,10 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   std::memcpy(push.right, p_right, sizeof p_right);
   std::memcpy(push.up, p_up, sizeof p_up);
   std::memcpy(push.light, p_light, sizeof p_light);
-  d.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+  const auto push_frame = [&](const FramePush& p) {
+    d.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof p, &p);
+  };
+  push_frame(push);
 
   const VkDeviceSize zero = 0;
   const auto indexed = [&](VkPipeline p, const Buffer& vertices, const Buffer& indices, std::uint32_t count) {
@@ -561,6 +605,30 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
     d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sprites_);
     d.vkCmdBindVertexBuffers(cmd, 0, 1, &particle_buffer_.buffer, &zero);
     d.vkCmdDraw(cmd, 6, particle_count_, 0, 0);
+  }
+  // The simulation's own buffers hold world coordinates: the same frame without the shift to
+  // the domain's centre.
+  const bool device_surface = device_.surface_vertices && device_.surface_indices && device_.surface_index_count > 0;
+  const bool device_particles = device_.particles && device_.particle_count > 0;
+  if (device_surface || device_particles) {
+    FramePush world = push;
+    to_floats(projection_matrix(cam, aspect, range.near, range.far) * view, world.view_proj);
+    world.eye[0] = static_cast<float>(cam.position.x);
+    world.eye[1] = static_cast<float>(cam.position.y);
+    world.eye[2] = static_cast<float>(cam.position.z);
+    push_frame(world);
+    if (device_surface) {
+      d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, device_water_);
+      d.vkCmdBindVertexBuffers(cmd, 0, 1, &device_.surface_vertices, &zero);
+      d.vkCmdBindIndexBuffer(cmd, device_.surface_indices, 0, VK_INDEX_TYPE_UINT32);
+      d.vkCmdDrawIndexed(cmd, device_.surface_index_count, 1, 0, 0, 0);
+    }
+    if (device_particles) {
+      d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, device_sprites_);
+      d.vkCmdBindVertexBuffers(cmd, 0, 1, &device_.particles, &zero);
+      d.vkCmdDraw(cmd, 6, device_.particle_count, 0, 0);
+    }
+    push_frame(push);
   }
   if (box_vertex_count_ > 0) {
     d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, lines_);

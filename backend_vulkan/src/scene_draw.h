@@ -28,6 +28,19 @@ struct DeviceContext {
   std::string label() const { return "the device '" + std::string(props.deviceName) + "'"; }
 };
 
+// The drawing's view of a shared device: `context`'s, calling through `functions` (a copy of
+// the context's table that the caller keeps alive).
+inline DeviceContext device_context(const VulkanContext& context, const VolkDeviceTable* functions) {
+  DeviceContext c;
+  c.physical = context.physical_device();
+  c.device = context.device();
+  c.d = functions;
+  c.props = context.properties();
+  c.memory = context.memory_properties();
+  c.full_draw_index_uint32 = context.full_draw_index_uint32();
+  return c;
+}
+
 inline constexpr VkFormat kSceneDepthFormat = VK_FORMAT_D32_SFLOAT;
 // The background, as displayed (the targets are UNORM; the shaders encode their own output).
 inline constexpr std::array<float, 4> kBackground{0.80f, 0.85f, 0.90f, 1.0f};
@@ -83,6 +96,20 @@ struct OverlayVertex {
   std::uint32_t rgba = 0;
 };
 
+// The liquid drawn where the simulation keeps it (RenderInput::device): its buffers, in world
+// coordinates, with their counts. A null buffer or a zero count draws nothing.
+struct DeviceDrawData {
+  VkBuffer surface_vertices = VK_NULL_HANDLE;  // SurfaceVertex (interop.h), 32 bytes each
+  VkBuffer surface_indices = VK_NULL_HANDLE;   // uint32, a triangle list
+  std::uint32_t surface_index_count = 0;
+  VkBuffer particles = VK_NULL_HANDLE;  // gpu::Particle, 32 bytes each
+  std::uint32_t particle_count = 0;
+};
+
+// What a command buffer that draws RenderInput::device records before its render pass: the
+// simulation's compute-shader writes made visible to the draw's vertex and index reads.
+void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd);
+
 // The pipelines and host-visible vertex buffers of the scene; records its draws into a render
 // pass instance made from create_scene_render_pass (same colour format and samples).
 class SceneDraw {
@@ -93,7 +120,8 @@ class SceneDraw {
   SceneDraw& operator=(const SceneDraw&) = delete;
 
   // Writes the vertex buffers from the input (growing them as needed): the device must be done
-  // with every command recorded by record() before. Throws std::invalid_argument for a surface
+  // with every command recorded by record() before. The input's device buffers (RenderInput::
+  // device) are drawn as they are when the recorded commands run. Throws std::invalid_argument for a surface
   // mesh whose indices or normals do not match its positions.
   void update(const RenderInput& input);
   // Triangles (three vertices each) drawn over the scene, alpha-blended; same rule as update().
@@ -123,6 +151,9 @@ class SceneDraw {
   VkPipelineLayout layout_ = VK_NULL_HANDLE, overlay_layout_ = VK_NULL_HANDLE;
   VkPipeline ground_ = VK_NULL_HANDLE, water_ = VK_NULL_HANDLE, lines_ = VK_NULL_HANDLE, sprites_ = VK_NULL_HANDLE,
              overlay_ = VK_NULL_HANDLE;
+  // The same water and sprites from the simulation's buffers (DeviceDrawData's layouts).
+  VkPipeline device_water_ = VK_NULL_HANDLE, device_sprites_ = VK_NULL_HANDLE;
+  DeviceDrawData device_;
   Buffer ground_vertices_, ground_indices_, surface_vertices_, surface_indices_, particle_buffer_, box_buffer_,
       overlay_buffer_;
   std::uint32_t ground_index_count_ = 0, surface_index_count_ = 0, particle_count_ = 0, box_vertex_count_ = 0,

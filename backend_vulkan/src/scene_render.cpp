@@ -24,11 +24,11 @@ namespace {
 
 constexpr VkFormat kPictureFormat = VK_FORMAT_R8G8B8A8_UNORM;
 
-constexpr const char* kNoDeviceHint =
+}  // namespace
+
+const char* const kPictureNoDeviceHint =
     "; pictures need a Vulkan device even with --backend cpu: install a Vulkan driver (on Debian, the package "
     "mesa-vulkan-drivers provides lavapipe, a software Vulkan device), or leave out --render";
-
-}  // namespace
 
 RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, const SurfaceMesh* surface,
                                const std::vector<Particle>* particles) {
@@ -50,8 +50,9 @@ RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, c
 struct SceneRenderer::Impl {
   VulkanOptions options;
   std::uint32_t width = 0, height = 0;
-  vk::MessageLog log;  // before `vkinst`: its messenger writes here until destroyed
-  vk::Instance vkinst;
+  // The device (options.context, or one of its own), declared first so that it outlives what is
+  // made on it.
+  std::shared_ptr<VulkanContext> context;
   VkPhysicalDeviceProperties props{};
   std::uint32_t queue_family = 0;
   VkDevice device = VK_NULL_HANDLE;
@@ -61,7 +62,6 @@ struct SceneRenderer::Impl {
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
-  bool lost = false;
   VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
   vk::ImageResource picture;
   VkRenderPass pass = VK_NULL_HANDLE;
@@ -78,7 +78,7 @@ struct SceneRenderer::Impl {
 
   ~Impl() {
     if (device) {
-      if (!lost) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
+      if (!context->lost()) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
       draw.reset();
       targets.reset();
       picture.destroy(ctx);
@@ -87,18 +87,17 @@ struct SceneRenderer::Impl {
       d.vkFreeMemory(device, readback_memory, nullptr);
       d.vkDestroyFence(device, fence, nullptr);
       d.vkDestroyCommandPool(device, pool, nullptr);
-      d.vkDestroyDevice(device, nullptr);
     }
-    vkinst.destroy();
   }
 
   void init() {
-    vkinst = vk::create_instance("fluid scene render", options.validation, &log, kNoDeviceHint);
-    const vk::PickedDevice picked =
-        vk::pick_device(vkinst.instance, options.device_index, VK_QUEUE_GRAPHICS_BIT, "graphics", kNoDeviceHint);
-    props = picked.props;
-    queue_family = picked.queue_family;
+    context = context_or_new(options.context, options.validation, options.device_index, "fluid scene render",
+                             kPictureNoDeviceHint);
+    const VkPhysicalDevice physical = context->physical_device();
+    props = context->properties();
+    queue_family = context->queue_family();
     const std::string label = "the device '" + std::string(props.deviceName) + "'";
+    if (!context->has_graphics()) throw NoVulkanDeviceError(label + " has no graphics queue to draw with" + kPictureNoDeviceHint);
     const std::uint32_t dim = std::min({props.limits.maxImageDimension2D, props.limits.maxFramebufferWidth,
                                         props.limits.maxFramebufferHeight, props.limits.maxViewportDimensions[0],
                                         props.limits.maxViewportDimensions[1]});
@@ -107,36 +106,18 @@ struct SceneRenderer::Impl {
                                 " pixels is too large for " + label + ", which renders at most " + std::to_string(dim) +
                                 " x " + std::to_string(dim));
     VkFormatProperties fp;
-    vkGetPhysicalDeviceFormatProperties(picked.physical, vk::kSceneDepthFormat, &fp);
+    vkGetPhysicalDeviceFormatProperties(physical, vk::kSceneDepthFormat, &fp);
     if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT))
       throw VulkanError(label + " cannot render to a VK_FORMAT_D32_SFLOAT depth image");
-    vkGetPhysicalDeviceFormatProperties(picked.physical, kPictureFormat, &fp);
+    vkGetPhysicalDeviceFormatProperties(physical, kPictureFormat, &fp);
     const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT;
     if ((fp.optimalTilingFeatures & need) != need)
       throw VulkanError(label + " cannot render to and copy from a VK_FORMAT_R8G8B8A8_UNORM image");
 
-    VkPhysicalDeviceFeatures features{};
-    vkGetPhysicalDeviceFeatures(picked.physical, &features);
-    const float priority = 1.0f;
-    VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    q.queueFamilyIndex = queue_family;
-    q.queueCount = 1;
-    q.pQueuePriorities = &priority;
-    VkPhysicalDeviceFeatures enabled{};
-    enabled.fullDrawIndexUint32 = features.fullDrawIndexUint32;
-    VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    ci.queueCreateInfoCount = 1;
-    ci.pQueueCreateInfos = &q;
-    ci.pEnabledFeatures = &enabled;
-    VK_CHECK(vkCreateDevice(picked.physical, &ci, nullptr, &device));
-    volkLoadDeviceTable(&d, device);
-    d.vkGetDeviceQueue(device, queue_family, 0, &queue);
-    ctx.physical = picked.physical;
-    ctx.device = device;
-    ctx.d = &d;
-    ctx.props = props;
-    vkGetPhysicalDeviceMemoryProperties(picked.physical, &ctx.memory);
-    ctx.full_draw_index_uint32 = features.fullDrawIndexUint32 == VK_TRUE;
+    device = context->device();
+    d = context->functions();
+    queue = context->queue();
+    ctx = vk::device_context(*context, &d);
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -185,6 +166,7 @@ struct SceneRenderer::Impl {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(d.vkBeginCommandBuffer(cmd, &bi));
+    vk::record_device_data_barrier(ctx, cmd);  // the simulation's buffers, when drawn from
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rbi.renderPass = pass;
     rbi.framebuffer = targets->framebuffer(0);
@@ -214,7 +196,7 @@ struct SceneRenderer::Impl {
   // Host writes to coherent memory before the submission are visible to it without a barrier.
   void submit_and_wait() {
     vk::submit_and_wait({d.vkResetFences, d.vkQueueSubmit, d.vkWaitForFences}, device, queue, cmd, fence,
-                        options.timeout_s, "the picture", props.deviceName, lost);
+                        options.timeout_s, "the picture", props.deviceName, context->lost());
   }
 };
 
@@ -231,7 +213,7 @@ SceneRenderer::~SceneRenderer() = default;
 
 Image SceneRenderer::render(const RenderInput& input) {
   Impl& m = *impl_;
-  if (m.lost) throw VulkanError("the picture's device was lost or timed out earlier; make a new SceneRenderer");
+  if (m.context->lost()) throw VulkanError("the picture's device was lost or timed out earlier; make a new SceneRenderer");
   const auto t0 = std::chrono::steady_clock::now();
   m.draw->update(input);
   m.record();
@@ -250,6 +232,6 @@ std::uint32_t SceneRenderer::height() const { return impl_->height; }
 std::uint32_t SceneRenderer::samples() const { return static_cast<std::uint32_t>(impl_->samples); }
 std::string SceneRenderer::device_name() const { return impl_->props.deviceName; }
 double SceneRenderer::last_render_ms() const { return impl_->last_ms; }
-std::vector<std::string> SceneRenderer::validation_messages() const { return impl_->log.copy(); }
+std::vector<std::string> SceneRenderer::validation_messages() const { return impl_->context->validation_messages(); }
 
 }  // namespace fluid

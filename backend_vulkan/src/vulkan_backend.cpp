@@ -8,6 +8,7 @@
 
 #include "fluid/layout.h"
 #include <glm/mat4x4.hpp>
+#include "spirv_module.h"
 #include "vk_check.h"
 #include "vk_instance.h"
 
@@ -73,12 +74,16 @@ struct Pipeline {
 }  // namespace
 
 struct VulkanBackend::Impl {
-  Plan plan;
+  // The GpuBackend's plan, lowered passes and timings (gpu_backend.h), which this device lowers.
+  Plan& plan;
+  const std::vector<PassDesc>& lowered;
+  std::vector<PassTiming>& timings;  // and the geometry-shader draw's last, when it is there
+  const std::size_t n_step_passes;
   VulkanOptions options;
 
-  vk::MessageLog log;  // before `vkinst`: its messenger writes here until destroyed
-  vk::Instance vkinst;
-  VkInstance instance = VK_NULL_HANDLE;
+  // The device this backend runs on (options.context, or one of its own); declared first, so
+  // that it outlives everything below made on it.
+  std::shared_ptr<VulkanContext> context;
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceMemoryProperties mem_props{};
@@ -92,8 +97,6 @@ struct VulkanBackend::Impl {
   VkFence fence = VK_NULL_HANDLE;
   VkQueryPool queries = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
-  bool lost = false;  // a submission timed out or the device was lost
-  std::uint32_t n_active = 0;  // host mirror of StepState::n_active
 
   std::array<Buffer, kBufferIdCount> buffers{};  // the plan's buffers
   std::array<Texture, kBufferIdCount> textures{};  // its textures
@@ -102,10 +105,7 @@ struct VulkanBackend::Impl {
   Buffer step_out;  // host-visible copy of the step scalars, written at the end of each step
   std::vector<VkShaderModule> modules;
   // The step's passes, then the surface passes (if any): pipelines and timings are indexed alike.
-  std::vector<PassDesc> lowered;
-  std::size_t n_step_passes = 0;
   std::vector<Pipeline> pipelines;  // one per pass
-  std::vector<PassTiming> timings;  // and the geometry-shader draw's last, when it is there
 
   // The geometry-shader route (Plan::surface_geometry), where the device has geometry shaders
   // and transform feedback.
@@ -122,17 +122,15 @@ struct VulkanBackend::Impl {
   std::uint64_t xfb_vertices = 0;
 
 
-  Impl(Plan p, const VulkanOptions& o) : plan(std::move(p)), options(o) {
-    lowered = plan.passes;
-    n_step_passes = lowered.size();
-    lowered.insert(lowered.end(), plan.surface_passes.begin(), plan.surface_passes.end());
-    for (const auto& pass : lowered) timings.push_back({pass.name, 0.0, 0});
+  Impl(Plan& p, const std::vector<PassDesc>& passes, std::vector<PassTiming>& t, std::size_t n_step,
+       const VulkanOptions& o)
+      : plan(p), lowered(passes), timings(t), n_step_passes(n_step), options(o) {
     try {
-      create_instance();
-      pick_device();
+      take_device();
       check_capacity();
       create_device();
       create_buffers();
+      check_modules();
       create_pipelines();
       if (gs_supported) create_geometry_pipeline();
       record_step();
@@ -147,7 +145,7 @@ struct VulkanBackend::Impl {
   void release() {
     if (device) {
       // After a timeout or a lost device, waiting for idle could block for ever.
-      if (!lost) vkDeviceWaitIdle(device);
+      if (!context->lost()) vkDeviceWaitIdle(device);
       for (auto& p : pipelines) {
         vkDestroyPipeline(device, p.pipeline, nullptr);
         vkDestroyPipelineLayout(device, p.layout, nullptr);
@@ -172,29 +170,26 @@ struct VulkanBackend::Impl {
       vkDestroyQueryPool(device, queries, nullptr);
       vkDestroyFence(device, fence, nullptr);
       vkDestroyCommandPool(device, pool, nullptr);
-      vkDestroyDevice(device, nullptr);
     }
-    vkinst.destroy();
     pipelines.clear();
     modules.clear();
     device = VK_NULL_HANDLE;
-    instance = VK_NULL_HANDLE;
   }
 
   // ---- instance and device ------------------------------------------------------------------
 
-  void create_instance() {
-    vkinst = vk::create_instance("fluidsim", options.validation, &log);
-    instance = vkinst.instance;
-  }
-
-  void pick_device() {
-    const vk::PickedDevice picked = vk::pick_device(instance, options.device_index, VK_QUEUE_COMPUTE_BIT, "compute");
-    physical = picked.physical;
-    props = picked.props;
-    queue_family = picked.queue_family;
-    timestamp_bits = picked.timestamp_bits;
-    vkGetPhysicalDeviceMemoryProperties(physical, &mem_props);
+  // The shared device (vulkan_context.h): the plan's work needs only its compute queue.
+  void take_device() {
+    context = context_or_new(options.context, options.validation, options.device_index, "fluidsim");
+    physical = context->physical_device();
+    props = context->properties();
+    mem_props = context->memory_properties();
+    queue_family = context->queue_family();
+    timestamp_bits = context->timestamp_bits();
+    device = context->device();
+    queue = context->queue();
+    // (volk's global device functions, which this backend calls, are the context's device's.)
+    volkLoadDevice(device);
   }
 
   // The scene must fit the device: checked against its limits before anything is allocated.
@@ -253,48 +248,9 @@ struct VulkanBackend::Impl {
   }
 
   void create_device() {
-    const float priority = 1.0f;
-    VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    q.queueFamilyIndex = queue_family;
-    q.queueCount = 1;
-    q.pQueuePriorities = &priority;
     // The geometry-shader route needs two optional features; without them only it is missing.
-    VkPhysicalDeviceTransformFeedbackFeaturesEXT xfb_features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    const char* xfb_extension = VK_EXT_TRANSFORM_FEEDBACK_EXTENSION_NAME;
-    if (plan.has_surface()) {
-      std::uint32_t n = 0;
-      VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, nullptr));
-      std::vector<VkExtensionProperties> exts(n);
-      VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, exts.data()));
-      const bool has_ext = std::any_of(exts.begin(), exts.end(), [&](const VkExtensionProperties& e) {
-        return std::strcmp(e.extensionName, xfb_extension) == 0;
-      });
-      features.pNext = has_ext ? &xfb_features : nullptr;
-      vkGetPhysicalDeviceFeatures2(physical, &features);
-      gs_supported = features.features.geometryShader && has_ext && xfb_features.transformFeedback;
-      if (!gs_supported)
-        gs_missing = !features.features.geometryShader ? "geometry shaders" : "transform feedback (VK_EXT_transform_feedback)";
-      // Capture needs Xfb decorations on the geometry stage's outputs, which plain SM5 HLSL
-      // cannot express and glslang's HLSL front end never emits (shaders_hlsl/README.md).
-      if (options.shaders == ShaderSet::Hlsl) gs_supported = false;
-    }
-    VkPhysicalDeviceFeatures2 enabled{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    VkPhysicalDeviceTransformFeedbackFeaturesEXT enabled_xfb{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
-    enabled.features.geometryShader = VK_TRUE;
-    enabled_xfb.transformFeedback = VK_TRUE;
-    enabled.pNext = &enabled_xfb;
-    VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    if (gs_supported) {
-      ci.pNext = &enabled;
-      ci.enabledExtensionCount = 1;
-      ci.ppEnabledExtensionNames = &xfb_extension;
-    }
-    ci.queueCreateInfoCount = 1;
-    ci.pQueueCreateInfos = &q;
-    VK_CHECK(vkCreateDevice(physical, &ci, nullptr, &device));
-    volkLoadDevice(device);
-    vkGetDeviceQueue(device, queue_family, 0, &queue);
+    gs_supported = plan.has_surface() && context->geometry_route();
+    gs_missing = context->geometry_missing();
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -432,13 +388,16 @@ struct VulkanBackend::Impl {
     }
     staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
     step_out = make_buffer(sizeof(gpu::StepState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-    set_state(State{});
   }
 
   static VkBufferUsageFlags usage_of(const BufferDesc& d) {
+    // The particles and the surface mesh are also drawn from where they are (surface_on_device).
+    const VkBufferUsageFlags drawn = d.id == BufferId::Particles || d.id == BufferId::Vertices ? VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+                                     : d.id == BufferId::Indices                              ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+                                                                                              : 0;
     return (d.kind == ResourceKind::Uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
-           (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-           VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+           (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) | drawn |
+           VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   }
 
   Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
@@ -496,8 +455,31 @@ struct VulkanBackend::Impl {
 
   // ---- pipelines --------------------------------------------------------------------------------
 
+  // Every compute pass runs the one HLSL source of shaders_hlsl/; the geometry-shader route's
+  // stages are GLSL (shaders_glsl/), since its transform-feedback capture needs Xfb decorations
+  // that Shader Model 5 HLSL cannot say and glslang's HLSL front end never emits.
+  static bool geometry_route_stage(ShaderId id) {
+    return id == ShaderId::SurfacePoints || id == ShaderId::SurfaceGeometry || id == ShaderId::SurfaceShade;
+  }
+
+  static std::span<const std::uint32_t> spirv_of(ShaderId id) {
+    return geometry_route_stage(id) ? glsl_spirv(id) : hlsl_spirv(id);
+  }
+
+  // Every module held to the pass it runs (group size, bindings; spirv_module.h) before anything
+  // is created from it: a module that disagrees with the plan is an error naming both.
+  void check_modules() const {
+    std::vector<const PassDesc*> passes;
+    for (const PassDesc& pass : lowered) passes.push_back(&pass);
+    if (plan.has_surface()) passes.push_back(&plan.surface_geometry);
+    for (const PassDesc* pass : passes) {
+      const std::string wrong = vk::module_mismatch(*pass, plan.buffers, vk::inspect_spirv(spirv_of(pass->shader)));
+      if (!wrong.empty()) throw VulkanError("compiled shader disagrees with the plan: " + wrong);
+    }
+  }
+
   VkShaderModule module_for(ShaderId id) {
-    const auto code = options.shaders == ShaderSet::Hlsl ? hlsl_spirv(id) : glsl_spirv(id);
+    const auto code = spirv_of(id);
     VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     ci.codeSize = code.size_bytes();
     ci.pCode = code.data();
@@ -711,10 +693,6 @@ struct VulkanBackend::Impl {
   SurfaceMesh surface_geometry_shader() {
     if (plan.surface_passes.empty())
       throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
-    if (options.shaders == ShaderSet::Hlsl)
-      throw VulkanError("the geometry-shader surface is not available on vulkan-hlsl: transform feedback needs Xfb "
-                        "decorations on the geometry stage's outputs, which Shader Model 5 HLSL cannot express and "
-                        "glslang's HLSL front end does not emit (see shaders_hlsl/README.md); use --backend vulkan");
     if (!gs_supported)
       throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                         std::string(props.deviceName) + "' does not offer");
@@ -921,7 +899,7 @@ struct VulkanBackend::Impl {
 
   void submit_and_wait(VkCommandBuffer cmd) {
     vk::submit_and_wait({vkResetFences, vkQueueSubmit, vkWaitForFences}, device, queue, cmd, fence, options.timeout_s,
-                        "a submission", props.deviceName, lost);
+                        "a submission", props.deviceName, context->lost());
   }
 
   // Records a one-off command buffer, submits it and waits.
@@ -964,8 +942,7 @@ struct VulkanBackend::Impl {
 
   // ---- transfers --------------------------------------------------------------------------------
 
-  void upload(BufferId id, const std::vector<std::byte>& bytes, VkDeviceSize offset = 0,
-              const std::uint32_t* n_active_update = nullptr) {
+  void upload(BufferId id, const std::vector<std::byte>& bytes, VkDeviceSize offset = 0) {
     if (bytes.empty()) return;  // also a sampler: nothing to upload
     if (plan.buffer(id).kind == ResourceKind::Texture2D) {
       upload_texture(id, bytes);
@@ -975,9 +952,6 @@ struct VulkanBackend::Impl {
     run_once([&](VkCommandBuffer cmd) {
       VkBufferCopy region{0, offset, bytes.size()};
       vkCmdCopyBuffer(cmd, staging.buffer, buf(id).buffer, 1, &region);
-      if (n_active_update)
-        vkCmdUpdateBuffer(cmd, buf(BufferId::Step).buffer, offsetof(gpu::StepState, n_active), sizeof(std::uint32_t),
-                          n_active_update);
       // Visible to the passes and to a later readback copy alike.
       compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
@@ -1061,61 +1035,19 @@ struct VulkanBackend::Impl {
     });
   }
 
-  void set_state(const State& s) {
-    check_state_fits(plan, s);
-    for (const auto& d : plan.buffers) upload(d.id, pack_buffer(plan, s, d.id));
-    n_active = s.step.n_active;
-  }
+  std::uint64_t handle(BufferId id) { return reinterpret_cast<std::uint64_t>(buf(id).buffer); }
 
-  void emit(const std::vector<Particle>& fresh) {
-    if (fresh.empty()) return;
-    const std::vector<std::byte> bytes = pack_emitted(plan, fresh, n_active);
-    const std::uint32_t after = n_active + static_cast<std::uint32_t>(fresh.size());
-    upload(BufferId::Particles, bytes, static_cast<VkDeviceSize>(n_active) * sizeof(gpu::Particle), &after);
-    n_active = after;
-  }
-
-  // The surface passes, then the mesh read back; the mesh buffers grow when it does not fit.
-  SurfaceMesh extract_surface() {
-    if (plan.surface_passes.empty())
-      throw std::logic_error("extract_surface: the plan has no surface passes (build it with PlanOptions::surface)");
-    const std::size_t begin = n_step_passes, end = lowered.size();
-    run_once([&](VkCommandBuffer cmd) { record_passes(cmd, begin, end); });
-    collect_timings(begin, end);
-    gpu::SurfaceCounts counts;
-    std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
-    gpu::SurfaceParams& sp = plan.params.surface;
-    if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
-      // Grow by a quarter beyond what is needed now, and generate again.
-      const auto grown = [](std::uint32_t need, std::uint32_t have) {
-        return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
-      };
-      sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
-      sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
-      resize_buffer(BufferId::Vertices, sp.vertex_capacity);
-      resize_buffer(BufferId::Indices, 3ull * sp.triangle_capacity);
-      upload(BufferId::Params, pack_buffer(plan, State{}, BufferId::Params));
-      run_once([&](VkCommandBuffer cmd) { record_passes(cmd, end - 1, end); });
-      collect_timings(end - 1, end);
-    }
-    const auto vbytes = download(BufferId::Vertices, VkDeviceSize(counts.n_vertices) * sizeof(gpu::SurfaceVertex));
-    const auto ibytes = download(BufferId::Indices, VkDeviceSize(counts.n_triangles) * 3u * sizeof(std::uint32_t));
-    return unpack_surface(vbytes, ibytes);
-  }
-
-  StepScalars last_step() const {
-    gpu::StepState st;
-    std::memcpy(&st, step_out.mapped, sizeof(st));
-    return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
-  }
 };
 
 VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
-    : impl_(std::make_unique<Impl>(std::move(plan), options)) {}
+    : GpuBackend(std::move(plan)),
+      impl_(std::make_unique<Impl>(plan_mut(), lowered(), timings(), n_step_passes(), options)) {
+  set_state(State{});
+}
 VulkanBackend::~VulkanBackend() = default;
 
 std::string VulkanBackend::name() const {
-  return impl_->options.shaders == ShaderSet::Hlsl ? "vulkan-hlsl" : "vulkan";
+  return "vulkan";
 }
 
 std::string VulkanBackend::device_name() const {
@@ -1125,41 +1057,34 @@ std::string VulkanBackend::device_name() const {
          ")";
 }
 
-const Plan& VulkanBackend::plan() const { return impl_->plan; }
-void VulkanBackend::set_state(const State& state) { impl_->set_state(state); }
+// ---- the device interface (gpu_backend.h) ----
 
-State VulkanBackend::get_state() {
-  State s;
-  for (const auto& d : impl_->plan.buffers)
-    if (d.is_buffer()) unpack_buffer(impl_->plan, d.id, impl_->download(d.id), s);  // textures, samplers: no state
-  return s;
+void VulkanBackend::upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
+  impl_->upload(id, bytes, offset);
 }
 
-Snapshot VulkanBackend::snapshot() {
-  State s;
-  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
-    unpack_buffer(impl_->plan, id, impl_->download(id), s);
-  const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
-  s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
-  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+std::vector<std::byte> VulkanBackend::download(BufferId id, std::optional<std::uint64_t> limit) {
+  return impl_->download(id, limit);
 }
 
-void VulkanBackend::emit(const std::vector<Particle>& fresh) { impl_->emit(fresh); }
-
-void VulkanBackend::run_passes(std::size_t begin, std::size_t end) {
-  end = std::min(end, impl_->n_step_passes);
-  if (begin >= end) return;
+void VulkanBackend::run(std::size_t begin, std::size_t end) {
   impl_->run_once([&](VkCommandBuffer cmd) { impl_->record_passes(cmd, begin, end); });
   impl_->collect_timings(begin, end);
 }
 
-StepScalars VulkanBackend::step() {
+void VulkanBackend::run_step() {  // the recorded step, which also copies its scalars out
   impl_->submit_and_wait(impl_->step_cmd);
   impl_->collect_timings(0, impl_->n_step_passes);
-  return impl_->last_step();
 }
 
-SurfaceMesh VulkanBackend::extract_surface() { return impl_->extract_surface(); }
+gpu::StepState VulkanBackend::step_state() {
+  gpu::StepState st;
+  std::memcpy(&st, impl_->step_out.mapped, sizeof(st));
+  return st;
+}
+
+void VulkanBackend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
+
 SurfaceMesh VulkanBackend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 bool VulkanBackend::has_geometry_shader_route() const { return impl_->gs_supported; }
 Image VulkanBackend::draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width,
@@ -1169,13 +1094,27 @@ Image VulkanBackend::draw_surface_geometry_shader(const glm::dmat4& view_proj, s
 
 std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
 
-std::vector<PassTiming> VulkanBackend::pass_timings() const { return impl_->timings; }
-void VulkanBackend::reset_timings() {
-  for (auto& t : impl_->timings) t.total_ms = 0.0, t.runs = 0;
+
+const std::shared_ptr<VulkanContext>& VulkanBackend::context() const { return impl_->context; }
+Backend::DeviceBuffers VulkanBackend::surface_on_device() {
+  const gpu::SurfaceCounts counts = run_surface("surface_on_device");
+  DeviceBuffers out = particles_on_device();
+  out.vertices = impl_->handle(BufferId::Vertices);
+  out.indices = impl_->handle(BufferId::Indices);
+  out.vertex_count = counts.n_vertices;
+  out.index_count = 3u * counts.n_triangles;
+  return out;
+}
+
+Backend::DeviceBuffers VulkanBackend::particles_on_device() {
+  DeviceBuffers out;
+  out.particles = impl_->handle(BufferId::Particles);
+  out.particle_count = n_active();
+  return out;
 }
 
 std::vector<std::string> VulkanBackend::validation_messages() const {
-  return impl_->log.copy();
+  return impl_->context->validation_messages();
 }
 
 }  // namespace fluid

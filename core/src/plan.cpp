@@ -11,34 +11,10 @@ namespace fluid {
 
 const char* shader_stem(ShaderId id) {
   switch (id) {
-    case ShaderId::GridClear: return "grid_clear";
-    case ShaderId::GridCount: return "grid_count";
-    case ShaderId::ScanLocal: return "scan_local";
-    case ShaderId::ScanBlocks: return "scan_blocks";
-    case ShaderId::ScanAdd: return "scan_add";
-    case ShaderId::GridScatter: return "grid_scatter";
-    case ShaderId::Density: return "density";
-    case ShaderId::Forces: return "forces";
-    case ShaderId::Timestep: return "timestep";
-    case ShaderId::Integrate: return "integrate";
-    case ShaderId::WallCollision: return "wall_collision";
-    case ShaderId::TerrainCollision: return "terrain_collision";
-    case ShaderId::DensityTerrain: return "density_terrain";
-    case ShaderId::ForcesTerrain: return "forces_terrain";
-    case ShaderId::SurfaceClear: return "surface_clear";
-    case ShaderId::SurfaceMark: return "surface_mark";
-    case ShaderId::SurfaceScanLocal: return "surface_scan_local";
-    case ShaderId::SurfaceScanBlocks: return "surface_scan_blocks";
-    case ShaderId::SurfaceScanAdd: return "surface_scan_add";
-    case ShaderId::SurfaceCompact: return "surface_compact";
-    case ShaderId::SurfaceField: return "surface_field";
-    case ShaderId::SurfaceClassify: return "surface_classify";
-    case ShaderId::SurfaceGenerate: return "surface_generate";
-    case ShaderId::SurfacePoints: return "surface_points";
-    case ShaderId::SurfaceGeometry: return "surface_geometry";
-    case ShaderId::SurfaceShade: return "surface_shade";
-    case ShaderId::ForcesInviscid: return "forces_inviscid";
-    case ShaderId::ForcesTerrainInviscid: return "forces_terrain_inviscid";
+#define FLUID_SHADER(id, stem, file, defines) \
+  case ShaderId::id: return #stem;
+#include "fluid/shaders.def"
+#undef FLUID_SHADER
   }
   throw std::logic_error("shader_stem: unknown shader id");
 }

@@ -19,7 +19,6 @@ std::vector<std::string> backend_names() {
   std::vector<std::string> names{"cpu"};
 #if FLUID_HAVE_VULKAN
   names.push_back("vulkan");
-  names.push_back("vulkan-hlsl");  // the same backend running shaders_hlsl/ (glslang's HLSL front end)
 #endif
 #if FLUID_HAVE_D3D11
   names.push_back("d3d11");
@@ -39,6 +38,7 @@ HeightField bake_terrain(const Scene& scene, const BackendOptions& options) {
   TriangleMesh mesh = load_obj(t.path);
   for (glm::dvec3& v : mesh.vertices) v = v * t.mesh_scale + t.mesh_offset;
   VulkanOptions vo;
+  vo.context = options.vulkan_context;
   vo.validation = options.validation;
   vo.device_index = options.device_index;
   try {
@@ -56,7 +56,7 @@ HeightField bake_terrain(const Scene& scene, const BackendOptions& options) {
 
 HeightField terrain_for(const Scene& scene, const std::string& backend, const BackendOptions& options) {
   const TerrainSpec& t = scene.terrain;
-  const bool vulkan = backend == "vulkan" || backend == "vulkan-hlsl";
+  const bool vulkan = backend == "vulkan";
   if (t.source == TerrainSource::Mesh && t.gpu_render && vulkan) return bake_terrain(scene, options);
   return t.present() ? build_height_field(scene) : HeightField{};
 }
@@ -69,14 +69,14 @@ void check_backend_name(const std::string& name) {
   throw std::invalid_argument("unknown backend '" + name + "' (allowed: " + allowed + ")");
 }
 
-std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, const BackendOptions& options) {
+std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, [[maybe_unused]] const BackendOptions& options) {
   if (name == "cpu") return std::make_unique<CpuBackend>(std::move(plan));
 #if FLUID_HAVE_VULKAN
-  if (name == "vulkan" || name == "vulkan-hlsl") {
+  if (name == "vulkan") {
     VulkanOptions vo;
+    vo.context = options.vulkan_context;
     vo.validation = options.validation;
     vo.device_index = options.device_index;
-    vo.shaders = name == "vulkan-hlsl" ? ShaderSet::Hlsl : ShaderSet::Glsl;
     return std::make_unique<VulkanBackend>(std::move(plan), vo);
   }
 #endif

@@ -6,7 +6,7 @@
 // embedded (fluid/dxbc.h). Windows only; no D3D11 type leaks out of this header.
 #pragma once
 
-#include "fluid/backend.h"
+#include "fluid/gpu_backend.h"
 
 #include <cstddef>
 #include <memory>
@@ -43,7 +43,7 @@ struct D3D11Options {
   std::string shader_dir{};
 };
 
-class D3D11Backend final : public Backend {
+class D3D11Backend final : public GpuBackend {
  public:
   D3D11Backend(Plan plan, const D3D11Options& options = {});
   ~D3D11Backend() override;
@@ -52,16 +52,6 @@ class D3D11Backend final : public Backend {
 
   std::string name() const override { return "d3d11"; }
   std::string device_name() const override;
-  const Plan& plan() const override;
-  void set_state(const State& state) override;
-  State get_state() override;
-  Snapshot snapshot() override;
-  void emit(const std::vector<Particle>& fresh) override;
-  void run_passes(std::size_t begin, std::size_t end) override;
-  StepScalars step() override;
-  SurfaceMesh extract_surface() override;
-  std::vector<PassTiming> pass_timings() const override;
-  void reset_timings() override;
 
   // The same surface by the paper's route (as VulkanBackend::surface_geometry_shader): the
   // surface passes up to the field, then a DrawInstancedIndirect of points through a geometry
@@ -77,6 +67,13 @@ class D3D11Backend final : public Backend {
 
   // What the debug layer reported since construction (empty without D3D11Options::debug_layer).
   std::vector<std::string> debug_messages() const;
+
+ protected:
+  // The device interface (gpu_backend.h).
+  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
+  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit) override;
+  void run(std::size_t begin, std::size_t end) override;
+  void resize(BufferId id, std::uint64_t count) override;
 
  private:
   struct Impl;

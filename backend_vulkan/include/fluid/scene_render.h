@@ -24,6 +24,10 @@ struct RenderInput {
   const HeightField* terrain = nullptr;              // null or empty: the domain's floor
   const SurfaceMesh* surface = nullptr;              // null: no surface
   const std::vector<Particle>* particles = nullptr;  // null: no particles
+  // Or the surface and the particles where the simulation keeps them: the buffers of a
+  // VulkanBackend on the renderer's own context (Backend::surface_on_device, particles_on_device;
+  // VulkanOptions::context), drawn without a readback under the same toggles. Null: none.
+  const Backend::DeviceBuffers* device = nullptr;
   Camera camera;
   bool show_terrain = true;  // false: the floor instead of the terrain
   bool show_surface = true;
@@ -37,6 +41,9 @@ struct RenderInput {
 // radius, the ramp up to the speed of a fall through the domain's height) over the given data.
 RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, const SurfaceMesh* surface,
                                const std::vector<Particle>* particles);
+
+// Ends the renderer's "no device" errors (and those of a context made for pictures).
+extern const char* const kPictureNoDeviceHint;
 
 // An offscreen renderer of width x height pixels with an instance and device of its own (a
 // graphics queue is all it needs, so it runs beside any simulation backend, the CPU one too).

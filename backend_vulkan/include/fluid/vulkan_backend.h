@@ -4,8 +4,9 @@
 // a clear error) on machines without a Vulkan loader or device.
 #pragma once
 
-#include "fluid/backend.h"
+#include "fluid/gpu_backend.h"
 #include "fluid/image.h"
+#include "fluid/vulkan_context.h"
 
 #include <glm/mat4x4.hpp>
 
@@ -38,46 +39,39 @@ class DeviceCapacityError : public VulkanError {
   using VulkanError::VulkanError;
 };
 
-// Which compiled shader tree to run: shaders_glsl/, or shaders_hlsl/ compiled by glslang's HLSL
-// front end (the backend is then named "vulkan-hlsl"; it has no geometry-shader route, see
-// shaders_hlsl/README.md).
-enum class ShaderSet { Glsl, Hlsl };
-
 struct VulkanOptions {
+  // The device to run on, shared with the other parts of the program (vulkan_context.h); when
+  // null, a context of its own is made with the two options below.
+  std::shared_ptr<VulkanContext> context;
   bool validation = false;  // enable VK_LAYER_KHRONOS_validation and collect its messages
   int device_index = -1;    // physical device to use; -1 picks discrete > integrated > others
-  ShaderSet shaders = ShaderSet::Glsl;
   double timeout_s = 120.0;  // a submission not done by then is an error, not a hang
 };
 
-// The embedded SPIR-V of each shader set (generated at build time).
-std::span<const std::uint32_t> glsl_spirv(ShaderId id);
+// The embedded SPIR-V (generated at build time): every pass's, from the one HLSL source of
+// shaders_hlsl/ (its table, Shaders.cmake); and the geometry-shader route's stages, GLSL
+// (shaders_glsl/: SurfacePoints, SurfaceGeometry, SurfaceShade), for transform feedback.
 std::span<const std::uint32_t> hlsl_spirv(ShaderId id);
+std::span<const std::uint32_t> glsl_spirv(ShaderId id);
 
-class VulkanBackend final : public Backend {
+class VulkanBackend final : public GpuBackend {
  public:
   VulkanBackend(Plan plan, const VulkanOptions& options = {});
   ~VulkanBackend() override;
   VulkanBackend(const VulkanBackend&) = delete;
   VulkanBackend& operator=(const VulkanBackend&) = delete;
 
-  std::string name() const override;  // "vulkan", or "vulkan-hlsl" with ShaderSet::Hlsl
+  std::string name() const override;  // "vulkan"
   std::string device_name() const override;
-  const Plan& plan() const override;
-  void set_state(const State& state) override;
-  State get_state() override;
-  Snapshot snapshot() override;
-  void emit(const std::vector<Particle>& fresh) override;
-  void run_passes(std::size_t begin, std::size_t end) override;
-  StepScalars step() override;
-  SurfaceMesh extract_surface() override;
-  std::vector<PassTiming> pass_timings() const override;
-  void reset_timings() override;
+  // The particles and the surface mesh as VkBuffers of the backend's context (Backend::DeviceBuffers).
+  bool has_device_buffers() const override { return true; }
+  DeviceBuffers surface_on_device() override;
+  DeviceBuffers particles_on_device() override;
 
   // The same surface by the paper's route: the surface passes up to the field, then marching
   // cubes in a geometry shader, its triangles captured by transform feedback. Triangle i (vertices
   // 3i..3i+2, not welded) is triangle i of extract_surface(). Throws VulkanError where the device
-  // lacks geometry shaders or transform feedback, and with ShaderSet::Hlsl (has_geometry_shader_route()).
+  // lacks geometry shaders or transform feedback (has_geometry_shader_route()).
   SurfaceMesh surface_geometry_shader() override;
   bool has_geometry_shader_route() const override;
   // The same route drawn, as the paper draws it: the geometry stage's triangles rasterised
@@ -90,8 +84,20 @@ class VulkanBackend final : public Backend {
   // texels, rows tightly packed (as uploaded); none of a sampler.
   std::vector<std::byte> read_buffer(BufferId id);
 
-  // Every message the validation layer sent since construction (empty without validation).
+  // Every message the validation layer sent on the backend's context since it was made (empty
+  // without validation).
   std::vector<std::string> validation_messages() const;
+  // The device it runs on.
+  const std::shared_ptr<VulkanContext>& context() const;
+
+ protected:
+  // The device interface (gpu_backend.h).
+  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
+  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit) override;
+  void run(std::size_t begin, std::size_t end) override;
+  void run_step() override;
+  gpu::StepState step_state() override;
+  void resize(BufferId id, std::uint64_t count) override;
 
  private:
   struct Impl;

@@ -69,6 +69,30 @@ class Backend {
     throw std::logic_error("backend '" + name() + "' has no geometry-shader route to the surface");
   }
 
+  // The liquid where it lies on a GPU backend's device, for drawing it there without reading it
+  // back (an optional capability: has_device_buffers(); without it the two calls below throw
+  // std::logic_error naming the backend). Handles are the device API's (Vulkan: VkBuffer).
+  // surface_on_device() runs the surface passes, as extract_surface() does, and leaves the mesh
+  // in the vertex buffer (SurfaceVertex, interop.h: 32 bytes, world position and unit normal as
+  // float4s) and the index buffer (uint32, a triangle list); particles_on_device() names the
+  // particle buffer (gpu::Particle, 32 bytes: position at 0, velocity at 16; the first
+  // `particles` are live). Both stay valid, with that content, until the next call that runs
+  // passes on the backend (step, run_passes, a surface, set_state, emit). On Vulkan the work that
+  // wrote them is complete when the call returns; a draw reading them needs a memory barrier
+  // from compute-shader writes to vertex-attribute and index reads, and must be complete before
+  // the backend runs passes again (GpuSurfaceDraw, backend_vulkan/src/scene_draw.h, does both).
+  struct DeviceBuffers {
+    std::uint64_t vertices = 0, indices = 0, particles = 0;  // buffer handles, 0: none
+    std::uint32_t vertex_count = 0, index_count = 0, particle_count = 0;
+  };
+  virtual bool has_device_buffers() const { return false; }
+  virtual DeviceBuffers surface_on_device() {
+    throw std::logic_error("backend '" + name() + "' keeps no surface on a device to draw from");
+  }
+  virtual DeviceBuffers particles_on_device() {
+    throw std::logic_error("backend '" + name() + "' keeps no particles on a device to draw from");
+  }
+
   // Per-pass timings accumulated since construction or the last reset_timings().
   virtual std::vector<PassTiming> pass_timings() const = 0;
   virtual void reset_timings() = 0;

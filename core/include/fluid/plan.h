@@ -57,41 +57,23 @@ enum class BufferId : std::uint32_t {
 };
 inline constexpr std::size_t kBufferIdCount = 29;
 
+// Every shader of the plan (fluid/shaders.def: the geometry-shader route's stages are
+// SurfacePoints, SurfaceGeometry and, drawn, SurfaceShade; the variants DensityTerrain,
+// ForcesTerrain, ForcesInviscid and ForcesTerrainInviscid are density and forces with the
+// ground's share of the density and / or without the viscosity term).
 enum class ShaderId : std::uint32_t {
-  GridClear,
-  GridCount,
-  ScanLocal,
-  ScanBlocks,
-  ScanAdd,
-  GridScatter,
-  Density,
-  Forces,
-  Timestep,
-  Integrate,
-  WallCollision,
-  TerrainCollision,
-  DensityTerrain,  // density and forces with the ground's share of the density (terrain.glsl)
-  ForcesTerrain,
-  SurfaceClear,
-  SurfaceMark,
-  SurfaceScanLocal,
-  SurfaceScanBlocks,
-  SurfaceScanAdd,
-  SurfaceCompact,
-  SurfaceField,
-  SurfaceClassify,
-  SurfaceGenerate,
-  SurfacePoints,    // the geometry-shader route: its vertex stage (surface_points.vert)
-  SurfaceGeometry,  // and its geometry stage (surface_geometry.geom)
-  SurfaceShade,     // and, drawn, its fragment stage (surface_shade.frag)
-  ForcesInviscid,   // forces without the viscosity term (mu = 0), without and with a terrain
-  ForcesTerrainInviscid,
+#define FLUID_SHADER(id, stem, file, defines) id,
+#include "fluid/shaders.def"
+#undef FLUID_SHADER
 };
-inline constexpr std::size_t kShaderIdCount = 28;
+inline constexpr std::size_t kShaderIdCount = 0
+#define FLUID_SHADER(id, stem, file, defines) +1
+#include "fluid/shaders.def"
+#undef FLUID_SHADER
+    ;
 
-// The shader's stem: the name of its entry in the shader table shaders_hlsl/Shaders.cmake (a
-// file's name up to its first dot, or a variant's <stem>=), its twin's in shaders_glsl/CMakeLists.txt,
-// and its name in the embedded tables. (SurfaceShade, the drawn route's fragment stage, is GLSL's only.)
+// The shader's stem (shaders.def): its name in the embedded tables, a file's name up to its
+// first dot or a variant's own.
 const char* shader_stem(ShaderId id);
 
 // How a pass uses a resource: the parameter block; a buffer it only reads, or reads and writes;

@@ -27,7 +27,7 @@ struct RunConfig {
 // The blow-up check of a snapshot (run at every output and whenever a step's maxima trip): the
 // first particle with a non-finite position or velocity, else the fastest if over
 // speed_limit(scene), else the one whose density ratio rho / rho_0 is furthest outside
-// [min_density_ratio(scene), kMaxDensityRatio] (plan.h); what is wrong with it, naming its id,
+// [min_density_ratio(scene), kMaxDensityRatio] (policy.h); what is wrong with it, naming its id,
 // position and the quantity. Nothing when the snapshot is sane.
 std::optional<std::string> find_blow_up(const Snapshot& snapshot, const Scene& scene);
 

@@ -1,0 +1,89 @@
+// vulkan_context.h - one Vulkan instance, physical device, VkDevice and queue, shared by everything
+// that runs on that device: the simulation (VulkanBackend), the height-map bake
+// (render_height_field_vulkan), the scene renderer (SceneRenderer) and the viewer's swapchain.
+// Each of them takes a context in its options and makes its own only when given none, so a
+// program that makes one context has one VkDevice, and buffers made by one part (the
+// simulation's particles and surface mesh) can be used by another (the renderer) on the device.
+//
+// The device gets one queue from a family with graphics and compute (every Vulkan device with
+// graphics has one), or compute alone where the device has no graphics; the optional features
+// the parts use are enabled where offered: geometry shaders and transform feedback (the
+// geometry-shader route to the surface), depth clamp (the height-map bake), full 32-bit draw
+// indices (the renderer), and VK_KHR_swapchain when asked for. The parts submit to the one queue
+// from the thread that made them and wait for their work before returning, so no part's work is
+// in flight when another submits.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+struct VolkDeviceTable;
+
+namespace fluid {
+
+struct VulkanContextOptions {
+  bool validation = false;  // VK_LAYER_KHRONOS_validation, its messages collected (validation_messages)
+  int device_index = -1;    // physical device; -1 picks discrete > integrated > virtual > CPU
+  std::string app_name = "fluid";
+  // Ends a "no device" error: what to do about it (empty: run on the CPU reference instead, or
+  // install a driver).
+  std::string no_device_hint;
+  std::vector<const char*> instance_extensions;  // e.g. a window system's surface extensions
+  bool swapchain = false;   // enable VK_KHR_swapchain (an error where the device lacks it)
+  // Called once with the instance, before a device is picked (e.g. to make a window's surface).
+  std::function<void(VkInstance)> on_instance;
+  // A further need of the queue family (e.g. presenting to that surface); the first family that
+  // has graphics and compute and passes it is used.
+  std::function<bool(VkPhysicalDevice, std::uint32_t family)> accept_queue;
+};
+
+class VulkanContext {
+ public:
+  // Throws NoVulkanDeviceError without a loader, a driver or a device (with a queue that
+  // computes, and presents when asked), VulkanError when the validation layer is asked for and
+  // missing or a call fails.
+  explicit VulkanContext(const VulkanContextOptions& options = {});
+  ~VulkanContext();
+  VulkanContext(const VulkanContext&) = delete;
+  VulkanContext& operator=(const VulkanContext&) = delete;
+
+  VkInstance instance() const;
+  VkPhysicalDevice physical_device() const;
+  VkDevice device() const;
+  VkQueue queue() const;
+  std::uint32_t queue_family() const;
+  bool has_graphics() const;        // the queue also draws (the renderer, the bake and the viewer need it)
+  std::uint32_t timestamp_bits() const;  // of the queue's family; 0: no timestamps
+  const VkPhysicalDeviceProperties& properties() const;
+  const VkPhysicalDeviceMemoryProperties& memory_properties() const;
+  std::string device_name() const;
+  // The optional features, as enabled on the device.
+  bool geometry_route() const;            // geometry shaders and transform feedback
+  const std::string& geometry_missing() const;  // what of the two is missing, when not
+  bool depth_clamp() const;
+  bool full_draw_index_uint32() const;
+  // The device's functions (volk), for the parts that call through a table.
+  const VolkDeviceTable& functions() const;
+  // Set when a submission timed out or the device was lost: waiting for idle could then block
+  // for ever, so nothing waits any more.
+  bool& lost();
+  // Every message the validation layer sent since the context was made (empty without validation).
+  std::vector<std::string> validation_messages() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The context a part runs on: `given`, or a new one of its own made with `validation` and
+// `device_index` (what the part's options say), whose "no device" error ends in `hint` (null:
+// the default).
+std::shared_ptr<VulkanContext> context_or_new(std::shared_ptr<VulkanContext> given, bool validation, int device_index,
+                                              const char* app_name, const char* hint = nullptr);
+
+}  // namespace fluid

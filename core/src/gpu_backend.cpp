@@ -1,0 +1,111 @@
+// gpu_backend.cpp - the host side both GPU backends share (gpu_backend.h).
+#include "fluid/gpu_backend.h"
+
+#include "fluid/layout.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstddef>
+#include <cstring>
+#include <stdexcept>
+
+namespace fluid {
+
+GpuBackend::GpuBackend(Plan plan) : plan_(std::move(plan)) {
+  for (PassDesc& pass : plan_.passes) assign_registers(pass, plan_.buffers);
+  for (PassDesc& pass : plan_.surface_passes) assign_registers(pass, plan_.buffers);
+  if (plan_.has_surface()) assign_registers(plan_.surface_geometry, plan_.buffers);
+  lowered_ = plan_.passes;
+  n_step_passes_ = lowered_.size();
+  lowered_.insert(lowered_.end(), plan_.surface_passes.begin(), plan_.surface_passes.end());
+  for (const PassDesc& pass : lowered_) timings_.push_back({pass.name, 0.0, 0});
+}
+
+void GpuBackend::set_state(const State& state) {
+  check_state_fits(plan_, state);
+  for (const BufferDesc& d : plan_.buffers) upload(d.id, pack_buffer(plan_, state, d.id));
+  n_active_ = state.step.n_active;
+}
+
+State GpuBackend::get_state() {
+  State s;
+  for (const BufferDesc& d : plan_.buffers)  // textures and samplers hold no state
+    if (d.is_buffer()) unpack_buffer(plan_, d.id, download(d.id), s);
+  return s;
+}
+
+Snapshot GpuBackend::snapshot() {
+  State s;
+  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
+    unpack_buffer(plan_, id, download(id), s);
+  const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
+  s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
+  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+}
+
+void GpuBackend::emit(const std::vector<Particle>& fresh) {
+  if (fresh.empty()) return;
+  upload(BufferId::Particles, pack_emitted(plan_, fresh, n_active_), std::uint64_t{n_active_} * sizeof(gpu::Particle));
+  const std::uint32_t after = n_active_ + static_cast<std::uint32_t>(fresh.size());
+  std::vector<std::byte> count(sizeof after);
+  std::memcpy(count.data(), &after, sizeof after);
+  upload(BufferId::Step, count, offsetof(gpu::StepState, n_active));
+  n_active_ = after;
+}
+
+void GpuBackend::run_passes(std::size_t begin, std::size_t end) {
+  end = std::min(end, n_step_passes_);
+  if (begin < end) run(begin, end);
+}
+
+gpu::StepState GpuBackend::step_state() {
+  gpu::StepState st;
+  std::memcpy(&st, download(BufferId::Step).data(), sizeof st);
+  return st;
+}
+
+StepScalars GpuBackend::step() {
+  run_step();
+  const gpu::StepState st = step_state();
+  return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
+}
+
+gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
+  if (plan_.surface_passes.empty())
+    throw std::logic_error(std::string(caller) + ": the plan has no surface passes (build it with PlanOptions::surface)");
+  const std::size_t begin = n_step_passes_, end = lowered_.size();
+  run(begin, end);
+  gpu::SurfaceCounts counts;
+  std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
+  gpu::SurfaceParams& sp = plan_.params.surface;
+  if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
+    // Grow by a quarter beyond what is needed now, and generate again (the totals were exact).
+    const auto grown = [](std::uint32_t need, std::uint32_t have) {
+      return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
+    };
+    sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
+    sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
+    for (BufferDesc& d : plan_.buffers) {
+      if (d.id == BufferId::Vertices) d.count = sp.vertex_capacity;
+      if (d.id == BufferId::Indices) d.count = 3ull * sp.triangle_capacity;
+    }
+    resize(BufferId::Vertices, sp.vertex_capacity);
+    resize(BufferId::Indices, 3ull * sp.triangle_capacity);
+    upload(BufferId::Params, pack_buffer(plan_, State{}, BufferId::Params));
+    run(end - 1, end);
+  }
+  return counts;
+}
+
+SurfaceMesh GpuBackend::extract_surface() {
+  const gpu::SurfaceCounts counts = run_surface("extract_surface");
+  const auto vbytes = download(BufferId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
+  const auto ibytes = download(BufferId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
+  return unpack_surface(vbytes, ibytes);
+}
+
+void GpuBackend::reset_timings() {
+  for (PassTiming& t : timings_) t.total_ms = 0.0, t.runs = 0;
+}
+
+}  // namespace fluid
