@@ -77,9 +77,8 @@ inline std::uint64_t below_terrain(const HeightField& f, const std::vector<Parti
 //    can be reflected on one backend and not on the other; such particles are checked apart.
 // The terrain collision's are test_collision.cpp's.
 inline const std::map<std::string, double> kTolerance = {
-    {"sorted.position", 1e-7},    {"sorted.velocity", 1e-7}, {"particles.position", 1e-6},
-    {"particles.velocity", 1e-6}, {"accel", 1e-4},           {"step.max_speed", 1e-6},
-    {"step.max_accel", 1e-4},     {"step.dt", 1e-5},
+    {"sorted.position", 1e-7}, {"sorted.velocity", 1e-7}, {"particles.position", 1e-6}, {"particles.velocity", 1e-6},
+    {"accel", 1e-4},           {"step.max_speed", 1e-6},  {"step.max_accel", 1e-4},     {"step.dt", 1e-5},
 };
 
 struct Figure {
@@ -185,8 +184,8 @@ inline void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pas
     CHECK(below_terrain(plan.terrain, got.particles) == 0);
   }
   for (const FieldDiff& d : diff_pass_outputs(pass, ref, got)) {
-    INFO("field " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale << ", mismatches "
-                  << d.mismatches << " of " << d.count);
+    INFO("field " << d.field << ": max |diff| " << d.max_abs << ", scale " << d.scale << ", mismatches " << d.mismatches
+                  << " of " << d.count);
     if (figures) figures->push_back({pass.name, d.field, against, d.max_abs, d.scale, d.relative(), d.mismatches});
     CHECK(d.mismatches == 0);
     if (d.field == "density") {

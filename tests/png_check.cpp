@@ -36,12 +36,13 @@ int main(int argc, char** argv) {
     for (std::size_t p = 0; p < img.rgba.size(); p += 4) {
       int worst = 0;
       for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::abs(int(img.rgba[p + static_cast<std::size_t>(c)]) - int((background >> (8 * c)) & 0xFF)));
+        worst = std::max(
+            worst, std::abs(int(img.rgba[p + static_cast<std::size_t>(c)]) - int((background >> (8 * c)) & 0xFF)));
       differing += worst > 16 ? 1 : 0;
     }
     const double pixels = static_cast<double>(img.rgba.size() / 4);
-    std::printf("png_check: %s: %ux%u, %zu colours, %.1f%% of pixels away from the background #%02x%02x%02x\n",
-                argv[1], img.width, img.height, counts.size(), 100.0 * static_cast<double>(differing) / pixels,
+    std::printf("png_check: %s: %ux%u, %zu colours, %.1f%% of pixels away from the background #%02x%02x%02x\n", argv[1],
+                img.width, img.height, counts.size(), 100.0 * static_cast<double>(differing) / pixels,
                 background & 0xFF, (background >> 8) & 0xFF, (background >> 16) & 0xFF);
     if (static_cast<double>(differing) < 0.05 * pixels || counts.size() < 50) {
       std::fprintf(stderr, "png_check: %s looks blank\n", argv[1]);

@@ -87,7 +87,8 @@ SurfaceMesh check_surface_against_reference(GpuBackend& dev, const Scene& scene,
   for (std::size_t k = 0; k <= g.dims.z; ++k)
     for (std::size_t j = 0; j <= g.dims.y; ++j)
       for (std::size_t i = 0; i <= g.dims.x; ++i) {
-        const std::size_t b = i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
+        const std::size_t b =
+            i / FLUID_BRICK + plan.brick_dims.x * (j / FLUID_BRICK + plan.brick_dims.y * (k / FLUID_BRICK));
         double& want = phi[g.corner_index(i, j, k)];
         if (slot[b] == FLUID_NO_SLOT) {
           lost += want != 0.0;
@@ -105,8 +106,8 @@ SurfaceMesh check_surface_against_reference(GpuBackend& dev, const Scene& scene,
   INFO("marked bricks " << marked << " of " << plan.bricks() << "; field error " << worst << "; lost corners " << lost);
   CHECK(lost == 0);
   CHECK(worst < kFieldTol);
-  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size() << " triangles; GPU: "
-                     << got.positions.size() << ", " << got.triangles.size());
+  INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size()
+                     << " triangles; GPU: " << got.positions.size() << ", " << got.triangles.size());
   const MeshDiff d = compare_meshes(ref, got);
   INFO("max position difference " << d.max_position << " m, max normal 1 - cos " << d.max_normal);
   CHECK(d.same_topology);

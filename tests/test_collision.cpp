@@ -56,7 +56,7 @@ TerrainShape plane(double h) {
 struct Extreme {
   const char* name;
   Scene scene;
-  double drop_speed;  // initial downward speed of the block, m/s
+  double drop_speed;      // initial downward speed of the block, m/s
   double duration = 0.3;  // s: the block has landed and spread by then
 };
 
@@ -287,7 +287,8 @@ TEST_CASE("terrain collision on Vulkan matches the CPU reference on a mid-run st
   vk->run_passes(pass, pass + 1);
   const State ref = cpu.get_state(), got = vk->get_state();
   std::size_t collided = 0;
-  for (std::size_t i = 0; i < ref.particles.size(); ++i) collided += ref.particles[i].position != input.particles[i].position;
+  for (std::size_t i = 0; i < ref.particles.size(); ++i)
+    collided += ref.particles[i].position != input.particles[i].position;
   INFO(collided << " of " << ref.particles.size() << " particles collided in this step");
   CHECK(collided > 10);
   // Float heights and positions: the crossing moves by the float rounding of the search
@@ -311,7 +312,8 @@ TEST_CASE("terrain collision on Vulkan matches the CPU reference on a mid-run st
   State before = cpu.get_state();
   for (const char* name : {"density", "forces"}) {
     const std::size_t i = plan.pass_index(name);
-    REQUIRE(plan.passes[i].shader == (i == plan.pass_index("density") ? ShaderId::DensityTerrain : ShaderId::ForcesTerrain));
+    REQUIRE(plan.passes[i].shader ==
+            (i == plan.pass_index("density") ? ShaderId::DensityTerrain : ShaderId::ForcesTerrain));
     cpu.set_state(before);
     cpu.run_passes(0, i);
     const State in = cpu.get_state();
@@ -341,8 +343,8 @@ TEST_CASE("liquid resting on the terrain starts at rest density there too", "[co
   double worst = 0.0;
   for (std::size_t i = 0; i < st.sorted.size(); ++i) {
     const glm::dvec3 x = st.sorted[i].position;
-    const bool bottom = x.y < 0.1 + s.h(), interior_xz = x.x > 0.1 + s.h() && x.x < 0.5 - s.h() &&
-                                                          x.z > 0.05 + s.h() && x.z < 0.25 - s.h();
+    const bool bottom = x.y<0.1 + s.h(), interior_xz = x.x> 0.1 + s.h() && x.x < 0.5 - s.h() && x.z > 0.05 + s.h() &&
+                        x.z < 0.25 - s.h();
     if (bottom && interior_xz) worst = std::max(worst, std::abs(st.density[i] / s.fluid.rest_density - 1.0));
   }
   INFO("largest density error next to the ground: " << worst);

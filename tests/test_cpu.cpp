@@ -40,33 +40,38 @@ TEST_CASE("a seeded tank starts at rest density at its walls too", "[cpu][walls]
   // calibration of Scene::wall_scale), at an edge and at a corner. Measured: 0.08%, 0.16% and
   // 0.50% with the spiky density (conservative), 0.2%, 0.6% and 1.5% with poly6 (paper).
   for (const PressureForce force : {PressureForce::Conservative, PressureForce::Paper}) {
-  DYNAMIC_SECTION(pressure_force_name(force)) {
-  Scene s = unit_box_scene();
-  s.fluid.pressure_force = force;
-  s.fluid.spacing = 0.02;
-  s.domain = {{0.0, 0.0, 0.0}, {0.2, 0.4, 0.2}};
-  s.blocks = {{{0.0, 0.0, 0.0}, {0.2, 0.2, 0.2}}};
-  validate_scene(s);
-  const auto ps = seed_particles(s);
-  const Plan plan = build_plan(s, static_cast<std::uint32_t>(ps.size()));
-  CpuBackend cpu(plan);
-  cpu.set_state(initial_state(ps));
-  cpu.run_passes(0, plan.pass_index("density") + 1);
-  const State st = cpu.get_state();
-  double face_err = 0.0, edge_err = 0.0, corner_err = 0.0;
-  for (std::size_t i = 0; i < st.sorted.size(); ++i) {
-    const glm::dvec3 x = st.sorted[i].position;
-    if (x.y > 0.2 - s.h()) continue;  // the free surface has no wall to make up for it
-    int walls = 0;
-    for (int a = 0; a < 3; ++a) walls += (x[a] < s.h()) + (x[a] > (a == 1 ? 0.4 : 0.2) - s.h());
-    const double err = std::abs(st.density[i] / s.fluid.rest_density - 1.0);
-    (walls <= 1 ? face_err : walls == 2 ? edge_err : corner_err) = std::max(walls <= 1 ? face_err : walls == 2 ? edge_err : corner_err, err);
-  }
-  INFO("largest density error: face " << face_err << ", edge " << edge_err << ", corner " << corner_err);
-  CHECK(face_err < 0.005);
-  CHECK(edge_err < 0.012);
-  CHECK(corner_err < 0.035);
-  }
+    DYNAMIC_SECTION(pressure_force_name(force)) {
+      Scene s = unit_box_scene();
+      s.fluid.pressure_force = force;
+      s.fluid.spacing = 0.02;
+      s.domain = {{0.0, 0.0, 0.0}, {0.2, 0.4, 0.2}};
+      s.blocks = {{{0.0, 0.0, 0.0}, {0.2, 0.2, 0.2}}};
+      validate_scene(s);
+      const auto ps = seed_particles(s);
+      const Plan plan = build_plan(s, static_cast<std::uint32_t>(ps.size()));
+      CpuBackend cpu(plan);
+      cpu.set_state(initial_state(ps));
+      cpu.run_passes(0, plan.pass_index("density") + 1);
+      const State st = cpu.get_state();
+      double face_err = 0.0, edge_err = 0.0, corner_err = 0.0;
+      for (std::size_t i = 0; i < st.sorted.size(); ++i) {
+        const glm::dvec3 x = st.sorted[i].position;
+        if (x.y > 0.2 - s.h()) continue;  // the free surface has no wall to make up for it
+        int walls = 0;
+        for (int a = 0; a < 3; ++a) walls += (x[a] < s.h()) + (x[a] > (a == 1 ? 0.4 : 0.2) - s.h());
+        const double err = std::abs(st.density[i] / s.fluid.rest_density - 1.0);
+        (walls <= 1   ? face_err
+         : walls == 2 ? edge_err
+                      : corner_err) = std::max(walls <= 1   ? face_err
+                                               : walls == 2 ? edge_err
+                                                            : corner_err,
+                                               err);
+      }
+      INFO("largest density error: face " << face_err << ", edge " << edge_err << ", corner " << corner_err);
+      CHECK(face_err < 0.005);
+      CHECK(edge_err < 0.012);
+      CHECK(corner_err < 0.035);
+    }
   }
 }
 
@@ -123,10 +128,10 @@ TEST_CASE("adaptive time step takes the smallest bound", "[cpu][timestep]") {
     cpu.run_passes(plan.pass_index("timestep"), plan.pass_index("timestep") + 1);
     return cpu.get_state().step.dt;
   };
-  CHECK(dt_for(0.0, 0.0) == Approx(0.4 * h / 10.0));               // CFL with c_s alone
-  CHECK(dt_for(10.0, 0.0) == Approx(0.4 * h / 20.0));              // CFL with |v|max
-  CHECK(dt_for(0.0, 1e6) == Approx(0.4 * std::sqrt(h / 1e6)));     // force bound
-  s.fluid.viscosity = 1e4;                                          // very viscous
+  CHECK(dt_for(0.0, 0.0) == Approx(0.4 * h / 10.0));            // CFL with c_s alone
+  CHECK(dt_for(10.0, 0.0) == Approx(0.4 * h / 20.0));           // CFL with |v|max
+  CHECK(dt_for(0.0, 1e6) == Approx(0.4 * std::sqrt(h / 1e6)));  // force bound
+  s.fluid.viscosity = 1e4;                                      // very viscous
   CpuBackend viscous(build_plan(s, 1));
   st.step = {0.0, 0.0, 0.0};
   viscous.set_state(st);
@@ -204,5 +209,6 @@ TEST_CASE("the CPU reference has no geometry-shader route, and says so", "[cpu]"
   CpuBackend cpu(build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size())));
   const Backend& b = cpu;
   CHECK_FALSE(b.has_geometry_shader_route());
-  CHECK_THROWS_WITH(cpu.surface_geometry_shader(), Catch::Contains("'cpu'") && Catch::Contains("geometry-shader route"));
+  CHECK_THROWS_WITH(cpu.surface_geometry_shader(),
+                    Catch::Contains("'cpu'") && Catch::Contains("geometry-shader route"));
 }

@@ -114,7 +114,6 @@ TEST_CASE("the terrain's textures on D3D11 are sampled as the reference samples 
 
 // ---- a run --------------------------------------------------------------------------------------
 
-
 TEST_CASE("a 500-step dam break agrees between D3D11 and the CPU reference", "[d3d11][run]") {
   const Scene scene = small_dam_break();
   const auto seeded = seed_particles(scene);
@@ -158,7 +157,8 @@ TEST_CASE("D3D11 emits particles into its capacity and refuses more", "[d3d11][r
     INFO(live << " live, " << n - live << " emitted");
     dx->set_state(initial_state(std::vector<Particle>(ps.begin(), ps.begin() + static_cast<std::ptrdiff_t>(live))));
     const std::size_t mid = live + (n - live) / 2;
-    dx->emit(std::vector<Particle>(ps.begin() + static_cast<std::ptrdiff_t>(live), ps.begin() + static_cast<std::ptrdiff_t>(mid)));
+    dx->emit(std::vector<Particle>(ps.begin() + static_cast<std::ptrdiff_t>(live),
+                                   ps.begin() + static_cast<std::ptrdiff_t>(mid)));
     dx->emit(std::vector<Particle>(ps.begin() + static_cast<std::ptrdiff_t>(mid), ps.end()));
     const Snapshot snap = dx->snapshot();
     REQUIRE(snap.particles.size() == n);
@@ -309,8 +309,8 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
     std::ofstream(dir.file("grid_clear.dxbc"), std::ios::binary)
         .write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
     // The file replaces grid_clear, and the message says where the DXBC came from.
-    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("numthreads(64, 1, 1)") &&
-                                               Catch::Contains(dir.file("grid_clear.dxbc")));
+    CHECK_THROWS_WITH(make_d3d11(plan, o),
+                      Catch::Contains("numthreads(64, 1, 1)") && Catch::Contains(dir.file("grid_clear.dxbc")));
   }
 }
 

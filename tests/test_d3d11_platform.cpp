@@ -49,9 +49,10 @@ struct Device {
 // A device at exactly `level`; false when the platform has none.
 bool make_device(Device& d, D3D_FEATURE_LEVEL level) {
   const char* which = std::getenv("FLUID_D3D11_DEVICE");
-  const D3D_DRIVER_TYPE type = which && std::string(which) == "hardware" ? D3D_DRIVER_TYPE_HARDWARE : D3D_DRIVER_TYPE_WARP;
-  return SUCCEEDED(D3D11CreateDevice(nullptr, type, nullptr, 0, &level, 1, D3D11_SDK_VERSION, &d.device.p, &d.level,
-                                     &d.ctx.p));
+  const D3D_DRIVER_TYPE type =
+      which && std::string(which) == "hardware" ? D3D_DRIVER_TYPE_HARDWARE : D3D_DRIVER_TYPE_WARP;
+  return SUCCEEDED(
+      D3D11CreateDevice(nullptr, type, nullptr, 0, &level, 1, D3D11_SDK_VERSION, &d.device.p, &d.level, &d.ctx.p));
 }
 
 // A zeroed structured buffer of `n` uints with its UAV.
@@ -95,7 +96,8 @@ std::vector<unsigned> read_uints(Device& d, UintBuffer& b, UINT n) {
 
 }  // namespace
 
-TEST_CASE("platform: a write through UAV u8 lands, or the device is Wine's, whose d3d11 drops it", "[d3d11][platform]") {
+TEST_CASE("platform: a write through UAV u8 lands, or the device is Wine's, whose d3d11 drops it",
+          "[d3d11][platform]") {
   // The workaround (backend_d3d11/README.md, "Wine"): the backend asks for feature level 11_0 and
   // the plan numbers each pass's UAVs from u0 (at most 8). Should this test find u8 honoured
   // under Wine, the backend could again use the registers of 11_1.
@@ -125,9 +127,10 @@ TEST_CASE("platform: a write through UAV u8 lands, or the device is Wine's, whos
   const std::string wine = wine_version();
   INFO("Wine " << (wine.empty() ? "absent" : wine) << "; u8 written in " << high_ok << " of " << n << " elements");
   if (high_ok == n) {
-    SUCCEED("u8 is honoured at feature level 11_1" << (wine.empty() ? "" : " (Wine " + wine + ": the workaround may go)"));
+    SUCCEED("u8 is honoured at feature level 11_1"
+            << (wine.empty() ? "" : " (Wine " + wine + ": the workaround may go)"));
   } else {
-    CHECK(high_ok == 0);      // dropped whole, not in part
+    CHECK(high_ok == 0);        // dropped whole, not in part
     CHECK_FALSE(wine.empty());  // a real 11_1 device must honour u8: only Wine is known to drop it
     WARN("Wine " << wine << " drops writes through u8 at feature level 11_1: the backend's 11_0 registers are needed");
   }

@@ -129,7 +129,8 @@ TEST_CASE("coincident particles stay finite or stop with the blow-up message", "
     const char* what;
     std::vector<glm::dvec3> xs;
   };
-  std::vector<Case> cases{{"64 at one point", std::vector<glm::dvec3>(64, glm::dvec3(0.45, 0.45, 0.45))}, {"400 in one cell", {}}};
+  std::vector<Case> cases{{"64 at one point", std::vector<glm::dvec3>(64, glm::dvec3(0.45, 0.45, 0.45))},
+                          {"400 in one cell", {}}};
   for (int i = 0; i < 400; ++i) cases[1].xs.push_back({in_cell(rng), in_cell(rng), in_cell(rng)});
   for (const Case& c : cases)
     for (const std::string name : {"cpu", "vulkan"}) {
@@ -170,7 +171,7 @@ TEST_CASE("a single particle falls freely, then rests on the floor", "[extreme][
   Scene scene;
   scene.name = "one_particle";
   scene.domain = {{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}};
-  scene.fluid.spacing = 0.02;  // h = 0.04
+  scene.fluid.spacing = 0.02;                              // h = 0.04
   scene.blocks = {{{0.5, 0.8, 0.5}, {0.52, 0.82, 0.52}}};  // one lattice point: (0.51, 0.81, 0.51)
   const double dt = 1e-3;
   scene.time.dt = dt;

@@ -54,11 +54,13 @@ std::vector<double> brute_force_density(const Plan& plan, const std::vector<Part
     double sum = 0.0;
     for (const auto& b : sorted) {
       const glm::dvec3 r = a.position - b.position;
-      sum += plan.scene.particle_mass() * kernels::density_kernel(plan.scene.density_kernel(), glm::dot(r, r), plan.scene.h());
+      sum += plan.scene.particle_mass() *
+             kernels::density_kernel(plan.scene.density_kernel(), glm::dot(r, r), plan.scene.h());
     }
     const Scene& s = plan.scene;
     if (s.wall_pressure)
-      sum += s.fluid.rest_density * kernels::wall_share(s.density_kernel(), a.position, s.domain.min, s.domain.max, s.h(), s.wall_scale(), nullptr);
+      sum += s.fluid.rest_density * kernels::wall_share(s.density_kernel(), a.position, s.domain.min, s.domain.max,
+                                                        s.h(), s.wall_scale(), nullptr);
     rho.push_back(sum);
   }
   return rho;
@@ -99,8 +101,10 @@ std::vector<Case> cases(const Grid& g) {
   }
   {  // 400 particles in one cell, next to a sparse neighbourhood
     Case k{"clustered in one cell", {}};
-    for (int i = 0; i < 400; ++i) k.positions.push_back(glm::dvec3(4.2 * c, 4.2 * c, 4.2 * c) + 0.6 * c * glm::dvec3(u(rng), u(rng), u(rng)));
-    for (int i = 0; i < 100; ++i) k.positions.push_back(glm::dvec3(3 * c) + 3.0 * c * glm::dvec3(u(rng), u(rng), u(rng)));
+    for (int i = 0; i < 400; ++i)
+      k.positions.push_back(glm::dvec3(4.2 * c, 4.2 * c, 4.2 * c) + 0.6 * c * glm::dvec3(u(rng), u(rng), u(rng)));
+    for (int i = 0; i < 100; ++i)
+      k.positions.push_back(glm::dvec3(3 * c) + 3.0 * c * glm::dvec3(u(rng), u(rng), u(rng)));
     out.push_back(k);
   }
   return out;

@@ -73,7 +73,6 @@ TriangleMesh pyramid() {
   return m;
 }
 
-
 }  // namespace
 
 TEST_CASE("a tilted plane renders to its analytic heights", "[vulkan][height_render]") {
@@ -320,8 +319,10 @@ TEST_CASE("the height-map render without a Vulkan driver says what to do", "[vul
     threw = true;
     CHECK_THAT(std::string(e.what()), Catch::Contains("\"render\": \"cpu\"") && Catch::Contains("mesa-vulkan-drivers"));
   }
-  if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1); else unsetenv("VK_ICD_FILENAMES");
-  if (drivers) setenv("VK_DRIVER_FILES", saved_drivers.c_str(), 1); else unsetenv("VK_DRIVER_FILES");
+  if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1);
+  else unsetenv("VK_ICD_FILENAMES");
+  if (drivers) setenv("VK_DRIVER_FILES", saved_drivers.c_str(), 1);
+  else unsetenv("VK_DRIVER_FILES");
   REQUIRE(threw);
 }
 #endif

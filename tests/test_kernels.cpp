@@ -47,13 +47,16 @@ TEST_CASE("sum of m W / rho over a lattice is close to one", "[kernels]") {
   // With m = rho_0 s^3, sum_j m W / rho_0 = sum_j s^3 W. A lattice is not the continuum: the
   // error is 1.0% at h = 2 s (the default smoothing ratio) and 0.2% at h = 3 s.
   const double s = 0.02;
-  CHECK(lattice_sum(s, 2.0 * s, [&](double r) { return kernels::poly6(r * r, 2.0 * s); }) == Approx(1.0).epsilon(0.011));
-  CHECK(lattice_sum(s, 3.0 * s, [&](double r) { return kernels::poly6(r * r, 3.0 * s); }) == Approx(1.0).epsilon(0.003));
+  CHECK(lattice_sum(s, 2.0 * s, [&](double r) { return kernels::poly6(r * r, 2.0 * s); }) ==
+        Approx(1.0).epsilon(0.011));
+  CHECK(lattice_sum(s, 3.0 * s, [&](double r) { return kernels::poly6(r * r, 3.0 * s); }) ==
+        Approx(1.0).epsilon(0.003));
 }
 
 TEST_CASE("spiky gradient is antisymmetric and points from j to i", "[kernels]") {
   const double h = 0.04;
-  for (const glm::dvec3 r : {glm::dvec3(0.01, 0.0, 0.0), glm::dvec3(0.003, -0.02, 0.011), glm::dvec3(-0.02, 0.02, 0.02)}) {
+  for (const glm::dvec3 r :
+       {glm::dvec3(0.01, 0.0, 0.0), glm::dvec3(0.003, -0.02, 0.011), glm::dvec3(-0.02, 0.02, 0.02)}) {
     const glm::dvec3 g = kernels::spiky_grad(r, h), gm = kernels::spiky_grad(-r, h);
     CHECK(glm::length(g + gm) <= 1e-12 * glm::length(g));
     // W decreases with distance, so grad W points from i back towards j: opposite to r.
@@ -82,44 +85,46 @@ TEST_CASE("the walls' density share: zero beyond h, Phi at a face, a consistent 
   const double h = 0.04, beta = 0.9;
   const glm::dvec3 lo(0.0), hi(1.0, 0.5, 0.3);
   for (const kernels::DensityKernel k : {kernels::DensityKernel::Poly6, kernels::DensityKernel::Spiky}) {
-  INFO((k == kernels::DensityKernel::Poly6 ? "poly6" : "spiky"));
-  glm::dvec3 grad;
-  CHECK(kernels::wall_share(k, {0.5, 0.25, 0.15}, lo, hi, h, beta, &grad) == 0.0);
-  CHECK(glm::length(grad) == 0.0);
-  // Half the kernel's support lies beyond a wall for a particle on it.
-  CHECK(kernels::wall_fraction(k, 0.0, h) == Approx(0.5));
-  CHECK(kernels::wall_fraction(k, h, h) == 0.0);
-  // Near one face only: beta Phi(d), with Phi the half-space integral, by quadrature: slabs at z
-  // in [d, h], each the disc integral of W over rho in [z, h] (2 pi rho d rho).
-  const double d = 0.013;
-  const double phi = kernels::wall_fraction(k, d, h);
-  double quad = 0.0;
-  const int n = 2000;
-  for (int i = 0; i < n; ++i) {
-    const double z = d + (i + 0.5) * (h - d) / n;
-    double disc = 0.0;
-    for (int m = 0; m < n; ++m) {
-      const double rho = z + (m + 0.5) * (h - z) / n;
-      disc += 2.0 * std::numbers::pi * rho * kernels::density_kernel(k, rho * rho, h) * (h - z) / n;
+    INFO((k == kernels::DensityKernel::Poly6 ? "poly6" : "spiky"));
+    glm::dvec3 grad;
+    CHECK(kernels::wall_share(k, {0.5, 0.25, 0.15}, lo, hi, h, beta, &grad) == 0.0);
+    CHECK(glm::length(grad) == 0.0);
+    // Half the kernel's support lies beyond a wall for a particle on it.
+    CHECK(kernels::wall_fraction(k, 0.0, h) == Approx(0.5));
+    CHECK(kernels::wall_fraction(k, h, h) == 0.0);
+    // Near one face only: beta Phi(d), with Phi the half-space integral, by quadrature: slabs at z
+    // in [d, h], each the disc integral of W over rho in [z, h] (2 pi rho d rho).
+    const double d = 0.013;
+    const double phi = kernels::wall_fraction(k, d, h);
+    double quad = 0.0;
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+      const double z = d + (i + 0.5) * (h - d) / n;
+      double disc = 0.0;
+      for (int m = 0; m < n; ++m) {
+        const double rho = z + (m + 0.5) * (h - z) / n;
+        disc += 2.0 * std::numbers::pi * rho * kernels::density_kernel(k, rho * rho, h) * (h - z) / n;
+      }
+      quad += disc * (h - d) / n;
     }
-    quad += disc * (h - d) / n;
-  }
-  CHECK(phi == Approx(quad).epsilon(1e-5));
-  CHECK(kernels::wall_share(k, {0.5, d, 0.15}, lo, hi, h, beta, nullptr) == Approx(beta * phi));
-  // The slope is Phi's derivative.
-  CHECK(kernels::wall_slope(k, d, h) ==
+    CHECK(phi == Approx(quad).epsilon(1e-5));
+    CHECK(kernels::wall_share(k, {0.5, d, 0.15}, lo, hi, h, beta, nullptr) == Approx(beta * phi));
+    // The slope is Phi's derivative.
+    CHECK(
+        kernels::wall_slope(k, d, h) ==
         Approx((kernels::wall_fraction(k, d + 1e-7, h) - kernels::wall_fraction(k, d - 1e-7, h)) / 2e-7).epsilon(1e-6));
-  // The gradient is the derivative of the share, at a corner where three walls overlap.
-  const glm::dvec3 x(0.011, 0.017, 0.29);
-  kernels::wall_share(k, x, lo, hi, h, beta, &grad);
-  for (int a = 0; a < 3; ++a) {
-    glm::dvec3 e(0.0);
-    e[a] = 1e-7;
-    const double fd = (kernels::wall_share(k, x + e, lo, hi, h, beta, nullptr) -
-                       kernels::wall_share(k, x - e, lo, hi, h, beta, nullptr)) / 2e-7;
-    CHECK(grad[a] == Approx(fd).epsilon(1e-5));
-  }
-  CHECK(grad.x < 0.0);  // the share grows towards the wall at x = 0
-  CHECK(grad.z > 0.0);  // and towards the wall at z = 0.3
+    // The gradient is the derivative of the share, at a corner where three walls overlap.
+    const glm::dvec3 x(0.011, 0.017, 0.29);
+    kernels::wall_share(k, x, lo, hi, h, beta, &grad);
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 e(0.0);
+      e[a] = 1e-7;
+      const double fd = (kernels::wall_share(k, x + e, lo, hi, h, beta, nullptr) -
+                         kernels::wall_share(k, x - e, lo, hi, h, beta, nullptr)) /
+                        2e-7;
+      CHECK(grad[a] == Approx(fd).epsilon(1e-5));
+    }
+    CHECK(grad.x < 0.0);  // the share grows towards the wall at x = 0
+    CHECK(grad.z > 0.0);  // and towards the wall at z = 0.3
   }
 }

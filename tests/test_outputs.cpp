@@ -168,7 +168,8 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   std::ifstream in(path);
   std::string header, line, extra;
   REQUIRE(std::getline(in, header));
-  CHECK(header == "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations");
+  CHECK(header ==
+        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations");
   REQUIRE(std::getline(in, line));
   CHECK_FALSE(std::getline(in, extra));
 

@@ -35,7 +35,8 @@ TEST_CASE("the default camera frames the whole domain", "[camera]") {
           const glm::dvec3 p((c & 1) ? box.max.x : box.min.x, (c & 2) ? box.max.y : box.min.y,
                              (c & 4) ? box.max.z : box.min.z);
           const Projected q = project(cam, box, w, h, p);
-          INFO("box " << box.min.x << ".." << box.max.x << ", fov " << fov << ", " << w << "x" << h << ", corner " << c);
+          INFO("box " << box.min.x << ".." << box.max.x << ", fov " << fov << ", " << w << "x" << h << ", corner "
+                      << c);
           REQUIRE(q.w > 0.0);
           REQUIRE(q.x >= 0.0);
           REQUIRE(q.x <= w);

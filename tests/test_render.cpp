@@ -160,7 +160,8 @@ TEST_CASE("a fixed scene renders like its reference picture", "[vulkan][render]"
                                               << " and " << (out / "render_diff.png").string()
                                               << " (|difference| x 8); regenerate with FLUID_UPDATE_REFERENCE=1");
   }
-  INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction << "% of pixels off by > 16/255");
+  INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction
+                          << "% of pixels off by > 16/255");
   CHECK(ok);
 }
 
@@ -259,8 +260,8 @@ TEST_CASE("the liquid drawn from a Vulkan backend's own buffers is the picture o
       std::size_t blue = 0;
       for (std::uint32_t y = 0; y < b.height; ++y)
         for (std::uint32_t x = 0; x < b.width; ++x) blue += blueish(b.pixel(x, y)) ? 1 : 0;
-      INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction << "% of pixels off by > 16/255; "
-                              << blue << " blue pixels");
+      INFO("mean difference " << d.mean << "/255 per channel, " << 100.0 * d.over_fraction
+                              << "% of pixels off by > 16/255; " << blue << " blue pixels");
       CHECK(blue > b.rgba.size() / 4 / 100);  // the liquid is there
       // World coordinates on the device, coordinates about the domain's centre from the host:
       // float rounding moves an edge pixel at most.
@@ -308,8 +309,10 @@ TEST_CASE("the renderer without a Vulkan driver says what to do", "[vulkan][rend
     threw = true;
     CHECK_THAT(std::string(e.what()), Catch::Contains("mesa-vulkan-drivers") && Catch::Contains("--render"));
   }
-  if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1); else unsetenv("VK_ICD_FILENAMES");
-  if (drivers) setenv("VK_DRIVER_FILES", saved_drivers.c_str(), 1); else unsetenv("VK_DRIVER_FILES");
+  if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1);
+  else unsetenv("VK_ICD_FILENAMES");
+  if (drivers) setenv("VK_DRIVER_FILES", saved_drivers.c_str(), 1);
+  else unsetenv("VK_DRIVER_FILES");
   CHECK(threw);
 }
 #endif

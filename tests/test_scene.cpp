@@ -135,16 +135,12 @@ TEST_CASE("load_scene reads the dam break scene", "[scene]") {
 TEST_CASE("load_scene names the scene after the file and errors after the path", "[scene]") {
   TempDir dir;
   const std::string path = (dir.path / "my_scene.json").string();
-  {
-    std::ofstream(path) << minimal_scene().dump(2);
-  }
+  { std::ofstream(path) << minimal_scene().dump(2); }
   CHECK(fluid::load_scene(path).name == "my_scene");
 
   json j = minimal_scene();
   j["fluid"]["spacing"] = -1;
-  {
-    std::ofstream(path) << j.dump(2);
-  }
+  { std::ofstream(path) << j.dump(2); }
   REQUIRE_THROWS_WITH(fluid::load_scene(path), StartsWith(path) && Contains("fluid.spacing"));
 }
 
@@ -157,7 +153,8 @@ TEST_CASE("a missing scene file names the path and the reason", "[scene]") {
 }
 
 TEST_CASE("malformed JSON reports the position", "[scene]") {
-  const std::string text = "{\n  \"domain\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1]},\n  \"fluid\": {\"spacing\": 0.05,}\n}";
+  const std::string text =
+      "{\n  \"domain\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1]},\n  \"fluid\": {\"spacing\": 0.05,}\n}";
   REQUIRE_THROWS_AS(fluid::parse_scene(text, "bad.json"), SceneError);
   REQUIRE_THROWS_WITH(fluid::parse_scene(text, "bad.json"), StartsWith("bad.json") && Contains("line 3"));
   REQUIRE_THROWS_WITH(fluid::parse_scene("", "empty.json"), StartsWith("empty.json") && Contains("JSON"));

@@ -84,8 +84,8 @@ TEST_CASE("road_spill and waterfall agree between Vulkan and the CPU reference",
       const RunResult a = run("cpu", scene, terrain, 0.3), b = run("vulkan", scene, terrain, 0.3);
       REQUIRE(a.particles.size() == b.particles.size());
       REQUIRE(a.particles.size() > 500);
-      INFO(name << ": " << a.particles.size() << " particles; kinetic energy " << a.kinetic << " (cpu) vs "
-                << b.kinetic << " (vulkan); centre of mass " << glm::length(a.com - b.com) << " m apart");
+      INFO(name << ": " << a.particles.size() << " particles; kinetic energy " << a.kinetic << " (cpu) vs " << b.kinetic
+                << " (vulkan); centre of mass " << glm::length(a.com - b.com) << " m apart");
       CHECK(a.below == 0);
       CHECK(b.below == 0);
       // Splashing on rough ground is chaotic sooner than the dam break, so the bounds are wider

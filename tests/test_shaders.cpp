@@ -76,8 +76,10 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   // bindings; in HLSL for Direct3D 11 and in GLSL for Vulkan.
   for (const bool glsl : {false, true}) {
     INFO((glsl ? "GLSL" : "HLSL") << " stages of the geometry-shader route");
-    const vk::SpirvModule vs = inspect_spirv(glsl ? glsl_spirv(ShaderId::SurfacePoints) : hlsl_spirv(ShaderId::SurfacePoints));
-    const vk::SpirvModule gs = inspect_spirv(glsl ? glsl_spirv(ShaderId::SurfaceGeometry) : hlsl_spirv(ShaderId::SurfaceGeometry));
+    const vk::SpirvModule vs =
+        inspect_spirv(glsl ? glsl_spirv(ShaderId::SurfacePoints) : hlsl_spirv(ShaderId::SurfacePoints));
+    const vk::SpirvModule gs =
+        inspect_spirv(glsl ? glsl_spirv(ShaderId::SurfaceGeometry) : hlsl_spirv(ShaderId::SurfaceGeometry));
     CHECK(vs.model == 0u);  // Vertex
     CHECK(vs.bindings.empty());
     CHECK(gs.model == 3u);  // Geometry
@@ -95,7 +97,8 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   CHECK(seen.size() == kShaderIdCount - 1);  // all but SurfaceShade, the Vulkan-only drawn route
 }
 
-TEST_CASE("a module run for another pass is refused, naming the pass, the shader and the bindings", "[vulkan][shaders]") {
+TEST_CASE("a module run for another pass is refused, naming the pass, the shader and the bindings",
+          "[vulkan][shaders]") {
   const Plan plan = build_plan(small_dam_break(), 64);
   const PassDesc& density = plan.passes[plan.pass_index("density")];
   const PassDesc& integrate = plan.passes[plan.pass_index("integrate")];

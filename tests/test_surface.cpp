@@ -99,8 +99,8 @@ TEST_CASE("marching cubes of a sphere's distance field is a closed, outward sphe
   }
   for (const glm::uvec3& t : m.triangles) {  // winding: the face normal points out too
     const glm::dvec3 a = m.positions[t.x], b = m.positions[t.y], cc = m.positions[t.z];
-    worst_face = std::min(worst_face, glm::dot(glm::normalize(glm::cross(b - a, cc - a)),
-                                               glm::normalize((a + b + cc) / 3.0 - c)));
+    worst_face = std::min(worst_face,
+                          glm::dot(glm::normalize(glm::cross(b - a, cc - a)), glm::normalize((a + b + cc) / 3.0 - c)));
   }
   INFO("radius error " << worst_radius << ", min n.out " << worst_normal << ", min face n.out " << worst_face);
   CHECK(worst_radius < g.cell * g.cell / (8.0 * r) + 1e-9);

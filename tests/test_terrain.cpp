@@ -37,9 +37,7 @@ namespace {
 
 using fluid::test::TempDir;
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 // Rows of `bytes` are written top to bottom; 16-bit samples big-endian, as PNG stores them.
 bool write_png(const std::string& path, png_uint_32 w, png_uint_32 h, int depth, int color_type,
@@ -104,8 +102,7 @@ json base_scene() {
 Scene parse(const json& j) { return fluid::parse_scene(j.dump(), "test.json"); }
 
 const char* const kQuadObj = "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 1\nf 1 2 3 4\n";
-const char* const kTetraObj =
-    "# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 0 1\nv 0 1 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+const char* const kTetraObj = "# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 0 1\nv 0 1 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
 
 // A square pyramid over [0.1, 0.9]^2 with its apex at height 0.4 over the centre, and its base.
 fluid::TriangleMesh pyramid() {
@@ -127,16 +124,15 @@ TEST_CASE("sample_height is bilinear between texel centres and clamps outside", 
   f.min = {0.0, 0.0};
   f.max = {3.0, 3.0};  // texel 1: centres at 0.5, 1.5, 2.5
   f.nx = f.nz = 3;
-  f.height = {1, 2, 4,  //
-              8, 16, 32,
-              64, 128, 256};
+  f.height = {1, 2,  4,  //
+              8, 16, 32, 64, 128, 256};
   for (std::uint32_t k = 0; k < 3; ++k)
     for (std::uint32_t i = 0; i < 3; ++i) CHECK(fluid::sample_height(f, i + 0.5, k + 0.5) == f.height[i + 3 * k]);
-  CHECK(fluid::sample_height(f, 1.0, 0.5) == 1.5);                      // between two centres
-  CHECK(fluid::sample_height(f, 1.0, 1.0) == (1 + 2 + 8 + 16) / 4.0);   // between four
+  CHECK(fluid::sample_height(f, 1.0, 0.5) == 1.5);                     // between two centres
+  CHECK(fluid::sample_height(f, 1.0, 1.0) == (1 + 2 + 8 + 16) / 4.0);  // between four
   CHECK(fluid::sample_height(f, 2.25, 2.0) == Approx(0.5 * (16 + 0.75 * 16) + 0.5 * (128 + 0.75 * 128)));
-  CHECK(fluid::sample_height(f, -5.0, 0.5) == 1);    // clamped to the edge
-  CHECK(fluid::sample_height(f, 0.2, 0.0) == 1);     // inside the map but outside the centres
+  CHECK(fluid::sample_height(f, -5.0, 0.5) == 1);  // clamped to the edge
+  CHECK(fluid::sample_height(f, 0.2, 0.0) == 1);   // inside the map but outside the centres
   CHECK(fluid::sample_height(f, 10.0, 10.0) == 256);
   CHECK(fluid::sample_height(f, -1.0, 1.0) == (1 + 8) / 2.0);
   CHECK(fluid::sample_height(f, 3.0, 1.0) == (4 + 32) / 2.0);
@@ -361,7 +357,8 @@ TEST_CASE("PNG height maps: 8 and 16 bit, gray with alpha, scale and offset", "[
   SECTION("colour images are rejected") {
     s.terrain.path = dir.file("rgb.png");
     REQUIRE(write_png(s.terrain.path, 1, 1, 8, PNG_COLOR_TYPE_RGB, {10, 20, 30}));
-    REQUIRE_THROWS_WITH(fluid::build_height_field(s), Contains("rgb.png") && Contains("colour") && Contains("grayscale"));
+    REQUIRE_THROWS_WITH(fluid::build_height_field(s),
+                        Contains("rgb.png") && Contains("colour") && Contains("grayscale"));
   }
   SECTION("a file that is not a PNG") {
     s.terrain.path = dir.file("text.png");
@@ -428,10 +425,8 @@ TEST_CASE("rasterise_mesh of a tilted quad is the analytic plane", "[terrain]") 
       const double x = (i + 0.5) / 16, z = (k + 0.5) / 16;
       const bool inside = i >= 4 && i <= 11 && k >= 4 && k <= 11;
       INFO("texel " << i << ", " << k);
-      if (inside)
-        CHECK(std::abs(f.height[i + 16 * k] - plane(x, z)) <= 1e-9);
-      else
-        CHECK(f.height[i + 16 * k] == -1.0f);
+      if (inside) CHECK(std::abs(f.height[i + 16 * k] - plane(x, z)) <= 1e-9);
+      else CHECK(f.height[i + 16 * k] == -1.0f);
     }
   CHECK(f.normal.empty());  // rasterise_mesh gives heights; build_height_field adds normals
 }
@@ -544,8 +539,9 @@ TEST_CASE("every terrain source parses", "[terrain][scene]") {
   SECTION("mesh") {
     write_text(dir.file("quad.obj"), kQuadObj);
     json j = base_scene();
-    j["terrain"] = {{"resolution", {8, 8}},
-                    {"mesh", {{"path", dir.file("quad.obj")}, {"scale", 0.5}, {"offset", {0.1, 0, 0.2}}, {"render", "cpu"}}}};
+    j["terrain"] = {
+        {"resolution", {8, 8}},
+        {"mesh", {{"path", dir.file("quad.obj")}, {"scale", 0.5}, {"offset", {0.1, 0, 0.2}}, {"render", "cpu"}}}};
     Scene s = parse(j);
     CHECK(s.terrain.source == TerrainSource::Mesh);
     CHECK(s.terrain.path == dir.file("quad.obj"));
@@ -573,29 +569,37 @@ TEST_CASE("bad terrain fields are rejected by name", "[terrain][scene]") {
                       Contains("terrain.shapes[0].radius") && Contains("unknown field") && Contains("type, height"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/type", "cone")),
                       Contains("terrain.shapes[1].type") && Contains("\"cone\"") && Contains("ridges"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", 0)), Contains("terrain.shapes[1].radius") && Contains("> 0"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", 0)),
+                      Contains("terrain.shapes[1].radius") && Contains("> 0"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/depth", -1)), Contains("terrain.shapes[1].depth"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", "big")), Contains("terrain.shapes[1].radius") && Contains("number"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", "big")),
+                      Contains("terrain.shapes[1].radius") && Contains("number"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1", json{{"type", "pit"}, {"radius", 0.1}})),
                       Contains("terrain.shapes[1].depth") && Contains("missing"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "slope"}, {"angle_deg", 90}})),
                       Contains("terrain.shapes[0].angle_deg") && Contains("[0, 89.9]"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "ridges"}, {"wavelength", 0}, {"amplitude", 1}})),
                       Contains("terrain.shapes[0].wavelength"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "spikes"}, {"spacing", -1}, {"radius", 1}, {"height", 1}})),
-                      Contains("terrain.shapes[0].spacing"));
+  REQUIRE_THROWS_WITH(
+      parse(with("/terrain/shapes/0", json{{"type", "spikes"}, {"spacing", -1}, {"radius", 1}, {"height", 1}})),
+      Contains("terrain.shapes[0].spacing"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "step"}, {"height", 1}, {"direction", {0, 0}}})),
                       Contains("terrain.shapes[0].direction") && Contains("non-zero"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "noise"}, {"wavelength", 1}, {"amplitude", 1}, {"seed", -1}})),
-                      Contains("terrain.shapes[0].seed") && Contains("out of range"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes", json::array())), Contains("terrain.shapes") && Contains("non-empty"));
+  REQUIRE_THROWS_WITH(
+      parse(with("/terrain/shapes/0", json{{"type", "noise"}, {"wavelength", 1}, {"amplitude", 1}, {"seed", -1}})),
+      Contains("terrain.shapes[0].seed") && Contains("out of range"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes", json::array())),
+                      Contains("terrain.shapes") && Contains("non-empty"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/png", {{"path", "x.png"}})),
                       Contains("terrain") && Contains("'shapes' and 'png'") && Contains("exactly one"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain", {{"resolution", {8, 8}}})), Contains("terrain") && Contains("exactly one"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain", {{"resolution", {8, 8}}})),
+                      Contains("terrain") && Contains("exactly one"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/color", 1)), Contains("terrain.color") && Contains("unknown field"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {0, 8})), Contains("terrain.resolution[0]") && Contains("[1, 4096]"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {0, 8})),
+                      Contains("terrain.resolution[0]") && Contains("[1, 4096]"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8, 4097})), Contains("terrain.resolution[1]"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8.5, 8})), Contains("terrain.resolution[0]") && Contains("integer"));
+  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8.5, 8})),
+                      Contains("terrain.resolution[0]") && Contains("integer"));
   REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8})), Contains("terrain.resolution") && Contains("[nx, nz]"));
   json k = j;
   k["terrain"].erase("resolution");
@@ -655,7 +659,8 @@ TEST_CASE("bad emitter values are rejected by name", "[terrain][scene]") {
   REQUIRE_THROWS_WITH(parse(with("start", -0.1)), Contains("emitters[0].start") && Contains(">= 0"));
   REQUIRE_THROWS_WITH(parse(with("stop", 0)), Contains("emitters[0].stop") && Contains("> start"));
   REQUIRE_THROWS_WITH(parse(with("direction", {0, 0, 0})), Contains("emitters[0].direction") && Contains("non-zero"));
-  REQUIRE_THROWS_WITH(parse(with("position", {0.5, 1.5, 0.5})), Contains("emitters[0].position") && Contains("outside the domain"));
+  REQUIRE_THROWS_WITH(parse(with("position", {0.5, 1.5, 0.5})),
+                      Contains("emitters[0].position") && Contains("outside the domain"));
   REQUIRE_THROWS_WITH(parse(with("position", {0.5, 0.5})), Contains("emitters[0].position") && Contains("3 numbers"));
   REQUIRE_THROWS_WITH(parse(with("colour", "blue")), Contains("emitters[0].colour") && Contains("unknown field"));
   json k = j;

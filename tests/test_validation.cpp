@@ -69,7 +69,8 @@ TEST_CASE("density error, centre of mass, RMS by id and the front on hand-made p
   std::vector<Particle> ps;
   for (std::uint32_t i = 0; i < 1000; ++i) ps.push_back({glm::dvec3(0.001 * i, 0.01, 0.05), i, glm::dvec3(0.0)});
   ps.push_back({glm::dvec3(1.3, 0.3, 0.05), 1000, glm::dvec3(0.0)});  // a splash high up
-  for (std::uint32_t i = 0; i < 4; ++i) ps.push_back({glm::dvec3(1.2, 0.01, 0.05), 1001 + i, glm::dvec3(0.0)});  // spray
+  for (std::uint32_t i = 0; i < 4; ++i)
+    ps.push_back({glm::dvec3(1.2, 0.01, 0.05), 1001 + i, glm::dvec3(0.0)});  // spray
   CHECK(surge_front(ps, scene) == Approx(0.999 + 0.5 * scene.fluid.spacing).margin(0.0015));
 }
 

@@ -14,7 +14,6 @@
 using namespace fluid;
 using namespace fluid::test;
 
-
 namespace {
 
 // Every pass of the step once on the CPU and on Vulkan from the same state (each pass fed the
@@ -62,7 +61,8 @@ TEST_CASE("every pass on Vulkan matches the CPU reference over rough terrain", "
   }
 }
 
-TEST_CASE("the paper's pressure force (eq. 11, poly6 density) on Vulkan matches the CPU on every pass", "[vulkan][passes]") {
+TEST_CASE("the paper's pressure force (eq. 11, poly6 density) on Vulkan matches the CPU on every pass",
+          "[vulkan][passes]") {
   Scene scene = small_dam_break();
   scene.fluid.pressure_force = PressureForce::Paper;
   const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
@@ -80,7 +80,6 @@ TEST_CASE("without viscosity the plan leaves the term out, and Vulkan still matc
   CHECK(plan.passes[plan.pass_index("forces")].shader == ShaderId::ForcesInviscid);
   compare_every_pass(scene, 300);
 }
-
 
 TEST_CASE("a 500-step dam break agrees between Vulkan and the CPU reference", "[vulkan][run]") {
   const Scene scene = small_dam_break();

@@ -16,7 +16,8 @@ double step_bound(const Scene& scene) {
   const double h = scene.h(), cs = std::sqrt(scene.fluid.stiffness), g = glm::length(scene.gravity);
   double b = std::min(h / cs, kDtMax);
   if (g > 0.0) b = std::min(b, std::sqrt(h / g));
-  if (scene.fluid.viscosity > 0.0) b = std::min(b, kViscLambda * h * h * scene.fluid.rest_density / scene.fluid.viscosity);
+  if (scene.fluid.viscosity > 0.0)
+    b = std::min(b, kViscLambda * h * h * scene.fluid.rest_density / scene.fluid.viscosity);
   return b;
 }
 
@@ -33,7 +34,8 @@ Scene accuracy_variant(const Scene& scene, double spacing, double dt_factor, dou
 
 AccuracyResult run_accuracy(const Scene& scene, const AccuracyOptions& o) {
   const std::vector<double> spacings = o.spacings.empty() ? std::vector<double>{scene.fluid.spacing} : o.spacings;
-  const std::vector<double> ratios = o.cell_ratios.empty() ? std::vector<double>{scene.surface.cell_ratio} : o.cell_ratios;
+  const std::vector<double> ratios =
+      o.cell_ratios.empty() ? std::vector<double>{scene.surface.cell_ratio} : o.cell_ratios;
   if (o.dt_factors.empty()) throw std::invalid_argument("accuracy: no dt factor given");
   for (double f : o.dt_factors)
     if (!(f > 0.0)) throw std::invalid_argument("accuracy: dt factors must be positive, got " + fmt("%g", f));

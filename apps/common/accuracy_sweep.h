@@ -15,10 +15,10 @@ namespace fluid {
 
 struct AccuracyOptions {
   std::vector<std::string> backends{"cpu"};
-  std::vector<double> spacings;       // empty: the scene's
+  std::vector<double> spacings;  // empty: the scene's
   std::vector<double> dt_factors{0.4, 0.2};
-  std::vector<double> cell_ratios;    // empty: the scene's surface.cell_ratio
-  double time = 0.2;                  // simulated seconds of every run
+  std::vector<double> cell_ratios;  // empty: the scene's surface.cell_ratio
+  double time = 0.2;                // simulated seconds of every run
   // The reference, always on the CPU: by default spacing = min(spacings) / 2, dt factor =
   // min(dt_factors) / 2, cell ratio = min(cell_ratios).
   std::optional<double> ref_spacing, ref_dt_factor, ref_cell_ratio;
@@ -30,18 +30,18 @@ struct AccuracyRow {
   std::string backend;
   double spacing = 0.0, dt_factor = 0.0, dt = 0.0, cell_ratio = 0.0;
   std::uint64_t particles = 0, steps = 0;
-  double simulated = 0.0;           // s
-  double wall_per_sim_s = 0.0;      // wall-clock seconds per simulated second (the stepping loop)
-  double gpu_per_sim_s = 0.0;       // sum of the passes' times per simulated second (GPU timestamps; CPU: wall)
+  double simulated = 0.0;       // s
+  double wall_per_sim_s = 0.0;  // wall-clock seconds per simulated second (the stepping loop)
+  double gpu_per_sim_s = 0.0;   // sum of the passes' times per simulated second (GPU timestamps; CPU: wall)
   DensityError density;
-  double surface_distance = 0.0;    // m, symmetric mean vertex-to-mesh distance to the reference's surface
-  double com_error = 0.0;           // m, |centre of mass - reference's|
+  double surface_distance = 0.0;       // m, symmetric mean vertex-to-mesh distance to the reference's surface
+  double com_error = 0.0;              // m, |centre of mass - reference's|
   std::optional<double> position_rms;  // m, by id, only at the reference's spacing
   // Over the run: the largest of the same at every output (output k against the reference's k).
   double com_error_max = 0.0;
   std::optional<double> position_rms_max;
   bool failed = false;
-  std::string error;                // why it failed (blow-up, no device)
+  std::string error;  // why it failed (blow-up, no device)
 };
 
 struct AccuracyResult {

@@ -88,7 +88,8 @@ struct TriangleGrid {
       if (it == cells.end()) return;
       for (std::uint32_t ti : it->second) {
         const auto& t = mesh.triangles[ti];
-        const double d = glm::length(p - closest_on_triangle(p, mesh.positions[t.x], mesh.positions[t.y], mesh.positions[t.z]));
+        const double d =
+            glm::length(p - closest_on_triangle(p, mesh.positions[t.x], mesh.positions[t.y], mesh.positions[t.z]));
         best = std::min(best, d);
       }
     };
@@ -145,8 +146,8 @@ std::optional<double> position_rms_by_id(const std::vector<Particle>& a, const s
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto k = static_cast<std::size_t>(std::clamp(std::ceil(q * static_cast<double>(v.size())) - 1.0, 0.0,
-                                                     static_cast<double>(v.size() - 1)));
+  const auto k = static_cast<std::size_t>(
+      std::clamp(std::ceil(q * static_cast<double>(v.size())) - 1.0, 0.0, static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }

@@ -40,14 +40,16 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
   // One data block per backend (gnuplot's "index"), rows sorted by cost.
   std::vector<std::string> backends;
   for (const auto& w : r.rows)
-    if (!w.failed && std::find(backends.begin(), backends.end(), w.backend) == backends.end()) backends.push_back(w.backend);
+    if (!w.failed && std::find(backends.begin(), backends.end(), w.backend) == backends.end())
+      backends.push_back(w.backend);
   {
     std::ofstream dat(fs::path(dir) / "accuracy.dat");
     for (const auto& b : backends) {
       std::vector<AccuracyRow> rows;
       for (const auto& w : r.rows)
         if (w.backend == b && !w.failed) rows.push_back(w);
-      std::sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.wall_per_sim_s < y.wall_per_sim_s; });
+      std::sort(rows.begin(), rows.end(),
+                [](const auto& x, const auto& y) { return x.wall_per_sim_s < y.wall_per_sim_s; });
       dat << "# " << b << "\n";
       for (const auto& w : rows)
         dat << w.wall_per_sim_s << ' ' << w.gpu_per_sim_s << ' ' << std::max(w.surface_distance, 1e-9) << ' '
@@ -58,15 +60,18 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
   bool plotted = false;
   if (!backends.empty()) {
     std::ofstream gp(fs::path(dir) / "accuracy.gp");
-    gp << "set terminal pngcairo noenhanced size 1100,420 font 'sans,10'\nset output 'accuracy.png'\nset multiplot layout 1,2 title '"
+    gp << "set terminal pngcairo noenhanced size 1100,420 font 'sans,10'\nset output 'accuracy.png'\nset multiplot "
+          "layout 1,2 title '"
        << r.scene << ": error at t = " << fmt("%g s", r.reference.simulated)
-       << " against the CPU reference'\nset logscale xy\nset grid\nset key top right\nset ylabel 'surface distance to the reference (m)'\n";
+       << " against the CPU reference'\nset logscale xy\nset grid\nset key top right\nset ylabel 'surface distance to "
+          "the reference (m)'\n";
     for (int panel = 0; panel < 2; ++panel) {
-      gp << "set xlabel '" << (panel == 0 ? "wall time per simulated second (s)" : "pass (GPU) time per simulated second (s)")
+      gp << "set xlabel '"
+         << (panel == 0 ? "wall time per simulated second (s)" : "pass (GPU) time per simulated second (s)")
          << "'\nplot ";
       for (std::size_t i = 0; i < backends.size(); ++i)
-        gp << (i ? ", " : "") << "'accuracy.dat' index " << i << " using " << (panel + 1) << ":3 with linespoints pt 7 title '"
-           << backends[i] << "'";
+        gp << (i ? ", " : "") << "'accuracy.dat' index " << i << " using " << (panel + 1)
+           << ":3 with linespoints pt 7 title '" << backends[i] << "'";
       gp << "\n";
     }
     gp << "unset multiplot\n";
@@ -80,7 +85,8 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
      << " particles, " << r.reference.steps << " steps to t = " << r.reference.simulated << " s ("
      << fmt("%.3g", r.reference.wall_per_sim_s) << " s wall per simulated s); its own density error: mean "
      << fmt("%.3g", r.reference.density.mean) << ", max " << fmt("%.3g", r.reference.density.max) << ".\n\n"
-     << "| backend | spacing (m) | dt factor | dt (s) | cell ratio | particles | steps | wall s / sim s | pass s / sim s | "
+     << "| backend | spacing (m) | dt factor | dt (s) | cell ratio | particles | steps | wall s / sim s | pass s / sim "
+        "s | "
         "density err mean | density err max | surface dist (m) | COM err (m) | position RMS (m) | "
         "COM err, max over the run (m) | position RMS, max over the run (m) |\n"
      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -97,7 +103,9 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
        << (w.position_rms ? fmt("%.3g", *w.position_rms) : std::string("–")) << " | " << fmt("%.3g", w.com_error_max)
        << " | " << (w.position_rms_max ? fmt("%.3g", *w.position_rms_max) : std::string("–")) << " |\n";
   }
-  md << "\n" << (plotted ? "![error against cost](accuracy.png)\n" : "The plot was skipped: gnuplot is not installed (Debian package gnuplot-nox).\n");
+  md << "\n"
+     << (plotted ? "![error against cost](accuracy.png)\n"
+                 : "The plot was skipped: gnuplot is not installed (Debian package gnuplot-nox).\n");
   return plotted;
 }
 
@@ -114,14 +122,17 @@ bool write_validation_report(const std::string& dir, const ValidationReport& rep
   }
   {
     std::ofstream gp(fs::path(dir) / "validation.gp");
-    gp << "set terminal pngcairo noenhanced size 800,500 font 'sans,10'\nset output 'validation.png'\nset datafile separator ','\n"
+    gp << "set terminal pngcairo noenhanced size 800,500 font 'sans,10'\nset output 'validation.png'\nset datafile "
+          "separator ','\n"
        << "set grid\nset title '" << rep.title << "'\n"
        << rep.gnuplot;
   }
   const bool plotted = run_gnuplot(dir, "validation.gp");
   std::ofstream md(fs::path(dir) / "validation.md");
-  md << "# " << rep.title << "\n\n" << rep.markdown << "\n"
-     << (plotted ? "![plot](validation.png)\n" : "The plot was skipped: gnuplot is not installed (Debian package gnuplot-nox).\n");
+  md << "# " << rep.title << "\n\n"
+     << rep.markdown << "\n"
+     << (plotted ? "![plot](validation.png)\n"
+                 : "The plot was skipped: gnuplot is not installed (Debian package gnuplot-nox).\n");
   return plotted;
 }
 

@@ -37,7 +37,8 @@ LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = static_cast<double>(x.size());
   if (x.size() < 2) return f;
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
+  for (std::size_t i = 0; i < x.size(); ++i)
+    sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
   const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n, cxy = sxy - sx * sy / n;
   f.slope = vx > 0 ? cxy / vx : 0.0;
   f.intercept = (sy - f.slope * sx) / n;
@@ -99,13 +100,18 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
   const double ke_end = series.empty() ? 0.0 : series.back().second;
   double ke_max = 0.0;
   for (const auto& e : series) ke_max = std::max(ke_max, e.second);
-  rep.figures = {{"slope_ratio", ratio}, {"r2", fit.r2}, {"interior_slope_ratio", ratio_in}, {"interior_r2", fit_in.r2},
-                 {"max_rel_error", max_rel}, {"settle_rel", settle},
-                 {"ke_end", ke_end}, {"ke_max", ke_max}};
+  rep.figures = {{"slope_ratio", ratio},
+                 {"r2", fit.r2},
+                 {"interior_slope_ratio", ratio_in},
+                 {"interior_r2", fit_in.r2},
+                 {"max_rel_error", max_rel},
+                 {"settle_rel", settle},
+                 {"ke_end", ke_end},
+                 {"ke_max", ke_max}};
   std::ostringstream md;
-  md << "Column of " << s.particles.size() << " particles, initial height " << fmt("%.4f", height0) << " m, k = "
-     << scene.fluid.stiffness << ", mu = " << scene.fluid.viscosity << ", " << r.summary.steps << " steps to t = "
-     << fmt("%.3f", r.summary.simulated_time) << " s on " << r.summary.backend << ".\n\n"
+  md << "Column of " << s.particles.size() << " particles, initial height " << fmt("%.4f", height0)
+     << " m, k = " << scene.fluid.stiffness << ", mu = " << scene.fluid.viscosity << ", " << r.summary.steps
+     << " steps to t = " << fmt("%.3f", r.summary.simulated_time) << " s on " << r.summary.backend << ".\n\n"
      << "Depth d below the free surface (the 99th percentile of y plus half a spacing); particles' pressure fitted "
         "linearly against d for d >= 2h = "
      << fmt("%.3g", 2 * h) << " m (" << d.size() << " particles).\n\n"
@@ -122,9 +128,10 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
      << "| settling (height change / initial height) | " << fmt("%.4f", settle) << " |\n"
      << "| kinetic energy: max / at the end | " << fmt("%.3g", ke_max) << " / " << fmt("%.3g", ke_end) << " J |\n";
   rep.markdown = md.str();
-  rep.gnuplot = "set xlabel 'depth below the free surface (m)'\nset ylabel 'pressure (Pa)'\nset key top left\n"
-                "plot 'validation.csv' using 1:2 with points pt 7 title 'SPH, mean per depth bin', "
-                "'' using 1:3 with lines lw 2 title 'rho_0 g d'\n";
+  rep.gnuplot =
+      "set xlabel 'depth below the free surface (m)'\nset ylabel 'pressure (Pa)'\nset key top left\n"
+      "plot 'validation.csv' using 1:2 with points pt 7 title 'SPH, mean per depth bin', "
+      "'' using 1:3 with lines lw 2 title 'rho_0 g d'\n";
   return rep;
 }
 
@@ -157,12 +164,16 @@ ValidationReport dam_break_front(const Scene& scene, const ValidationOptions& o)
     rep.csv_rows.push_back({ts[i], xs[i], std::min(a + ritter_speed * ts[i], scene.domain.max.x), xs[i] / a,
                             ts[i] * std::sqrt(2.0 * g / a)});
   const double ratio = fit.slope / ritter_speed;
-  rep.figures = {{"front_speed", fit.slope}, {"ritter_speed", ritter_speed}, {"speed_ratio", ratio},
-                 {"max_backward_step", max_back}, {"fit_points", static_cast<double>(ft.size())},
+  rep.figures = {{"front_speed", fit.slope},
+                 {"ritter_speed", ritter_speed},
+                 {"speed_ratio", ratio},
+                 {"max_backward_step", max_back},
+                 {"fit_points", static_cast<double>(ft.size())},
                  {"front_end", xs.empty() ? 0.0 : xs.back()}};
   std::ostringstream md;
   md << "Column a = " << fmt("%.3f", a) << " m wide, H = " << fmt("%.3f", H) << " m high, on a dry bed; "
-     << seed_particles(scene).size() << " particles, spacing " << scene.fluid.spacing << " m, on " << o.backend << ".\n\n"
+     << seed_particles(scene).size() << " particles, spacing " << scene.fluid.spacing << " m, on " << o.backend
+     << ".\n\n"
      << "Front x_f(t): the 99.5th percentile of x among particles within 2h of the floor, plus half a spacing. "
         "Ritter's dry-bed shallow-water solution: x_f = a + 2 sqrt(g H) t. The SPH front speed is a least-squares "
         "line through the outputs with t >= 0.5 sqrt(H/g) = "
@@ -174,9 +185,10 @@ ValidationReport dam_break_front(const Scene& scene, const ValidationOptions& o)
      << "| largest backward step of x_f | " << fmt("%.4f", max_back) << " m |\n\n"
      << "The CSV also holds the nondimensional form of Martin & Moyce (1952): Z = x_f / a against T = t sqrt(2g/a).\n";
   rep.markdown = md.str();
-  rep.gnuplot = "set xlabel 't (s)'\nset ylabel 'front x_f (m)'\nset key top left\n"
-                "plot 'validation.csv' using 1:2 with linespoints pt 7 title 'SPH front', "
-                "'' using 1:3 with lines lw 2 title 'Ritter: a + 2 sqrt(gH) t'\n";
+  rep.gnuplot =
+      "set xlabel 't (s)'\nset ylabel 'front x_f (m)'\nset key top left\n"
+      "plot 'validation.csv' using 1:2 with linespoints pt 7 title 'SPH front', "
+      "'' using 1:3 with lines lw 2 title 'Ritter: a + 2 sqrt(gH) t'\n";
   return rep;
 }
 
@@ -216,8 +228,12 @@ ValidationReport still_tank(const Scene& scene, const ValidationOptions& o) {
   for (const auto& row : rep.csv_rows) ke_max = std::max(ke_max, row[1]), noise_max = std::max(noise_max, row[3]);
   const auto& last = rep.csv_rows.back();
   // Decay: the kinetic energy at the end against its peak.
-  rep.figures = {{"ke_max", ke_max}, {"ke_end", last[1]}, {"ke_decay", ke_max > 0 ? last[1] / ke_max : 0.0},
-                 {"density_std_end", last[2]}, {"density_noise_end", last[3]}, {"density_noise_max", noise_max},
+  rep.figures = {{"ke_max", ke_max},
+                 {"ke_end", last[1]},
+                 {"ke_decay", ke_max > 0 ? last[1] / ke_max : 0.0},
+                 {"density_std_end", last[2]},
+                 {"density_noise_end", last[3]},
+                 {"density_noise_max", noise_max},
                  {"max_speed_end", last[4]}};
   std::ostringstream md;
   md << seed_particles(scene).size() << " particles at rest filling the bottom of the box, " << r.summary.steps
@@ -229,13 +245,15 @@ ValidationReport still_tank(const Scene& scene, const ValidationOptions& o) {
      << "| kinetic energy: peak / at the end | " << fmt("%.3g", ke_max) << " / " << fmt("%.3g", last[1]) << " J |\n"
      << "| end / peak | " << fmt("%.3g", rep.figure("ke_decay")) << " |\n"
      << "| largest speed at the end | " << fmt("%.3g", last[4]) << " m/s |\n"
-     << "| density std at the end: raw / detrended | " << fmt("%.3g", last[2]) << " / " << fmt("%.3g", last[3]) << " |\n"
+     << "| density std at the end: raw / detrended | " << fmt("%.3g", last[2]) << " / " << fmt("%.3g", last[3])
+     << " |\n"
      << "| density std detrended, largest over the run | " << fmt("%.3g", noise_max) << " |\n";
   rep.markdown = md.str();
-  rep.gnuplot = "set xlabel 't (s)'\nset ylabel 'kinetic energy (J)'\nset y2label 'density std (detrended)'\n"
-                "set logscale y\nset ytics nomirror\nset y2tics\nset key top right\n"
-                "plot 'validation.csv' using 1:($2 > 0 ? $2 : 1e-12) with lines lw 2 title 'kinetic energy', "
-                "'' using 1:4 axes x1y2 with lines lw 2 title 'density std (detrended)'\n";
+  rep.gnuplot =
+      "set xlabel 't (s)'\nset ylabel 'kinetic energy (J)'\nset y2label 'density std (detrended)'\n"
+      "set logscale y\nset ytics nomirror\nset y2tics\nset key top right\n"
+      "plot 'validation.csv' using 1:($2 > 0 ? $2 : 1e-12) with lines lw 2 title 'kinetic energy', "
+      "'' using 1:4 axes x1y2 with lines lw 2 title 'density std (detrended)'\n";
   return rep;
 }
 

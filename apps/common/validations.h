@@ -19,10 +19,10 @@ std::optional<ValidationKind> validation_kind_from_name(const std::string& name)
 
 struct ValidationReport {
   std::string title;
-  std::string markdown;              // the report's body (figures measured in this run)
+  std::string markdown;  // the report's body (figures measured in this run)
   std::vector<std::string> csv_header;
   std::vector<std::vector<double>> csv_rows;
-  std::string gnuplot;               // the plot script's body (data file "validation.csv")
+  std::string gnuplot;  // the plot script's body (data file "validation.csv")
   // The headline figures, by name, for tests and the summary line.
   std::vector<std::pair<std::string, double>> figures;
   double figure(const std::string& name) const;  // throws if absent

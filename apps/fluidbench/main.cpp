@@ -78,13 +78,13 @@ Scene bench_scene(std::uint32_t particles, bool terrain, double viscosity, Press
 struct Row {
   std::string backend, device;
   std::uint32_t particles = 0;
-  double wall_ns = 0.0;                 // median over repeats, ns per particle-step, whole step
+  double wall_ns = 0.0;                                 // median over repeats, ns per particle-step, whole step
   std::vector<std::pair<std::string, double>> pass_ns;  // median, ns per particle-step
   // With --surface: medians per extraction.
   double step_ms = 0.0, surface_wall_ms = 0.0;
   std::vector<std::pair<std::string, double>> surface_ms;
   std::size_t vertices = 0, triangles = 0;
-  double geometry_wall_ms = 0.0, geometry_gpu_ms = 0.0;  // the geometry-shader route, where there is one
+  double geometry_wall_ms = 0.0, geometry_gpu_ms = 0.0;         // the geometry-shader route, where there is one
   std::vector<std::pair<std::string, double>> geometry_passes;  // its passes' GPU ms, last repeat
 };
 
@@ -198,14 +198,14 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "folder for bench.json and bench.md");
   app.add_option("--compare-steps", compare_steps, "CPU steps before the per-pass comparison")
       ->check(CLI::Range(0, 100000));
-  app.add_flag("--no-compare", no_compare,
-               "skip the per-pass comparison of each GPU backend with the CPU reference");
+  app.add_flag("--no-compare", no_compare, "skip the per-pass comparison of each GPU backend with the CPU reference");
   app.add_flag("--terrain", terrain, "put a rough height-map floor under the block (adds the terrain pass)");
   app.add_option("--viscosity", viscosity, "mu of the bench liquid, Pa s (0: the forces variant without the term)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--surface", surface, "also time the surface extraction (the surface passes on GPU backends)");
   app.add_option("--pressure-force", force_name, "the bench liquid's fluid.pressure_force")
-      ->check(CLI::IsMember({pressure_force_name(PressureForce::Conservative), pressure_force_name(PressureForce::Paper)}));
+      ->check(
+          CLI::IsMember({pressure_force_name(PressureForce::Conservative), pressure_force_name(PressureForce::Paper)}));
   CLI11_PARSE(app, argc, argv);
   const PressureForce force =
       force_name == pressure_force_name(PressureForce::Paper) ? PressureForce::Paper : PressureForce::Conservative;
@@ -230,8 +230,8 @@ int main(int argc, char** argv) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.1f", r.wall_ns);
       md << "| " << r.backend << " | " << r.particles << " | " << buf << " |";
-      nlohmann::ordered_json jr{{"backend", r.backend}, {"device", r.device}, {"particles", r.particles},
-                                {"step_wall_ns", r.wall_ns}};
+      nlohmann::ordered_json jr{
+          {"backend", r.backend}, {"device", r.device}, {"particles", r.particles}, {"step_wall_ns", r.wall_ns}};
       for (const auto& [name, ns] : r.pass_ns) {
         std::snprintf(buf, sizeof buf, "%.1f", ns);
         md << " " << buf << " |";
@@ -243,7 +243,8 @@ int main(int argc, char** argv) {
     if (surface) {
       md << "\nSurface extraction (cell ratio " << kSurfaceCellRatio
          << "), ms per extraction (median); share: of a frame of one step and one extraction.\n\n"
-            "| backend | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes (GPU ms) |\n"
+            "| backend | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes (GPU ms) "
+            "|\n"
             "|---|---:|---:|---:|---:|---:|---:|---|\n";
       for (const auto& r : rows) {
         char buf[200];
@@ -251,7 +252,9 @@ int main(int argc, char** argv) {
                       r.vertices, r.triangles, r.step_ms, r.surface_wall_ms,
                       100.0 * r.surface_wall_ms / (r.step_ms + r.surface_wall_ms));
         md << buf;
-        nlohmann::ordered_json js{{"vertices", r.vertices}, {"triangles", r.triangles}, {"step_ms", r.step_ms},
+        nlohmann::ordered_json js{{"vertices", r.vertices},
+                                  {"triangles", r.triangles},
+                                  {"step_ms", r.step_ms},
                                   {"extraction_wall_ms", r.surface_wall_ms}};
         for (const auto& [name, ms] : r.surface_ms) {
           std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), ms);
@@ -261,8 +264,9 @@ int main(int argc, char** argv) {
         md << " |\n";
         if (r.geometry_wall_ms > 0.0) {
           js["geometry_shader_wall_ms"] = r.geometry_wall_ms, js["geometry_shader_gpu_ms"] = r.geometry_gpu_ms;
-          std::snprintf(buf, sizeof buf, "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms:",
-                        r.backend.c_str(), r.particles, r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
+          std::snprintf(buf, sizeof buf,
+                        "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms:", r.backend.c_str(), r.particles,
+                        r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
           md << buf;
           for (const auto& [name, ms] : r.geometry_passes) {
             std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), ms);
@@ -292,7 +296,8 @@ int main(int argc, char** argv) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
       std::fprintf(stderr, "comparing %s with %s pass by pass at %u particles...\n", got.c_str(), ref.c_str(), n);
       const Scene sc = bench_scene(n, terrain, viscosity, force);
-      md << "\n" << got << " against " << (ref == "cpu" ? "the CPU reference" : ref)
+      md << "\n"
+         << got << " against " << (ref == "cpu" ? "the CPU reference" : ref)
          << ", each pass once on the same state after " << compare_steps << " CPU steps (" << n
          << " particles). scale: the largest |reference| value, except pressure: "
             "k rho_0 (the pressure of a 100% compression).\n\n"
@@ -303,8 +308,11 @@ int main(int argc, char** argv) {
         std::snprintf(buf, sizeof buf, "| %s | %s | %.3g | %.4g | %.2g | %zu |\n", pass.c_str(), d.field.c_str(),
                       d.max_abs, d.scale, d.relative(), d.mismatches);
         md << buf;
-        nlohmann::ordered_json jc{{"pass", pass},   {"field", d.field},       {"max_abs", d.max_abs},
-                                  {"scale", d.scale}, {"mismatches", d.mismatches}};
+        nlohmann::ordered_json jc{{"pass", pass},
+                                  {"field", d.field},
+                                  {"max_abs", d.max_abs},
+                                  {"scale", d.scale},
+                                  {"mismatches", d.mismatches}};
         // "comparison" stays Vulkan against the CPU, as before; the other pairs get their own key.
         if (got == "vulkan" && ref == "cpu") j["comparison"].push_back(jc);
         else j["comparison_" + got + "_vs_" + ref].push_back(jc);

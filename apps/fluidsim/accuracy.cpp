@@ -17,17 +17,18 @@ namespace fluid {
 int accuracy_command(const std::string& scene_path, const AccuracyOptions& options, const std::string& out_dir) {
   return with_exit_codes([&] {
     const Scene scene = load_scene(scene_path);
-    const std::string dir = out_dir.empty() ? (std::filesystem::path("out") / (scene.name + "_accuracy")).string() : out_dir;
+    const std::string dir =
+        out_dir.empty() ? (std::filesystem::path("out") / (scene.name + "_accuracy")).string() : out_dir;
     const AccuracyResult r = run_accuracy(scene, options);
     const bool plotted = write_accuracy_report(dir, r);
     std::size_t failed = 0;
     for (const auto& row : r.rows) failed += row.failed ? 1 : 0;
-    std::printf("%s: %zu runs against the cpu reference at spacing %g, dt %g s (%llu particles, %.3g s wall per "
-                "simulated s); %zu failed; accuracy.csv, accuracy.md%s in %s\n",
-                scene.name.c_str(), r.rows.size(), r.reference.spacing, r.reference.dt,
-                static_cast<unsigned long long>(r.reference.particles), r.reference.wall_per_sim_s, failed,
-                plotted ? ", accuracy.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)",
-                dir.c_str());
+    std::printf(
+        "%s: %zu runs against the cpu reference at spacing %g, dt %g s (%llu particles, %.3g s wall per "
+        "simulated s); %zu failed; accuracy.csv, accuracy.md%s in %s\n",
+        scene.name.c_str(), r.rows.size(), r.reference.spacing, r.reference.dt,
+        static_cast<unsigned long long>(r.reference.particles), r.reference.wall_per_sim_s, failed,
+        plotted ? ", accuracy.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)", dir.c_str());
     return 0;
   });
 }
@@ -46,13 +47,15 @@ int validate_command(const std::string& scene_path, const std::string& kind_name
       kind = validation_kind_from_name(kind_name);
       if (!kind) throw std::invalid_argument("unknown --kind " + kind_name);
     }
-    const std::string dir = out_dir.empty() ? (std::filesystem::path("out") / (scene.name + "_validation")).string() : out_dir;
+    const std::string dir =
+        out_dir.empty() ? (std::filesystem::path("out") / (scene.name + "_validation")).string() : out_dir;
     const ValidationReport rep = run_validation(scene, *kind, options);
     const bool plotted = write_validation_report(dir, rep);
     std::printf("%s:", rep.title.c_str());
     for (const auto& [name, value] : rep.figures) std::printf(" %s %.4g", name.c_str(), value);
     std::printf("; validation.md, validation.csv%s in %s\n",
-                plotted ? ", validation.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)", dir.c_str());
+                plotted ? ", validation.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)",
+                dir.c_str());
     return 0;
   });
 }

@@ -104,11 +104,14 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
     const RunOutputs ref = read_run(ref_dir), got = read_run(got_dir);
     const std::string ref_name = summary_field(ref_dir, "backend"), got_name = summary_field(got_dir, "backend");
     if (ref.stats.size() != got.stats.size())
-      throw std::runtime_error("cannot compare: " + ref_dir + " has " + std::to_string(ref.stats.size()) + " outputs, " +
-                               got_dir + " " + std::to_string(got.stats.size()) + " (the same scene and --steps/--time?)");
+      throw std::runtime_error("cannot compare: " + ref_dir + " has " + std::to_string(ref.stats.size()) +
+                               " outputs, " + got_dir + " " + std::to_string(got.stats.size()) +
+                               " (the same scene and --steps/--time?)");
     if (ref.stats.empty()) throw std::runtime_error("cannot compare: the runs wrote no output");
     std::printf("%s (%s) against %s (%s)\n\n", got_dir.c_str(), got_name.c_str(), ref_dir.c_str(), ref_name.c_str());
-    std::printf("| output | step | time s | particles | kinetic J | rel. diff | com diff m | box diff m | density rel. diff | triangles | rel. diff |\n");
+    std::printf(
+        "| output | step | time s | particles | kinetic J | rel. diff | com diff m | box diff m | density rel. diff | "
+        "triangles | rel. diff |\n");
     std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const double box_bound = 0.25 * scene.h();
     int failures = 0;
@@ -159,20 +162,25 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
       }
       worst_ke = std::max(worst_ke, ke_rel), worst_box = std::max(worst_box, box);
       if (!ok) ++failures;
-      std::printf("| %zu%s | %.0f | %.4f | %s | %.6g | %.2g | %s | %.2g | %s | %s | %s |\n", i, ok ? "" : " **differs**",
-                  step_a, t_a, n_text.c_str(), ke_a, ke_rel, com_text.c_str(), box, rho_text.c_str(), tri_text.c_str(),
-                  tri_rel_text.c_str());
+      std::printf("| %zu%s | %.0f | %.4f | %s | %.6g | %.2g | %s | %.2g | %s | %s | %s |\n", i,
+                  ok ? "" : " **differs**", step_a, t_a, n_text.c_str(), ke_a, ke_rel, com_text.c_str(), box,
+                  rho_text.c_str(), tri_text.c_str(), tri_rel_text.c_str());
     }
-    std::printf("\nbounds: kinetic energy 1%%, centre of mass 1e-4 m, bounding box h/4 = %.3g m, mean density 0.1%%, "
-                "surface triangles 2%%\n", box_bound);
-    std::printf("largest: kinetic energy %.2g, centre of mass %.2g m, bounding box %.2g m, mean density %.2g, "
-                "triangles %.2g\n", worst_ke, worst_com, worst_box, worst_rho, worst_tri);
+    std::printf(
+        "\nbounds: kinetic energy 1%%, centre of mass 1e-4 m, bounding box h/4 = %.3g m, mean density 0.1%%, "
+        "surface triangles 2%%\n",
+        box_bound);
+    std::printf(
+        "largest: kinetic energy %.2g, centre of mass %.2g m, bounding box %.2g m, mean density %.2g, "
+        "triangles %.2g\n",
+        worst_ke, worst_com, worst_box, worst_rho, worst_tri);
     if (failures) {
       std::printf("compare: %s and %s differ at %d of %zu outputs\n", got_name.c_str(), ref_name.c_str(), failures,
                   ref.stats.size());
       return 5;
     }
-    std::printf("compare: %s agrees with %s at all %zu outputs\n", got_name.c_str(), ref_name.c_str(), ref.stats.size());
+    std::printf("compare: %s agrees with %s at all %zu outputs\n", got_name.c_str(), ref_name.c_str(),
+                ref.stats.size());
     return 0;
   });
 }

@@ -28,7 +28,7 @@ int stability_command(const std::string& scene_path, const std::string& backend,
 int accuracy_command(const std::string& scene_path, const AccuracyOptions& options, const std::string& out_dir);
 int validate_command(const std::string& scene_path, const std::string& kind, const ValidationOptions& options,
                      const std::string& out_dir);
-}
+}  // namespace fluid
 
 int main(int argc, char** argv) {
   CLI::App app{"fluidsim: SPH liquid with height-map collision (GraphiCon 2012 method)"};
@@ -67,12 +67,15 @@ int main(int argc, char** argv) {
                 "also with --backend cpu)");
 
   std::string cmp_scene, cmp_ref, cmp_got;
-  auto* compare = app.add_subcommand("compare", "hold one run's outputs against another's of the same scene "
-                                                "(two backends): exit 0 if they agree, 5 if not");
+  auto* compare = app.add_subcommand("compare",
+                                     "hold one run's outputs against another's of the same scene "
+                                     "(two backends): exit 0 if they agree, 5 if not");
   compare->add_option("scene", cmp_scene, "the scene both ran (its h bounds the bounding boxes' difference)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   compare->add_option("reference", cmp_ref, "output folder of the reference run (e.g. --backend cpu)")
-      ->required()->check(CLI::ExistingDirectory);
+      ->required()
+      ->check(CLI::ExistingDirectory);
   compare->add_option("other", cmp_got, "output folder of the run to check")->required()->check(CLI::ExistingDirectory);
 
   std::string plan_scene;
@@ -105,8 +108,9 @@ int main(int argc, char** argv) {
   // Error against run time: a sweep against a finer CPU reference (validation.h, README "Error against run time").
   std::string acc_scene, acc_out;
   fluid::AccuracyOptions acc;
-  auto* accuracy = app.add_subcommand("accuracy", "error against wall and GPU time over a sweep, against a finer CPU "
-                                                  "reference: accuracy.csv, accuracy.md, accuracy.png");
+  auto* accuracy = app.add_subcommand("accuracy",
+                                      "error against wall and GPU time over a sweep, against a finer CPU "
+                                      "reference: accuracy.csv, accuracy.md, accuracy.png");
   accuracy->add_option("scene", acc_scene, "scene file (JSON)")->required();
   accuracy->add_option("--backends", acc.backends, "backends to sweep (comma-separated; default cpu)")
       ->delimiter(',')
@@ -149,8 +153,8 @@ int main(int argc, char** argv) {
   }
   if (*validate) return fluid::validate_command(val_scene, val_kind, val, val_out);
   if (*stab)
-    return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps, stab_out,
-                                    validation, device);
+    return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps,
+                                    stab_out, validation, device);
   if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp, shader_dir);
   if (*plan) return fluid::plan_command(plan_scene);
   if (*compare) return fluid::compare_command(cmp_scene, cmp_ref, cmp_got);

@@ -40,9 +40,8 @@ void progress_bar(std::uint64_t step, double t, double end) {
   last = now;
   const double f = std::clamp(t / end, 0.0, 1.0);
   const int width = 30, filled = static_cast<int>(f * width);
-  std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  t = %.4f / %.4f s  step %llu", filled,
-               "##############################", width - filled, "", 100.0 * f, t, end,
-               static_cast<unsigned long long>(step));
+  std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  t = %.4f / %.4f s  step %llu", filled, "##############################",
+               width - filled, "", 100.0 * f, t, end, static_cast<unsigned long long>(step));
   std::fflush(stderr);
 }
 
@@ -53,10 +52,11 @@ void warn_fixed_dt(const Scene& scene) {
   if (!scene.time.dt) return;
   const DtBound b = dt_bounds(scene);
   if (*scene.time.dt > b.dt())
-    std::fprintf(stderr,
-                 "fluidsim: warning: time.dt = %.4g s is above the adaptive step's bound %.4g s at t = 0 (set by the %s "
-                 "term); the run may blow up\n",
-                 *scene.time.dt, b.dt(), b.term());
+    std::fprintf(
+        stderr,
+        "fluidsim: warning: time.dt = %.4g s is above the adaptive step's bound %.4g s at t = 0 (set by the %s "
+        "term); the run may blow up\n",
+        *scene.time.dt, b.dt(), b.term());
 }
 
 // `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
@@ -68,8 +68,9 @@ int plan_command(const std::string& scene_path) {
                 scene.name.c_str(), plan.n_particles, seed_particles(scene).size(), plan.grid.dims.x, plan.grid.dims.y,
                 plan.grid.dims.z, plan.grid.cell_size, scene.h());
     std::printf("pressure force: %s (%s), particle mass %.4g kg\n", pressure_force_name(scene.fluid.pressure_force),
-                scene.fluid.pressure_force == PressureForce::Paper ? "poly6 density, eq. 11"
-                                                                   : "spiky density, symmetric p_i/rho_i^2 + p_j/rho_j^2",
+                scene.fluid.pressure_force == PressureForce::Paper
+                    ? "poly6 density, eq. 11"
+                    : "spiky density, symmetric p_i/rho_i^2 + p_j/rho_j^2",
                 scene.particle_mass());
     if (!plan.terrain.empty())
       std::printf("terrain: %ux%u texels of %.4g x %.4g m\n", plan.terrain.nx, plan.terrain.nz, plan.terrain.texel().x,
@@ -83,8 +84,8 @@ int plan_command(const std::string& scene_path) {
         std::printf("  %-22s shader %-20s %s%6u groups of %3u  binds", p.name.c_str(), shader_stem(p.shader),
                     indirect ? "<=" : "  ", plan.groups(p), p.group_size);
       for (const Binding& b : p.bindings) {
-        const char* access = b.access == Access::Uniform ? "u"
-                             : b.access == Access::Read  ? "r"
+        const char* access = b.access == Access::Uniform   ? "u"
+                             : b.access == Access::Read    ? "r"
                              : b.access == Access::Sampled ? "s"
                                                            : "rw";
         // With the Direct3D 11 register (Binding::reg): a pass's UAVs are u0, u1, ...
@@ -97,10 +98,11 @@ int plan_command(const std::string& scene_path) {
     std::printf("\npasses (one step; each binding as buffer:access/Direct3D 11 register):\n");
     for (const PassDesc& p : plan.passes) print_pass(p);
     if (plan.has_surface()) {
-      std::printf("\nsurface passes (per output; grid %ux%ux%u cells of %.4g m, %u bricks of %d^3 corners; "
-                  "'<=' an indirect dispatch over the marked bricks):\n",
-                  plan.surface_grid.dims.x, plan.surface_grid.dims.y, plan.surface_grid.dims.z, plan.surface_grid.cell,
-                  plan.bricks(), FLUID_BRICK);
+      std::printf(
+          "\nsurface passes (per output; grid %ux%ux%u cells of %.4g m, %u bricks of %d^3 corners; "
+          "'<=' an indirect dispatch over the marked bricks):\n",
+          plan.surface_grid.dims.x, plan.surface_grid.dims.y, plan.surface_grid.dims.z, plan.surface_grid.cell,
+          plan.bricks(), FLUID_BRICK);
       for (const PassDesc& p : plan.surface_passes) print_pass(p);
       std::printf("geometry-shader route (after surface_field; a draw of one point per corner):\n");
       print_pass(plan.surface_geometry);
@@ -131,79 +133,83 @@ int plan_command(const std::string& scene_path) {
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
                 bool warp, const std::string& shader_dir) {
-  return with_exit_codes([&] {
-    const Scene scene = load_scene(scene_path);
-    warn_fixed_dt(scene);
-    SimulationOptions so;
-    so.backend = backend_name;
-    so.backend_options = {validation, device, warp, shader_dir};
-    so.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
+  return with_exit_codes(
+      [&] {
+        const Scene scene = load_scene(scene_path);
+        warn_fixed_dt(scene);
+        SimulationOptions so;
+        so.backend = backend_name;
+        so.backend_options = {validation, device, warp, shader_dir};
+        so.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
 #if FLUID_HAVE_VULKAN
-    // With --render, one Vulkan device for the pictures, the terrain's bake and a Vulkan backend.
-    if (render) {
-      VulkanContextOptions co;
-      co.validation = validation;
-      co.device_index = device;
-      co.app_name = "fluidsim";
-      co.no_device_hint = kPictureNoDeviceHint;
-      so.backend_options.vulkan_context = std::make_shared<VulkanContext>(co);
-    }
-#endif
-    Simulation sim(scene, so);
-    RunConfig config;
-    config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
-#if FLUID_HAVE_VULKAN
-    // Made before the first step: without a device the run stops before it starts.
-    std::unique_ptr<SceneRenderer> renderer;
-    double render_ms = 0.0;
-    std::uint64_t frames = 0;
-    if (render) {
-      VulkanOptions vo;
-      vo.context = so.backend_options.vulkan_context;
-      renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
-      // A Vulkan backend on the renderer's device: when no file needs the mesh, the surface is
-      // drawn from the backend's own buffers, not read back for the picture.
-      const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface;
-      config.frame_surface = scene.render.surface && !on_device;
-      config.frame = [&, on_device](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
-        RenderInput in = scene_render_input(scene, &sim.plan().terrain, surface, &snap.particles);
-        Backend::DeviceBuffers liquid;
-        if (on_device) {
-          liquid = sim.backend().surface_on_device();
-          in.device = &liquid;
-          in.particles = nullptr;  // drawn from the device's particle buffer too
+        // With --render, one Vulkan device for the pictures, the terrain's bake and a Vulkan backend.
+        if (render) {
+          VulkanContextOptions co;
+          co.validation = validation;
+          co.device_index = device;
+          co.app_name = "fluidsim";
+          co.no_device_hint = kPictureNoDeviceHint;
+          so.backend_options.vulkan_context = std::make_shared<VulkanContext>(co);
         }
-        const Image img = renderer->render(in);
-        render_ms += renderer->last_render_ms();
-        ++frames;
-        char name[64];
-        std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(index));
-        write_png((std::filesystem::path(config.out_dir) / name).string(), img);
-      };
-    }
-#else
-    if (render) throw std::runtime_error("--render needs the Vulkan backend, which this build leaves out");
 #endif
-    config.steps = steps;
-    config.time = time;
-    const bool tty = isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
-    if (tty) config.progress = progress_bar;
-    const RunSummary s = sim.run(config);
-    if (tty) std::fprintf(stderr, "\n");
-    const double ns = s.steps ? s.wall_time * 1e9 / (static_cast<double>(s.particles) * static_cast<double>(s.steps)) : 0.0;
-    std::printf("%s: %s on %s, %llu particles, %llu steps, %.4f s simulated in %.2f s (%.1f ns/particle-step), "
-                "max speed %.3f m/s, %llu NaN; outputs in %s\n",
-                s.scene.c_str(), s.backend.c_str(), s.device.c_str(), static_cast<unsigned long long>(s.particles),
-                static_cast<unsigned long long>(s.steps), s.simulated_time, s.wall_time, ns, s.max_speed,
-                static_cast<unsigned long long>(s.nan_count), config.out_dir.c_str());
+        Simulation sim(scene, so);
+        RunConfig config;
+        config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
 #if FLUID_HAVE_VULKAN
-    if (frames > 0)
-      std::printf("%llu frames of %ux%u rendered on %s, %.1f ms each (draw and readback)\n",
-                  static_cast<unsigned long long>(frames), scene.render.width, scene.render.height,
-                  renderer->device_name().c_str(), render_ms / static_cast<double>(frames));
+        // Made before the first step: without a device the run stops before it starts.
+        std::unique_ptr<SceneRenderer> renderer;
+        double render_ms = 0.0;
+        std::uint64_t frames = 0;
+        if (render) {
+          VulkanOptions vo;
+          vo.context = so.backend_options.vulkan_context;
+          renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
+          // A Vulkan backend on the renderer's device: when no file needs the mesh, the surface is
+          // drawn from the backend's own buffers, not read back for the picture.
+          const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface;
+          config.frame_surface = scene.render.surface && !on_device;
+          config.frame = [&, on_device](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
+            RenderInput in = scene_render_input(scene, &sim.plan().terrain, surface, &snap.particles);
+            Backend::DeviceBuffers liquid;
+            if (on_device) {
+              liquid = sim.backend().surface_on_device();
+              in.device = &liquid;
+              in.particles = nullptr;  // drawn from the device's particle buffer too
+            }
+            const Image img = renderer->render(in);
+            render_ms += renderer->last_render_ms();
+            ++frames;
+            char name[64];
+            std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(index));
+            write_png((std::filesystem::path(config.out_dir) / name).string(), img);
+          };
+        }
+#else
+        if (render) throw std::runtime_error("--render needs the Vulkan backend, which this build leaves out");
 #endif
-    return 0;
-  }, true);
+        config.steps = steps;
+        config.time = time;
+        const bool tty = isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
+        if (tty) config.progress = progress_bar;
+        const RunSummary s = sim.run(config);
+        if (tty) std::fprintf(stderr, "\n");
+        const double ns =
+            s.steps ? s.wall_time * 1e9 / (static_cast<double>(s.particles) * static_cast<double>(s.steps)) : 0.0;
+        std::printf(
+            "%s: %s on %s, %llu particles, %llu steps, %.4f s simulated in %.2f s (%.1f ns/particle-step), "
+            "max speed %.3f m/s, %llu NaN; outputs in %s\n",
+            s.scene.c_str(), s.backend.c_str(), s.device.c_str(), static_cast<unsigned long long>(s.particles),
+            static_cast<unsigned long long>(s.steps), s.simulated_time, s.wall_time, ns, s.max_speed,
+            static_cast<unsigned long long>(s.nan_count), config.out_dir.c_str());
+#if FLUID_HAVE_VULKAN
+        if (frames > 0)
+          std::printf("%llu frames of %ux%u rendered on %s, %.1f ms each (draw and readback)\n",
+                      static_cast<unsigned long long>(frames), scene.render.width, scene.render.height,
+                      renderer->device_name().c_str(), render_ms / static_cast<double>(frames));
+#endif
+        return 0;
+      },
+      true);
 }
 
 }  // namespace fluid

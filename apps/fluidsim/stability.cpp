@@ -214,7 +214,8 @@ int stability_command(const std::string& scene_path, const std::string& backend_
             c.max_speed = std::isnan(v) ? std::numeric_limits<double>::infinity() : std::max(c.max_speed, v);
             if (i < snap.density.size()) {
               const double e = (snap.density[i] - rho0) / rho0;
-              c.density_error = std::isnan(e) ? std::numeric_limits<double>::infinity() : std::max(c.density_error, std::abs(e));
+              c.density_error =
+                  std::isnan(e) ? std::numeric_limits<double>::infinity() : std::max(c.density_error, std::abs(e));
               c.compression = std::isnan(e) ? std::numeric_limits<double>::infinity() : std::max(c.compression, e);
             }
           }
@@ -233,10 +234,11 @@ int stability_command(const std::string& scene_path, const std::string& backend_
           c.simulated = static_cast<double>(c.steps) * c.dt;
         }
         c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::fprintf(stderr, "k = %-8s f = %-5s dt = %-10s %-8s %5llu steps  max |rho-rho0|/rho0 %-8s max speed %-8s m/s  %.1f s\n",
-                     g(k).c_str(), g(f).c_str(), g(c.dt).c_str(), c.stable ? "stable" : "BLOW-UP",
-                     static_cast<unsigned long long>(c.steps), g(c.density_error, 3).c_str(), g(c.max_speed, 3).c_str(),
-                     c.wall);
+        std::fprintf(
+            stderr,
+            "k = %-8s f = %-5s dt = %-10s %-8s %5llu steps  max |rho-rho0|/rho0 %-8s max speed %-8s m/s  %.1f s\n",
+            g(k).c_str(), g(f).c_str(), g(c.dt).c_str(), c.stable ? "stable" : "BLOW-UP",
+            static_cast<unsigned long long>(c.steps), g(c.density_error, 3).c_str(), g(c.max_speed, 3).c_str(), c.wall);
         cells.push_back(std::move(c));
       }
     const double wall_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
@@ -269,14 +271,13 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         if (c.k != k) continue;
         if (first) md << ' ' << g(c.bound, 3) << " s (" << c.term.substr(0, c.term.find(' ')) << ") |", first = false;
         if (c.stable)
-          md << " ok" << (c.capped ? "*" : "") << ' ' << pct(c.compression) << ", " << g(c.max_speed, 3)
-             << " m/s |";
-        else
-          md << " **BLOW-UP** (step " << c.steps << ") |";
+          md << " ok" << (c.capped ? "*" : "") << ' ' << pct(c.compression) << ", " << g(c.max_speed, 3) << " m/s |";
+        else md << " **BLOW-UP** (step " << c.steps << ") |";
       }
       md << '\n';
     }
-    md << "\nmax |rho - rho_0| / rho_0 (with the free surface's deficit) and the blow-up messages are in stability.csv.\n";
+    md << "\nmax |rho - rho_0| / rho_0 (with the free surface's deficit) and the blow-up messages are in "
+          "stability.csv.\n";
     write_atomically(out_dir / "stability.md", md.str());
 
     bool png = false;
@@ -288,10 +289,11 @@ int stability_command(const std::string& scene_path, const std::string& backend_
       std::fprintf(stderr, "fluidsim: gnuplot failed: stability.png skipped\n");
     std::size_t stable = 0;
     for (const Cell& c : cells) stable += c.stable;
-    std::printf("%s stability: %zu of %zu runs stable (%zu k x %zu factors) on %s in %.1f s; %s/stability.csv, "
-                "stability.md%s\n",
-                base.name.c_str(), stable, cells.size(), ks.size(), factors.size(), backend_name.c_str(), wall_all,
-                out_dir.string().c_str(), png ? ", stability.png" : " (no picture)");
+    std::printf(
+        "%s stability: %zu of %zu runs stable (%zu k x %zu factors) on %s in %.1f s; %s/stability.csv, "
+        "stability.md%s\n",
+        base.name.c_str(), stable, cells.size(), ks.size(), factors.size(), backend_name.c_str(), wall_all,
+        out_dir.string().c_str(), png ? ", stability.png" : " (no picture)");
     return 0;
   });
 }

@@ -170,11 +170,12 @@ int view(const Options& opt) {
                     std::to_string(particles) + " particles   " +
                     (status.empty() ? (controls.paused && !automatic ? "paused" : "running") : status));
     lines.push_back(fixed(fps, 1) + " FPS (" + fixed(frame_ms, 0) + " ms a frame)   " + backend->name() + " on " +
-                    backend->device_name() + (on_device ? ", drawn from its own buffers" : ", drawn on " + viewer.device_name()));
+                    backend->device_name() +
+                    (on_device ? ", drawn from its own buffers" : ", drawn on " + viewer.device_name()));
     lines.push_back("drag: orbit  right drag: pan  wheel: zoom  Space: pause  N: step  R: reset");
     lines.push_back("S: surface " + std::string(controls.show_surface ? "on" : "off") + "  P: particles " +
-                    (controls.show_particles ? "on" : "off") + "  T: terrain " + (controls.show_terrain ? "on" : "off") +
-                    "  Esc: quit");
+                    (controls.show_particles ? "on" : "off") + "  T: terrain " +
+                    (controls.show_terrain ? "on" : "off") + "  Esc: quit");
     std::vector<vk::OverlayVertex> overlay;
     const float scale = 1.25f;
     add_text(overlay, 12.0f, 12.0f, scale, lines);
@@ -219,7 +220,9 @@ int main(int argc, char** argv) {
   CLI::App app{"fluidview: the SPH liquid in a window (Vulkan)"};
   fluid::view::Options opt;
   app.add_option("scene", opt.scene, "scene file (JSON)")->required();
-  app.add_option("--backend", opt.backend, "simulation backend: cpu (the double-precision reference), vulkan, or d3d11 where built (Windows; drawn with Vulkan either way)")
+  app.add_option("--backend", opt.backend,
+                 "simulation backend: cpu (the double-precision reference), vulkan, or d3d11 where built (Windows; "
+                 "drawn with Vulkan either way)")
       ->check(CLI::IsMember(fluid::backend_names()));
   auto* frames = app.add_option("--frames", opt.frames, "run this many frames (one step each), then exit")
                      ->check(CLI::PositiveNumber);

@@ -8,7 +8,8 @@
 
 namespace fluid::view {
 
-float add_text(std::vector<vk::OverlayVertex>& out, float x, float y, float scale, const std::vector<std::string>& lines) {
+float add_text(std::vector<vk::OverlayVertex>& out, float x, float y, float scale,
+               const std::vector<std::string>& lines) {
   const auto width_of = [](const std::string& text) {
     return static_cast<float>(stb_easy_font_width(const_cast<char*>(text.c_str())));
   };

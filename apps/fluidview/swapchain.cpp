@@ -35,7 +35,9 @@ WindowDevice open_window_device(GLFWwindow* window, bool validation, int device_
   o.on_instance = [&](VkInstance instance) {
     support = reinterpret_cast<PFN_vkGetPhysicalDeviceSurfaceSupportKHR>(
         vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceSurfaceSupportKHR"));
-    if (!support) throw NoVulkanDeviceError(std::string("the Vulkan loader has no vkGetPhysicalDeviceSurfaceSupportKHR") + kNoDeviceHint);
+    if (!support)
+      throw NoVulkanDeviceError(std::string("the Vulkan loader has no vkGetPhysicalDeviceSurfaceSupportKHR") +
+                                kNoDeviceHint);
     VK_CHECK(glfwCreateWindowSurface(instance, window, nullptr, &out.surface));
   };
   o.accept_queue = [&](VkPhysicalDevice p, std::uint32_t family) {
@@ -67,9 +69,7 @@ struct Swapchain::Impl {
   VkExtent2D extent() const { return extent_; }
 
   // Waits for the previous frame, so that its buffers can be rewritten.
-  void wait_idle_frame() {
-    VK_CHECK(d_.vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
-  }
+  void wait_idle_frame() { VK_CHECK(d_.vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX)); }
   vk::SceneDraw& draw() { return *draw_; }
 
   // Draws a frame from the SceneDraw's current content; with `screenshot`, also reads the
@@ -123,10 +123,8 @@ struct Swapchain::Impl {
     pi.pSwapchains = &swapchain_;
     pi.pImageIndices = &index;
     r = d_.vkQueuePresentKHR(queue_, &pi);
-    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
-      stale_ = true;
-    else
-      VK_CHECK(r);
+    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) stale_ = true;
+    else VK_CHECK(r);
 
     if (screenshot) {
       wait_idle_frame();
@@ -155,7 +153,8 @@ struct Swapchain::Impl {
     };
     surface_fn_.capabilities = reinterpret_cast<PFN_vkGetPhysicalDeviceSurfaceCapabilitiesKHR>(
         load("vkGetPhysicalDeviceSurfaceCapabilitiesKHR"));
-    surface_fn_.formats = reinterpret_cast<PFN_vkGetPhysicalDeviceSurfaceFormatsKHR>(load("vkGetPhysicalDeviceSurfaceFormatsKHR"));
+    surface_fn_.formats =
+        reinterpret_cast<PFN_vkGetPhysicalDeviceSurfaceFormatsKHR>(load("vkGetPhysicalDeviceSurfaceFormatsKHR"));
     surface_fn_.destroy = reinterpret_cast<PFN_vkDestroySurfaceKHR>(load("vkDestroySurfaceKHR"));
     family_ = context_->queue_family();
     device_ = context_->device();
@@ -220,10 +219,12 @@ struct Swapchain::Impl {
     VK_CHECK(surface_fn_.capabilities(ctx_.physical, surface_, &caps));
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window_, &fw, &fh);
-    extent_ = caps.currentExtent.width != 0xFFFFFFFFu
-                  ? caps.currentExtent
-                  : VkExtent2D{std::clamp(static_cast<std::uint32_t>(fw), caps.minImageExtent.width, caps.maxImageExtent.width),
-                               std::clamp(static_cast<std::uint32_t>(fh), caps.minImageExtent.height, caps.maxImageExtent.height)};
+    extent_ =
+        caps.currentExtent.width != 0xFFFFFFFFu
+            ? caps.currentExtent
+            : VkExtent2D{
+                  std::clamp(static_cast<std::uint32_t>(fw), caps.minImageExtent.width, caps.maxImageExtent.width),
+                  std::clamp(static_cast<std::uint32_t>(fh), caps.minImageExtent.height, caps.maxImageExtent.height)};
     stale_ = false;
     if (extent_.width == 0 || extent_.height == 0) return;  // minimised: no swapchain until it has an area
     if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT))
@@ -231,7 +232,8 @@ struct Swapchain::Impl {
                         " (no VK_IMAGE_USAGE_TRANSFER_SRC_BIT): no screenshots");
     VkSwapchainCreateInfoKHR sci{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
     sci.surface = surface_;
-    sci.minImageCount = caps.maxImageCount ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
+    sci.minImageCount =
+        caps.maxImageCount ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
     sci.imageFormat = format_;
     sci.imageColorSpace = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
     sci.imageExtent = extent_;
@@ -239,9 +241,10 @@ struct Swapchain::Impl {
     sci.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     sci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
     sci.preTransform = caps.currentTransform;
-    sci.compositeAlpha = (caps.supportedCompositeAlpha & VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR)
-                             ? VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR
-                             : static_cast<VkCompositeAlphaFlagBitsKHR>(caps.supportedCompositeAlpha & -caps.supportedCompositeAlpha);
+    sci.compositeAlpha =
+        (caps.supportedCompositeAlpha & VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR)
+            ? VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR
+            : static_cast<VkCompositeAlphaFlagBitsKHR>(caps.supportedCompositeAlpha & -caps.supportedCompositeAlpha);
     sci.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always offered
     sci.clipped = VK_TRUE;
     VK_CHECK(d_.vkCreateSwapchainKHR(device_, &sci, nullptr, &swapchain_));
@@ -306,8 +309,9 @@ struct Swapchain::Impl {
 
   // After the pass the image is PRESENT_SRC; it goes to TRANSFER_SRC for the copy and back.
   void record_copy(VkImage image) {
-    VkImageMemoryBarrier b = vk::layout_barrier(image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                                VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    VkImageMemoryBarrier b =
+        vk::layout_barrier(image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                           VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     d_.vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
                             nullptr, 0, nullptr, 1, &b);
     VkBufferImageCopy region{};

@@ -205,8 +205,10 @@ struct D3D11Backend::Impl {
     adapter_name = utf8(ad.Description);
     if (level < D3D_FEATURE_LEVEL_11_0)
       throw NoD3D11DeviceError("the Direct3D 11 device '" + adapter_name + "' offers feature level " +
-                               level_name(level) + " only; this backend needs 11_0 (cs_5_0 compute shaders with "
-                               "read-write buffers)" + (options.warp ? "" : "; try the WARP software device"));
+                               level_name(level) +
+                               " only; this backend needs 11_0 (cs_5_0 compute shaders with "
+                               "read-write buffers)" +
+                               (options.warp ? "" : "; try the WARP software device"));
     if (options.debug_layer)
       D3D_CHECK(device->QueryInterface(__uuidof(ID3D11InfoQueue), reinterpret_cast<void**>(info_queue.put())));
   }
@@ -217,12 +219,14 @@ struct D3D11Backend::Impl {
       const std::uint64_t groups = plan.groups(pass);
       if (groups > D3D11_CS_DISPATCH_MAX_THREAD_GROUPS_PER_DIMENSION)
         throw D3D11Error("scene too large for Direct3D 11: pass '" + pass.name + "' needs " + std::to_string(groups) +
-                         " thread groups, at most " + std::to_string(D3D11_CS_DISPATCH_MAX_THREAD_GROUPS_PER_DIMENSION) +
+                         " thread groups, at most " +
+                         std::to_string(D3D11_CS_DISPATCH_MAX_THREAD_GROUPS_PER_DIMENSION) +
                          " are allowed (fewer particles or a coarser grid)");
     }
     for (const auto& b : plan.buffers) {
       if (b.is_buffer() && (b.element_size % 4 != 0 || b.bytes() > 0xffffffffull))
-        throw D3D11Error("buffer '" + b.name + "' (" + std::to_string(b.count) + " x " + std::to_string(b.element_size) +
+        throw D3D11Error("buffer '" + b.name + "' (" + std::to_string(b.count) + " x " +
+                         std::to_string(b.element_size) +
                          " B) cannot be a Direct3D 11 buffer: elements must be whole words, buffers below 4 GiB");
       constexpr std::uint32_t kMaxTexels = D3D11_REQ_TEXTURE2D_U_OR_V_DIMENSION;
       if (b.kind == ResourceKind::Texture2D && (b.width > kMaxTexels || b.height > kMaxTexels))
@@ -346,7 +350,8 @@ struct D3D11Backend::Impl {
         bd.ByteWidth = static_cast<UINT>(buf(d.id).bytes);
         bd.Usage = D3D11_USAGE_DEFAULT;
         bd.MiscFlags = D3D11_RESOURCE_MISC_DRAWINDIRECT_ARGS;
-        check(device->CreateBuffer(&bd, nullptr, args.put()), call("ID3D11Device::CreateBuffer", d.name + " arguments"));
+        check(device->CreateBuffer(&bd, nullptr, args.put()),
+              call("ID3D11Device::CreateBuffer", d.name + " arguments"));
       }
     }
   }
@@ -376,7 +381,8 @@ struct D3D11Backend::Impl {
       std::vector<d3d::BoundResource> out;
       for (const Binding& b : pass.bindings) {
         const BufferDesc& d = plan.buffer(b.buffer);
-        out.push_back({d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u, d.name});
+        out.push_back(
+            {d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u, d.name});
       }
       return out;
     };
@@ -451,10 +457,8 @@ struct D3D11Backend::Impl {
     if (pass.domain == Domain::MarkedBricks) copy_args();  // before SurfCounts may be bound
     ctx->CSSetShader(shaders[i].get(), nullptr, 0);
     for (const Binding& b : pass.bindings) bind_cs(b, true);
-    if (pass.domain == Domain::MarkedBricks)
-      ctx->DispatchIndirect(args.get(), offsetof(gpu::SurfaceCounts, dispatch));
-    else
-      ctx->Dispatch(plan.groups(pass), 1, 1);
+    if (pass.domain == Domain::MarkedBricks) ctx->DispatchIndirect(args.get(), offsetof(gpu::SurfaceCounts, dispatch));
+    else ctx->Dispatch(plan.groups(pass), 1, 1);
     // Unbound at once: the next pass may bind any of these buffers the other way.
     for (const Binding& b : pass.bindings) bind_cs(b, false);
     ctx->CSSetShader(nullptr, nullptr, 0);
@@ -627,7 +631,8 @@ struct D3D11Backend::Impl {
 
   SurfaceMesh surface_geometry_shader() {
     if (plan.surface_passes.empty())
-      throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+      throw std::logic_error(
+          "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
     std::size_t field_end = n_step_passes;
     while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
     ++field_end;
@@ -700,7 +705,6 @@ void D3D11Backend::resize(BufferId id, std::uint64_t count) { impl_->resize_buff
 
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 std::vector<std::byte> D3D11Backend::read_buffer(BufferId id) { return impl_->download(id); }
-
 
 std::vector<std::string> D3D11Backend::debug_messages() const { return impl_->debug_messages(); }
 

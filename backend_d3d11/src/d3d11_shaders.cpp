@@ -87,15 +87,15 @@ std::string ShaderTable::origin(ShaderId id, const char* profile) const {
   if (const auto it = replaced_from_.find(stem); it != replaced_from_.end())
     return "the DXBC of " + stem + " from " + it->second;
   for (const EmbeddedDxbc& e : hlsl_dxbc())
-    if (e.stem == stem)
-      return "shaders_hlsl/" + std::string(e.file) + " (" + profile + ", compiled at build time)";
+    if (e.stem == stem) return "shaders_hlsl/" + std::string(e.file) + " (" + profile + ", compiled at build time)";
   return stem + " (" + profile + ")";
 }
 
-void check_resources(std::span<const unsigned char> code, const std::string& origin, const PassDesc& pass,
-                     bool compute, const std::vector<BoundResource>& bound) {
+void check_resources(std::span<const unsigned char> code, const std::string& origin, const PassDesc& pass, bool compute,
+                     const std::vector<BoundResource>& bound) {
   Released<ID3D11ShaderReflection> refl;
-  const std::string who = "pass '" + pass.name + "' (shader " + std::string(shader_stem(pass.shader)) + ", " + origin + ")";
+  const std::string who =
+      "pass '" + pass.name + "' (shader " + std::string(shader_stem(pass.shader)) + ", " + origin + ")";
   const HRESULT hr = D3DReflect(code.data(), code.size(), kIidShaderReflection, reinterpret_cast<void**>(&refl.p));
   if (FAILED(hr) || !refl.p)
     throw D3D11Error(who + " is not a readable DXBC shader: D3DReflect returned " + hresult_text(hr));
@@ -133,8 +133,8 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
     const Binding& b = pass.bindings[k];
     const BoundResource& res = bound[k];
     if (b.access != want)
-      throw D3D11Error(who + " declares " + declared + " but the pass binds " + res.name +
-                       " there as " + kind_name(b.access) +
+      throw D3D11Error(who + " declares " + declared + " but the pass binds " + res.name + " there as " +
+                       kind_name(b.access) +
                        (b.access == Access::Sampled ? " " + std::string(resource_kind_name(res.kind)) : ""));
     if (r.BindCount != 1)
       throw D3D11Error(who + " declares " + declared + " as an array of " + std::to_string(r.BindCount));
@@ -145,10 +145,12 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
                        std::to_string(res.stride) + " bytes");
     if (r.Type == D3D_SIT_TEXTURE) {
       const std::uint32_t channels = ((r.uFlags & D3D_SIF_TEXTURE_COMPONENTS) >> 2) + 1;
-      if (r.Dimension != D3D_SRV_DIMENSION_TEXTURE2D || r.ReturnType != D3D_RETURN_TYPE_FLOAT || channels != res.channels)
-        throw D3D11Error(who + " declares " + declared + " as a texture of dimension " + std::to_string(int(r.Dimension)) +
-                         ", return type " + std::to_string(int(r.ReturnType)) + " and " + std::to_string(channels) +
-                         " channels; the pass binds a Texture2D of " + std::to_string(res.channels) +
+      if (r.Dimension != D3D_SRV_DIMENSION_TEXTURE2D || r.ReturnType != D3D_RETURN_TYPE_FLOAT ||
+          channels != res.channels)
+        throw D3D11Error(who + " declares " + declared + " as a texture of dimension " +
+                         std::to_string(int(r.Dimension)) + ", return type " + std::to_string(int(r.ReturnType)) +
+                         " and " + std::to_string(channels) + " channels; the pass binds a Texture2D of " +
+                         std::to_string(res.channels) +
                          " float channels (D3D_SRV_DIMENSION_TEXTURE2D, D3D_RETURN_TYPE_FLOAT)");
     }
   }
@@ -156,8 +158,8 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
     UINT x = 0, y = 0, z = 0;
     refl.p->GetThreadGroupSize(&x, &y, &z);
     if (x * y * z != pass.group_size)
-      throw D3D11Error(who + " has numthreads(" + std::to_string(x) + ", " + std::to_string(y) + ", " + std::to_string(z) +
-                       "), the pass dispatches groups of " + std::to_string(pass.group_size));
+      throw D3D11Error(who + " has numthreads(" + std::to_string(x) + ", " + std::to_string(y) + ", " +
+                       std::to_string(z) + "), the pass dispatches groups of " + std::to_string(pass.group_size));
   }
 }
 

@@ -46,7 +46,7 @@ struct BoundResource {
 // channels; a compute shader's thread-group size must be the pass's group size. `bound[i]` is
 // what the backend binds for pass.bindings[i]. `origin` names the blob in messages. Throws
 // D3D11Error naming the pass, the shader, the register and both sides.
-void check_resources(std::span<const unsigned char> code, const std::string& origin, const PassDesc& pass,
-                     bool compute, const std::vector<BoundResource>& bound);
+void check_resources(std::span<const unsigned char> code, const std::string& origin, const PassDesc& pass, bool compute,
+                     const std::vector<BoundResource>& bound);
 
 }  // namespace fluid::d3d

@@ -38,7 +38,6 @@ constexpr const char* kNoDeviceHint =
     "; set \"render\": \"cpu\" in the scene's terrain.mesh for the CPU rasteriser, or install a Vulkan driver "
     "(on Debian, the package mesa-vulkan-drivers provides lavapipe, a software Vulkan device)";
 
-
 struct PushConstants {
   float scale[4];
   float offset[4];
@@ -114,8 +113,8 @@ struct Context {
   // The shared device (vulkan_context.h); the render needs its graphics queue (graphics implies
   // transfer).
   void take_device() {
-    context = context_or_new(options.context, options.validation, options.device_index, "fluidsim height map",
-                             kNoDeviceHint);
+    context =
+        context_or_new(options.context, options.validation, options.device_index, "fluidsim height map", kNoDeviceHint);
     first_message = context->validation_messages().size();
     physical = context->physical_device();
     props = context->properties();
@@ -136,9 +135,9 @@ struct Context {
     if (mesh.triangles.size() > std::numeric_limits<std::uint32_t>::max() / 3)
       throw DeviceCapacityError("mesh of " + std::to_string(mesh.triangles.size()) +
                                 " triangles too large for one draw (32-bit index count)");
-    const std::uint32_t dim = std::min({props.limits.maxImageDimension2D, props.limits.maxFramebufferWidth,
-                                        props.limits.maxFramebufferHeight, props.limits.maxViewportDimensions[0],
-                                        props.limits.maxViewportDimensions[1]});
+    const std::uint32_t dim =
+        std::min({props.limits.maxImageDimension2D, props.limits.maxFramebufferWidth, props.limits.maxFramebufferHeight,
+                  props.limits.maxViewportDimensions[0], props.limits.maxViewportDimensions[1]});
     if (res.x > dim || res.y > dim)
       throw DeviceCapacityError("height map of " + std::to_string(res.x) + " x " + std::to_string(res.y) +
                                 " texels too large for " + device_label() + ", which renders at most " +
@@ -213,8 +212,8 @@ struct Context {
     VK_CHECK(d.vkCreateBuffer(device, &ci, nullptr, &b.buffer));
     VkMemoryRequirements req;
     d.vkGetBufferMemoryRequirements(device, b.buffer, &req);
-    b.memory = allocate(req, memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                                                  VK_MEMORY_PROPERTY_HOST_COHERENT_BIT));
+    b.memory = allocate(req, memory_type(req.memoryTypeBits,
+                                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT));
     VK_CHECK(d.vkBindBufferMemory(device, b.buffer, b.memory, 0));
     VK_CHECK(d.vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
     return b;
@@ -370,12 +369,11 @@ struct Context {
     }
     d.vkCmdEndRenderPass(cmd);
 
-    const VkImageMemoryBarrier to_copy =
-        vk::layout_barrier(image, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                           VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
-                           VK_IMAGE_ASPECT_DEPTH_BIT);
+    const VkImageMemoryBarrier to_copy = vk::layout_barrier(
+        image, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+        VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
     d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &to_copy);
+                           VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &to_copy);
 
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
@@ -390,7 +388,7 @@ struct Context {
     to_host.buffer = readback.buffer;
     to_host.size = VK_WHOLE_SIZE;
     d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
-                         0, nullptr);
+                           0, nullptr);
     VK_CHECK(d.vkEndCommandBuffer(cmd));
   }
 
@@ -421,8 +419,8 @@ void check_arguments(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max, g
 
 }  // namespace
 
-HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max,
-                                       glm::uvec2 resolution, double floor, double top, const VulkanOptions& options,
+HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max, glm::uvec2 resolution,
+                                       double floor, double top, const VulkanOptions& options,
                                        std::vector<std::string>* validation_messages) {
   check_arguments(mesh, min, max, resolution, floor, top);
   Context ctx(options, validation_messages);
@@ -443,7 +441,8 @@ HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min,
   const auto index_count = static_cast<std::uint32_t>(3 * mesh.triangles.size());
   if (index_count > 0) {
     ctx.vertices = ctx.make_host_buffer(mesh.vertices.size() * 3 * sizeof(float), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    ctx.indices = ctx.make_host_buffer(std::size_t{index_count} * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    ctx.indices =
+        ctx.make_host_buffer(std::size_t{index_count} * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     auto* v = static_cast<float*>(ctx.vertices.mapped);
     for (const auto& p : mesh.vertices) {
       *v++ = static_cast<float>(p.x - min.x);

@@ -69,7 +69,8 @@ VkDeviceMemory allocate(const DeviceContext& dev, const VkMemoryRequirements& re
 }  // namespace
 
 VkSampleCountFlagBits scene_samples(const VkPhysicalDeviceProperties& props, std::uint32_t wanted) {
-  const VkSampleCountFlags offered = props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
+  const VkSampleCountFlags offered =
+      props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
   for (std::uint32_t s = std::min<std::uint32_t>(wanted, 64); s > 1; s >>= 1)
     if (offered & s) return static_cast<VkSampleCountFlagBits>(s);
   return VK_SAMPLE_COUNT_1_BIT;
@@ -194,8 +195,8 @@ SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat
     depth_ = create_image(dev, extent, kSceneDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples,
                           VK_IMAGE_ASPECT_DEPTH_BIT);
     if (samples > VK_SAMPLE_COUNT_1_BIT)
-      multisampled_ = create_image(dev, extent, colour, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, samples,
-                                   VK_IMAGE_ASPECT_COLOR_BIT);
+      multisampled_ =
+          create_image(dev, extent, colour, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, samples, VK_IMAGE_ASPECT_COLOR_BIT);
     for (VkImageView picture : pictures) {
       const std::array<VkImageView, 3> views{picture, depth_.view, multisampled_.view};
       VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
@@ -230,8 +231,8 @@ void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd) {
   VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
   b.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
-  dev.d->vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &b, 0,
-                              nullptr, 0, nullptr);
+  dev.d->vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &b,
+                              0, nullptr, 0, nullptr);
 }
 
 SceneDraw::SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountFlagBits samples)
@@ -355,8 +356,8 @@ VkPipeline SceneDraw::make_pipeline(const char* vert, const char* frag, VkPrimit
   ds.depthWriteEnable = depth ? VK_TRUE : VK_FALSE;
   ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
   VkPipelineColorBlendAttachmentState cba{};
-  cba.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                       VK_COLOR_COMPONENT_A_BIT;
+  cba.colorWriteMask =
+      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
   if (blend) {
     cba.blendEnable = VK_TRUE;
     cba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
@@ -411,8 +412,8 @@ void SceneDraw::write(Buffer& b, VkBufferUsageFlags usage, const void* data, VkD
     VK_CHECK(dev_.d->vkCreateBuffer(dev_.device, &ci, nullptr, &b.buffer));
     VkMemoryRequirements req;
     dev_.d->vkGetBufferMemoryRequirements(dev_.device, b.buffer, &req);
-    b.memory = allocate(dev_, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                        "vertex data");
+    b.memory =
+        allocate(dev_, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "vertex data");
     VK_CHECK(dev_.d->vkBindBufferMemory(dev_.device, b.buffer, b.memory, 0));
     VK_CHECK(dev_.d->vkMapMemory(dev_.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
     b.capacity = capacity;
@@ -435,7 +436,8 @@ void SceneDraw::update(const RenderInput& in) {
   const auto check_index_range = [&](std::size_t vertices) {
     if (!dev_.full_draw_index_uint32 && vertices > 0 && vertices - 1 > dev_.props.limits.maxDrawIndexedIndexValue)
       throw DeviceCapacityError("a mesh of " + std::to_string(vertices) + " vertices is too large for " + dev_.label() +
-                                ", which indexes at most " + std::to_string(dev_.props.limits.maxDrawIndexedIndexValue));
+                                ", which indexes at most " +
+                                std::to_string(dev_.props.limits.maxDrawIndexedIndexValue));
   };
 
   // The ground: the height map over its extents, or the domain's floor as one quad.
@@ -557,7 +559,8 @@ void SceneDraw::set_overlay(std::span<const OverlayVertex> triangles, VkExtent2D
 
 void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   const auto& d = *dev_.d;
-  const VkViewport viewport{0.0f, 0.0f, static_cast<float>(extent.width), static_cast<float>(extent.height), 0.0f, 1.0f};
+  const VkViewport viewport{0.0f, 0.0f, static_cast<float>(extent.width), static_cast<float>(extent.height),
+                            0.0f, 1.0f};
   const VkRect2D scissor{{0, 0}, extent};
   d.vkCmdSetViewport(cmd, 0, 1, &viewport);
   d.vkCmdSetScissor(cmd, 0, 1, &scissor);
@@ -581,7 +584,8 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   const float p_right[4] = {static_cast<float>(right.x), static_cast<float>(right.y), static_cast<float>(right.z),
                             speed_scale};
   const float p_up[4] = {static_cast<float>(up.x), static_cast<float>(up.y), static_cast<float>(up.z), 0.0f};
-  const float p_light[4] = {static_cast<float>(light.x), static_cast<float>(light.y), static_cast<float>(light.z), 0.0f};
+  const float p_light[4] = {static_cast<float>(light.x), static_cast<float>(light.y), static_cast<float>(light.z),
+                            0.0f};
   std::memcpy(push.eye, p_eye, sizeof p_eye);
   std::memcpy(push.right, p_right, sizeof p_right);
   std::memcpy(push.up, p_up, sizeof p_up);

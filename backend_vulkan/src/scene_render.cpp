@@ -97,10 +97,11 @@ struct SceneRenderer::Impl {
     props = context->properties();
     queue_family = context->queue_family();
     const std::string label = "the device '" + std::string(props.deviceName) + "'";
-    if (!context->has_graphics()) throw NoVulkanDeviceError(label + " has no graphics queue to draw with" + kPictureNoDeviceHint);
-    const std::uint32_t dim = std::min({props.limits.maxImageDimension2D, props.limits.maxFramebufferWidth,
-                                        props.limits.maxFramebufferHeight, props.limits.maxViewportDimensions[0],
-                                        props.limits.maxViewportDimensions[1]});
+    if (!context->has_graphics())
+      throw NoVulkanDeviceError(label + " has no graphics queue to draw with" + kPictureNoDeviceHint);
+    const std::uint32_t dim =
+        std::min({props.limits.maxImageDimension2D, props.limits.maxFramebufferWidth, props.limits.maxFramebufferHeight,
+                  props.limits.maxViewportDimensions[0], props.limits.maxViewportDimensions[1]});
     if (width > dim || height > dim)
       throw DeviceCapacityError("a picture of " + std::to_string(width) + " x " + std::to_string(height) +
                                 " pixels is too large for " + label + ", which renders at most " + std::to_string(dim) +
@@ -188,8 +189,8 @@ struct SceneRenderer::Impl {
     to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     to_host.buffer = readback;
     to_host.size = VK_WHOLE_SIZE;
-    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host, 0,
-                           nullptr);
+    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
+                           0, nullptr);
     VK_CHECK(d.vkEndCommandBuffer(cmd));
   }
 
@@ -213,7 +214,8 @@ SceneRenderer::~SceneRenderer() = default;
 
 Image SceneRenderer::render(const RenderInput& input) {
   Impl& m = *impl_;
-  if (m.context->lost()) throw VulkanError("the picture's device was lost or timed out earlier; make a new SceneRenderer");
+  if (m.context->lost())
+    throw VulkanError("the picture's device was lost or timed out earlier; make a new SceneRenderer");
   const auto t0 = std::chrono::steady_clock::now();
   m.draw->update(input);
   m.record();

@@ -9,14 +9,30 @@ namespace fluid::vk {
 SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   if (code.size() <= 5 || code[0] != 0x07230203u) throw std::runtime_error("not a SPIR-V module (no magic number)");
   enum : std::uint32_t {
-    kOpEntryPoint = 15, kOpExecutionMode = 16, kOpCapability = 17, kOpTypeFloat = 22, kOpTypeImage = 25,
-    kOpTypeSampler = 26, kOpTypePointer = 32, kOpFunction = 54, kOpFunctionCall = 57, kOpVariable = 59,
-    kOpImageTexelPointer = 60, kOpLoad = 61, kOpStore = 62, kOpAccessChain = 65, kOpInBoundsAccessChain = 66,
-    kOpArrayLength = 68, kOpDecorate = 71, kOpMemberDecorate = 72, kOpAtomicFirst = 227, kOpAtomicLast = 242,
+    kOpEntryPoint = 15,
+    kOpExecutionMode = 16,
+    kOpCapability = 17,
+    kOpTypeFloat = 22,
+    kOpTypeImage = 25,
+    kOpTypeSampler = 26,
+    kOpTypePointer = 32,
+    kOpFunction = 54,
+    kOpFunctionCall = 57,
+    kOpVariable = 59,
+    kOpImageTexelPointer = 60,
+    kOpLoad = 61,
+    kOpStore = 62,
+    kOpAccessChain = 65,
+    kOpInBoundsAccessChain = 66,
+    kOpArrayLength = 68,
+    kOpDecorate = 71,
+    kOpMemberDecorate = 72,
+    kOpAtomicFirst = 227,
+    kOpAtomicLast = 242,
   };
   SpirvModule m;
   std::map<std::uint32_t, std::uint32_t> binding_of, pointee_of, type_of, class_of;  // variable / pointer ids
-  std::set<std::uint32_t> block, non_writable;                                  // struct type ids
+  std::set<std::uint32_t> block, non_writable;                                       // struct type ids
   std::set<std::uint32_t> floats, images_2d, samplers, used;  // type ids; ids used as pointers in code
   bool in_code = false;
   for (std::size_t i = 5; i < code.size();) {
@@ -75,8 +91,8 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     if (used.count(var)) taken.insert(slot);
     if (image) m.images.insert(slot);
     if (sampler) m.samplers.insert(slot);
-    m.bindings[slot] = uniform                  ? Access::Uniform
-                       : image || sampler       ? Access::Sampled
+    m.bindings[slot] = uniform                    ? Access::Uniform
+                       : image || sampler         ? Access::Sampled
                        : non_writable.count(type) ? Access::Read
                                                   : Access::ReadWrite;
   }
@@ -94,7 +110,10 @@ std::string describe_bindings(const std::map<std::uint32_t, Access>& bindings) {
   std::ostringstream s;
   for (const auto& [slot, access] : bindings)
     s << " " << slot
-      << (access == Access::Uniform ? "b" : access == Access::Read ? "t" : access == Access::Sampled ? "s" : "u");
+      << (access == Access::Uniform   ? "b"
+          : access == Access::Read    ? "t"
+          : access == Access::Sampled ? "s"
+                                      : "u");
   return s.str();
 }
 

@@ -17,14 +17,14 @@
 namespace fluid::vk {
 
 struct SpirvModule {
-  std::uint32_t model = ~0u;           // OpEntryPoint's execution model (0 vertex, 3 geometry, 5 compute)
-  std::uint32_t local_size = 0;        // LocalSize x (compute)
-  std::uint32_t output_vertices = 0;   // OutputVertices (geometry)
-  bool triangle_strip = false;         // OutputTriangleStrip (geometry)
-  bool xfb = false;                    // capability TransformFeedback, execution mode Xfb or Xfb decorations
+  std::uint32_t model = ~0u;                 // OpEntryPoint's execution model (0 vertex, 3 geometry, 5 compute)
+  std::uint32_t local_size = 0;              // LocalSize x (compute)
+  std::uint32_t output_vertices = 0;         // OutputVertices (geometry)
+  bool triangle_strip = false;               // OutputTriangleStrip (geometry)
+  bool xfb = false;                          // capability TransformFeedback, execution mode Xfb or Xfb decorations
   std::map<std::uint32_t, Access> bindings;  // slot -> uniform / read-only / read-write / sampled
-  std::set<std::uint32_t> images;      // slots of sampled 2D float images (Access::Sampled)
-  std::set<std::uint32_t> samplers;    // slots of samplers (Access::Sampled)
+  std::set<std::uint32_t> images;            // slots of sampled 2D float images (Access::Sampled)
+  std::set<std::uint32_t> samplers;          // slots of samplers (Access::Sampled)
   // Slots declared twice, by a variable the code never uses beside the one it does (which is
   // the one in `bindings`): a Vulkan pipeline checks only what its shader uses, Direct3D's
   // compilers reject two resources at one register.

@@ -8,7 +8,8 @@ namespace fluid::vk {
 
 const char* result_name(VkResult r) {
   switch (r) {
-#define FLUID_VK_RESULT(x) case x: return #x;
+#define FLUID_VK_RESULT(x) \
+  case x: return #x;
     FLUID_VK_RESULT(VK_SUCCESS)
     FLUID_VK_RESULT(VK_NOT_READY)
     FLUID_VK_RESULT(VK_TIMEOUT)
@@ -39,8 +40,8 @@ const char* result_name(VkResult r) {
 }
 
 void fail(const char* call, VkResult r, const char* file, int line) {
-  throw VulkanError(std::string(call) + " failed with " + result_name(r) + " (" + std::to_string(r) +
-                    ") at " + std::filesystem::path(file).filename().string() + ":" + std::to_string(line));
+  throw VulkanError(std::string(call) + " failed with " + result_name(r) + " (" + std::to_string(r) + ") at " +
+                    std::filesystem::path(file).filename().string() + ":" + std::to_string(line));
 }
 
 }  // namespace fluid::vk

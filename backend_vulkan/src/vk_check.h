@@ -12,9 +12,8 @@ const char* result_name(VkResult r);
 
 }  // namespace fluid::vk
 
-#define VK_CHECK(call)                                                  \
-  do {                                                                  \
-    const VkResult vk_check_result_ = (call);                           \
-    if (vk_check_result_ != VK_SUCCESS)                                 \
-      ::fluid::vk::fail(#call, vk_check_result_, __FILE__, __LINE__);   \
+#define VK_CHECK(call)                                                                                  \
+  do {                                                                                                  \
+    const VkResult vk_check_result_ = (call);                                                           \
+    if (vk_check_result_ != VK_SUCCESS) ::fluid::vk::fail(#call, vk_check_result_, __FILE__, __LINE__); \
   } while (0)

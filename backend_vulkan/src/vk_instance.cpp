@@ -86,8 +86,7 @@ PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flag
       break;
     }
   }
-  if (!best.physical)
-    throw NoVulkanDeviceError(std::string("no Vulkan device has a ") + queue_kind + " queue" + hint);
+  if (!best.physical) throw NoVulkanDeviceError(std::string("no Vulkan device has a ") + queue_kind + " queue" + hint);
   return best;
 }
 
@@ -148,7 +147,8 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
   const VkResult r = vkCreateInstance(&ci, nullptr, &out.instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw NoVulkanDeviceError(std::string("no Vulkan driver is installed (vkCreateInstance: "
-                                          "VK_ERROR_INCOMPATIBLE_DRIVER)") + hint);
+                                          "VK_ERROR_INCOMPATIBLE_DRIVER)") +
+                              hint);
   VK_CHECK(r);
   volkLoadInstanceOnly(out.instance);  // loader trampolines: safe beside another live instance
   if (validation) {

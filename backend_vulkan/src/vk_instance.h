@@ -75,8 +75,8 @@ void submit_and_wait(const SubmitFunctions& f, VkDevice device, VkQueue queue, V
 // A layout change of a whole one-level, one-layer image (`aspect` colour or depth), with the
 // accesses it orders; the caller records it with the vkCmdPipelineBarrier it has (global or a
 // VolkDeviceTable's) and the stages.
-inline VkImageMemoryBarrier layout_barrier(VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags src_access,
-                                           VkAccessFlags dst_access,
+inline VkImageMemoryBarrier layout_barrier(VkImage image, VkImageLayout from, VkImageLayout to,
+                                           VkAccessFlags src_access, VkAccessFlags dst_access,
                                            VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT) {
   VkImageMemoryBarrier b{};
   b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;

@@ -34,8 +34,6 @@ const char* device_type_name(VkPhysicalDeviceType t) {
   }
 }
 
-
-
 struct Buffer {
   VkBuffer buffer = VK_NULL_HANDLE;
   VkDeviceMemory memory = VK_NULL_HANDLE;
@@ -61,7 +59,9 @@ VkFormat vk_format(TexelFormat f) {
 }
 
 const char* vk_format_name(VkFormat f) {
-  return f == VK_FORMAT_R32_SFLOAT ? "VK_FORMAT_R32_SFLOAT" : f == VK_FORMAT_R32G32B32A32_SFLOAT ? "VK_FORMAT_R32G32B32A32_SFLOAT" : "?";
+  return f == VK_FORMAT_R32_SFLOAT            ? "VK_FORMAT_R32_SFLOAT"
+         : f == VK_FORMAT_R32G32B32A32_SFLOAT ? "VK_FORMAT_R32G32B32A32_SFLOAT"
+                                              : "?";
 }
 
 struct Pipeline {
@@ -98,10 +98,10 @@ struct VulkanBackend::Impl {
   VkQueryPool queries = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
 
-  std::array<Buffer, kBufferIdCount> buffers{};  // the plan's buffers
-  std::array<Texture, kBufferIdCount> textures{};  // its textures
+  std::array<Buffer, kBufferIdCount> buffers{};      // the plan's buffers
+  std::array<Texture, kBufferIdCount> textures{};    // its textures
   std::array<VkSampler, kBufferIdCount> samplers{};  // its samplers
-  Buffer staging;   // host-visible, as large as the largest buffer or texture
+  Buffer staging;                                    // host-visible, as large as the largest buffer or texture
   Buffer step_out;  // host-visible copy of the step scalars, written at the end of each step
   std::vector<VkShaderModule> modules;
   // The step's passes, then the surface passes (if any): pipelines and timings are indexed alike.
@@ -120,7 +120,6 @@ struct VulkanBackend::Impl {
   VkRenderPass draw_pass = VK_NULL_HANDLE;
   VkPipeline draw_pipeline = VK_NULL_HANDLE;
   std::uint64_t xfb_vertices = 0;
-
 
   Impl(Plan& p, const std::vector<PassDesc>& passes, std::vector<PassTiming>& t, std::size_t n_step,
        const VulkanOptions& o)
@@ -200,8 +199,8 @@ struct VulkanBackend::Impl {
       total += b.bytes();
       if (b.kind == ResourceKind::Texture2D) check_texture(b);
       if (!b.is_buffer()) continue;
-      const VkDeviceSize limit = b.kind == ResourceKind::Uniform ? props.limits.maxUniformBufferRange
-                                                                  : props.limits.maxStorageBufferRange;
+      const VkDeviceSize limit =
+          b.kind == ResourceKind::Uniform ? props.limits.maxUniformBufferRange : props.limits.maxStorageBufferRange;
       if (b.bytes() > limit)
         throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': buffer '" +
                                   b.name + "' needs " + std::to_string(b.bytes()) + " bytes, the device allows " +
@@ -236,8 +235,8 @@ struct VulkanBackend::Impl {
     const VkFormat format = vk_format(b.format);
     VkFormatProperties fp{};
     vkGetPhysicalDeviceFormatProperties(physical, format, &fp);
-    const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT |
-                                      VK_FORMAT_FEATURE_TRANSFER_SRC_BIT;
+    const VkFormatFeatureFlags need =
+        VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT;
     if ((fp.optimalTilingFeatures & need) != need)
       throw VulkanError("the device '" + std::string(props.deviceName) + "' cannot sample texture '" + b.name +
                         "': format " + vk_format_name(format) + " (" + format_name(b.format) +
@@ -392,9 +391,10 @@ struct VulkanBackend::Impl {
 
   static VkBufferUsageFlags usage_of(const BufferDesc& d) {
     // The particles and the surface mesh are also drawn from where they are (surface_on_device).
-    const VkBufferUsageFlags drawn = d.id == BufferId::Particles || d.id == BufferId::Vertices ? VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-                                     : d.id == BufferId::Indices                              ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
-                                                                                              : 0;
+    const VkBufferUsageFlags drawn = d.id == BufferId::Particles || d.id == BufferId::Vertices
+                                         ? VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+                                     : d.id == BufferId::Indices ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+                                                                 : 0;
     return (d.kind == ResourceKind::Uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
            (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) | drawn |
            VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -448,8 +448,7 @@ struct VulkanBackend::Impl {
     w.descriptorType = descriptor_type(b);
     if (w.descriptorType == VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE || w.descriptorType == VK_DESCRIPTOR_TYPE_SAMPLER)
       w.pImageInfo = &image_info;
-    else
-      w.pBufferInfo = &info;
+    else w.pBufferInfo = &info;
     vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
   }
 
@@ -511,7 +510,8 @@ struct VulkanBackend::Impl {
     for (const auto& pass : lowered) {
       Pipeline p;
       std::vector<VkDescriptorSetLayoutBinding> lb;
-      for (const auto& b : pass.bindings) lb.push_back({b.slot, descriptor_type(b), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+      for (const auto& b : pass.bindings)
+        lb.push_back({b.slot, descriptor_type(b), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
       VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
       lci.bindingCount = static_cast<std::uint32_t>(lb.size());
       lci.pBindings = lb.data();
@@ -544,7 +544,8 @@ struct VulkanBackend::Impl {
   void create_geometry_pipeline() {
     const PassDesc& pass = plan.surface_geometry;
     std::vector<VkDescriptorSetLayoutBinding> lb;
-    for (const auto& b : pass.bindings) lb.push_back({b.slot, descriptor_type(b), 1, VK_SHADER_STAGE_GEOMETRY_BIT, nullptr});
+    for (const auto& b : pass.bindings)
+      lb.push_back({b.slot, descriptor_type(b), 1, VK_SHADER_STAGE_GEOMETRY_BIT, nullptr});
     VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     lci.bindingCount = static_cast<std::uint32_t>(lb.size());
     lci.pBindings = lb.data();
@@ -652,8 +653,8 @@ struct VulkanBackend::Impl {
     depth.depthWriteEnable = VK_TRUE;
     depth.depthCompareOp = VK_COMPARE_OP_LESS;
     VkPipelineColorBlendAttachmentState blend{};
-    blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                           VK_COLOR_COMPONENT_A_BIT;
+    blend.colorWriteMask =
+        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = 1;
     cb.pAttachments = &blend;
@@ -692,7 +693,8 @@ struct VulkanBackend::Impl {
   // captured. Returns the triangles as a soup: vertices 3i, 3i + 1, 3i + 2 make triangle i.
   SurfaceMesh surface_geometry_shader() {
     if (plan.surface_passes.empty())
-      throw std::logic_error("surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+      throw std::logic_error(
+          "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
     if (!gs_supported)
       throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                         std::string(props.deviceName) + "' does not offer");
@@ -760,7 +762,6 @@ struct VulkanBackend::Impl {
     return unpack_surface_soup(bytes);
   }
 
-
   static constexpr VkFormat kDrawColour = VK_FORMAT_R8G8B8A8_UNORM;
   // D32_SFLOAT where the device draws depth in it, else D16_UNORM (which every device must).
   VkFormat draw_depth = VK_FORMAT_D32_SFLOAT;
@@ -782,11 +783,13 @@ struct VulkanBackend::Impl {
   Image draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width, std::uint32_t height,
                                      const std::array<float, 4>& background) {
     if (plan.surface_passes.empty())
-      throw std::logic_error("draw_surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+      throw std::logic_error(
+          "draw_surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
     if (!gs_supported)
       throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                         std::string(props.deviceName) + "' does not offer");
-    if (width == 0 || height == 0 || width > props.limits.maxFramebufferWidth || height > props.limits.maxFramebufferHeight)
+    if (width == 0 || height == 0 || width > props.limits.maxFramebufferWidth ||
+        height > props.limits.maxFramebufferHeight)
       throw std::invalid_argument("draw_surface_geometry_shader: a picture of " + std::to_string(width) + " x " +
                                   std::to_string(height) + " pixels; the device draws 1 to " +
                                   std::to_string(props.limits.maxFramebufferWidth) + " x " +
@@ -839,7 +842,8 @@ struct VulkanBackend::Impl {
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageExtent = {width, height, 1};
-      vkCmdCopyImageToBuffer(cmd, t.image[0].image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+      vkCmdCopyImageToBuffer(cmd, t.image[0].image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1,
+                             &region);
       compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                       VK_ACCESS_HOST_READ_BIT);
     });
@@ -864,7 +868,8 @@ struct VulkanBackend::Impl {
   // Passes [begin, end) of `lowered` (the step's are [0, n_step_passes)).
   void record_passes(VkCommandBuffer cmd, std::size_t begin, std::size_t end) {
     if (queries)
-      vkCmdResetQueryPool(cmd, queries, static_cast<std::uint32_t>(2 * begin), static_cast<std::uint32_t>(2 * (end - begin)));
+      vkCmdResetQueryPool(cmd, queries, static_cast<std::uint32_t>(2 * begin),
+                          static_cast<std::uint32_t>(2 * (end - begin)));
     for (std::size_t i = begin; i < end; ++i) {
       const auto& pass = lowered[i];
       const auto& p = pipelines[i];
@@ -874,14 +879,13 @@ struct VulkanBackend::Impl {
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
       if (pass.domain == Domain::MarkedBricks)
         vkCmdDispatchIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
-      else
-        vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
+      else vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
       if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
-      compute_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
-                          VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
-                          VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+      compute_barrier(
+          cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+              VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
     }
     // The step scalars to host-visible memory, so that step() can return dt without a transfer.
     VkBufferCopy region{0, 0, sizeof(gpu::StepState)};
@@ -920,7 +924,8 @@ struct VulkanBackend::Impl {
     VK_CHECK(vkGetQueryPoolResults(device, queries, q, 2, sizeof ts, ts.data(), sizeof(std::uint64_t),
                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     const std::uint64_t mask = timestamp_bits >= 64 ? ~0ull : ((1ull << timestamp_bits) - 1);
-    timings[t].total_ms += static_cast<double>(((ts[1] & mask) - (ts[0] & mask)) & mask) * props.limits.timestampPeriod * 1e-6;
+    timings[t].total_ms +=
+        static_cast<double>(((ts[1] & mask) - (ts[0] & mask)) & mask) * props.limits.timestampPeriod * 1e-6;
     timings[t].runs += 1;
   }
 
@@ -1003,8 +1008,8 @@ struct VulkanBackend::Impl {
   // it is left SHADER_READ_ONLY_OPTIMAL for the passes.
   void upload_texture(BufferId id, const std::vector<std::byte>& bytes) {
     if (bytes.size() != plan.buffer(id).bytes())
-      throw std::logic_error("upload of " + std::to_string(bytes.size()) + " bytes into texture " + plan.buffer(id).name +
-                             " of " + std::to_string(plan.buffer(id).bytes()));
+      throw std::logic_error("upload of " + std::to_string(bytes.size()) + " bytes into texture " +
+                             plan.buffer(id).name + " of " + std::to_string(plan.buffer(id).bytes()));
     std::memcpy(staging.mapped, bytes.data(), bytes.size());
     const VkImage image = textures[static_cast<std::size_t>(id)].image;
     run_once([&](VkCommandBuffer cmd) {
@@ -1036,7 +1041,6 @@ struct VulkanBackend::Impl {
   }
 
   std::uint64_t handle(BufferId id) { return reinterpret_cast<std::uint64_t>(buf(id).buffer); }
-
 };
 
 VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
@@ -1046,9 +1050,7 @@ VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
 }
 VulkanBackend::~VulkanBackend() = default;
 
-std::string VulkanBackend::name() const {
-  return "vulkan";
-}
+std::string VulkanBackend::name() const { return "vulkan"; }
 
 std::string VulkanBackend::device_name() const {
   const auto& p = impl_->props;
@@ -1094,7 +1096,6 @@ Image VulkanBackend::draw_surface_geometry_shader(const glm::dmat4& view_proj, s
 
 std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
 
-
 const std::shared_ptr<VulkanContext>& VulkanBackend::context() const { return impl_->context; }
 Backend::DeviceBuffers VulkanBackend::surface_on_device() {
   const gpu::SurfaceCounts counts = run_surface("surface_on_device");
@@ -1113,8 +1114,6 @@ Backend::DeviceBuffers VulkanBackend::particles_on_device() {
   return out;
 }
 
-std::vector<std::string> VulkanBackend::validation_messages() const {
-  return impl_->context->validation_messages();
-}
+std::vector<std::string> VulkanBackend::validation_messages() const { return impl_->context->validation_messages(); }
 
 }  // namespace fluid

@@ -88,7 +88,8 @@ struct VulkanContext::Impl {
                                   VK_KHR_SWAPCHAIN_EXTENSION_NAME + hint);
       extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
     }
-    VkPhysicalDeviceTransformFeedbackFeaturesEXT enabled_xfb{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
+    VkPhysicalDeviceTransformFeedbackFeaturesEXT enabled_xfb{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TRANSFORM_FEEDBACK_FEATURES_EXT};
     enabled_xfb.transformFeedback = VK_TRUE;
     VkPhysicalDeviceFeatures2 enabled{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     enabled.pNext = geometry ? &enabled_xfb : nullptr;

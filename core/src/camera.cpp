@@ -22,7 +22,8 @@ constexpr double kFrameMargin = 0.9;  // the corners stay within this fraction o
 std::array<glm::dvec3, 8> corners(const Box& b) {
   std::array<glm::dvec3, 8> c;
   for (int i = 0; i < 8; ++i)
-    c[static_cast<std::size_t>(i)] = {(i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z};
+    c[static_cast<std::size_t>(i)] = {(i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y,
+                                      (i & 4) ? b.max.z : b.min.z};
   return c;
 }
 
@@ -74,7 +75,8 @@ Projected project(const Camera& camera, const Box& domain, double width, double 
 Camera default_camera(const Box& domain, double fov_deg, double aspect) {
   if (!(domain.max.x > domain.min.x && domain.max.y > domain.min.y && domain.max.z > domain.min.z))
     throw std::invalid_argument("default_camera: the domain box is empty");
-  if (!(fov_deg > 0.0 && fov_deg < 180.0)) throw std::invalid_argument("default_camera: fov must lie in (0, 180) degrees");
+  if (!(fov_deg > 0.0 && fov_deg < 180.0))
+    throw std::invalid_argument("default_camera: fov must lie in (0, 180) degrees");
   if (!(aspect > 0.0) || !std::isfinite(aspect)) throw std::invalid_argument("default_camera: aspect must be > 0");
   Camera cam;
   cam.fov_deg = fov_deg;

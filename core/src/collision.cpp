@@ -26,8 +26,8 @@ void bisect(const HeightField& f, glm::dvec3& lo, glm::dvec3& hi, double toleran
 
 }  // namespace
 
-glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step,
-                         double tolerance, double contact) {
+glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step, double tolerance,
+                         double contact) {
   const double horizontal = glm::length(glm::dvec2(b.x - a.x, b.z - a.z));
   const auto steps = static_cast<std::uint32_t>(
       std::clamp(std::ceil(horizontal / step), 1.0, static_cast<double>(FLUID_TERRAIN_MAX_STEPS)));

@@ -27,7 +27,8 @@ FieldDiff diff_scalars(const std::string& name, const std::vector<double>& ref, 
   return diff_values(name, ref, got, [](double x) { return std::abs(x); });
 }
 
-FieldDiff diff_vectors(const std::string& name, const std::vector<glm::dvec3>& ref, const std::vector<glm::dvec3>& got) {
+FieldDiff diff_vectors(const std::string& name, const std::vector<glm::dvec3>& ref,
+                       const std::vector<glm::dvec3>& got) {
   return diff_values(name, ref, got, [](const glm::dvec3& v) { return glm::length(v); });
 }
 

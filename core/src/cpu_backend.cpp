@@ -26,9 +26,8 @@ void fit(std::vector<T>& v, std::size_t n, const char* what) {
   if (v.empty()) {
     v.assign(n, T{});
   } else if (v.size() != n) {
-    throw std::invalid_argument(std::string("set_state: buffer '") + what + "' has " +
-                                std::to_string(v.size()) + " elements, the plan needs " +
-                                std::to_string(n));
+    throw std::invalid_argument(std::string("set_state: buffer '") + what + "' has " + std::to_string(v.size()) +
+                                " elements, the plan needs " + std::to_string(n));
   }
 }
 
@@ -41,8 +40,7 @@ CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)) {
 }
 
 std::string CpuBackend::device_name() const {
-  return "CPU reference (double, " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
-         " threads)";
+  return "CPU reference (double, " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " threads)";
 }
 
 void CpuBackend::set_state(const State& s) {
@@ -217,8 +215,8 @@ void CpuBackend::for_neighbours(const glm::dvec3& x, F&& f) const {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int nx = cx + dx, ny = cy + dy, nz = cz + dz;
-        if (nx < 0 || ny < 0 || nz < 0 || nx >= static_cast<int>(g.dims.x) ||
-            ny >= static_cast<int>(g.dims.y) || nz >= static_cast<int>(g.dims.z))
+        if (nx < 0 || ny < 0 || nz < 0 || nx >= static_cast<int>(g.dims.x) || ny >= static_cast<int>(g.dims.y) ||
+            nz >= static_cast<int>(g.dims.z))
           continue;
         const std::uint32_t n = static_cast<std::uint32_t>(nx + g.dims.x * (ny + g.dims.y * nz));
         const std::uint32_t start = state_.cell_start[n], end = start + state_.cell_count[n];
@@ -273,12 +271,9 @@ void CpuBackend::forces() {
       const double len = glm::length(r);
       if (len >= h) return;
       const double rho_j = state_.density[j], p_j = state_.pressure[j];
-      if (paper)
-        fp -= m * (p_i + p_j) / (2.0 * rho_j) * kernels::spiky_grad(r, h);
-      else
-        fp -= m * rho_i * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)) * kernels::spiky_grad(r, h);
-      if (mu > 0.0)
-        fv += mu * m * (state_.sorted[j].velocity - pi.velocity) / rho_j * kernels::visc_lap(len, h);
+      if (paper) fp -= m * (p_i + p_j) / (2.0 * rho_j) * kernels::spiky_grad(r, h);
+      else fp -= m * rho_i * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)) * kernels::spiky_grad(r, h);
+      if (mu > 0.0) fv += mu * m * (state_.sorted[j].velocity - pi.velocity) / rho_j * kernels::visc_lap(len, h);
     });
     if (sc.wall_pressure && p_i != 0.0) {
       // The wall's share of rho_i, pushed on by p_i: a = -s (p_i / rho_i^2) rho_0 grad(share), with
@@ -308,8 +303,7 @@ void CpuBackend::timestep() {
   const double h = sc.h(), lambda = sc.time.cfl;
   double dt = std::min(kDtMax, lambda * h / (std::sqrt(sc.fluid.stiffness) + state_.step.max_speed));
   if (state_.step.max_accel > 0.0) dt = std::min(dt, lambda * std::sqrt(h / state_.step.max_accel));
-  if (sc.fluid.viscosity > 0.0)
-    dt = std::min(dt, kViscLambda * h * h * sc.fluid.rest_density / sc.fluid.viscosity);
+  if (sc.fluid.viscosity > 0.0) dt = std::min(dt, kViscLambda * h * h * sc.fluid.rest_density / sc.fluid.viscosity);
   state_.step.dt = dt;
 }
 

@@ -21,8 +21,8 @@ EmitterSchedule::EmitterSchedule(const Scene& scene, std::uint32_t first_id) : n
     for (int i = -k; i <= k; ++i)
       for (int j = -k; j <= k; ++j)
         if (std::hypot(i * s, j * s) <= e.radius + 1e-12) st.disc.push_back(s * (double(i) * u + double(j) * w));
-    st.total = static_cast<std::uint64_t>(
-        std::ceil(e.rate * std::max(0.0, std::min(e.stop, scene.time.duration) - e.start)));
+    st.total =
+        static_cast<std::uint64_t>(std::ceil(e.rate * std::max(0.0, std::min(e.stop, scene.time.duration) - e.start)));
     streams_.push_back(std::move(st));
   }
 }
@@ -36,8 +36,7 @@ std::vector<Particle> EmitterSchedule::due(double t) {
     for (; st.released < until; ++st.released) {
       const double t_k = st.e.start + static_cast<double>(st.released) / st.e.rate;
       Particle p;
-      p.position = st.e.position + st.disc[st.released % st.disc.size()] +
-                   st.e.direction * (st.e.speed * (t - t_k));
+      p.position = st.e.position + st.disc[st.released % st.disc.size()] + st.e.direction * (st.e.speed * (t - t_k));
       p.velocity = st.e.direction * st.e.speed;
       p.id = next_id_++;
       out.push_back(p);

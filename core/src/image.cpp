@@ -92,7 +92,8 @@ bool decode(std::FILE* fp, std::uint32_t& w, std::uint32_t& h, std::vector<std::
 
 }  // namespace
 
-void write_png(const std::string& path, std::uint32_t width, std::uint32_t height, const std::vector<std::uint8_t>& rgba) {
+void write_png(const std::string& path, std::uint32_t width, std::uint32_t height,
+               const std::vector<std::uint8_t>& rgba) {
   if (width == 0 || height == 0 || rgba.size() != std::size_t{4} * width * height)
     throw std::invalid_argument("write_png " + path + ": " + std::to_string(rgba.size()) + " bytes for " +
                                 std::to_string(width) + " x " + std::to_string(height) + " RGBA pixels");

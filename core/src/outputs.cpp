@@ -40,7 +40,6 @@ void append_number(std::string& out, std::uint64_t v) {
   out.append(buf, r.ptr);
 }
 
-
 // Byte order is explicit so the file is little-endian whatever the host.
 void put_le(char* dst, float f) {
   const auto u = std::bit_cast<std::uint32_t>(f);
@@ -52,7 +51,6 @@ float get_le(const char* src) {
   for (int b = 0; b < 4; ++b) u |= static_cast<std::uint32_t>(static_cast<unsigned char>(src[b])) << (8 * b);
   return std::bit_cast<float>(u);
 }
-
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -108,8 +106,8 @@ StatsCsv::StatsCsv(const std::string& path) : out_(path, std::ios::out | std::io
 void StatsCsv::write(const StatsRow& row) {
   std::string line;
   append_number(line, row.step);
-  for (double v : {row.time, row.dt, row.kinetic_energy, row.max_speed, row.min.x, row.min.y, row.min.z,
-                   row.max.x, row.max.y, row.max.z, row.min_clearance}) {
+  for (double v : {row.time, row.dt, row.kinetic_energy, row.max_speed, row.min.x, row.min.y, row.min.z, row.max.x,
+                   row.max.y, row.max.z, row.min_clearance}) {
     line += ',';
     append_number(line, v);
   }
@@ -140,8 +138,13 @@ void write_ply(const std::string& path, const Snapshot& s) {
       char* dst = buf.data();
       for (std::size_t i = begin; i < end; ++i) {
         const Particle& p = s.particles[i];
-        const double v[kPlyFloats] = {p.position.x, p.position.y, p.position.z, p.velocity.x, p.velocity.y,
-                                      p.velocity.z, has_density ? s.density[i] : 0.0,
+        const double v[kPlyFloats] = {p.position.x,
+                                      p.position.y,
+                                      p.position.z,
+                                      p.velocity.x,
+                                      p.velocity.y,
+                                      p.velocity.z,
+                                      has_density ? s.density[i] : 0.0,
                                       has_pressure ? s.pressure[i] : 0.0};
         for (double x : v) {
           put_le(dst, static_cast<float>(x));

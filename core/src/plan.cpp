@@ -12,7 +12,8 @@ namespace fluid {
 const char* shader_stem(ShaderId id) {
   switch (id) {
 #define FLUID_SHADER(id, stem, file, defines) \
-  case ShaderId::id: return #stem;
+  case ShaderId::id:                          \
+    return #stem;
 #include "fluid/shaders.def"
 #undef FLUID_SHADER
   }
@@ -160,14 +161,23 @@ void add_surface(Plan& plan) {
   }
   const auto scan = [&](const std::string& name, BufferId in, BufferId out, const std::string& what) {
     constexpr std::uint32_t S = FLUID_SCAN_BLOCK;
-    plan.surface_passes.push_back({name + "_local", ShaderId::SurfaceScanLocal, S, Domain::BrickScanBlocks,
-                                   {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out),
-                                    w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
-                                   "exclusive prefix sum of the " + what + " within blocks of bricks"});
-    plan.surface_passes.push_back({name + "_blocks", ShaderId::SurfaceScanBlocks, S, Domain::Single,
+    plan.surface_passes.push_back(
+        {name + "_local",
+         ShaderId::SurfaceScanLocal,
+         S,
+         Domain::BrickScanBlocks,
+         {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+         "exclusive prefix sum of the " + what + " within blocks of bricks"});
+    plan.surface_passes.push_back({name + "_blocks",
+                                   ShaderId::SurfaceScanBlocks,
+                                   S,
+                                   Domain::Single,
                                    {u(B::Params), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
                                    "exclusive prefix sum of the block totals (one group)"});
-    plan.surface_passes.push_back({name + "_add", ShaderId::SurfaceScanAdd, FLUID_GROUP_CELLS, Domain::Bricks,
+    plan.surface_passes.push_back({name + "_add",
+                                   ShaderId::SurfaceScanAdd,
+                                   FLUID_GROUP_CELLS,
+                                   Domain::Bricks,
                                    {u(B::Params), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
                                    "add each block's offset"});
   };
@@ -376,7 +386,8 @@ void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
             fail("binds a sampler at slot " + std::to_string(b.slot) + "; sampler registers are s0-s15");
           b.reg = b.slot - FLUID_SAMPLER_SLOT_BASE;
         } else {
-          if (b.slot >= kMaxSrvRegisters) fail("samples slot " + std::to_string(b.slot) + "; SRV registers are t0-t127");
+          if (b.slot >= kMaxSrvRegisters)
+            fail("samples slot " + std::to_string(b.slot) + "; SRV registers are t0-t127");
           b.reg = b.slot;
         }
         break;

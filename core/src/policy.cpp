@@ -54,7 +54,8 @@ double speed_limit(const Scene& scene) {
   const double diagonal = glm::length(scene.domain.max - scene.domain.min);
   double emitted = 0.0;
   for (const Emitter& e : scene.emitters) emitted = std::max(emitted, e.speed);
-  return 10.0 * (std::sqrt(2.0 * glm::length(scene.gravity) * diagonal) + emitted) + 0.5 * std::sqrt(scene.fluid.stiffness);
+  return 10.0 * (std::sqrt(2.0 * glm::length(scene.gravity) * diagonal) + emitted) +
+         0.5 * std::sqrt(scene.fluid.stiffness);
 }
 
 double DtBound::dt() const { return std::min({cfl, viscous, max}); }
@@ -78,7 +79,8 @@ DtBound dt_bounds(const Scene& scene) {
 double dt_bound(const Scene& scene) { return dt_bounds(scene).dt(); }
 
 double min_density_ratio(const Scene& scene) {
-  return kMinDensityRatio * scene.particle_mass() * kernels::density_kernel(scene.density_kernel(), 0.0, scene.h()) / scene.fluid.rest_density;
+  return kMinDensityRatio * scene.particle_mass() * kernels::density_kernel(scene.density_kernel(), 0.0, scene.h()) /
+         scene.fluid.rest_density;
 }
 
 std::vector<Particle> seed_particles(const Scene& scene) {

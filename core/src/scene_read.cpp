@@ -25,7 +25,6 @@ namespace {
 using json = nlohmann::json;
 using scene_check::Ctx;
 
-
 // A JSON value as it appears in the file, shortened for messages.
 std::string shown(const json& j) {
   std::string s = j.dump();
@@ -47,9 +46,7 @@ const char* type_name(const json& j) {
 }
 
 // "a string \"0.02\"": what was found instead, for type errors.
-std::string got(const json& j) {
-  return std::string(type_name(j)) + (j.is_null() ? "" : " " + shown(j));
-}
+std::string got(const json& j) { return std::string(type_name(j)) + (j.is_null() ? "" : " " + shown(j)); }
 
 std::string join(std::initializer_list<std::string_view> names) {
   std::string out;
@@ -102,9 +99,11 @@ double get_number(const Ctx& c, const json& j, const std::string& path) {
 
 glm::dvec3 get_vec3(const Ctx& c, const json& j, const std::string& path) {
   if (!j.is_array()) c.fail(path, "expected an array of 3 numbers [x, y, z], got " + got(j));
-  if (j.size() != 3) c.fail(path, "expected an array of 3 numbers [x, y, z], got " + std::to_string(j.size()) + " elements " + shown(j));
+  if (j.size() != 3)
+    c.fail(path, "expected an array of 3 numbers [x, y, z], got " + std::to_string(j.size()) + " elements " + shown(j));
   glm::dvec3 v;
-  for (int a = 0; a < 3; ++a) v[a] = get_number(c, j[static_cast<std::size_t>(a)], path + "[" + std::to_string(a) + "]");
+  for (int a = 0; a < 3; ++a)
+    v[a] = get_number(c, j[static_cast<std::size_t>(a)], path + "[" + std::to_string(a) + "]");
   return v;
 }
 
@@ -186,7 +185,8 @@ class DuplicateKeyCheck {
 
 glm::dvec2 get_vec2(const Ctx& c, const json& j, const std::string& path) {
   if (!j.is_array()) c.fail(path, "expected an array of 2 numbers [x, z], got " + got(j));
-  if (j.size() != 2) c.fail(path, "expected an array of 2 numbers [x, z], got " + std::to_string(j.size()) + " elements " + shown(j));
+  if (j.size() != 2)
+    c.fail(path, "expected an array of 2 numbers [x, z], got " + std::to_string(j.size()) + " elements " + shown(j));
   return {get_number(c, j[0], path + "[0]"), get_number(c, j[1], path + "[1]")};
 }
 
@@ -194,7 +194,8 @@ std::uint64_t get_integer(const Ctx& c, const json& j, const std::string& path, 
   const std::string allowed = "allowed: integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!j.is_number_integer()) c.fail(path, "expected an integer, got " + got(j) + "; " + allowed);
   if (j.is_number_unsigned() ? j.get<std::uint64_t>() < lo || j.get<std::uint64_t>() > hi
-                             : j.get<std::int64_t>() < static_cast<std::int64_t>(lo) || j.get<std::int64_t>() > static_cast<std::int64_t>(hi))
+                             : j.get<std::int64_t>() < static_cast<std::int64_t>(lo) ||
+                                   j.get<std::int64_t>() > static_cast<std::int64_t>(hi))
     c.fail(path, "value " + shown(j) + " is out of range; " + allowed);
   return j.is_number_unsigned() ? j.get<std::uint64_t>() : static_cast<std::uint64_t>(j.get<std::int64_t>());
 }
@@ -216,7 +217,7 @@ std::string resolve_path(const std::string& file, const std::string& source) {
 }
 
 constexpr std::pair<std::string_view, ShapeType> kShapeTypes[] = {
-    {"plane", ShapeType::Plane}, {"slope", ShapeType::Slope},   {"step", ShapeType::Step},  {"pit", ShapeType::Pit},
+    {"plane", ShapeType::Plane},   {"slope", ShapeType::Slope},   {"step", ShapeType::Step},  {"pit", ShapeType::Pit},
     {"ridges", ShapeType::Ridges}, {"spikes", ShapeType::Spikes}, {"noise", ShapeType::Noise}};
 
 TerrainShape parse_shape(const Ctx& c, const json& j, const std::string& path) {
@@ -230,7 +231,8 @@ TerrainShape parse_shape(const Ctx& c, const json& j, const std::string& path) {
       known = true;
     }
   if (!known)
-    c.fail(child(path, "type"), "unknown shape type " + shown(type) + "; allowed: plane, slope, step, pit, ridges, spikes, noise");
+    c.fail(child(path, "type"),
+           "unknown shape type " + shown(type) + "; allowed: plane, slope, step, pit, ridges, spikes, noise");
   const auto req = [&](std::string_view key, const std::string& expected) {
     return get_number(c, require(c, j, path, key, expected), child(path, key));
   };
@@ -321,14 +323,16 @@ TerrainSpec parse_terrain(const Ctx& c, const json& j, const Box& domain, const 
     t.source = TerrainSource::Png;
     require_object(c, *png, "terrain.png");
     check_keys(c, *png, "terrain.png", {"path", "height_scale", "height_offset"});
-    t.path = resolve_path(get_string(c, require(c, *png, "terrain.png", "path", "a grayscale PNG file"), "terrain.png.path"), source);
+    t.path = resolve_path(
+        get_string(c, require(c, *png, "terrain.png", "path", "a grayscale PNG file"), "terrain.png.path"), source);
     opt_number(c, *png, "terrain.png", "height_scale", t.height_scale);
     opt_number(c, *png, "terrain.png", "height_offset", t.height_offset);
   } else if (const json* mesh = find(j, "mesh")) {
     t.source = TerrainSource::Mesh;
     require_object(c, *mesh, "terrain.mesh");
     check_keys(c, *mesh, "terrain.mesh", {"path", "scale", "offset", "render"});
-    t.path = resolve_path(get_string(c, require(c, *mesh, "terrain.mesh", "path", "an OBJ file"), "terrain.mesh.path"), source);
+    t.path = resolve_path(get_string(c, require(c, *mesh, "terrain.mesh", "path", "an OBJ file"), "terrain.mesh.path"),
+                          source);
     opt_number(c, *mesh, "terrain.mesh", "scale", t.mesh_scale);
     if (const json* o = find(*mesh, "offset")) t.mesh_offset = get_vec3(c, *o, "terrain.mesh.offset");
     if (const json* r = find(*mesh, "render")) {
@@ -359,7 +363,8 @@ Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path, doub
   e.stop = duration;  // emits until the end unless told
   opt_number(c, j, path, "start", e.start);
   opt_number(c, j, path, "stop", e.stop);
-  const double len = std::sqrt(e.direction.x * e.direction.x + e.direction.y * e.direction.y + e.direction.z * e.direction.z);
+  const double len =
+      std::sqrt(e.direction.x * e.direction.x + e.direction.y * e.direction.y + e.direction.z * e.direction.z);
   if (len > 0.0 && std::isfinite(len)) e.direction /= len;  // a zero direction is validation's error
   return e;
 }
@@ -369,8 +374,10 @@ RenderParams parse_render(const Ctx& c, const json& j) {
   check_keys(c, j, "render", {"width", "height", "camera", "particles", "surface", "terrain"});
   RenderParams r;
   const std::uint64_t lo = SceneLimits::min_render_size, hi = SceneLimits::max_render_size;
-  if (const json* v = find(j, "width")) r.width = static_cast<std::uint32_t>(get_integer(c, *v, "render.width", lo, hi));
-  if (const json* v = find(j, "height")) r.height = static_cast<std::uint32_t>(get_integer(c, *v, "render.height", lo, hi));
+  if (const json* v = find(j, "width"))
+    r.width = static_cast<std::uint32_t>(get_integer(c, *v, "render.width", lo, hi));
+  if (const json* v = find(j, "height"))
+    r.height = static_cast<std::uint32_t>(get_integer(c, *v, "render.height", lo, hi));
   if (const json* cam = find(j, "camera")) {
     require_object(c, *cam, "render.camera");
     check_keys(c, *cam, "render.camera", {"position", "target", "fov_deg"});
@@ -399,14 +406,14 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     c.fail("", std::string("invalid JSON: ") + e.what());
   }
   require_object(c, root, "");
-  check_keys(c, root, "", {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output",
-                           "terrain", "emitters", "surface", "render"});
+  check_keys(c, root, "",
+             {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "output", "terrain",
+              "emitters", "surface", "render"});
 
   Scene s;
   s.name = default_name;
   if (const json* v = find(root, "name")) {
-    if (!v->is_string() || v->get<std::string>().empty())
-      c.fail("name", "expected a non-empty string, got " + got(*v));
+    if (!v->is_string() || v->get<std::string>().empty()) c.fail("name", "expected a non-empty string, got " + got(*v));
     s.name = v->get<std::string>();
   }
   if (const json* v = find(root, "description"))
@@ -428,7 +435,8 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_bool(c, f, "fluid", "clamp_negative_pressure", s.fluid.clamp_negative_pressure);
     if (const json* v = find(f, "pressure_force")) {
       const std::string name = v->is_string() ? v->get<std::string>() : "";
-      if (name == pressure_force_name(PressureForce::Conservative)) s.fluid.pressure_force = PressureForce::Conservative;
+      if (name == pressure_force_name(PressureForce::Conservative))
+        s.fluid.pressure_force = PressureForce::Conservative;
       else if (name == pressure_force_name(PressureForce::Paper)) s.fluid.pressure_force = PressureForce::Paper;
       else c.fail("fluid.pressure_force", "expected \"conservative\" or \"paper\", got " + got(*v));
     }
@@ -437,7 +445,8 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
   if (const json* bp = find(root, "blocks")) {  // optional when emitters supply the liquid
     const json& b = *bp;
     if (!b.is_array()) c.fail("blocks", "expected an array of boxes, got " + got(b));
-    for (std::size_t i = 0; i < b.size(); ++i) s.blocks.push_back(parse_box(c, b[i], "blocks[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < b.size(); ++i)
+      s.blocks.push_back(parse_box(c, b[i], "blocks[" + std::to_string(i) + "]"));
   } else if (!find(root, "emitters")) {
     c.fail("blocks", "missing: the scene has no particles; give 'blocks' (boxes filled with liquid) or 'emitters'");
   }
@@ -489,9 +498,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
 }  // namespace
 
-const char* pressure_force_name(PressureForce f) {
-  return f == PressureForce::Paper ? "paper" : "conservative";
-}
+const char* pressure_force_name(PressureForce f) { return f == PressureForce::Paper ? "paper" : "conservative"; }
 
 Scene parse_scene(const std::string& json_text, const std::string& source) {
   return parse_in(json_text, source, source);

@@ -26,15 +26,14 @@ std::string num(double v) {
   return buf;
 }
 
-std::string vec(const glm::dvec3& v) {
-  return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]";
-}
+std::string vec(const glm::dvec3& v) { return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]"; }
 
 std::string vec(const glm::dvec2& v) { return "[" + num(v.x) + ", " + num(v.y) + "]"; }
 // Particles the emitters add over the run (double: the count is range-checked before use).
 double emitted_particles(const Scene& s) {
   double n = 0.0;
-  for (const Emitter& e : s.emitters) n += std::ceil(e.rate * std::max(0.0, std::min(e.stop, s.time.duration) - e.start));
+  for (const Emitter& e : s.emitters)
+    n += std::ceil(e.rate * std::max(0.0, std::min(e.stop, s.time.duration) - e.start));
   return n;
 }
 
@@ -65,9 +64,10 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
            "> 0 and <= " + num(kMaxStiffness) + " (m^2/s^2)");
   in_range(f.viscosity, "fluid.viscosity", f.viscosity >= 0, ">= 0 (Pa s)");
   in_range(f.spacing, "fluid.spacing", f.spacing > 0, "> 0 (m)");
-  in_range(f.smoothing_ratio, "fluid.smoothing_ratio",
-           f.smoothing_ratio >= SceneLimits::min_smoothing_ratio && f.smoothing_ratio <= SceneLimits::max_smoothing_ratio,
-           "[" + num(SceneLimits::min_smoothing_ratio) + ", " + num(SceneLimits::max_smoothing_ratio) + "]");
+  in_range(
+      f.smoothing_ratio, "fluid.smoothing_ratio",
+      f.smoothing_ratio >= SceneLimits::min_smoothing_ratio && f.smoothing_ratio <= SceneLimits::max_smoothing_ratio,
+      "[" + num(SceneLimits::min_smoothing_ratio) + ", " + num(SceneLimits::max_smoothing_ratio) + "]");
 
   in_range(s.time.duration, "time.duration", s.time.duration > 0, "> 0 (s)");
   if (s.time.dt) in_range(*s.time.dt, "time.dt", *s.time.dt > 0, "> 0 (s)");
@@ -87,7 +87,8 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
   };
   pixels(r.width, "render.width");
   pixels(r.height, "render.height");
-  in_range(r.fov_deg, "render.camera.fov_deg", r.fov_deg >= SceneLimits::min_fov_deg && r.fov_deg <= SceneLimits::max_fov_deg,
+  in_range(r.fov_deg, "render.camera.fov_deg",
+           r.fov_deg >= SceneLimits::min_fov_deg && r.fov_deg <= SceneLimits::max_fov_deg,
            "[" + num(SceneLimits::min_fov_deg) + ", " + num(SceneLimits::max_fov_deg) + "] (degrees)");
   if (r.camera_position.has_value() != r.camera_target.has_value())
     c.fail("render.camera", "give 'position' and 'target' together, or neither");
@@ -104,14 +105,14 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
     in_range(*s.time.dt, "time.dt", *s.time.dt >= 1e-9 * s.time.duration,
              ">= 1e-9 x time.duration (at most a billion steps)");
   // The name becomes the default output folder out/<name>: a plain folder name only.
-  if (s.name.empty() || s.name == "." || s.name == ".." ||
-      s.name.find_first_of("/\\") != std::string::npos ||
+  if (s.name.empty() || s.name == "." || s.name == ".." || s.name.find_first_of("/\\") != std::string::npos ||
       std::any_of(s.name.begin(), s.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
     c.fail("name", "'" + s.name + "' is not allowed; a name is a plain folder name (no '/', '\\', '.' or '..')");
 
   if (s.blocks.empty() && s.emitters.empty())
-    c.fail("blocks", "the scene has no particles: 'blocks' must list at least one box {\"min\": [..], \"max\": [..]}, "
-                     "or 'emitters' at least one emitter");
+    c.fail("blocks",
+           "the scene has no particles: 'blocks' must list at least one box {\"min\": [..], \"max\": [..]}, "
+           "or 'emitters' at least one emitter");
 
   const double sp = f.spacing;
   double total = 0.0;
@@ -126,13 +127,14 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
         c.fail(path, std::string("max must exceed min on every axis; on ") + axis[a] + ": min " + num(b.min[a]) +
                          ", max " + num(b.max[a]));
       if (b.min[a] < s.domain.min[a] || b.max[a] > s.domain.max[a])
-        c.fail(path, "box " + vec(b.min) + " - " + vec(b.max) + " is outside the domain " + vec(s.domain.min) +
-                         " - " + vec(s.domain.max) + " on " + axis[a]);
+        c.fail(path, "box " + vec(b.min) + " - " + vec(b.max) + " is outside the domain " + vec(s.domain.min) + " - " +
+                         vec(s.domain.max) + " on " + axis[a]);
       // Same lattice count as seed_particles.
       const double n = std::floor((b.max[a] - b.min[a]) / sp + 1e-9);
       if (n < 1.0)
         c.fail(path, std::string("holds no particles: its extent on ") + axis[a] + " (" + num(b.max[a] - b.min[a]) +
-                         ") is less than fluid.spacing (" + num(sp) + "); every axis must be at least one spacing wide");
+                         ") is less than fluid.spacing (" + num(sp) +
+                         "); every axis must be at least one spacing wide");
       count *= n;
     }
     total += count;
@@ -155,7 +157,8 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
         c.fail(path + ".position", "value " + vec(e.position) + " is outside the domain " + vec(s.domain.min) + " - " +
                                        vec(s.domain.max) + " on " + axis[a]);
     finite3(e.direction, path + ".direction");
-    if (e.direction == glm::dvec3(0.0)) c.fail(path + ".direction", "value [0, 0, 0] is out of range; allowed: any non-zero vector");
+    if (e.direction == glm::dvec3(0.0))
+      c.fail(path + ".direction", "value [0, 0, 0] is out of range; allowed: any non-zero vector");
     in_range(e.speed, path + ".speed", e.speed > 0, "> 0 (m/s)");
     in_range(e.radius, path + ".radius", e.radius >= 0.5 * sp, ">= fluid.spacing / 2 = " + num(0.5 * sp) + " (m)");
     in_range(e.rate, path + ".rate", e.rate > 0, "> 0 (particles/s)");
@@ -166,9 +169,11 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
   if (total + emitted > static_cast<double>(SceneLimits::max_particles)) {
     if (emitted == 0.0)
       c.fail("blocks", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) + "; at most " +
-                           std::to_string(SceneLimits::max_particles) + " are allowed (increase fluid.spacing or shrink blocks)");
-    c.fail("emitters", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) + " and the emitters add " +
-                           num(emitted) + " (rate x (min(stop, time.duration) - start)); at most " +
+                           std::to_string(SceneLimits::max_particles) +
+                           " are allowed (increase fluid.spacing or shrink blocks)");
+    c.fail("emitters", "the blocks hold " + num(total) + " particles at fluid.spacing " + num(sp) +
+                           " and the emitters add " + num(emitted) +
+                           " (rate x (min(stop, time.duration) - start)); at most " +
                            std::to_string(SceneLimits::max_particles) + " in all are allowed");
   }
 
@@ -198,7 +203,8 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
   if (!(png && t.resolution == glm::uvec2(0u)) &&
       (t.resolution.x < 1 || t.resolution.y < 1 || t.resolution.x > max_res || t.resolution.y > max_res))
     c.fail("terrain.resolution", "value [" + std::to_string(t.resolution.x) + ", " + std::to_string(t.resolution.y) +
-                                     "] is out of range; allowed: [1, " + std::to_string(max_res) + "] texels per axis");
+                                     "] is out of range; allowed: [1, " + std::to_string(max_res) +
+                                     "] texels per axis");
 
   if (t.source == TerrainSource::Shapes) {
     if (t.shapes.empty()) c.fail("terrain.shapes", "no shapes; list at least one");
@@ -206,7 +212,9 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
       const TerrainShape& sh = t.shapes[i];
       const std::string path = "terrain.shapes[" + std::to_string(i) + "]";
       const auto positive = [&](double v, const char* key) { in_range(v, path + "." + key, v > 0, "> 0 (m)"); };
-      const auto finite = [&](double v, const char* key) { in_range(v, path + "." + key, true, "a finite number (m)"); };
+      const auto finite = [&](double v, const char* key) {
+        in_range(v, path + "." + key, true, "a finite number (m)");
+      };
       const auto direction = [&] {
         finite2(sh.direction, path + ".direction");
         if (sh.direction == glm::dvec2(0.0))
@@ -267,7 +275,8 @@ std::size_t Scene::capacity() const {
   double seeded = 0.0;
   for (const Box& b : blocks) {
     double n = 1.0;
-    for (int a = 0; a < 3; ++a) n *= std::max(0.0, std::floor((b.max[a] - b.min[a]) / fluid.spacing + 1e-9));  // as seed_particles
+    for (int a = 0; a < 3; ++a)
+      n *= std::max(0.0, std::floor((b.max[a] - b.min[a]) / fluid.spacing + 1e-9));  // as seed_particles
     seeded += n;
   }
   return static_cast<std::size_t>(seeded + emitted_particles(*this));

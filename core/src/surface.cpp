@@ -42,8 +42,7 @@ glm::dvec3 corner_gradient(const SurfaceGrid& g, const std::vector<double>& v, s
     if (c[a] > 0) --lo[a];
     if (c[a] < g.dims[a]) ++hi[a];
     const double span = double(hi[a] - lo[a]) * g.cell;
-    if (span > 0.0)
-      grad[a] = (v[g.corner_index(hi[0], hi[1], hi[2])] - v[g.corner_index(lo[0], lo[1], lo[2])]) / span;
+    if (span > 0.0) grad[a] = (v[g.corner_index(hi[0], hi[1], hi[2])] - v[g.corner_index(lo[0], lo[1], lo[2])]) / span;
   }
   return grad;
 }
@@ -101,7 +100,6 @@ SurfaceMesh march(const SurfaceGrid& g, const std::vector<double>& v, double iso
 
 // ---- writers ------------------------------------------------------------------------------------
 
-
 void append_number(std::string& out, double x) {
   char buf[64];
   out.append(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
@@ -117,8 +115,9 @@ void put_le32(std::string& out, std::uint32_t u) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& bytes) {
-  detail::write_atomically(path, std::ios::binary,
-                           [&](std::ofstream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  detail::write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  });
 }
 
 void check_mesh(const std::string& what, const SurfaceMesh& m) {
@@ -141,7 +140,8 @@ void fill_flat_normals(SurfaceMesh& mesh) {
   if (flat.empty()) return;
   std::vector<glm::dvec3> acc(mesh.positions.size(), glm::dvec3(0.0));
   for (const glm::uvec3& t : mesh.triangles) {
-    const glm::dvec3 n = glm::cross(mesh.positions[t.y] - mesh.positions[t.x], mesh.positions[t.z] - mesh.positions[t.x]);
+    const glm::dvec3 n =
+        glm::cross(mesh.positions[t.y] - mesh.positions[t.x], mesh.positions[t.z] - mesh.positions[t.x]);
     for (int c = 0; c < 3; ++c) acc[t[c]] += n;
   }
   for (std::uint32_t id : flat) {
@@ -228,7 +228,8 @@ SurfaceMesh extract_surface(const Scene& scene, const std::vector<Particle>& par
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   return march(g, phi, kSurfaceIso, [&](auto&& visit) {
-    for (std::uint64_t c : cells) visit(c % g.dims.x, (c / g.dims.x) % g.dims.y, c / (std::uint64_t(g.dims.x) * g.dims.y));
+    for (std::uint64_t c : cells)
+      visit(c % g.dims.x, (c / g.dims.x) % g.dims.y, c / (std::uint64_t(g.dims.x) * g.dims.y));
   });
 }
 
@@ -263,8 +264,8 @@ void write_mesh_ply(const std::string& path, const SurfaceMesh& m) {
   check_mesh("write_mesh_ply " + path, m);
   std::string out = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(m.positions.size()) +
                     "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-                    "property float nz\nelement face " + std::to_string(m.triangles.size()) +
-                    "\nproperty list uchar int vertex_indices\nend_header\n";
+                    "property float nz\nelement face " +
+                    std::to_string(m.triangles.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   out.reserve(out.size() + m.positions.size() * 24 + m.triangles.size() * 13);
   for (std::size_t i = 0; i < m.positions.size(); ++i)
     for (const glm::dvec3* x : {&m.positions[i], &m.normals[i]})

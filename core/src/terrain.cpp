@@ -78,7 +78,8 @@ double shape_height(const TerrainShape& s, glm::dvec2 p) {
     case ShapeType::Pit: return glm::length(p - s.point) < s.radius ? -s.depth : 0.0;
     case ShapeType::Ridges:
       // |sin| has sharp valleys and round crests.
-      return s.amplitude * std::abs(std::sin(std::numbers::pi * glm::dot(p, glm::normalize(s.direction)) / s.wavelength));
+      return s.amplitude *
+             std::abs(std::sin(std::numbers::pi * glm::dot(p, glm::normalize(s.direction)) / s.wavelength));
     case ShapeType::Spikes: {
       // The nearest lattice point's cone is the highest one, overlapping or not.
       const glm::dvec2 q = s.point + s.spacing * glm::round((p - s.point) / s.spacing);
@@ -210,7 +211,8 @@ void load_png(const TerrainSpec& t, HeightField& f) {
 
 #else
 void load_png(const TerrainSpec& t, HeightField&) {
-  throw SceneError(t.path + ": cannot read terrain PNG: built without PNG support (configured with "
+  throw SceneError(t.path +
+                   ": cannot read terrain PNG: built without PNG support (configured with "
                    "FLUID_WITH_PNG=OFF, no libpng); use a shapes or mesh terrain");
 }
 #endif  // FLUID_WITH_PNG
@@ -262,7 +264,9 @@ void compute_normals(HeightField& f) {
   f.normal.assign(f.height.size(), glm::vec3(0.0f, 1.0f, 0.0f));
   if (f.empty()) return;
   const glm::dvec2 t = f.texel();
-  const auto h = [&](std::uint32_t i, std::uint32_t k) { return static_cast<double>(f.height[i + std::size_t{f.nx} * k]); };
+  const auto h = [&](std::uint32_t i, std::uint32_t k) {
+    return static_cast<double>(f.height[i + std::size_t{f.nx} * k]);
+  };
   // Central difference inside, one-sided at the border, zero along an axis of one texel.
   const auto diff = [](auto at, std::uint32_t i, std::uint32_t n, double step) {
     if (n < 2) return 0.0;
@@ -339,7 +343,8 @@ HeightField rasterise_mesh(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 
   constexpr double eps = 1e-9;
   // Index range of the texel centres in [lo, hi] along one axis, a centre wider on each side
   // (the barycentric test decides).
-  const auto range = [](double lo, double hi, double m, double step, std::uint32_t n, std::uint32_t& a, std::uint32_t& b) {
+  const auto range = [](double lo, double hi, double m, double step, std::uint32_t n, std::uint32_t& a,
+                        std::uint32_t& b) {
     const double ua = std::floor((lo - m) / step - 0.5), ub = std::ceil((hi - m) / step - 0.5);
     if (!(ub >= 0.0) || !(ua <= n - 1.0)) return false;  // also rejects NaN
     a = static_cast<std::uint32_t>(std::max(ua, 0.0));

@@ -69,7 +69,8 @@ void check_backend_name(const std::string& name) {
   throw std::invalid_argument("unknown backend '" + name + "' (allowed: " + allowed + ")");
 }
 
-std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan, [[maybe_unused]] const BackendOptions& options) {
+std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan,
+                                      [[maybe_unused]] const BackendOptions& options) {
   if (name == "cpu") return std::make_unique<CpuBackend>(std::move(plan));
 #if FLUID_HAVE_VULKAN
   if (name == "vulkan") {

@@ -28,8 +28,8 @@ void clear_outputs(const fs::path& dir) {
     const bool snapshot =
         name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0 || name.rfind("frame_", 0) == 0;
     const auto ext = e.path().extension();
-    const bool ours = (snapshot && (ext == ".ply" || ext == ".obj" || ext == ".png")) ||
-                      name == "stats.csv" || name == "summary.json" ||
+    const bool ours = (snapshot && (ext == ".ply" || ext == ".obj" || ext == ".png")) || name == "stats.csv" ||
+                      name == "summary.json" ||
                       (e.path().extension() == ".tmp" && (snapshot || name.rfind("summary.json", 0) == 0));
     if (ours && e.is_regular_file()) fs::remove(e.path());
   }
@@ -60,7 +60,8 @@ std::optional<std::string> find_blow_up(const Snapshot& snap, const Scene& scene
   // A non-finite position or velocity first: everything else follows from it.
   std::size_t bad = 0, first = n;
   for (std::size_t i = 0; i < n; ++i)
-    if (!finite(snap.particles[i].position) || !finite(snap.particles[i].velocity)) bad += 1, first = std::min(first, i);
+    if (!finite(snap.particles[i].position) || !finite(snap.particles[i].velocity))
+      bad += 1, first = std::min(first, i);
   if (bad > 0) {
     const Particle& p = snap.particles[first];
     const bool pos = !finite(p.position);
@@ -83,7 +84,10 @@ std::optional<std::string> find_blow_up(const Snapshot& snap, const Scene& scene
   double worst_excess = 0.0;
   for (std::size_t i = 0; i < std::min(n, snap.density.size()); ++i) {
     const double r = snap.density[i] / rho0;
-    const double excess = !std::isfinite(r) ? std::numeric_limits<double>::infinity() : r > hi ? r / hi : r < lo ? lo / r : 0.0;
+    const double excess = !std::isfinite(r) ? std::numeric_limits<double>::infinity()
+                          : r > hi          ? r / hi
+                          : r < lo          ? lo / r
+                                            : 0.0;
     if (excess > worst_excess) worst_excess = excess, worst = i;
   }
   if (worst < n)
@@ -160,7 +164,9 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   const std::optional<double> fixed_dt = scene.time.dt;
   const std::uint64_t fixed_steps =
       fixed_dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *fixed_dt - 1e-9))) : 0;
-  const auto next_output_after = [&](double t) { return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0); };
+  const auto next_output_after = [&](double t) {
+    return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0);
+  };
 
   const double max_speed = speed_limit(scene);
   double t = 0.0, next_output = scene.output.every, dt = 0.0;
@@ -184,11 +190,12 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       std::size_t fastest = 0;
       for (std::size_t i = 1; i < snap.particles.size(); ++i)
         if (glm::length(snap.particles[i].velocity) > glm::length(snap.particles[fastest].velocity)) fastest = i;
-      blow_up(step, t, "the step's maximum speed is " + num(s.max_speed) + " m/s (the scene's limit " + num(max_speed) +
-                           " m/s), maximum acceleration " + num(s.max_accel) + " m/s^2, dt " + num(s.dt) + " s" +
-                           (snap.particles.empty() ? std::string()
-                                                   : "; the fastest, " + where(snap.particles[fastest]) + ", has speed " +
-                                                         num(glm::length(snap.particles[fastest].velocity)) + " m/s"));
+      blow_up(step, t,
+              "the step's maximum speed is " + num(s.max_speed) + " m/s (the scene's limit " + num(max_speed) +
+                  " m/s), maximum acceleration " + num(s.max_accel) + " m/s^2, dt " + num(s.dt) + " s" +
+                  (snap.particles.empty() ? std::string()
+                                          : "; the fastest, " + where(snap.particles[fastest]) + ", has speed " +
+                                                num(glm::length(snap.particles[fastest].velocity)) + " m/s"));
     }
     dt = fixed_dt ? *fixed_dt : s.dt;
     t = fixed_dt ? static_cast<double>(step) * *fixed_dt : t + dt;

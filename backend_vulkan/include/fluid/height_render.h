@@ -23,9 +23,8 @@ namespace fluid {
 // memory, VulkanError for an unsupported depth format or a failed call, std::invalid_argument
 // for a bad box, resolution, range or index. With options.validation the layer's messages are
 // appended to *validation_messages (when given).
-HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max,
-                                       glm::uvec2 resolution, double floor, double top,
-                                       const VulkanOptions& options = {},
+HeightField render_height_field_vulkan(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max, glm::uvec2 resolution,
+                                       double floor, double top, const VulkanOptions& options = {},
                                        std::vector<std::string>* validation_messages = nullptr);
 
 }  // namespace fluid

@@ -32,7 +32,7 @@ struct RenderInput {
   bool show_terrain = true;  // false: the floor instead of the terrain
   bool show_surface = true;
   bool show_particles = false;
-  bool show_box = true;          // the domain's twelve edges
+  bool show_box = true;           // the domain's twelve edges
   double particle_radius = 0.01;  // m, the spheres' radius
   double speed_max = 1.0;         // m/s at the red end of the speed colour ramp
 };

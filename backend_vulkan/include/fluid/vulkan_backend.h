@@ -43,8 +43,8 @@ struct VulkanOptions {
   // The device to run on, shared with the other parts of the program (vulkan_context.h); when
   // null, a context of its own is made with the two options below.
   std::shared_ptr<VulkanContext> context;
-  bool validation = false;  // enable VK_LAYER_KHRONOS_validation and collect its messages
-  int device_index = -1;    // physical device to use; -1 picks discrete > integrated > others
+  bool validation = false;   // enable VK_LAYER_KHRONOS_validation and collect its messages
+  int device_index = -1;     // physical device to use; -1 picks discrete > integrated > others
   double timeout_s = 120.0;  // a submission not done by then is an error, not a hang
 };
 

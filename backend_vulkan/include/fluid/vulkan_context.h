@@ -34,7 +34,7 @@ struct VulkanContextOptions {
   // install a driver).
   std::string no_device_hint;
   std::vector<const char*> instance_extensions;  // e.g. a window system's surface extensions
-  bool swapchain = false;   // enable VK_KHR_swapchain (an error where the device lacks it)
+  bool swapchain = false;                        // enable VK_KHR_swapchain (an error where the device lacks it)
   // Called once with the instance, before a device is picked (e.g. to make a window's surface).
   std::function<void(VkInstance)> on_instance;
   // A further need of the queue family (e.g. presenting to that surface); the first family that
@@ -57,13 +57,13 @@ class VulkanContext {
   VkDevice device() const;
   VkQueue queue() const;
   std::uint32_t queue_family() const;
-  bool has_graphics() const;        // the queue also draws (the renderer, the bake and the viewer need it)
+  bool has_graphics() const;             // the queue also draws (the renderer, the bake and the viewer need it)
   std::uint32_t timestamp_bits() const;  // of the queue's family; 0: no timestamps
   const VkPhysicalDeviceProperties& properties() const;
   const VkPhysicalDeviceMemoryProperties& memory_properties() const;
   std::string device_name() const;
   // The optional features, as enabled on the device.
-  bool geometry_route() const;            // geometry shaders and transform feedback
+  bool geometry_route() const;                  // geometry shaders and transform feedback
   const std::string& geometry_missing() const;  // what of the two is missing, when not
   bool depth_clamp() const;
   bool full_draw_index_uint32() const;

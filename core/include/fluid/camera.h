@@ -18,8 +18,8 @@ struct Camera {
 // Looking from the front-right and above (+x, +y, +z of the domain's centre) at the domain, as
 // close as it can be (but outside the box's bounding sphere) while all eight corners of the box
 // stay inside the middle 90% of an image of `aspect` (width / height) pixels, with the box's
-// picture centred (the target is the domain's centre moved across the view to centre it). Throws std::invalid_argument for an empty
-// box, a fov outside (0, 180) or a non-positive aspect.
+// picture centred (the target is the domain's centre moved across the view to centre it). Throws std::invalid_argument
+// for an empty box, a fov outside (0, 180) or a non-positive aspect.
 Camera default_camera(const Box& domain, double fov_deg, double aspect);
 
 // The scene's render.camera, or default_camera of its domain at its fov and picture size.

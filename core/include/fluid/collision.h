@@ -27,8 +27,8 @@ double terrain_clearance(const HeightField& f, const glm::dvec3& x, double conta
 // step / cos(angle to the horizontal): long steps for steep motion, short ones for grazing
 // motion) finds the first straddling pair, then bisection narrows it to `tolerance`. Returns
 // the pair's above-side point C.
-glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step,
-                         double tolerance, double contact = 0.0);
+glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step, double tolerance,
+                         double contact = 0.0);
 
 // Bisection between A and B alone (no linear search): what the paper warns against, for tests.
 glm::dvec3 bisect_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double tolerance,

@@ -11,11 +11,11 @@
 namespace fluid {
 
 struct FieldDiff {
-  std::string field;      // e.g. "density", "sorted.position"
-  double max_abs = 0.0;   // largest |got - ref| over elements (for index fields: 0)
-  double scale = 0.0;     // largest |ref|, to read max_abs against
+  std::string field;           // e.g. "density", "sorted.position"
+  double max_abs = 0.0;        // largest |got - ref| over elements (for index fields: 0)
+  double scale = 0.0;          // largest |ref|, to read max_abs against
   std::size_t mismatches = 0;  // index/count fields: elements that differ
-  std::size_t count = 0;  // elements compared
+  std::size_t count = 0;       // elements compared
   double relative() const { return scale > 0.0 ? max_abs / scale : max_abs; }
 };
 

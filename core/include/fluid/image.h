@@ -16,7 +16,8 @@ struct Image {
 
 // 8-bit RGBA PNG, written to path.tmp and renamed. Throws std::invalid_argument when rgba does
 // not hold w * h * 4 bytes, std::runtime_error when the file cannot be written.
-void write_png(const std::string& path, std::uint32_t width, std::uint32_t height, const std::vector<std::uint8_t>& rgba);
+void write_png(const std::string& path, std::uint32_t width, std::uint32_t height,
+               const std::vector<std::uint8_t>& rgba);
 inline void write_png(const std::string& path, const Image& image) {
   write_png(path, image.width, image.height, image.rgba);
 }

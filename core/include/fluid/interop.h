@@ -14,9 +14,15 @@
 #include <cstdint>
 namespace fluid::gpu {
 using uint = std::uint32_t;
-struct float3 { float x, y, z; };
-struct float4 { float x, y, z, w; };
-struct uint4 { uint x, y, z, w; };
+struct float3 {
+  float x, y, z;
+};
+struct float4 {
+  float x, y, z, w;
+};
+struct uint4 {
+  uint x, y, z, w;
+};
 #define FLUID_CONST(type, name, value) inline constexpr type name = value
 #elif defined(FLUID_GLSL)
 #define float3 vec3
@@ -47,40 +53,40 @@ struct uint4 { uint x, y, z, w; };
 // One number per resource: the SPIR-V binding in set 0, and the HLSL register index (b for the
 // parameters, t for read-only buffers and for textures, u for read-write buffers; samplers
 // below).
-#define FLUID_SLOT_PARAMS 0       // SimParams, uniform / cbuffer
-#define FLUID_SLOT_PARTICLES 1    // Particle[n]: state, in the cell order of the last step
-#define FLUID_SLOT_SORTED 2       // Particle[n]: state reordered by cell (grid scatter output)
-#define FLUID_SLOT_CELL_OF 3      // uint[n]: cell index of particles[i]
-#define FLUID_SLOT_RANK 4         // uint[n]: rank of particles[i] within its cell
-#define FLUID_SLOT_CELL_COUNT 5   // uint[cells]: particles per cell
-#define FLUID_SLOT_CELL_START 6   // uint[cells]: exclusive prefix sum of cell_count
-#define FLUID_SLOT_BLOCK_SUMS 7   // uint[scan blocks]: per-block totals of the prefix sum
-#define FLUID_SLOT_DENSITY 8      // float[n]: rho of sorted[i]
-#define FLUID_SLOT_PRESSURE 9     // float[n]: p of sorted[i]
-#define FLUID_SLOT_ACCEL 10       // float4[n]: acceleration of sorted[i] (xyz)
-#define FLUID_SLOT_STEP 11        // StepState: maxima and the step's dt
+#define FLUID_SLOT_PARAMS 0      // SimParams, uniform / cbuffer
+#define FLUID_SLOT_PARTICLES 1   // Particle[n]: state, in the cell order of the last step
+#define FLUID_SLOT_SORTED 2      // Particle[n]: state reordered by cell (grid scatter output)
+#define FLUID_SLOT_CELL_OF 3     // uint[n]: cell index of particles[i]
+#define FLUID_SLOT_RANK 4        // uint[n]: rank of particles[i] within its cell
+#define FLUID_SLOT_CELL_COUNT 5  // uint[cells]: particles per cell
+#define FLUID_SLOT_CELL_START 6  // uint[cells]: exclusive prefix sum of cell_count
+#define FLUID_SLOT_BLOCK_SUMS 7  // uint[scan blocks]: per-block totals of the prefix sum
+#define FLUID_SLOT_DENSITY 8     // float[n]: rho of sorted[i]
+#define FLUID_SLOT_PRESSURE 9    // float[n]: p of sorted[i]
+#define FLUID_SLOT_ACCEL 10      // float4[n]: acceleration of sorted[i] (xyz)
+#define FLUID_SLOT_STEP 11       // StepState: maxima and the step's dt
 // The terrain's maps are 2D textures of nx x nz texels, texel (i, k) = the map's [i + nx * k],
 // read through the terrain sampler (FLUID_SLOT_TERRAIN_SAMPLER).
-#define FLUID_SLOT_HEIGHTS 12     // Texture2D<float>, R32_FLOAT: the terrain's height map (texel centres)
-#define FLUID_SLOT_NORMALS 13     // Texture2D<float4>, R32G32B32A32_FLOAT: its normal map (xyz)
+#define FLUID_SLOT_HEIGHTS 12  // Texture2D<float>, R32_FLOAT: the terrain's height map (texel centres)
+#define FLUID_SLOT_NORMALS 13  // Texture2D<float4>, R32G32B32A32_FLOAT: its normal map (xyz)
 // The surface passes (METHOD.md §3; core/src/plan.cpp describes each).
-#define FLUID_SLOT_MC_TABLES 14     // McTables: the marching-cubes triangle table
-#define FLUID_SLOT_BRICK_FLAGS 15   // uint2[bricks]: x = 1 where a particle is near the brick
-#define FLUID_SLOT_BRICK_SLOT 16    // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
-#define FLUID_SLOT_ACTIVE 17        // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
-#define FLUID_SLOT_SURF_COUNTS 18   // SurfaceCounts: indirect arguments and totals
-#define FLUID_SLOT_FIELD 19         // float[bricks * 64]: the field at each slot's corners
-#define FLUID_SLOT_ITEMS 20         // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
-#define FLUID_SLOT_TOTALS 21        // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
-#define FLUID_SLOT_BASES 22         // uint2[bricks]: exclusive prefix sum of the totals
-#define FLUID_SLOT_VERTICES 23      // SurfaceVertex[vertex capacity]
-#define FLUID_SLOT_INDICES 24       // uint[3 * triangle capacity]
+#define FLUID_SLOT_MC_TABLES 14    // McTables: the marching-cubes triangle table
+#define FLUID_SLOT_BRICK_FLAGS 15  // uint2[bricks]: x = 1 where a particle is near the brick
+#define FLUID_SLOT_BRICK_SLOT 16   // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
+#define FLUID_SLOT_ACTIVE 17       // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
+#define FLUID_SLOT_SURF_COUNTS 18  // SurfaceCounts: indirect arguments and totals
+#define FLUID_SLOT_FIELD 19        // float[bricks * 64]: the field at each slot's corners
+#define FLUID_SLOT_ITEMS 20        // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
+#define FLUID_SLOT_TOTALS 21       // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
+#define FLUID_SLOT_BASES 22        // uint2[bricks]: exclusive prefix sum of the totals
+#define FLUID_SLOT_VERTICES 23     // SurfaceVertex[vertex capacity]
+#define FLUID_SLOT_INDICES 24      // uint[3 * triangle capacity]
 // The surface passes' prefix sum (over uint2) binds its buffers by role, as two different
 // scans use it: the brick flags into slots, and the slots' totals into bases.
-#define FLUID_SLOT_SCAN_IN 25       // uint2[n]: values
-#define FLUID_SLOT_SCAN_OUT 26      // uint2[n]: exclusive prefix sums
-#define FLUID_SLOT_SCAN_SUMS 27     // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
-#define FLUID_SLOT_CASES 28         // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
+#define FLUID_SLOT_SCAN_IN 25    // uint2[n]: values
+#define FLUID_SLOT_SCAN_OUT 26   // uint2[n]: exclusive prefix sums
+#define FLUID_SLOT_SCAN_SUMS 27  // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
+#define FLUID_SLOT_CASES 28      // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
 // Samplers. Direct3D 11 has 16 sampler registers (s0-s15), fewer than the slots above, so a
 // sampler's HLSL register is its slot minus FLUID_SAMPLER_SLOT_BASE; glslang adds the base back
 // (--shift-sampler-binding, cmake/FluidShaders.cmake), so that the SPIR-V binding is the slot.
@@ -89,11 +95,11 @@ struct uint4 { uint x, y, z, w; };
 #define FLUID_SAMPLER_TERRAIN 0        // its HLSL register: s0 = FLUID_SLOT_TERRAIN_SAMPLER - FLUID_SAMPLER_SLOT_BASE
 
 // ---- flag bits of SimParams.flags -----------------------------------------------------------
-#define FLUID_FLAG_ADAPTIVE_DT 1u  // dt from the CFL/force/viscous bounds, else dt_fixed
-#define FLUID_FLAG_CLAMP_PRESSURE 2u  // p = k max(rho - rho_0, 0), else eq. (12) as it stands
-#define FLUID_FLAG_WALL_PRESSURE 4u   // the walls' share of density and its pressure force
-#define FLUID_FLAG_TERRAIN 8u         // a height map is bound (FLUID_SLOT_HEIGHTS / NORMALS / TERRAIN_SAMPLER)
-#define FLUID_FLAG_PAPER_PRESSURE 16u // density by poly6 and eq. (11); else spiky and the conservative force (scene.h)
+#define FLUID_FLAG_ADAPTIVE_DT 1u      // dt from the CFL/force/viscous bounds, else dt_fixed
+#define FLUID_FLAG_CLAMP_PRESSURE 2u   // p = k max(rho - rho_0, 0), else eq. (12) as it stands
+#define FLUID_FLAG_WALL_PRESSURE 4u    // the walls' share of density and its pressure force
+#define FLUID_FLAG_TERRAIN 8u          // a height map is bound (FLUID_SLOT_HEIGHTS / NORMALS / TERRAIN_SAMPLER)
+#define FLUID_FLAG_PAPER_PRESSURE 16u  // density by poly6 and eq. (11); else spiky and the conservative force (scene.h)
 
 // The collision search of METHOD.md §2: at most this many linear-search steps per particle, and
 // at most this many bisection halvings (the step and the tolerance they bound are policy.h's).
@@ -102,13 +108,13 @@ struct uint4 { uint x, y, z, w; };
 
 // The surface grid and the extraction's constants (core/include/fluid/surface.h).
 struct SurfaceParams {
-  float4 origin;      // xyz: corner (0, 0, 0) of the grid; w: the cell size
-  uint4 corner_dims;  // xyz: corners per axis (cells + 1); w: all corners
-  uint4 brick_dims;   // xyz: bricks per axis; w: all bricks
-  float iso;          // the surface is where the field crosses iso (inside: field >= iso)
-  float volume;       // Scene::particle_volume: each particle's share of the field is volume * W_poly6
-  float min_t;        // a vertex stays this fraction of a cell away from the corners
-  uint n_scan_blocks;  // ceil(bricks / FLUID_SCAN_BLOCK)
+  float4 origin;           // xyz: corner (0, 0, 0) of the grid; w: the cell size
+  uint4 corner_dims;       // xyz: corners per axis (cells + 1); w: all corners
+  uint4 brick_dims;        // xyz: bricks per axis; w: all bricks
+  float iso;               // the surface is where the field crosses iso (inside: field >= iso)
+  float volume;            // Scene::particle_volume: each particle's share of the field is volume * W_poly6
+  float min_t;             // a vertex stays this fraction of a cell away from the corners
+  uint n_scan_blocks;      // ceil(bricks / FLUID_SCAN_BLOCK)
   uint vertex_capacity;    // vertices the vertex buffer holds
   uint triangle_capacity;  // triangles the index buffer holds
   uint pad0;
@@ -137,17 +143,17 @@ struct SimParams {
   // Kernel coefficients in scaled form, so that no power of h beyond h^5 meets a float:
   // W_poly6 = poly6_scaled (1 - |r|^2/h^2)^3, |grad W_spiky| = spiky_scaled (1 - |r|/h)^2,
   // lap W_visc = visc_scaled (1 - |r|/h).
-  float poly6_scaled;  // 315 / (64 pi h^3)
-  float spiky_scaled;  // 45 / (pi h^4)
-  float visc_scaled;   // 45 / (pi h^5)
-  float sound_speed;      // c_s = sqrt(k)
-  float dt_fixed;         // time.dt (when not adaptive)
-  float dt_max;           // upper bound of the adaptive step
-  float visc_lambda;      // constant of the viscous bound dt <= visc_lambda h^2 rho_0 / mu
-  float inv_h;            // 1 / h
-  float wall_scale;       // beta of the walls' density share (Scene::wall_scale)
-  float terrain_eps;      // how far above the surface a corrected particle is put, m
-  float terrain_step;     // longest horizontal distance between linear-search samples, m
+  float poly6_scaled;       // 315 / (64 pi h^3)
+  float spiky_scaled;       // 45 / (pi h^4)
+  float visc_scaled;        // 45 / (pi h^5)
+  float sound_speed;        // c_s = sqrt(k)
+  float dt_fixed;           // time.dt (when not adaptive)
+  float dt_max;             // upper bound of the adaptive step
+  float visc_lambda;        // constant of the viscous bound dt <= visc_lambda h^2 rho_0 / mu
+  float inv_h;              // 1 / h
+  float wall_scale;         // beta of the walls' density share (Scene::wall_scale)
+  float terrain_eps;        // how far above the surface a corrected particle is put, m
+  float terrain_step;       // longest horizontal distance between linear-search samples, m
   float terrain_tolerance;  // the bisection stops when its interval is shorter, m
   float spiky_w_scaled;     // 15 / (pi h^3): W_spiky = spiky_w_scaled (1 - |r|/h)^3 (the conservative force's density)
   float wall_push;          // s of the walls' pressure force a = -s (p / rho^2) rho_0 grad(share) (wall_force_scale)

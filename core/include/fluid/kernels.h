@@ -120,8 +120,7 @@ inline double wall_share(DensityKernel k, const glm::dvec3& x, const glm::dvec3&
 inline double visc(double len, double h) {
   if (len >= h || len <= 0.0) return 0.0;
   const double q = len / h;
-  return 15.0 / (2.0 * std::numbers::pi * h * h * h) *
-         (-q * q * q / 2.0 + q * q + 1.0 / (2.0 * q) - 1.0);
+  return 15.0 / (2.0 * std::numbers::pi * h * h * h) * (-q * q * q / 2.0 + q * q + 1.0 / (2.0 * q) - 1.0);
 }
 
 }  // namespace fluid::kernels

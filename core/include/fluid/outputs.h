@@ -19,24 +19,24 @@ struct StatsRow {
   std::uint64_t step = 0;
   double time = 0.0;
   double dt = 0.0;
-  double kinetic_energy = 0.0;  // sum 1/2 m |v|^2, J
-  double max_speed = 0.0;       // m/s
-  glm::dvec3 min{0.0}, max{0.0};  // bounding box of the particles
-  double min_clearance = 0.0;       // smallest height of a particle above the terrain (or the floor), m
-  std::uint64_t penetrations = 0;   // particles below it
-  std::uint64_t nan_count = 0;  // particles with a non-finite position or velocity (not a column)
+  double kinetic_energy = 0.0;     // sum 1/2 m |v|^2, J
+  double max_speed = 0.0;          // m/s
+  glm::dvec3 min{0.0}, max{0.0};   // bounding box of the particles
+  double min_clearance = 0.0;      // smallest height of a particle above the terrain (or the floor), m
+  std::uint64_t penetrations = 0;  // particles below it
+  std::uint64_t nan_count = 0;     // particles with a non-finite position or velocity (not a column)
 };
 
 // Statistics of a snapshot; non-finite particles are counted and left out of the other figures.
 // Clearance is measured above the terrain's height map, or above the plane y = floor_y when
 // `terrain` is null or empty.
-StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time,
-                       double dt, const HeightField* terrain = nullptr, double floor_y = 0.0);
+StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,
+                       const HeightField* terrain = nullptr, double floor_y = 0.0);
 
 class StatsCsv {
  public:
   explicit StatsCsv(const std::string& path);  // writes the header; throws if it cannot open
-  void write(const StatsRow& row);              // one line, flushed
+  void write(const StatsRow& row);             // one line, flushed
 
  private:
   std::ofstream out_;
@@ -52,11 +52,11 @@ struct RunSummary {
   std::string scene;
   std::string backend;
   std::string device;
-  std::uint64_t particles = 0;   // live at the end
-  std::uint64_t capacity = 0;    // the plan's particle slots (seeded + emitted)
+  std::uint64_t particles = 0;  // live at the end
+  std::uint64_t capacity = 0;   // the plan's particle slots (seeded + emitted)
   std::uint64_t steps = 0;
-  double simulated_time = 0.0;  // s
-  double wall_time = 0.0;       // s, the stepping loop including outputs
+  double simulated_time = 0.0;     // s
+  double wall_time = 0.0;          // s, the stepping loop including outputs
   std::vector<PassTiming> passes;  // mean ms per pass
   double max_speed = 0.0;          // over the whole run's outputs
   std::uint64_t nan_count = 0;     // at the last output

@@ -50,9 +50,9 @@ enum class BufferId : std::uint32_t {
   Bases,
   Vertices,
   Indices,
-  SlotScan,   // exclusive prefix sum of the brick flags: each marked brick's slot
-  ScanSums,   // block totals of the surface scans
-  Cases,      // per corner: cube case and crossed edges, from the classification
+  SlotScan,        // exclusive prefix sum of the brick flags: each marked brick's slot
+  ScanSums,        // block totals of the surface scans
+  Cases,           // per corner: cube case and crossed edges, from the classification
   TerrainSampler,  // the sampler the terrain's maps are read through (ResourceKind::Sampler)
 };
 inline constexpr std::size_t kBufferIdCount = 29;
@@ -87,7 +87,14 @@ enum class Access : std::uint32_t { Uniform, Read, ReadWrite, Sampled };
 // MarkedCorners is an indirect draw of one point per corner of the marked bricks
 // (SurfaceCounts::draw), for the geometry-shader route.
 enum class Domain : std::uint32_t {
-  Particles, Cells, ScanBlocks, Single, Bricks, BrickScanBlocks, MarkedBricks, MarkedCorners
+  Particles,
+  Cells,
+  ScanBlocks,
+  Single,
+  Bricks,
+  BrickScanBlocks,
+  MarkedBricks,
+  MarkedCorners
 };
 
 struct Binding {
@@ -103,12 +110,12 @@ struct Binding {
 
 // Direct3D 11's register files at feature level 11_0 (the paper's hardware class): the limits
 // that assign_registers holds every pass to.
-inline constexpr std::uint32_t kMaxUavRegisters = 8;     // D3D11_PS_CS_UAV_REGISTER_COUNT
-inline constexpr std::uint32_t kMaxSrvRegisters = 128;   // D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT
+inline constexpr std::uint32_t kMaxUavRegisters = 8;       // D3D11_PS_CS_UAV_REGISTER_COUNT
+inline constexpr std::uint32_t kMaxSrvRegisters = 128;     // D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT
 inline constexpr std::uint32_t kMaxSamplerRegisters = 16;  // D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT
 
 struct PassDesc {
-  std::string name;    // e.g. "density"
+  std::string name;  // e.g. "density"
   ShaderId shader;
   std::uint32_t group_size;  // must equal the shader's local size
   Domain domain;
@@ -128,8 +135,8 @@ enum class ResourceKind : std::uint32_t { Storage, Uniform, Texture2D, Sampler }
 
 // A texture's texel format: 32-bit float channels, so that texels hold the host's floats exactly.
 enum class TexelFormat : std::uint32_t { None, R32Float, R32G32B32A32Float };
-const char* format_name(TexelFormat f);    // "R32_FLOAT", "R32G32B32A32_FLOAT" (the DXGI names), "none"
-std::uint32_t texel_bytes(TexelFormat f);  // 4, 16, 0
+const char* format_name(TexelFormat f);          // "R32_FLOAT", "R32G32B32A32_FLOAT" (the DXGI names), "none"
+std::uint32_t texel_bytes(TexelFormat f);        // 4, 16, 0
 const char* resource_kind_name(ResourceKind k);  // "buffer", "uniform", "texture 2D", "sampler"
 
 struct BufferDesc {
@@ -138,9 +145,9 @@ struct BufferDesc {
   std::uint32_t element_size;  // bytes (a texture: of a texel; a sampler: 0)
   std::uint64_t count;         // elements (a texture: width x height texels; a sampler: 1)
   ResourceKind kind = ResourceKind::Storage;
-  bool indirect = false;       // also read as indirect dispatch / draw arguments
-  std::uint32_t width = 0, height = 0;     // a texture's texels per row, and rows
-  TexelFormat format = TexelFormat::None;  // a texture's texel format
+  bool indirect = false;                                        // also read as indirect dispatch / draw arguments
+  std::uint32_t width = 0, height = 0;                          // a texture's texels per row, and rows
+  TexelFormat format = TexelFormat::None;                       // a texture's texel format
   std::uint64_t bytes() const { return element_size * count; }  // a texture: its texels' bytes
   bool is_buffer() const { return kind == ResourceKind::Storage || kind == ResourceKind::Uniform; }
 };
@@ -151,19 +158,17 @@ struct Grid {
   double cell_size = 0.0;
   glm::uvec3 dims{1u};
   std::uint32_t cells() const { return dims.x * dims.y * dims.z; }
-  std::uint32_t scan_blocks() const {
-    return (cells() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK;
-  }
+  std::uint32_t scan_blocks() const { return (cells() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK; }
 };
 
 struct Plan {
   Scene scene;
   Grid grid;
   std::uint32_t n_particles = 0;
-  gpu::SimParams params{};  // the uniform block, as uploaded to the device
-  HeightField terrain;      // empty without a terrain
+  gpu::SimParams params{};          // the uniform block, as uploaded to the device
+  HeightField terrain;              // empty without a terrain
   std::vector<BufferDesc> buffers;  // every device resource: buffers, textures, samplers
-  std::vector<PassDesc> passes;  // one time step, in order
+  std::vector<PassDesc> passes;     // one time step, in order
   // The surface extraction, run on demand (per output or frame), empty when the scene needs no
   // surface: the grid passes on the current positions, then marking, compaction, field,
   // classification, prefix sums and generation over the bricks near the liquid.
@@ -173,18 +178,18 @@ struct Plan {
   // with SurfacePoints as its vertex stage); its triangles are captured by transform feedback
   // for tests, or drawn.
   PassDesc surface_geometry;
-  SurfaceGrid surface_grid;          // as make_surface_grid(scene, surface.cell_ratio)
-  glm::uvec3 brick_dims{0u};         // bricks of FLUID_BRICK^3 corners per axis
+  SurfaceGrid surface_grid;   // as make_surface_grid(scene, surface.cell_ratio)
+  glm::uvec3 brick_dims{0u};  // bricks of FLUID_BRICK^3 corners per axis
 
   bool has_surface() const { return !surface_passes.empty(); }
   std::uint32_t bricks() const { return brick_dims.x * brick_dims.y * brick_dims.z; }
   std::uint32_t brick_scan_blocks() const { return (bricks() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK; }
 
   const BufferDesc& buffer(BufferId id) const;
-  std::uint64_t threads(Domain d) const;  // elements of a dispatch domain
-  std::uint32_t groups(const PassDesc& p) const;  // for MarkedBricks: the most there can be
+  std::uint64_t threads(Domain d) const;                  // elements of a dispatch domain
+  std::uint32_t groups(const PassDesc& p) const;          // for MarkedBricks: the most there can be
   std::size_t pass_index(const std::string& name) const;  // throws if absent
-  std::uint64_t device_bytes() const;  // buffers and textures (a texture as its texels' bytes)
+  std::uint64_t device_bytes() const;                     // buffers and textures (a texture as its texels' bytes)
 };
 
 Grid make_grid(const Scene& scene);

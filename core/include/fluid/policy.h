@@ -25,7 +25,7 @@ namespace fluid {
 // third of margin for compressed liquid (more neighbours). tests/test_extremes.cpp holds a block at
 // mu = 1e3 at rest on this bound (at 0.125 it blew up within 50 steps).
 inline constexpr double kViscLambda = 0.05;
-inline constexpr double kDtMax = 5e-3;        // s, upper bound on any adaptive step
+inline constexpr double kDtMax = 5e-3;  // s, upper bound on any adaptive step
 
 // Fastest speed a sane run of the scene can reach: 10 x (sqrt(2 |g| L) + the fastest emitter)
 // + c_s / 2, with L the domain's diagonal (free fall across the whole box) and c_s = sqrt(k) the

@@ -18,16 +18,16 @@ struct Particle {
 };
 
 struct StepScalars {
-  double max_speed = 0.0;  // max |v| seen by the forces pass
-  double max_accel = 0.0;  // max |a| computed by the forces pass
-  double dt = 0.0;         // dt chosen by the time-step pass
+  double max_speed = 0.0;      // max |v| seen by the forces pass
+  double max_accel = 0.0;      // max |a| computed by the forces pass
+  double dt = 0.0;             // dt chosen by the time-step pass
   std::uint32_t n_active = 0;  // live particles; the arrays hold the plan's capacity
 };
 
 struct State {
-  std::vector<Particle> particles;  // the state, in the cell order of the last step (may be shorter
-                                    // than the capacity: set_state pads it with unused slots)
-  std::vector<Particle> sorted;     // particles reordered by cell
+  std::vector<Particle> particles;        // the state, in the cell order of the last step (may be shorter
+                                          // than the capacity: set_state pads it with unused slots)
+  std::vector<Particle> sorted;           // particles reordered by cell
   std::vector<std::uint32_t> cell_of;     // cell of particles[i]
   std::vector<std::uint32_t> rank;        // rank of particles[i] within its cell
   std::vector<std::uint32_t> cell_count;  // particles per cell

@@ -30,9 +30,7 @@ struct SurfaceGrid {
   double cell = 0.0;
   glm::uvec3 dims{0u};  // cells per axis
 
-  std::size_t corners() const {
-    return std::size_t(dims.x + 1) * std::size_t(dims.y + 1) * std::size_t(dims.z + 1);
-  }
+  std::size_t corners() const { return std::size_t(dims.x + 1) * std::size_t(dims.y + 1) * std::size_t(dims.z + 1); }
   // x fastest, then y, then z.
   std::size_t corner_index(std::size_t i, std::size_t j, std::size_t k) const {
     return i + std::size_t(dims.x + 1) * (j + std::size_t(dims.y + 1) * k);

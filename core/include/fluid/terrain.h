@@ -20,9 +20,9 @@ namespace fluid {
 
 struct HeightField {
   glm::dvec2 min{0.0}, max{0.0};  // x and z extents
-  std::uint32_t nx = 0, nz = 0;    // texels
-  std::vector<float> height;       // nx * nz, index x + nx * z; texel (i, k) centre at min + texel * (i + 1/2, k + 1/2)
-  std::vector<glm::vec3> normal;   // unit normals, same layout
+  std::uint32_t nx = 0, nz = 0;   // texels
+  std::vector<float> height;      // nx * nz, index x + nx * z; texel (i, k) centre at min + texel * (i + 1/2, k + 1/2)
+  std::vector<glm::vec3> normal;  // unit normals, same layout
   glm::dvec2 texel() const { return {(max.x - min.x) / nx, (max.y - min.y) / nz}; }
   bool empty() const { return nx == 0 || nz == 0; }
 };

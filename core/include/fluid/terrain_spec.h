@@ -17,16 +17,16 @@ namespace fluid {
 enum class ShapeType { Plane, Slope, Step, Pit, Ridges, Spikes, Noise };
 struct TerrainShape {
   ShapeType type = ShapeType::Plane;
-  double height = 0.0;     // plane: its height; step: rise; spikes: spike height
-  double angle_deg = 0.0;  // slope: angle to the horizontal, degrees, in [0, 89.9]
-  glm::dvec2 point{0.0};   // slope: where its height is 0; step: a point on the edge; pit: centre
+  double height = 0.0;             // plane: its height; step: rise; spikes: spike height
+  double angle_deg = 0.0;          // slope: angle to the horizontal, degrees, in [0, 89.9]
+  glm::dvec2 point{0.0};           // slope: where its height is 0; step: a point on the edge; pit: centre
   glm::dvec2 direction{1.0, 0.0};  // slope: uphill; step: towards the raised side; ridges: across them
-  double radius = 0.0;      // pit: radius; spikes: base radius of each cone
-  double depth = 0.0;       // pit: depth (vertical walls)
-  double wavelength = 0.0;  // ridges / noise: horizontal period
-  double amplitude = 0.0;   // ridges / noise: peak height
-  double spacing = 0.0;     // spikes: distance between spikes (square lattice)
-  std::uint32_t seed = 1;   // noise
+  double radius = 0.0;             // pit: radius; spikes: base radius of each cone
+  double depth = 0.0;              // pit: depth (vertical walls)
+  double wavelength = 0.0;         // ridges / noise: horizontal period
+  double amplitude = 0.0;          // ridges / noise: peak height
+  double spacing = 0.0;            // spikes: distance between spikes (square lattice)
+  std::uint32_t seed = 1;          // noise
 };
 
 enum class TerrainSource { None, Shapes, Png, Mesh };
@@ -35,10 +35,10 @@ struct TerrainSpec {
   glm::dvec2 min{0.0}, max{0.0};  // x and z extents of the map (default: the domain's)
   glm::uvec2 resolution{0u};      // texels along x and z (png: the image's, unless given)
   std::vector<TerrainShape> shapes;
-  std::string path;  // png or obj file, resolved against the scene file's folder
-  double height_scale = 1.0;   // png: height = height_offset + height_scale * value / max value
+  std::string path;           // png or obj file, resolved against the scene file's folder
+  double height_scale = 1.0;  // png: height = height_offset + height_scale * value / max value
   double height_offset = 0.0;
-  double mesh_scale = 1.0;        // mesh: vertices are scaled, then offset
+  double mesh_scale = 1.0;  // mesh: vertices are scaled, then offset
   glm::dvec3 mesh_offset{0.0};
   bool gpu_render = true;  // mesh: render the height map on the GPU (else the CPU rasteriser)
   bool present() const { return source != TerrainSource::None; }

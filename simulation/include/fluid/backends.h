@@ -13,9 +13,9 @@ namespace fluid {
 class VulkanContext;  // fluid/vulkan_context.h
 
 struct BackendOptions {
-  bool validation = false;  // Vulkan: enable the Khronos validation layer; D3D11: the debug layer
-  int device_index = -1;    // Vulkan: physical device; D3D11: DXGI adapter; -1 picks the best / default
-  bool warp = false;        // D3D11: the WARP software device
+  bool validation = false;   // Vulkan: enable the Khronos validation layer; D3D11: the debug layer
+  int device_index = -1;     // Vulkan: physical device; D3D11: DXGI adapter; -1 picks the best / default
+  bool warp = false;         // D3D11: the WARP software device
   std::string shader_dir{};  // D3D11: <stem>.dxbc files here replace the build's shaders (development)
   // Vulkan: the device to run on and to bake a "gpu" terrain on, shared with the rest of the
   // program (e.g. the viewer's window device); null: each makes its own from validation and

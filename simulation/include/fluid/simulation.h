@@ -27,9 +27,9 @@
 namespace fluid {
 
 struct SimulationOptions {
-  std::string backend = "cpu";               // one of backend_names()
-  BackendOptions backend_options{};          // validation layer, device index, WARP, shader_dir
-  std::optional<std::uint32_t> capacity{};   // particle slots; default Scene::capacity() (seeded + emitters)
+  std::string backend = "cpu";              // one of backend_names()
+  BackendOptions backend_options{};         // validation layer, device index, WARP, shader_dir
+  std::optional<std::uint32_t> capacity{};  // particle slots; default Scene::capacity() (seeded + emitters)
   // The surface passes and their buffers; default: when the scene writes surfaces (PlanOptions).
   std::optional<bool> surface{};
 };
@@ -81,8 +81,8 @@ class Simulation {
   // Steps until time() has advanced by `seconds` (at least one step for seconds > 0); returns
   // the number of steps taken.
   std::uint64_t advance(double seconds);
-  double time() const { return time_; }            // simulated seconds since the initial state
-  std::uint64_t steps() const { return steps_; }   // steps since the initial state
+  double time() const { return time_; }           // simulated seconds since the initial state
+  std::uint64_t steps() const { return steps_; }  // steps since the initial state
 
   // The particles with their density and pressure, read back (densities are those of the last
   // step: zero before the first).
