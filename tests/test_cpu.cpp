@@ -212,3 +212,17 @@ TEST_CASE("the CPU reference has no geometry-shader route, and says so", "[cpu]"
   CHECK_THROWS_WITH(cpu.surface_geometry_shader(),
                     Catch::Contains("'cpu'") && Catch::Contains("geometry-shader route"));
 }
+
+TEST_CASE("the CPU reference keeps nothing on a device: no device buffers, no raw reads, and says so", "[cpu]") {
+  // The other optional capabilities of the Backend interface (the GPU backends' buffers).
+  Scene scene = unit_box_scene();
+  scene.blocks = {{{0.3, 0.3, 0.3}, {0.7, 0.7, 0.7}}};
+  validate_scene(scene);
+  CpuBackend cpu(build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size())));
+  Backend& b = cpu;
+  CHECK_FALSE(b.has_device_buffers());
+  CHECK_FALSE(b.has_raw_buffers());
+  CHECK_THROWS_WITH(b.surface_on_device(), Catch::Contains("'cpu'") && Catch::Contains("surface"));
+  CHECK_THROWS_WITH(b.particles_on_device(), Catch::Contains("'cpu'") && Catch::Contains("particles"));
+  CHECK_THROWS_WITH(b.read_buffer(BufferId::Particles), Catch::Contains("'cpu'") && Catch::Contains("read"));
+}

@@ -704,7 +704,6 @@ void D3D11Backend::run(std::size_t begin, std::size_t end) { impl_->run(begin, e
 void D3D11Backend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
-std::vector<std::byte> D3D11Backend::read_buffer(BufferId id) { return impl_->download(id); }
 
 std::vector<std::string> D3D11Backend::debug_messages() const { return impl_->debug_messages(); }
 

@@ -1094,8 +1094,6 @@ Image VulkanBackend::draw_surface_geometry_shader(const glm::dmat4& view_proj, s
   return impl_->draw_surface_geometry_shader(view_proj, width, height, background);
 }
 
-std::vector<std::byte> VulkanBackend::read_buffer(BufferId id) { return impl_->download(id); }
-
 const std::shared_ptr<VulkanContext>& VulkanBackend::context() const { return impl_->context; }
 Backend::DeviceBuffers VulkanBackend::surface_on_device() {
   const gpu::SurfaceCounts counts = run_surface("surface_on_device");

@@ -61,10 +61,6 @@ class D3D11Backend final : public GpuBackend {
   // Always: feature level 11_0 has geometry shaders with stream output.
   bool has_geometry_shader_route() const override { return true; }
 
-  // The raw bytes of one of the plan's buffers (for tests of single passes); of a texture, its
-  // texels, rows tightly packed (as uploaded); none of a sampler.
-  std::vector<std::byte> read_buffer(BufferId id);
-
   // What the debug layer reported since construction (empty without D3D11Options::debug_layer).
   std::vector<std::string> debug_messages() const;
 

@@ -80,10 +80,6 @@ class VulkanBackend final : public GpuBackend {
   Image draw_surface_geometry_shader(const glm::dmat4& view_proj, std::uint32_t width, std::uint32_t height,
                                      const std::array<float, 4>& background = {0.8f, 0.86f, 0.92f, 1.0f});
 
-  // The raw bytes of one of the plan's buffers (for tests of single passes); of a texture, its
-  // texels, rows tightly packed (as uploaded); none of a sampler.
-  std::vector<std::byte> read_buffer(BufferId id);
-
   // Every message the validation layer sent on the backend's context since it was made (empty
   // without validation).
   std::vector<std::string> validation_messages() const;

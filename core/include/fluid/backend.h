@@ -5,6 +5,7 @@
 #include "fluid/state.h"
 #include "fluid/surface.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -91,6 +92,16 @@ class Backend {
   }
   virtual DeviceBuffers particles_on_device() {
     throw std::logic_error("backend '" + name() + "' keeps no particles on a device to draw from");
+  }
+
+  // The raw bytes of one of the plan's resources as the device holds them, for tests of single
+  // passes (a texture: its texels, rows tightly packed, as uploaded; a sampler: none). An
+  // optional capability of the GPU backends (has_raw_buffers()); elsewhere it throws
+  // std::logic_error naming the backend.
+  virtual bool has_raw_buffers() const { return false; }
+  virtual std::vector<std::byte> read_buffer(BufferId id) {
+    (void)id;
+    throw std::logic_error("backend '" + name() + "' has no device buffers to read");
   }
 
   // Per-pass timings accumulated since construction or the last reset_timings().

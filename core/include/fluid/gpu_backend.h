@@ -28,6 +28,8 @@ class GpuBackend : public Backend {
   SurfaceMesh extract_surface() final;
   std::vector<PassTiming> pass_timings() const final { return timings_; }
   void reset_timings() final;
+  bool has_raw_buffers() const final { return true; }
+  std::vector<std::byte> read_buffer(BufferId id) final { return download(id); }
 
  protected:
   // Lowers the plan's passes (the registers set again by assign_registers, so that a plan edited
