@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # The core and the CPU reference under AddressSanitizer and UndefinedBehaviorSanitizer: configures
-# build-asan/ (no Vulkan, FLUID_SANITIZE=ON, RelWithDebInfo at -O1), builds the core and validation
+# build-asan/ (no Vulkan, FLUID_SANITIZE=ON, RelWithDebInfo at -O0), builds the core and validation
 # tests, and runs them; any finding (an invalid access, a leak, undefined behaviour) fails the
 # test that hit it. Needs what scripts/install_deps.sh installs (.ci/run runs scripts/test.sh first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# -O1 -g1 (line tables): a third of RelWithDebInfo's compile time, stack traces with lines.
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-      -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DFLUID_BUILD_VULKAN=OFF -DFLUID_SANITIZE=ON
+# -O0 -g1 (line tables): the quickest to compile, stack traces with lines. On 2 idle cores the
+# whole script took 3 min 50 s (the tests 13 s of it).
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O0 -g1 -DNDEBUG" \
+      -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O0 -g1 -DNDEBUG" -DFLUID_BUILD_VULKAN=OFF -DFLUID_SANITIZE=ON
 cmake --build build-asan --parallel "$(nproc)" --target fluid_tests_core fluid_tests_validation
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # All of them but the three whole-run validations (a dam break, a hydrostatic column, a still
-# tank: 50-70 s each here under the sanitizers), which scripts/test.sh runs unsanitized; the CPU
+# tank: 50-80 s each here under the sanitizers at -O1), which scripts/test.sh runs unsanitized; the CPU
 # reference's step runs here in the core tests, the validations' measuring in the others.
 ctest --test-dir build-asan -R '^(core|validation):' \
       -E '^validation:(dam break validation|hydrostatic validation|still tank):' \
