@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
-project(fluid LANGUAGES C CXX
+project(fluid VERSION 0.15.0 LANGUAGES C CXX
         DESCRIPTION "Real-time SPH fluid with height-map collision (GraphiCon 2012 method)")
 
+include(GNUInstallDirs)  # CMAKE_INSTALL_INCLUDEDIR and friends, for the targets' install interface
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -76,6 +77,9 @@ if(FLUID_BUILD_D3D11)
 endif()
 add_subdirectory(simulation)
 add_subdirectory(apps)
+if(NOT FLUID_HOST_HEADERS)
+  include(cmake/FluidInstall.cmake)  # the installed package: find_package(fluid)
+endif()
 if(FLUID_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -2,14 +2,21 @@
 find_package(Vulkan REQUIRED)  # headers only; volk loads libvulkan at run time
 find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 
+# volk's symbols renamed for this library (src/fluid_volk.h), so that a host program can link the
+# system loader or a volk of its own beside it.
+include(${PROJECT_SOURCE_DIR}/cmake/FluidVolkNames.cmake)
+fluid_volk_names(${VOLK_INCLUDE_DIR}/volk.h ${CMAKE_CURRENT_BINARY_DIR}/generated/fluid_volk_names.h)
 add_library(fluid_volk STATIC src/volk_impl.c)
-target_include_directories(fluid_volk PUBLIC ${VOLK_INCLUDE_DIR})
+target_include_directories(fluid_volk PUBLIC $<BUILD_INTERFACE:${VOLK_INCLUDE_DIR}>
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_compile_definitions(fluid_volk PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(fluid_volk PUBLIC Vulkan::Headers ${CMAKE_DL_LIBS})
 
 add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vulkan_context.cpp src/spirv_module.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
             src/scene_draw.cpp src/scene_render.cpp)
-target_include_directories(fluid_vulkan PUBLIC include)
+target_include_directories(fluid_vulkan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_vulkan PUBLIC fluid_core Vulkan::Headers PRIVATE fluid_volk fluid_shaders_glsl fluid_shaders_hlsl
                       fluid_shaders_render)
 fluid_warnings(fluid_vulkan)

@@ -16,7 +16,8 @@ add_library(fluid_core STATIC
   src/surface.cpp
   src/camera.cpp
   src/image.cpp)
-target_include_directories(fluid_core PUBLIC include)
+target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                       tinyobjloader::tinyobjloader)
 if(FLUID_WITH_PNG)

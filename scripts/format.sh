@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Formats the tracked C and C++ sources (*.h, *.cpp, *.c under core/, apps/, backend_*/, simulation/, tests/)
+# Formats the tracked C and C++ sources (*.h, *.cpp, *.c under core/, apps/, backend_*/, simulation/, tests/, examples/)
 # in place with the repository's .clang-format (clang-format-14). `--check` changes nothing and
 # fails, listing the files, if any would change. Shaders (HLSL, GLSL) are not formatted.
 set -euo pipefail
@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 CLANG_FORMAT="${CLANG_FORMAT:-clang-format-14}"
 mapfile -t files < <(git ls-files -- 'core/*.h' 'core/*.cpp' 'core/*.c' 'apps/*.h' 'apps/*.cpp' 'apps/*.c' \
                        'backend_*/*.h' 'backend_*/*.cpp' 'backend_*/*.c' 'simulation/*.h' 'simulation/*.cpp' \
-                       'tests/*.h' 'tests/*.cpp' 'tests/*.c')
+                       'tests/*.h' 'tests/*.cpp' 'tests/*.c' 'examples/*.h' 'examples/*.cpp')
 existing=()
 for f in "${files[@]}"; do [[ -f "$f" ]] && existing+=("$f"); done
 if [[ "${1:-}" == "--check" ]]; then

@@ -3,7 +3,9 @@
 # state - and the whole run with its outputs (runner.h).
 add_library(fluid_simulation STATIC src/simulation.cpp src/backends.cpp src/runner.cpp)
 # (include/fluid as well: older sources still say #include "backends.h" / "runner.h")
-target_include_directories(fluid_simulation PUBLIC include include/fluid)
+target_include_directories(fluid_simulation PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include/fluid>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_simulation PUBLIC fluid_core)
 if(FLUID_BUILD_VULKAN)
   target_link_libraries(fluid_simulation PUBLIC fluid_vulkan)

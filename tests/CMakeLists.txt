@@ -35,7 +35,7 @@ if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
                  test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_shaders.cpp
-                 test_render.cpp test_extremes.cpp)
+                 test_render.cpp test_extremes.cpp test_host_device.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
   target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
                         Catch2::Catch2)
@@ -195,6 +195,12 @@ if(FLUID_BUILD_VULKAN)
                COMMAND ${CMAKE_COMMAND} -DCLEAN=${view_out}_vulkan -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
                        "-DCMD=${XVFB_RUN}|-a|$<TARGET_FILE:fluidview>|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|vulkan|--frames|2|--screenshot|${view_out}_vulkan/shot.png|--validation"
                        "-DPNGS=${view_out}_vulkan/shot.png" -P ${CHECK_PNG})
+      # The library as an engine uses it: the installed package, examples/ built against it alone,
+      # the simulation on the example's own device and drawn from its buffers (docs/library.md).
+      add_test(NAME "app: examples/ builds against the installed package and draws the liquid from the simulation's buffers"
+               COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${CMAKE_SOURCE_DIR}
+                       "-DGENERATOR=${CMAKE_GENERATOR}" -DXVFB=${XVFB_RUN} -DCHECK=$<TARGET_FILE:png_check>
+                       -DOUT=${CMAKE_BINARY_DIR}/test-out/package -P ${CMAKE_CURRENT_SOURCE_DIR}/example_package.cmake)
     else()
       message(STATUS "xvfb-run not found: the fluidview screenshot test is left out (Debian package xvfb)")
     endif()

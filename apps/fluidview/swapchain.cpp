@@ -5,7 +5,7 @@
 #include "vk_check.h"
 #include "vk_instance.h"
 
-#include <volk.h>
+#include "fluid_volk.h"
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 

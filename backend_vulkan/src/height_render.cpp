@@ -64,6 +64,7 @@ struct Context {
   std::uint32_t queue_family = 0;
   bool depth_clamp = false;
   VkDevice device = VK_NULL_HANDLE;
+  const VkAllocationCallbacks* alloc = nullptr;  // the context's
   // Device calls go through the context's table.
   VolkDeviceTable d{};
   VkQueue queue = VK_NULL_HANDLE;
@@ -88,20 +89,20 @@ struct Context {
   ~Context() {
     if (device) {
       if (!context->lost()) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
-      d.vkDestroyPipeline(device, pipeline, nullptr);
-      d.vkDestroyPipelineLayout(device, layout, nullptr);
-      d.vkDestroyShaderModule(device, module, nullptr);
-      d.vkDestroyFramebuffer(device, framebuffer, nullptr);
-      d.vkDestroyRenderPass(device, render_pass, nullptr);
-      d.vkDestroyImageView(device, view, nullptr);
-      d.vkDestroyImage(device, image, nullptr);
-      d.vkFreeMemory(device, image_memory, nullptr);
+      d.vkDestroyPipeline(device, pipeline, alloc);
+      d.vkDestroyPipelineLayout(device, layout, alloc);
+      d.vkDestroyShaderModule(device, module, alloc);
+      d.vkDestroyFramebuffer(device, framebuffer, alloc);
+      d.vkDestroyRenderPass(device, render_pass, alloc);
+      d.vkDestroyImageView(device, view, alloc);
+      d.vkDestroyImage(device, image, alloc);
+      d.vkFreeMemory(device, image_memory, alloc);
       for (Buffer* b : {&vertices, &indices, &readback}) {
-        d.vkDestroyBuffer(device, b->buffer, nullptr);
-        d.vkFreeMemory(device, b->memory, nullptr);
+        d.vkDestroyBuffer(device, b->buffer, alloc);
+        d.vkFreeMemory(device, b->memory, alloc);
       }
-      d.vkDestroyFence(device, fence, nullptr);
-      d.vkDestroyCommandPool(device, pool, nullptr);
+      d.vkDestroyFence(device, fence, alloc);
+      d.vkDestroyCommandPool(device, pool, alloc);
     }
     if (out_messages && context) {
       const auto messages = context->validation_messages();
@@ -170,19 +171,20 @@ struct Context {
 
   void create_device() {
     device = context->device();
+    alloc = context->allocator();
     queue = context->queue();
     d = context->functions();
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.queueFamilyIndex = queue_family;
-    VK_CHECK(d.vkCreateCommandPool(device, &pci, nullptr, &pool));
+    VK_CHECK(d.vkCreateCommandPool(device, &pci, alloc, &pool));
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = pool;
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     ai.commandBufferCount = 1;
     VK_CHECK(d.vkAllocateCommandBuffers(device, &ai, &cmd));
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(d.vkCreateFence(device, &fci, nullptr, &fence));
+    VK_CHECK(d.vkCreateFence(device, &fci, alloc, &fence));
   }
 
   std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const {
@@ -194,7 +196,7 @@ struct Context {
     ai.allocationSize = req.size;
     ai.memoryTypeIndex = type;
     VkDeviceMemory m = VK_NULL_HANDLE;
-    const VkResult r = d.vkAllocateMemory(device, &ai, nullptr, &m);
+    const VkResult r = d.vkAllocateMemory(device, &ai, alloc, &m);
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
       throw DeviceCapacityError("height map too large for " + device_label() + ": allocating " +
                                 std::to_string(req.size) + " bytes failed with " + vk::result_name(r));
@@ -209,7 +211,7 @@ struct Context {
     ci.size = std::max<VkDeviceSize>(size, 4);
     ci.usage = usage;
     ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(d.vkCreateBuffer(device, &ci, nullptr, &b.buffer));
+    VK_CHECK(d.vkCreateBuffer(device, &ci, alloc, &b.buffer));
     VkMemoryRequirements req;
     d.vkGetBufferMemoryRequirements(device, b.buffer, &req);
     b.memory = allocate(req, memory_type(req.memoryTypeBits,
@@ -231,7 +233,7 @@ struct Context {
     ici.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(d.vkCreateImage(device, &ici, nullptr, &image));
+    VK_CHECK(d.vkCreateImage(device, &ici, alloc, &image));
     VkMemoryRequirements req;
     d.vkGetImageMemoryRequirements(device, image, &req);
     std::uint32_t type = 0;
@@ -248,7 +250,7 @@ struct Context {
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
     vci.format = kDepthFormat;
     vci.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
-    VK_CHECK(d.vkCreateImageView(device, &vci, nullptr, &view));
+    VK_CHECK(d.vkCreateImageView(device, &vci, alloc, &view));
 
     // Cleared on load, kept in the attachment layout; the move to TRANSFER_SRC is an explicit
     // barrier after the pass.
@@ -270,7 +272,7 @@ struct Context {
     rci.pAttachments = &depth;
     rci.subpassCount = 1;
     rci.pSubpasses = &sub;
-    VK_CHECK(d.vkCreateRenderPass(device, &rci, nullptr, &render_pass));
+    VK_CHECK(d.vkCreateRenderPass(device, &rci, alloc, &render_pass));
 
     VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fci.renderPass = render_pass;
@@ -279,7 +281,7 @@ struct Context {
     fci.width = res.x;
     fci.height = res.y;
     fci.layers = 1;
-    VK_CHECK(d.vkCreateFramebuffer(device, &fci, nullptr, &framebuffer));
+    VK_CHECK(d.vkCreateFramebuffer(device, &fci, alloc, &framebuffer));
   }
 
   void create_pipeline(glm::uvec2 res) {
@@ -287,13 +289,13 @@ struct Context {
     VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     mci.codeSize = code.size_bytes();
     mci.pCode = code.data();
-    VK_CHECK(d.vkCreateShaderModule(device, &mci, nullptr, &module));
+    VK_CHECK(d.vkCreateShaderModule(device, &mci, alloc, &module));
 
     const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(PushConstants)};
     VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     lci.pushConstantRangeCount = 1;
     lci.pPushConstantRanges = &range;
-    VK_CHECK(d.vkCreatePipelineLayout(device, &lci, nullptr, &layout));
+    VK_CHECK(d.vkCreatePipelineLayout(device, &lci, alloc, &layout));
 
     VkPipelineShaderStageCreateInfo stage{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     stage.stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -342,7 +344,7 @@ struct Context {
     gci.layout = layout;
     gci.renderPass = render_pass;
     gci.subpass = 0;
-    VK_CHECK(d.vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &pipeline));
+    VK_CHECK(d.vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, alloc, &pipeline));
   }
 
   void record(glm::uvec2 res, const PushConstants& pc, std::uint32_t index_count) {

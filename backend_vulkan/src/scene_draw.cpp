@@ -58,7 +58,7 @@ VkDeviceMemory allocate(const DeviceContext& dev, const VkMemoryRequirements& re
     ai.memoryTypeIndex = memory_type(dev.memory, req.memoryTypeBits, want & ~VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
   }
   VkDeviceMemory m = VK_NULL_HANDLE;
-  const VkResult r = dev.d->vkAllocateMemory(dev.device, &ai, nullptr, &m);
+  const VkResult r = dev.d->vkAllocateMemory(dev.device, &ai, dev.alloc, &m);
   if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
     throw DeviceCapacityError(std::string("the picture's ") + what + " does not fit " + dev.label() + ": allocating " +
                               std::to_string(req.size) + " bytes failed with " + result_name(r));
@@ -140,15 +140,15 @@ VkRenderPass create_scene_render_pass(const DeviceContext& dev, VkFormat colour,
   ci.dependencyCount = static_cast<std::uint32_t>(deps.size());
   ci.pDependencies = deps.data();
   VkRenderPass pass = VK_NULL_HANDLE;
-  VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, nullptr, &pass));
+  VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, dev.alloc, &pass));
   return pass;
 }
 
 void ImageResource::destroy(const DeviceContext& dev) {
   if (!dev.device) return;
-  dev.d->vkDestroyImageView(dev.device, view, nullptr);
-  dev.d->vkDestroyImage(dev.device, image, nullptr);
-  dev.d->vkFreeMemory(dev.device, memory, nullptr);
+  dev.d->vkDestroyImageView(dev.device, view, dev.alloc);
+  dev.d->vkDestroyImage(dev.device, image, dev.alloc);
+  dev.d->vkFreeMemory(dev.device, memory, dev.alloc);
   *this = {};
 }
 
@@ -167,7 +167,7 @@ ImageResource create_image(const DeviceContext& dev, VkExtent2D extent, VkFormat
     ici.usage = usage;
     ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(dev.d->vkCreateImage(dev.device, &ici, nullptr, &out.image));
+    VK_CHECK(dev.d->vkCreateImage(dev.device, &ici, dev.alloc, &out.image));
     VkMemoryRequirements req;
     dev.d->vkGetImageMemoryRequirements(dev.device, out.image, &req);
     out.memory = allocate(dev, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "image");
@@ -177,7 +177,7 @@ ImageResource create_image(const DeviceContext& dev, VkExtent2D extent, VkFormat
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
     vci.format = format;
     vci.subresourceRange = {aspect, 0, 1, 0, 1};
-    VK_CHECK(dev.d->vkCreateImageView(dev.device, &vci, nullptr, &out.view));
+    VK_CHECK(dev.d->vkCreateImageView(dev.device, &vci, dev.alloc, &out.view));
   } catch (...) {
     out.destroy(dev);
     throw;
@@ -207,7 +207,7 @@ SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat
       fci.height = extent.height;
       fci.layers = 1;
       VkFramebuffer fb = VK_NULL_HANDLE;
-      VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, nullptr, &fb));
+      VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, dev.alloc, &fb));
       framebuffers_.push_back(fb);
     }
   } catch (...) {
@@ -219,7 +219,7 @@ SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat
 SceneTargets::~SceneTargets() { destroy(); }
 
 void SceneTargets::destroy() {
-  for (VkFramebuffer fb : framebuffers_) dev_.d->vkDestroyFramebuffer(dev_.device, fb, nullptr);
+  for (VkFramebuffer fb : framebuffers_) dev_.d->vkDestroyFramebuffer(dev_.device, fb, dev_.alloc);
   framebuffers_.clear();
   depth_.destroy(dev_);
   multisampled_.destroy(dev_);
@@ -242,9 +242,9 @@ SceneDraw::SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountF
     VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     lci.pushConstantRangeCount = 1;
     lci.pPushConstantRanges = &range;
-    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &lci, nullptr, &layout_));
+    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &lci, dev_.alloc, &layout_));
     VkPipelineLayoutCreateInfo oci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &oci, nullptr, &overlay_layout_));
+    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &oci, dev_.alloc, &overlay_layout_));
 
     const VkVertexInputBindingDescription mesh_binding{0, 6 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
     const std::array<VkVertexInputAttributeDescription, 2> mesh_attributes{{
@@ -299,13 +299,13 @@ void SceneDraw::destroy() {
                     &box_buffer_, &overlay_buffer_})
     release(*b);
   for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_, &device_water_, &device_sprites_}) {
-    dev_.d->vkDestroyPipeline(dev_.device, *p, nullptr);
+    dev_.d->vkDestroyPipeline(dev_.device, *p, dev_.alloc);
     *p = VK_NULL_HANDLE;
   }
-  dev_.d->vkDestroyPipelineLayout(dev_.device, layout_, nullptr);
-  dev_.d->vkDestroyPipelineLayout(dev_.device, overlay_layout_, nullptr);
+  dev_.d->vkDestroyPipelineLayout(dev_.device, layout_, dev_.alloc);
+  dev_.d->vkDestroyPipelineLayout(dev_.device, overlay_layout_, dev_.alloc);
   layout_ = overlay_layout_ = VK_NULL_HANDLE;
-  for (VkShaderModule m : modules_) dev_.d->vkDestroyShaderModule(dev_.device, m, nullptr);
+  for (VkShaderModule m : modules_) dev_.d->vkDestroyShaderModule(dev_.device, m, dev_.alloc);
   modules_.clear();
 }
 
@@ -322,7 +322,7 @@ VkPipeline SceneDraw::make_pipeline(const char* vert, const char* frag, VkPrimit
     mci.codeSize = code.size_bytes();
     mci.pCode = code.data();
     VkShaderModule module = VK_NULL_HANDLE;
-    VK_CHECK(dev_.d->vkCreateShaderModule(dev_.device, &mci, nullptr, &module));
+    VK_CHECK(dev_.d->vkCreateShaderModule(dev_.device, &mci, dev_.alloc, &module));
     modules_.push_back(module);
     stages[static_cast<std::size_t>(s)] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     stages[static_cast<std::size_t>(s)].stage = kinds[s];
@@ -386,14 +386,14 @@ VkPipeline SceneDraw::make_pipeline(const char* vert, const char* frag, VkPrimit
   gci.renderPass = pass_;
   gci.subpass = 0;
   VkPipeline pipeline = VK_NULL_HANDLE;
-  VK_CHECK(dev_.d->vkCreateGraphicsPipelines(dev_.device, VK_NULL_HANDLE, 1, &gci, nullptr, &pipeline));
+  VK_CHECK(dev_.d->vkCreateGraphicsPipelines(dev_.device, VK_NULL_HANDLE, 1, &gci, dev_.alloc, &pipeline));
   return pipeline;
 }
 
 void SceneDraw::release(Buffer& b) {
   if (b.mapped) dev_.d->vkUnmapMemory(dev_.device, b.memory);
-  dev_.d->vkDestroyBuffer(dev_.device, b.buffer, nullptr);
-  dev_.d->vkFreeMemory(dev_.device, b.memory, nullptr);
+  dev_.d->vkDestroyBuffer(dev_.device, b.buffer, dev_.alloc);
+  dev_.d->vkFreeMemory(dev_.device, b.memory, dev_.alloc);
   b = {};
 }
 
@@ -409,7 +409,7 @@ void SceneDraw::write(Buffer& b, VkBufferUsageFlags usage, const void* data, VkD
     ci.size = capacity;
     ci.usage = usage;
     ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(dev_.d->vkCreateBuffer(dev_.device, &ci, nullptr, &b.buffer));
+    VK_CHECK(dev_.d->vkCreateBuffer(dev_.device, &ci, dev_.alloc, &b.buffer));
     VkMemoryRequirements req;
     dev_.d->vkGetBufferMemoryRequirements(dev_.device, b.buffer, &req);
     b.memory =

@@ -6,7 +6,7 @@
 
 #include "fluid/scene_render.h"
 
-#include <volk.h>
+#include "fluid_volk.h"
 
 #include <array>
 #include <cstdint>
@@ -22,6 +22,7 @@ struct DeviceContext {
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkDevice device = VK_NULL_HANDLE;
   const VolkDeviceTable* d = nullptr;
+  const VkAllocationCallbacks* alloc = nullptr;  // of every object made on the device (VulkanContext::allocator)
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceMemoryProperties memory{};
   bool full_draw_index_uint32 = false;  // enabled on the device
@@ -35,6 +36,7 @@ inline DeviceContext device_context(const VulkanContext& context, const VolkDevi
   c.physical = context.physical_device();
   c.device = context.device();
   c.d = functions;
+  c.alloc = context.allocator();
   c.props = context.properties();
   c.memory = context.memory_properties();
   c.full_draw_index_uint32 = context.full_draw_index_uint32();

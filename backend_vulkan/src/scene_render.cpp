@@ -56,6 +56,7 @@ struct SceneRenderer::Impl {
   VkPhysicalDeviceProperties props{};
   std::uint32_t queue_family = 0;
   VkDevice device = VK_NULL_HANDLE;
+  const VkAllocationCallbacks* alloc = nullptr;  // the context's
   VolkDeviceTable d{};
   vk::DeviceContext ctx;
   VkQueue queue = VK_NULL_HANDLE;
@@ -82,11 +83,11 @@ struct SceneRenderer::Impl {
       draw.reset();
       targets.reset();
       picture.destroy(ctx);
-      d.vkDestroyRenderPass(device, pass, nullptr);
-      d.vkDestroyBuffer(device, readback, nullptr);
-      d.vkFreeMemory(device, readback_memory, nullptr);
-      d.vkDestroyFence(device, fence, nullptr);
-      d.vkDestroyCommandPool(device, pool, nullptr);
+      d.vkDestroyRenderPass(device, pass, alloc);
+      d.vkDestroyBuffer(device, readback, alloc);
+      d.vkFreeMemory(device, readback_memory, alloc);
+      d.vkDestroyFence(device, fence, alloc);
+      d.vkDestroyCommandPool(device, pool, alloc);
     }
   }
 
@@ -116,6 +117,7 @@ struct SceneRenderer::Impl {
       throw VulkanError(label + " cannot render to and copy from a VK_FORMAT_R8G8B8A8_UNORM image");
 
     device = context->device();
+    alloc = context->allocator();
     d = context->functions();
     queue = context->queue();
     ctx = vk::device_context(*context, &d);
@@ -123,14 +125,14 @@ struct SceneRenderer::Impl {
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pci.queueFamilyIndex = queue_family;
-    VK_CHECK(d.vkCreateCommandPool(device, &pci, nullptr, &pool));
+    VK_CHECK(d.vkCreateCommandPool(device, &pci, alloc, &pool));
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = pool;
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     ai.commandBufferCount = 1;
     VK_CHECK(d.vkAllocateCommandBuffers(device, &ai, &cmd));
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(d.vkCreateFence(device, &fci, nullptr, &fence));
+    VK_CHECK(d.vkCreateFence(device, &fci, alloc, &fence));
 
     samples = vk::scene_samples(props);
     const VkExtent2D extent{width, height};
@@ -146,14 +148,14 @@ struct SceneRenderer::Impl {
     bci.size = VkDeviceSize{4} * width * height;
     bci.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(d.vkCreateBuffer(device, &bci, nullptr, &readback));
+    VK_CHECK(d.vkCreateBuffer(device, &bci, alloc, &readback));
     VkMemoryRequirements req;
     d.vkGetBufferMemoryRequirements(device, readback, &req);
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     mai.allocationSize = req.size;
     mai.memoryTypeIndex = vk::memory_type(ctx.memory, req.memoryTypeBits,
                                           VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    const VkResult r = d.vkAllocateMemory(device, &mai, nullptr, &readback_memory);
+    const VkResult r = d.vkAllocateMemory(device, &mai, alloc, &readback_memory);
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
       throw DeviceCapacityError("the picture's readback of " + std::to_string(req.size) + " bytes does not fit " +
                                 label + " (" + vk::result_name(r) + ")");

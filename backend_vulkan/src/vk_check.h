@@ -1,7 +1,7 @@
 // vk_check.h - every Vulkan call is checked; a failure names the call and the VkResult.
 #pragma once
 
-#include <volk.h>
+#include "fluid_volk.h"
 
 #include <string>
 

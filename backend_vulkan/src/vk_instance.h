@@ -3,7 +3,7 @@
 // that collects its messages when asked.
 #pragma once
 
-#include <volk.h>
+#include "fluid_volk.h"
 
 #include <functional>
 #include <mutex>

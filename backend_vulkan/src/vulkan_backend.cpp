@@ -90,6 +90,7 @@ struct VulkanBackend::Impl {
   std::uint32_t queue_family = 0;
   std::uint32_t timestamp_bits = 0;
   VkDevice device = VK_NULL_HANDLE;
+  const VkAllocationCallbacks* alloc = nullptr;  // the context's (a host's device: its allocator)
   VkQueue queue = VK_NULL_HANDLE;
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer step_cmd = VK_NULL_HANDLE;
@@ -146,29 +147,29 @@ struct VulkanBackend::Impl {
       // After a timeout or a lost device, waiting for idle could block for ever.
       if (!context->lost()) vkDeviceWaitIdle(device);
       for (auto& p : pipelines) {
-        vkDestroyPipeline(device, p.pipeline, nullptr);
-        vkDestroyPipelineLayout(device, p.layout, nullptr);
-        vkDestroyDescriptorSetLayout(device, p.set_layout, nullptr);
+        vkDestroyPipeline(device, p.pipeline, alloc);
+        vkDestroyPipelineLayout(device, p.layout, alloc);
+        vkDestroyDescriptorSetLayout(device, p.set_layout, alloc);
       }
-      for (auto m : modules) vkDestroyShaderModule(device, m, nullptr);
-      vkDestroyPipeline(device, gs.pipeline, nullptr);
-      vkDestroyPipelineLayout(device, gs.layout, nullptr);
-      vkDestroyDescriptorSetLayout(device, gs.set_layout, nullptr);
-      vkDestroyFramebuffer(device, gs_framebuffer, nullptr);
-      vkDestroyPipeline(device, draw_pipeline, nullptr);
-      vkDestroyRenderPass(device, draw_pass, nullptr);
-      vkDestroyRenderPass(device, gs_pass, nullptr);
-      vkDestroyQueryPool(device, xfb_query, nullptr);
+      for (auto m : modules) vkDestroyShaderModule(device, m, alloc);
+      vkDestroyPipeline(device, gs.pipeline, alloc);
+      vkDestroyPipelineLayout(device, gs.layout, alloc);
+      vkDestroyDescriptorSetLayout(device, gs.set_layout, alloc);
+      vkDestroyFramebuffer(device, gs_framebuffer, alloc);
+      vkDestroyPipeline(device, draw_pipeline, alloc);
+      vkDestroyRenderPass(device, draw_pass, alloc);
+      vkDestroyRenderPass(device, gs_pass, alloc);
+      vkDestroyQueryPool(device, xfb_query, alloc);
       destroy(xfb);
-      vkDestroyDescriptorPool(device, descriptor_pool, nullptr);
+      vkDestroyDescriptorPool(device, descriptor_pool, alloc);
       for (auto& b : buffers) destroy(b);
       for (auto& t : textures) destroy(t);
-      for (auto& smp : samplers) vkDestroySampler(device, smp, nullptr);
+      for (auto& smp : samplers) vkDestroySampler(device, smp, alloc);
       destroy(staging);
       destroy(step_out);
-      vkDestroyQueryPool(device, queries, nullptr);
-      vkDestroyFence(device, fence, nullptr);
-      vkDestroyCommandPool(device, pool, nullptr);
+      vkDestroyQueryPool(device, queries, alloc);
+      vkDestroyFence(device, fence, alloc);
+      vkDestroyCommandPool(device, pool, alloc);
     }
     pipelines.clear();
     modules.clear();
@@ -186,6 +187,7 @@ struct VulkanBackend::Impl {
     queue_family = context->queue_family();
     timestamp_bits = context->timestamp_bits();
     device = context->device();
+    alloc = context->allocator();
     queue = context->queue();
     // (volk's global device functions, which this backend calls, are the context's device's.)
     volkLoadDevice(device);
@@ -254,7 +256,7 @@ struct VulkanBackend::Impl {
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pci.queueFamilyIndex = queue_family;
-    VK_CHECK(vkCreateCommandPool(device, &pci, nullptr, &pool));
+    VK_CHECK(vkCreateCommandPool(device, &pci, alloc, &pool));
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = pool;
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
@@ -262,12 +264,12 @@ struct VulkanBackend::Impl {
     VK_CHECK(vkAllocateCommandBuffers(device, &ai, &step_cmd));
     VK_CHECK(vkAllocateCommandBuffers(device, &ai, &once_cmd));
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(vkCreateFence(device, &fci, nullptr, &fence));
+    VK_CHECK(vkCreateFence(device, &fci, alloc, &fence));
     if (timestamp_bits > 0) {
       VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
       qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
       qci.queryCount = static_cast<std::uint32_t>(2 * (lowered.size() + 1));
-      VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &queries));
+      VK_CHECK(vkCreateQueryPool(device, &qci, alloc, &queries));
     }
   }
 
@@ -283,7 +285,7 @@ struct VulkanBackend::Impl {
     ai.allocationSize = req.size;
     ai.memoryTypeIndex = memory_type(req.memoryTypeBits, want);
     VkDeviceMemory memory = VK_NULL_HANDLE;
-    const VkResult r = vkAllocateMemory(device, &ai, nullptr, &memory);
+    const VkResult r = vkAllocateMemory(device, &ai, alloc, &memory);
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
       throw DeviceCapacityError("scene too large for the device: allocating " + std::to_string(req.size) +
                                 " bytes failed with " + vk::result_name(r));
@@ -298,7 +300,7 @@ struct VulkanBackend::Impl {
     ci.size = b.size;
     ci.usage = usage;
     ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(vkCreateBuffer(device, &ci, nullptr, &b.buffer));
+    VK_CHECK(vkCreateBuffer(device, &ci, alloc, &b.buffer));
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(device, b.buffer, &req);
     b.memory = allocate(req, host_visible ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
@@ -309,8 +311,8 @@ struct VulkanBackend::Impl {
   }
 
   void destroy(Buffer& b) {
-    if (b.buffer) vkDestroyBuffer(device, b.buffer, nullptr);
-    if (b.memory) vkFreeMemory(device, b.memory, nullptr);
+    if (b.buffer) vkDestroyBuffer(device, b.buffer, alloc);
+    if (b.memory) vkFreeMemory(device, b.memory, alloc);
     b = {};
   }
 
@@ -328,7 +330,7 @@ struct VulkanBackend::Impl {
     ici.usage = usage;
     ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(vkCreateImage(device, &ici, nullptr, &img.image));
+    VK_CHECK(vkCreateImage(device, &ici, alloc, &img.image));
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(device, img.image, &req);
     img.memory = allocate(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -338,7 +340,7 @@ struct VulkanBackend::Impl {
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
     vci.format = format;
     vci.subresourceRange = {aspect, 0, 1, 0, 1};
-    VK_CHECK(vkCreateImageView(device, &vci, nullptr, &img.view));
+    VK_CHECK(vkCreateImageView(device, &vci, alloc, &img.view));
   }
 
   // A texture: sampled, and copied to (uploads) and from (read_buffer). Its contents come with
@@ -350,9 +352,9 @@ struct VulkanBackend::Impl {
   }
 
   void destroy(Texture& img) {
-    if (img.view) vkDestroyImageView(device, img.view, nullptr);
-    if (img.image) vkDestroyImage(device, img.image, nullptr);
-    if (img.memory) vkFreeMemory(device, img.memory, nullptr);
+    if (img.view) vkDestroyImageView(device, img.view, alloc);
+    if (img.image) vkDestroyImage(device, img.image, alloc);
+    if (img.memory) vkFreeMemory(device, img.memory, alloc);
     img = {};
   }
 
@@ -369,7 +371,7 @@ struct VulkanBackend::Impl {
     sci.maxLod = 0.0f;
     sci.unnormalizedCoordinates = VK_FALSE;
     VkSampler smp = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateSampler(device, &sci, nullptr, &smp));
+    VK_CHECK(vkCreateSampler(device, &sci, alloc, &smp));
     return smp;
   }
 
@@ -483,7 +485,7 @@ struct VulkanBackend::Impl {
     ci.codeSize = code.size_bytes();
     ci.pCode = code.data();
     VkShaderModule m;
-    VK_CHECK(vkCreateShaderModule(device, &ci, nullptr, &m));
+    VK_CHECK(vkCreateShaderModule(device, &ci, alloc, &m));
     modules.push_back(m);
     return m;
   }
@@ -505,7 +507,7 @@ struct VulkanBackend::Impl {
     pci.maxSets = static_cast<std::uint32_t>(lowered.size() + 1);
     pci.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
     pci.pPoolSizes = sizes.data();
-    VK_CHECK(vkCreateDescriptorPool(device, &pci, nullptr, &descriptor_pool));
+    VK_CHECK(vkCreateDescriptorPool(device, &pci, alloc, &descriptor_pool));
 
     for (const auto& pass : lowered) {
       Pipeline p;
@@ -515,11 +517,11 @@ struct VulkanBackend::Impl {
       VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
       lci.bindingCount = static_cast<std::uint32_t>(lb.size());
       lci.pBindings = lb.data();
-      VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &p.set_layout));
+      VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, alloc, &p.set_layout));
       VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
       plci.setLayoutCount = 1;
       plci.pSetLayouts = &p.set_layout;
-      VK_CHECK(vkCreatePipelineLayout(device, &plci, nullptr, &p.layout));
+      VK_CHECK(vkCreatePipelineLayout(device, &plci, alloc, &p.layout));
 
       VkComputePipelineCreateInfo cci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
       cci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
@@ -527,7 +529,7 @@ struct VulkanBackend::Impl {
       cci.stage.module = module_for(pass.shader);
       cci.stage.pName = "main";
       cci.layout = p.layout;
-      VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &cci, nullptr, &p.pipeline));
+      VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &cci, alloc, &p.pipeline));
 
       VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
       ai.descriptorPool = descriptor_pool;
@@ -549,7 +551,7 @@ struct VulkanBackend::Impl {
     VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     lci.bindingCount = static_cast<std::uint32_t>(lb.size());
     lci.pBindings = lb.data();
-    VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, nullptr, &gs.set_layout));
+    VK_CHECK(vkCreateDescriptorSetLayout(device, &lci, alloc, &gs.set_layout));
     // The geometry stage's view_proj (the identity when captured).
     const VkPushConstantRange push{VK_SHADER_STAGE_GEOMETRY_BIT, 0, sizeof(glm::mat4)};
     VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -557,7 +559,7 @@ struct VulkanBackend::Impl {
     plci.pSetLayouts = &gs.set_layout;
     plci.pushConstantRangeCount = 1;
     plci.pPushConstantRanges = &push;
-    VK_CHECK(vkCreatePipelineLayout(device, &plci, nullptr, &gs.layout));
+    VK_CHECK(vkCreatePipelineLayout(device, &plci, alloc, &gs.layout));
     VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     ai.descriptorPool = descriptor_pool;
     ai.descriptorSetCount = 1;
@@ -570,11 +572,11 @@ struct VulkanBackend::Impl {
     VkRenderPassCreateInfo rci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
     rci.subpassCount = 1;
     rci.pSubpasses = &sub;
-    VK_CHECK(vkCreateRenderPass(device, &rci, nullptr, &gs_pass));
+    VK_CHECK(vkCreateRenderPass(device, &rci, alloc, &gs_pass));
     VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fci.renderPass = gs_pass;
     fci.width = 1, fci.height = 1, fci.layers = 1;
-    VK_CHECK(vkCreateFramebuffer(device, &fci, nullptr, &gs_framebuffer));
+    VK_CHECK(vkCreateFramebuffer(device, &fci, alloc, &gs_framebuffer));
 
     std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
     const ShaderId ids[2] = {ShaderId::SurfacePoints, pass.shader};
@@ -609,7 +611,7 @@ struct VulkanBackend::Impl {
     gci.pMultisampleState = &ms;
     gci.layout = gs.layout;
     gci.renderPass = gs_pass;
-    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &gs.pipeline));
+    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, alloc, &gs.pipeline));
 
     // Drawn: a colour and a depth attachment, the fragment stage, depth test, viewport per draw.
     std::array<VkAttachmentDescription, 2> att{};
@@ -640,7 +642,7 @@ struct VulkanBackend::Impl {
     dci.pAttachments = att.data();
     dci.subpassCount = 1;
     dci.pSubpasses = &drawn;
-    VK_CHECK(vkCreateRenderPass(device, &dci, nullptr, &draw_pass));
+    VK_CHECK(vkCreateRenderPass(device, &dci, alloc, &draw_pass));
     std::array<VkPipelineShaderStageCreateInfo, 3> draw_stages{stages[0], stages[1], {}};
     draw_stages[2] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     draw_stages[2].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -669,12 +671,12 @@ struct VulkanBackend::Impl {
     gci.pColorBlendState = &cb;
     gci.pDynamicState = &dyn;
     gci.renderPass = draw_pass;
-    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, nullptr, &draw_pipeline));
+    VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, alloc, &draw_pipeline));
 
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TRANSFORM_FEEDBACK_STREAM_EXT;
     qci.queryCount = 1;
-    VK_CHECK(vkCreateQueryPool(device, &qci, nullptr, &xfb_query));
+    VK_CHECK(vkCreateQueryPool(device, &qci, alloc, &xfb_query));
     timings.push_back({pass.name, 0.0, 0});
   }
 
@@ -772,7 +774,7 @@ struct VulkanBackend::Impl {
     VkFramebuffer framebuffer = VK_NULL_HANDLE;
     Buffer readback;
     ~Target() {
-      vkDestroyFramebuffer(impl.device, framebuffer, nullptr);
+      vkDestroyFramebuffer(impl.device, framebuffer, impl.alloc);
       for (Texture& i : image) impl.destroy(i);
       impl.destroy(readback);
     }
@@ -809,7 +811,7 @@ struct VulkanBackend::Impl {
     fci.attachmentCount = 2;
     fci.pAttachments = views;
     fci.width = width, fci.height = height, fci.layers = 1;
-    VK_CHECK(vkCreateFramebuffer(device, &fci, nullptr, &t.framebuffer));
+    VK_CHECK(vkCreateFramebuffer(device, &fci, alloc, &t.framebuffer));
     const VkDeviceSize bytes = VkDeviceSize(width) * height * 4;
     t.readback = make_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
 

@@ -5,10 +5,12 @@
 #include "vk_check.h"
 #include "vk_instance.h"
 
-#include <volk.h>
+#include "fluid_volk.h"
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace fluid {
 
@@ -21,6 +23,8 @@ struct VulkanContext::Impl {
   VkQueue queue = VK_NULL_HANDLE;
   VolkDeviceTable table{};
   bool graphics = false, geometry = false, depth_clamp = false, full_index = false, lost = false;
+  bool adopted = false;                          // the host's device: not ours to destroy
+  const VkAllocationCallbacks* alloc = nullptr;  // the host's allocator when adopted
   std::string geometry_missing;
 
   explicit Impl(const VulkanContextOptions& o) {
@@ -31,9 +35,11 @@ struct VulkanContext::Impl {
       throw;
     }
   }
+  explicit Impl(const VulkanHostDevice& h) { adopt(h); }
   ~Impl() { release(); }
 
   void release() {
+    if (adopted) return;  // the host destroys its own device and instance
     if (device) {
       if (!lost) vkDeviceWaitIdle(device);
       vkDestroyDevice(device, nullptr);
@@ -49,6 +55,54 @@ struct VulkanContext::Impl {
     VK_CHECK(vkEnumerateDeviceExtensionProperties(physical, nullptr, &n, exts.data()));
     return std::any_of(exts.begin(), exts.end(),
                        [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+  }
+
+  void adopt(const VulkanHostDevice& h) {
+    if (!h.instance || !h.physical_device || !h.device)
+      throw std::invalid_argument("VulkanHostDevice: instance, physical_device and device must all be set");
+    adopted = true;
+    alloc = h.allocator;
+    const VkResult loaded =
+        h.get_instance_proc_addr ? (volkInitializeCustom(h.get_instance_proc_addr), VK_SUCCESS) : volkInitialize();
+    if (loaded != VK_SUCCESS)
+      throw NoVulkanDeviceError(std::string("no Vulkan loader found (libvulkan.so.1 could not be loaded)") +
+                                vk::kNoDeviceHint);
+    volkLoadInstanceOnly(h.instance);
+    vkinst.instance = h.instance;
+    picked.physical = h.physical_device;
+    vkGetPhysicalDeviceProperties(h.physical_device, &picked.props);
+    std::uint32_t qn = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(h.physical_device, &qn, nullptr);
+    std::vector<VkQueueFamilyProperties> qf(qn);
+    vkGetPhysicalDeviceQueueFamilyProperties(h.physical_device, &qn, qf.data());
+    const std::string dev_name = picked.props.deviceName;
+    if (h.queue_family >= qn)
+      throw std::invalid_argument("VulkanHostDevice: queue family " + std::to_string(h.queue_family) +
+                                  " requested, but '" + dev_name + "' has " + std::to_string(qn) + " (0.." +
+                                  std::to_string(qn - 1) + ")");
+    const VkQueueFamilyProperties& fam = qf[h.queue_family];
+    if (!(fam.queueFlags & VK_QUEUE_COMPUTE_BIT))
+      throw std::invalid_argument("VulkanHostDevice: queue family " + std::to_string(h.queue_family) + " of '" +
+                                  dev_name + "' has no compute; the simulation needs a family with compute");
+    if (h.queue_index >= fam.queueCount)
+      throw std::invalid_argument("VulkanHostDevice: queue index " + std::to_string(h.queue_index) +
+                                  " requested, but family " + std::to_string(h.queue_family) + " has " +
+                                  std::to_string(fam.queueCount) + " queue(s)");
+    picked.queue_family = h.queue_family;
+    picked.timestamp_bits = fam.timestampValidBits;
+    graphics = (fam.queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0;
+    vkGetPhysicalDeviceMemoryProperties(h.physical_device, &memory);
+    geometry = graphics && h.geometry_and_transform_feedback;
+    if (!geometry)
+      geometry_missing = !graphics ? "a graphics queue"
+                                   : "geometry shaders and transform feedback, which the host did not enable "
+                                     "(VulkanHostDevice::geometry_and_transform_feedback)";
+    depth_clamp = h.depth_clamp;
+    full_index = h.full_draw_index_uint32;
+    device = h.device;
+    volkLoadDeviceTable(&table, device);
+    volkLoadDevice(device);  // the parts that call volk's global device functions use this device's
+    vkGetDeviceQueue(device, h.queue_family, h.queue_index, &queue);
   }
 
   void init(const VulkanContextOptions& o) {
@@ -117,6 +171,7 @@ struct VulkanContext::Impl {
 };
 
 VulkanContext::VulkanContext(const VulkanContextOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+VulkanContext::VulkanContext(const VulkanHostDevice& host) : impl_(std::make_unique<Impl>(host)) {}
 VulkanContext::~VulkanContext() = default;
 
 VkInstance VulkanContext::instance() const { return impl_->vkinst.instance; }
@@ -124,6 +179,8 @@ VkPhysicalDevice VulkanContext::physical_device() const { return impl_->picked.p
 VkDevice VulkanContext::device() const { return impl_->device; }
 VkQueue VulkanContext::queue() const { return impl_->queue; }
 std::uint32_t VulkanContext::queue_family() const { return impl_->picked.queue_family; }
+const VkAllocationCallbacks* VulkanContext::allocator() const { return impl_->alloc; }
+bool VulkanContext::adopted() const { return impl_->adopted; }
 bool VulkanContext::has_graphics() const { return impl_->graphics; }
 std::uint32_t VulkanContext::timestamp_bits() const { return impl_->picked.timestamp_bits; }
 const VkPhysicalDeviceProperties& VulkanContext::properties() const { return impl_->picked.props; }

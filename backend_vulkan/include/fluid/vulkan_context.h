@@ -42,12 +42,48 @@ struct VulkanContextOptions {
   std::function<bool(VkPhysicalDevice, std::uint32_t family)> accept_queue;
 };
 
+// A device the host program made, for a context that adopts it (VulkanContext(const
+// VulkanHostDevice&)): the simulation and the renderer then run on the host's VkDevice and queue,
+// and the host draws from their buffers (Backend::surface_on_device) without a copy.
+//
+// What the host keeps: it owns the instance and the device and destroys them after every fluid
+// object made on them (the context last). The context submits to `queue` from the thread that
+// calls the simulation and waits for each submission before it returns, so the host must not
+// submit to that queue from another thread meanwhile (Vulkan's external synchronisation of a
+// VkQueue). Every object the library makes on the device is made and destroyed with
+// `allocator`. The host's instance has its own layers (validation) and messenger: their messages
+// go to the host, and validation_messages() stays empty.
+struct VulkanHostDevice {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_device = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  std::uint32_t queue_family = 0;  // must offer compute; graphics too for the renderer and the viewer
+  std::uint32_t queue_index = 0;   // the queue of that family the library submits to
+  // The loader entry the host uses (e.g. its own volk's or the system loader's
+  // vkGetInstanceProcAddr); null: the system loader, libvulkan.so.1 / vulkan-1.dll.
+  PFN_vkGetInstanceProcAddr get_instance_proc_addr = nullptr;
+  const VkAllocationCallbacks* allocator = nullptr;  // null: the driver's allocator
+  // The optional features the host enabled on the device (they cannot be queried from a
+  // VkDevice): geometry shaders with VK_EXT_transform_feedback's transformFeedback (the
+  // geometry-shader route to the surface), depthClamp (the height-map bake),
+  // fullDrawIndexUint32 (the renderer's 32-bit indices). Left false, those parts say what is
+  // missing.
+  bool geometry_and_transform_feedback = false;
+  bool depth_clamp = false;
+  bool full_draw_index_uint32 = false;
+};
+
 class VulkanContext {
  public:
   // Throws NoVulkanDeviceError without a loader, a driver or a device (with a queue that
   // computes, and presents when asked), VulkanError when the validation layer is asked for and
   // missing or a call fails.
   explicit VulkanContext(const VulkanContextOptions& options = {});
+  // Adopts the host's device (VulkanHostDevice); nothing is created or destroyed but the
+  // library's own objects on it. Throws std::invalid_argument for a null handle, a queue family
+  // or index the physical device does not have, or a family without compute; NoVulkanDeviceError
+  // when no loader can be reached.
+  explicit VulkanContext(const VulkanHostDevice& host);
   ~VulkanContext();
   VulkanContext(const VulkanContext&) = delete;
   VulkanContext& operator=(const VulkanContext&) = delete;
@@ -57,6 +93,9 @@ class VulkanContext {
   VkDevice device() const;
   VkQueue queue() const;
   std::uint32_t queue_family() const;
+  // The allocation callbacks of every object made on the device (the host's when adopted; else null).
+  const VkAllocationCallbacks* allocator() const;
+  bool adopted() const;                  // made from a VulkanHostDevice: the device is the host's
   bool has_graphics() const;             // the queue also draws (the renderer, the bake and the viewer need it)
   std::uint32_t timestamp_bits() const;  // of the queue's family; 0: no timestamps
   const VkPhysicalDeviceProperties& properties() const;
@@ -67,7 +106,8 @@ class VulkanContext {
   const std::string& geometry_missing() const;  // what of the two is missing, when not
   bool depth_clamp() const;
   bool full_draw_index_uint32() const;
-  // The device's functions (volk), for the parts that call through a table.
+  // The device's functions (volk), for the library's parts that call through a table (internal:
+  // the struct is the library's renamed volk's, backend_vulkan/src/fluid_volk.h).
   const VolkDeviceTable& functions() const;
   // Set when a submission timed out or the device was lost: waiting for idle could then block
   // for ever, so nothing waits any more.

@@ -1,0 +1,783 @@
+// liquid_window - the simulator used as a library inside a program's own Vulkan renderer.
+//
+// The program does what an engine does: it opens a GLFW window, makes its own Vulkan instance
+// (with the Khronos validation layer and its own messenger when asked), device, queue and
+// swapchain, and calls Vulkan through the system loader. It then
+//   1. adopts that device for the simulator (fluid::VulkanHostDevice, with its own allocation
+//      callbacks, which count what the simulator allocates),
+//   2. makes a fluid::Simulation of a scene filled in from C++ (or read from a JSON file) on it,
+//   3. each frame advances the simulation by the frame's simulated time, asks for the surface
+//      on the device (Backend::surface_on_device: no readback of the mesh) and draws the mesh's
+//      vertex and index buffers, and optionally the particle buffer as points, in its own render
+//      pass, after the barrier the simulator's documentation asks for.
+//
+//   liquid_window [--frames N] [--screenshot FILE.png] [--validation] [--scene FILE.json]
+//                 [--seconds-per-frame S] [--particles]
+//
+// Exit status: 0; 1 on an error (named on stderr); 3 when the validation layer printed anything.
+#include <fluid/backend.h>
+#include <fluid/camera.h>
+#include <fluid/image.h>
+#include <fluid/scene.h>
+#include <fluid/simulation.h>
+#include <fluid/vulkan_backend.h>
+#include <fluid/vulkan_context.h>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "particles_vert.h"
+#include "shade_frag.h"
+#include "surface_vert.h"
+
+namespace {
+
+// ---- checks ----------------------------------------------------------------------------------
+
+void check(VkResult r, const char* call) {
+  if (r != VK_SUCCESS) throw std::runtime_error(std::string(call) + " failed: VkResult " + std::to_string(r));
+}
+#define CHECK(call) check((call), #call)
+
+// ---- the host's allocation callbacks, handed to the simulator --------------------------------
+
+// Counts what is allocated through it; every allocation is freed by the time the simulation
+// and its context are gone (checked at exit).
+struct CountingAllocator {
+  std::mutex mutex;
+  std::unordered_map<void*, std::size_t> live;
+  std::size_t allocations = 0, peak_bytes = 0, bytes = 0;
+
+  static void* VKAPI_PTR allocate(void* self, std::size_t size, std::size_t alignment, VkSystemAllocationScope) {
+    auto& a = *static_cast<CountingAllocator*>(self);
+    alignment = std::max<std::size_t>(alignment, alignof(std::max_align_t));
+    void* p = std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
+    if (!p) return nullptr;
+    std::lock_guard lock(a.mutex);
+    a.live[p] = size;
+    ++a.allocations;
+    a.bytes += size;
+    a.peak_bytes = std::max(a.peak_bytes, a.bytes);
+    return p;
+  }
+  static void VKAPI_PTR release(void* self, void* p) {
+    if (!p) return;
+    auto& a = *static_cast<CountingAllocator*>(self);
+    {
+      std::lock_guard lock(a.mutex);
+      auto it = a.live.find(p);
+      if (it != a.live.end()) {
+        a.bytes -= it->second;
+        a.live.erase(it);
+      }
+    }
+    std::free(p);
+  }
+  static void* VKAPI_PTR reallocate(void* self, void* old, std::size_t size, std::size_t alignment,
+                                    VkSystemAllocationScope scope) {
+    if (!old) return allocate(self, size, alignment, scope);
+    if (size == 0) {
+      release(self, old);
+      return nullptr;
+    }
+    auto& a = *static_cast<CountingAllocator*>(self);
+    std::size_t old_size = 0;
+    {
+      std::lock_guard lock(a.mutex);
+      auto it = a.live.find(old);
+      if (it != a.live.end()) old_size = it->second;
+    }
+    void* p = allocate(self, size, alignment, scope);
+    if (!p) return nullptr;
+    std::memcpy(p, old, std::min(old_size, size));
+    release(self, old);
+    return p;
+  }
+  VkAllocationCallbacks callbacks() {
+    VkAllocationCallbacks c{};
+    c.pUserData = this;
+    c.pfnAllocation = allocate;
+    c.pfnReallocation = reallocate;
+    c.pfnFree = release;
+    return c;
+  }
+};
+
+// ---- the host's validation messenger -----------------------------------------------------------
+
+std::atomic<int> g_validation_messages{0};
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT, VkDebugUtilsMessageTypeFlagsEXT,
+                                          const VkDebugUtilsMessengerCallbackDataEXT* d, void*) {
+  ++g_validation_messages;
+  std::fprintf(stderr, "validation: %s\n", d->pMessage);
+  return VK_FALSE;
+}
+
+struct Options {
+  int frames = 0;  // 0: until the window is closed
+  std::string screenshot;
+  bool validation = false;
+  std::string scene_file;
+  double seconds_per_frame = 1.0 / 60.0;
+  bool particles = false;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--frames") {
+      o.frames = std::stoi(value());
+      if (o.frames < 0) throw std::invalid_argument("--frames must be >= 0");
+    } else if (a == "--screenshot") {
+      o.screenshot = value();
+    } else if (a == "--validation") {
+      o.validation = true;
+    } else if (a == "--scene") {
+      o.scene_file = value();
+    } else if (a == "--seconds-per-frame") {
+      o.seconds_per_frame = std::stod(value());
+      if (!(o.seconds_per_frame > 0.0 && o.seconds_per_frame <= 1.0))
+        throw std::invalid_argument("--seconds-per-frame must be in (0, 1]");
+    } else if (a == "--particles") {
+      o.particles = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a +
+                                  "' (allowed: --frames N, --screenshot FILE, --validation, --scene FILE, "
+                                  "--seconds-per-frame S, --particles)");
+    }
+  }
+  if (!o.screenshot.empty() && o.frames == 0) throw std::invalid_argument("--screenshot needs --frames N");
+  return o;
+}
+
+// The scene, filled in from C++: a block of water 0.2 x 0.3 x 0.3 m at one end of a box.
+fluid::Scene example_scene() {
+  fluid::Scene s;
+  s.name = "liquid_window";
+  s.domain = {{0.0, 0.0, 0.0}, {0.6, 0.4, 0.3}};
+  s.fluid.spacing = 0.015;
+  s.fluid.viscosity = 0.2;
+  s.blocks = {{{0.0, 0.0, 0.0}, {0.2, 0.3, 0.3}}};
+  s.time.duration = 60.0;
+  s.output.surface = true;
+  fluid::validate_scene(s);
+  return s;
+}
+
+// ---- the host's device -----------------------------------------------------------------------
+
+struct Host {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  std::uint32_t family = 0;
+  VkQueue queue = VK_NULL_HANDLE;
+  bool full_index = false;
+};
+
+Host make_host(GLFWwindow* window, bool validation) {
+  Host h;
+  std::uint32_t n_glfw = 0;
+  const char** glfw_ext = glfwGetRequiredInstanceExtensions(&n_glfw);
+  if (!glfw_ext) throw std::runtime_error("GLFW finds no Vulkan window-system extensions");
+  std::vector<const char*> extensions(glfw_ext, glfw_ext + n_glfw);
+  std::vector<const char*> layers;
+  if (validation) {
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    layers.push_back("VK_LAYER_KHRONOS_validation");
+  }
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "liquid_window";
+  app.apiVersion = VK_API_VERSION_1_1;
+  VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  dbg.pfnUserCallback = on_message;
+  VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ici.pNext = validation ? &dbg : nullptr;
+  ici.pApplicationInfo = &app;
+  ici.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+  ici.ppEnabledExtensionNames = extensions.data();
+  ici.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
+  ici.ppEnabledLayerNames = layers.data();
+  CHECK(vkCreateInstance(&ici, nullptr, &h.instance));
+  if (validation) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(h.instance, "vkCreateDebugUtilsMessengerEXT"));
+    if (!create) throw std::runtime_error("vkCreateDebugUtilsMessengerEXT is missing");
+    CHECK(create(h.instance, &dbg, nullptr, &h.messenger));
+  }
+  CHECK(glfwCreateWindowSurface(h.instance, window, nullptr, &h.surface));
+
+  std::uint32_t n = 0;
+  CHECK(vkEnumeratePhysicalDevices(h.instance, &n, nullptr));
+  std::vector<VkPhysicalDevice> devices(n);
+  CHECK(vkEnumeratePhysicalDevices(h.instance, &n, devices.data()));
+  for (VkPhysicalDevice d : devices) {
+    std::uint32_t qn = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, nullptr);
+    std::vector<VkQueueFamilyProperties> qf(qn);
+    vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, qf.data());
+    for (std::uint32_t q = 0; q < qn && !h.physical; ++q) {
+      VkBool32 present = VK_FALSE;
+      CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(d, q, h.surface, &present));
+      const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+      if ((qf[q].queueFlags & need) == need && present) {
+        h.physical = d;
+        h.family = q;
+      }
+    }
+    if (h.physical) break;
+  }
+  if (!h.physical) throw std::runtime_error("no Vulkan device has a queue with graphics, compute and present");
+
+  VkPhysicalDeviceFeatures offered{};
+  vkGetPhysicalDeviceFeatures(h.physical, &offered);
+  VkPhysicalDeviceFeatures enabled{};
+  enabled.fullDrawIndexUint32 = offered.fullDrawIndexUint32;
+  h.full_index = offered.fullDrawIndexUint32 == VK_TRUE;
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qci.queueFamilyIndex = h.family;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &priority;
+  const char* swapchain_ext = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  dci.enabledExtensionCount = 1;
+  dci.ppEnabledExtensionNames = &swapchain_ext;
+  dci.pEnabledFeatures = &enabled;
+  CHECK(vkCreateDevice(h.physical, &dci, nullptr, &h.device));
+  vkGetDeviceQueue(h.device, h.family, 0, &h.queue);
+  return h;
+}
+
+std::uint32_t memory_type(VkPhysicalDevice physical, std::uint32_t bits, VkMemoryPropertyFlags want) {
+  VkPhysicalDeviceMemoryProperties mp;
+  vkGetPhysicalDeviceMemoryProperties(physical, &mp);
+  for (std::uint32_t i = 0; i < mp.memoryTypeCount; ++i)
+    if ((bits & (1u << i)) && (mp.memoryTypes[i].propertyFlags & want) == want) return i;
+  throw std::runtime_error("no suitable memory type");
+}
+
+// ---- the host's renderer: swapchain, render pass, two pipelines ------------------------------
+
+struct Push {
+  glm::mat4 view_proj;
+  float colour[4];
+  float point_size;
+};
+
+struct Renderer {
+  const Host& h;
+  VkSwapchainKHR swapchain = VK_NULL_HANDLE;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  VkExtent2D extent{};
+  std::vector<VkImage> images;
+  std::vector<VkImageView> views;
+  std::vector<VkFramebuffer> framebuffers;
+  std::vector<VkSemaphore> rendered;  // one per swapchain image
+  VkImage depth = VK_NULL_HANDLE;
+  VkDeviceMemory depth_memory = VK_NULL_HANDLE;
+  VkImageView depth_view = VK_NULL_HANDLE;
+  VkRenderPass pass = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline surface_pipeline = VK_NULL_HANDLE, particle_pipeline = VK_NULL_HANDLE;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VkSemaphore acquired = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  VkBuffer readback = VK_NULL_HANDLE;
+  VkDeviceMemory readback_memory = VK_NULL_HANDLE;
+
+  explicit Renderer(const Host& host, GLFWwindow* window) : h(host) {
+    VkSurfaceCapabilitiesKHR caps;
+    CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(h.physical, h.surface, &caps));
+    std::uint32_t nf = 0;
+    CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, nullptr));
+    std::vector<VkSurfaceFormatKHR> formats(nf);
+    CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, formats.data()));
+    VkSurfaceFormatKHR chosen = formats.at(0);
+    for (const auto& f : formats)
+      if (f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) chosen = f;
+    format = chosen.format;
+    int w = 0, hgt = 0;
+    glfwGetFramebufferSize(window, &w, &hgt);
+    extent = caps.currentExtent.width != UINT32_MAX
+                 ? caps.currentExtent
+                 : VkExtent2D{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(hgt)};
+    if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT))
+      throw std::runtime_error("the window's swapchain images cannot be copied from (no screenshots)");
+    VkSwapchainCreateInfoKHR sci{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
+    sci.surface = h.surface;
+    sci.minImageCount = std::max(2u, caps.minImageCount);
+    if (caps.maxImageCount) sci.minImageCount = std::min(sci.minImageCount, caps.maxImageCount);
+    sci.imageFormat = format;
+    sci.imageColorSpace = chosen.colorSpace;
+    sci.imageExtent = extent;
+    sci.imageArrayLayers = 1;
+    sci.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    sci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    sci.preTransform = caps.currentTransform;
+    sci.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
+    sci.presentMode = VK_PRESENT_MODE_FIFO_KHR;
+    sci.clipped = VK_TRUE;
+    CHECK(vkCreateSwapchainKHR(h.device, &sci, nullptr, &swapchain));
+    std::uint32_t ni = 0;
+    CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, nullptr));
+    images.resize(ni);
+    CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, images.data()));
+
+    // Depth.
+    VkImageCreateInfo dci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    dci.imageType = VK_IMAGE_TYPE_2D;
+    dci.format = VK_FORMAT_D32_SFLOAT;
+    dci.extent = {extent.width, extent.height, 1};
+    dci.mipLevels = 1;
+    dci.arrayLayers = 1;
+    dci.samples = VK_SAMPLE_COUNT_1_BIT;
+    dci.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+    CHECK(vkCreateImage(h.device, &dci, nullptr, &depth));
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(h.device, depth, &req);
+    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = memory_type(h.physical, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    CHECK(vkAllocateMemory(h.device, &mai, nullptr, &depth_memory));
+    CHECK(vkBindImageMemory(h.device, depth, depth_memory, 0));
+    depth_view = view_of(depth, VK_FORMAT_D32_SFLOAT, VK_IMAGE_ASPECT_DEPTH_BIT);
+
+    // The render pass: clear, draw, leave the colour for presenting.
+    VkAttachmentDescription att[2]{};
+    att[0].format = format;
+    att[0].samples = VK_SAMPLE_COUNT_1_BIT;
+    att[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    att[0].finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    att[1] = att[0];
+    att[1].format = VK_FORMAT_D32_SFLOAT;
+    att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    VkAttachmentReference colour_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription sub{};
+    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    sub.colorAttachmentCount = 1;
+    sub.pColorAttachments = &colour_ref;
+    sub.pDepthStencilAttachment = &depth_ref;
+    VkSubpassDependency dep{};
+    dep.srcSubpass = VK_SUBPASS_EXTERNAL;
+    dep.dstSubpass = 0;
+    dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT;
+    dep.srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    VkRenderPassCreateInfo rci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    rci.attachmentCount = 2;
+    rci.pAttachments = att;
+    rci.subpassCount = 1;
+    rci.pSubpasses = &sub;
+    rci.dependencyCount = 1;
+    rci.pDependencies = &dep;
+    CHECK(vkCreateRenderPass(h.device, &rci, nullptr, &pass));
+
+    for (VkImage img : images) {
+      views.push_back(view_of(img, format, VK_IMAGE_ASPECT_COLOR_BIT));
+      VkImageView fb_views[2] = {views.back(), depth_view};
+      VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+      fci.renderPass = pass;
+      fci.attachmentCount = 2;
+      fci.pAttachments = fb_views;
+      fci.width = extent.width;
+      fci.height = extent.height;
+      fci.layers = 1;
+      framebuffers.emplace_back();
+      CHECK(vkCreateFramebuffer(h.device, &fci, nullptr, &framebuffers.back()));
+      VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+      rendered.emplace_back();
+      CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &rendered.back()));
+    }
+
+    VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
+    VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    lci.pushConstantRangeCount = 1;
+    lci.pPushConstantRanges = &range;
+    CHECK(vkCreatePipelineLayout(h.device, &lci, nullptr, &layout));
+    surface_pipeline = pipeline(surface_vert, sizeof(surface_vert), VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true);
+    particle_pipeline = pipeline(particles_vert, sizeof(particles_vert), VK_PRIMITIVE_TOPOLOGY_POINT_LIST, false);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pci.queueFamilyIndex = h.family;
+    CHECK(vkCreateCommandPool(h.device, &pci, nullptr, &pool));
+    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    cai.commandPool = pool;
+    cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    cai.commandBufferCount = 1;
+    CHECK(vkAllocateCommandBuffers(h.device, &cai, &cmd));
+    VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &acquired));
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    CHECK(vkCreateFence(h.device, &fci, nullptr, &fence));
+
+    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    bci.size = VkDeviceSize{4} * extent.width * extent.height;
+    bci.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    CHECK(vkCreateBuffer(h.device, &bci, nullptr, &readback));
+    vkGetBufferMemoryRequirements(h.device, readback, &req);
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = memory_type(h.physical, req.memoryTypeBits,
+                                      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    CHECK(vkAllocateMemory(h.device, &mai, nullptr, &readback_memory));
+    CHECK(vkBindBufferMemory(h.device, readback, readback_memory, 0));
+  }
+
+  ~Renderer() {
+    vkDeviceWaitIdle(h.device);
+    vkDestroyBuffer(h.device, readback, nullptr);
+    vkFreeMemory(h.device, readback_memory, nullptr);
+    vkDestroyFence(h.device, fence, nullptr);
+    vkDestroySemaphore(h.device, acquired, nullptr);
+    vkDestroyCommandPool(h.device, pool, nullptr);
+    vkDestroyPipeline(h.device, surface_pipeline, nullptr);
+    vkDestroyPipeline(h.device, particle_pipeline, nullptr);
+    vkDestroyPipelineLayout(h.device, layout, nullptr);
+    for (VkSemaphore s : rendered) vkDestroySemaphore(h.device, s, nullptr);
+    for (VkFramebuffer f : framebuffers) vkDestroyFramebuffer(h.device, f, nullptr);
+    for (VkImageView v : views) vkDestroyImageView(h.device, v, nullptr);
+    vkDestroyRenderPass(h.device, pass, nullptr);
+    vkDestroyImageView(h.device, depth_view, nullptr);
+    vkDestroyImage(h.device, depth, nullptr);
+    vkFreeMemory(h.device, depth_memory, nullptr);
+    vkDestroySwapchainKHR(h.device, swapchain, nullptr);
+  }
+
+  VkImageView view_of(VkImage image, VkFormat f, VkImageAspectFlags aspect) {
+    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    vci.image = image;
+    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vci.format = f;
+    vci.subresourceRange = {aspect, 0, 1, 0, 1};
+    VkImageView v;
+    CHECK(vkCreateImageView(h.device, &vci, nullptr, &v));
+    return v;
+  }
+
+  VkPipeline pipeline(const std::uint32_t* vert, std::size_t vert_bytes, VkPrimitiveTopology topology, bool mesh) {
+    auto module = [&](const std::uint32_t* code, std::size_t bytes) {
+      VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+      mci.codeSize = bytes;
+      mci.pCode = code;
+      VkShaderModule m;
+      CHECK(vkCreateShaderModule(h.device, &mci, nullptr, &m));
+      return m;
+    };
+    VkShaderModule vs = module(vert, vert_bytes), fs = module(shade_frag, sizeof(shade_frag));
+    VkPipelineShaderStageCreateInfo stages[2]{};
+    stages[0] = {
+        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main"};
+    stages[1] = {
+        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main"};
+    // Both buffers are 32 bytes an element: SurfaceVertex (position, normal as float4s) and
+    // gpu::Particle (position as float3 at 0).
+    VkVertexInputBindingDescription binding{0, 32, VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attrs[2] = {
+        {0, 0, mesh ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32G32B32_SFLOAT, 0},
+        {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16}};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 1;
+    vi.pVertexBindingDescriptions = &binding;
+    vi.vertexAttributeDescriptionCount = mesh ? 2 : 1;
+    vi.pVertexAttributeDescriptions = attrs;
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = topology;
+    VkViewport viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
+    VkRect2D scissor{{0, 0}, extent};
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1;
+    vp.pViewports = &viewport;
+    vp.scissorCount = 1;
+    vp.pScissors = &scissor;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = VK_TRUE;
+    ds.depthWriteEnable = VK_TRUE;
+    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.colorWriteMask =
+        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &blend;
+    VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    gci.stageCount = 2;
+    gci.pStages = stages;
+    gci.pVertexInputState = &vi;
+    gci.pInputAssemblyState = &ia;
+    gci.pViewportState = &vp;
+    gci.pRasterizationState = &rs;
+    gci.pMultisampleState = &ms;
+    gci.pDepthStencilState = &ds;
+    gci.pColorBlendState = &cb;
+    gci.layout = layout;
+    gci.renderPass = pass;
+    VkPipeline p;
+    CHECK(vkCreateGraphicsPipelines(h.device, VK_NULL_HANDLE, 1, &gci, nullptr, &p));
+    vkDestroyShaderModule(h.device, vs, nullptr);
+    vkDestroyShaderModule(h.device, fs, nullptr);
+    return p;
+  }
+
+  // One frame: the simulator's buffers drawn; with `grab`, the picture copied for a screenshot.
+  void draw(const fluid::Backend::DeviceBuffers& b, const glm::mat4& view_proj, bool particles, bool grab) {
+    std::uint32_t index = 0;
+    CHECK(vkAcquireNextImageKHR(h.device, swapchain, UINT64_MAX, acquired, VK_NULL_HANDLE, &index));
+    CHECK(vkResetCommandBuffer(cmd, 0));
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    CHECK(vkBeginCommandBuffer(cmd, &bi));
+    // What the simulator's documentation asks of a draw from its buffers (backend.h,
+    // DeviceBuffers): its compute-shader writes made visible to vertex-attribute and index reads.
+    VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &mb, 0,
+                         nullptr, 0, nullptr);
+    VkClearValue clear[2];
+    clear[0].color = {{0.80f, 0.86f, 0.92f, 1.0f}};
+    clear[1].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rbi.renderPass = pass;
+    rbi.framebuffer = framebuffers[index];
+    rbi.renderArea = {{0, 0}, extent};
+    rbi.clearValueCount = 2;
+    rbi.pClearValues = clear;
+    vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+    Push push{view_proj, {0.15f, 0.45f, 0.85f, 1.0f}, 2.0f};
+    const VkDeviceSize zero = 0;
+    if (b.index_count > 0) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, surface_pipeline);
+      vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push),
+                         &push);
+      VkBuffer vb = reinterpret_cast<VkBuffer>(b.vertices);
+      vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
+      vkCmdBindIndexBuffer(cmd, reinterpret_cast<VkBuffer>(b.indices), 0, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd, b.index_count, 1, 0, 0, 0);
+    }
+    if (particles && b.particle_count > 0) {
+      push.colour[0] = 0.9f;
+      push.colour[1] = 0.9f;
+      push.colour[2] = 1.0f;
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, particle_pipeline);
+      vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push),
+                         &push);
+      VkBuffer pb = reinterpret_cast<VkBuffer>(b.particles);
+      vkCmdBindVertexBuffers(cmd, 0, 1, &pb, &zero);
+      vkCmdDraw(cmd, b.particle_count, 1, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd);
+    if (grab) {
+      VkImageMemoryBarrier ib{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+      ib.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+      ib.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+      ib.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+      ib.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+      ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+      ib.image = images[index];
+      ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                           nullptr, 0, nullptr, 1, &ib);
+      VkBufferImageCopy region{};
+      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      region.imageExtent = {extent.width, extent.height, 1};
+      vkCmdCopyImageToBuffer(cmd, images[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback, 1, &region);
+      ib.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+      ib.dstAccessMask = 0;
+      ib.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+      ib.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+      VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+      to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+      to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+      to_host.srcQueueFamilyIndex = to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+      to_host.buffer = readback;
+      to_host.size = VK_WHOLE_SIZE;
+      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                           VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT | VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1,
+                           &to_host, 1, &ib);
+    }
+    CHECK(vkEndCommandBuffer(cmd));
+    CHECK(vkResetFences(h.device, 1, &fence));
+    const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.waitSemaphoreCount = 1;
+    si.pWaitSemaphores = &acquired;
+    si.pWaitDstStageMask = &wait_stage;
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    si.signalSemaphoreCount = 1;
+    si.pSignalSemaphores = &rendered[index];
+    CHECK(vkQueueSubmit(h.queue, 1, &si, fence));
+    VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+    pi.waitSemaphoreCount = 1;
+    pi.pWaitSemaphores = &rendered[index];
+    pi.swapchainCount = 1;
+    pi.pSwapchains = &swapchain;
+    pi.pImageIndices = &index;
+    const VkResult pr = vkQueuePresentKHR(h.queue, &pi);
+    if (pr != VK_SUCCESS && pr != VK_SUBOPTIMAL_KHR) check(pr, "vkQueuePresentKHR");
+    // The simulator runs passes on these buffers next: this frame's draw must be complete first.
+    CHECK(vkWaitForFences(h.device, 1, &fence, VK_TRUE, UINT64_MAX));
+  }
+
+  fluid::Image screenshot() {
+    void* mapped = nullptr;
+    CHECK(vkMapMemory(h.device, readback_memory, 0, VK_WHOLE_SIZE, 0, &mapped));
+    fluid::Image img;
+    img.width = extent.width;
+    img.height = extent.height;
+    img.rgba.resize(std::size_t{4} * extent.width * extent.height);
+    std::memcpy(img.rgba.data(), mapped, img.rgba.size());
+    vkUnmapMemory(h.device, readback_memory);
+    const bool bgra = format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
+    for (std::size_t i = 0; i < img.rgba.size(); i += 4) {
+      if (bgra) std::swap(img.rgba[i], img.rgba[i + 2]);
+      img.rgba[i + 3] = 255;
+    }
+    return img;
+  }
+};
+
+int run(const Options& opt) {
+  if (!glfwInit()) throw std::runtime_error("GLFW could not start (no display?)");
+  if (!glfwVulkanSupported()) throw std::runtime_error("GLFW finds no Vulkan loader");
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(960, 540, "liquid_window: fluid as a library", nullptr, nullptr);
+  if (!window) throw std::runtime_error("GLFW could not open a window");
+
+  Host host = make_host(window, opt.validation);
+  CountingAllocator counting;
+  const VkAllocationCallbacks callbacks = counting.callbacks();
+  int status = 0;
+  {
+    Renderer renderer(host, window);
+
+    // 1. The simulator on the program's device.
+    fluid::VulkanHostDevice hd;
+    hd.instance = host.instance;
+    hd.physical_device = host.physical;
+    hd.device = host.device;
+    hd.queue_family = host.family;
+    hd.queue_index = 0;
+    hd.get_instance_proc_addr = vkGetInstanceProcAddr;
+    hd.allocator = &callbacks;
+    hd.full_draw_index_uint32 = host.full_index;
+    auto context = std::make_shared<fluid::VulkanContext>(hd);
+
+    // 2. The simulation of a scene, on that device.
+    const fluid::Scene scene = opt.scene_file.empty() ? example_scene() : fluid::load_scene(opt.scene_file);
+    fluid::SimulationOptions so;
+    so.backend = "vulkan";
+    so.backend_options.vulkan_context = context;
+    so.surface = true;
+    auto sim = std::make_unique<fluid::Simulation>(scene, so);
+    std::printf("liquid_window: %s, %u particles, on %s\n", scene.name.c_str(),
+                static_cast<unsigned>(sim->backend().particles_on_device().particle_count),
+                context->device_name().c_str());
+
+    // The camera of the scene (its render settings, else framing the domain).
+    const fluid::Camera cam = fluid::scene_camera(scene);
+    const double aspect = double(renderer.extent.width) / double(renderer.extent.height);
+    const fluid::ClipRange clip = fluid::clip_range(cam, scene.domain);
+    const glm::mat4 view_proj =
+        glm::mat4(fluid::projection_matrix(cam, aspect, clip.near, clip.far) * fluid::view_matrix(cam));
+
+    // 3. Frames.
+    for (int frame = 0; !glfwWindowShouldClose(window) && (opt.frames == 0 || frame < opt.frames); ++frame) {
+      glfwPollEvents();
+      sim->advance(opt.seconds_per_frame);
+      const fluid::Backend::DeviceBuffers b = sim->backend().surface_on_device();
+      const bool last = opt.frames > 0 && frame + 1 == opt.frames;
+      renderer.draw(b, view_proj, opt.particles, last && !opt.screenshot.empty());
+      if (opt.frames > 0)
+        std::printf("frame %d: t = %.3f s, %llu steps, %u triangles\n", frame, sim->time(),
+                    static_cast<unsigned long long>(sim->steps()), b.index_count / 3u);
+    }
+    if (!opt.screenshot.empty()) {
+      fluid::write_png(opt.screenshot, renderer.screenshot());
+      std::printf("screenshot: %s\n", opt.screenshot.c_str());
+    }
+    sim.reset();
+    context.reset();
+  }
+  // Everything the simulator allocated through the host's callbacks is freed once it is gone.
+  std::printf("allocation callbacks: %zu allocations by the simulator, peak %zu bytes, %zu still live\n",
+              counting.allocations, counting.peak_bytes, counting.live.size());
+  if (counting.allocations == 0) {
+    std::fprintf(stderr, "error: the simulator allocated nothing through the host's callbacks\n");
+    status = 1;
+  } else if (!counting.live.empty()) {
+    std::fprintf(stderr, "error: %zu allocations through the host's callbacks were not freed\n", counting.live.size());
+    status = 1;
+  }
+  vkDestroyDevice(host.device, nullptr);
+  vkDestroySurfaceKHR(host.instance, host.surface, nullptr);
+  if (host.messenger) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(host.instance, "vkDestroyDebugUtilsMessengerEXT"));
+    if (destroy) destroy(host.instance, host.messenger, nullptr);
+  }
+  vkDestroyInstance(host.instance, nullptr);
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  if (g_validation_messages > 0) {
+    std::fprintf(stderr, "error: the validation layer printed %d message(s)\n", g_validation_messages.load());
+    return 3;
+  }
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse(argc, argv));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "liquid_window: error: %s\n", e.what());
+    return 1;
+  }
+}
