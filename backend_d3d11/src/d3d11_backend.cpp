@@ -158,7 +158,39 @@ struct D3D11Backend::Impl {
 
   // ---- device -----------------------------------------------------------------------------------
 
+  // The host's device (D3D11Options::host_device), referenced, not made.
+  void adopt_device() {
+    if (options.warp || options.adapter_index >= 0)
+      throw std::invalid_argument(
+          "D3D11: a host device (D3D11Options::host_device) is not to be combined with WARP or "
+          "an adapter index");
+    options.host_device->AddRef();
+    device.reset(options.host_device);
+    if (options.host_context) {
+      Com<ID3D11Device> owner;
+      options.host_context->GetDevice(owner.put());
+      if (owner.get() != device.get())
+        throw std::invalid_argument("D3D11: host_context is not a context of host_device");
+      if (options.host_context->GetType() != D3D11_DEVICE_CONTEXT_IMMEDIATE)
+        throw std::invalid_argument("D3D11: host_context must be the device's immediate context, not a deferred one");
+      options.host_context->AddRef();
+      ctx.reset(options.host_context);
+    } else {
+      device->GetImmediateContext(ctx.put());
+    }
+    level = device->GetFeatureLevel();
+  }
+
   void create_device() {
+    if (options.host_device) {
+      adopt_device();
+    } else {
+      make_device();
+    }
+    describe_device();
+  }
+
+  void make_device() {
     Com<IDXGIAdapter1> adapter;
     D3D_DRIVER_TYPE type = options.warp ? D3D_DRIVER_TYPE_WARP : D3D_DRIVER_TYPE_HARDWARE;
     std::string which = options.warp ? "the WARP device" : "the default hardware adapter";
@@ -196,6 +228,9 @@ struct D3D11Backend::Impl {
     if (FAILED(hr))
       throw NoD3D11DeviceError("no Direct3D 11 device: D3D11CreateDevice on " + which + " failed: " +
                                d3d::hresult_text(hr) + (options.warp ? "" : " (try the WARP software device)"));
+  }
+
+  void describe_device() {
     Com<IDXGIDevice> dxgi;
     D3D_CHECK(device->QueryInterface(__uuidof(IDXGIDevice), reinterpret_cast<void**>(dxgi.put())));
     Com<IDXGIAdapter> a;
@@ -209,8 +244,14 @@ struct D3D11Backend::Impl {
                                " only; this backend needs 11_0 (cs_5_0 compute shaders with "
                                "read-write buffers)" +
                                (options.warp ? "" : "; try the WARP software device"));
-    if (options.debug_layer)
-      D3D_CHECK(device->QueryInterface(__uuidof(ID3D11InfoQueue), reinterpret_cast<void**>(info_queue.put())));
+    if (options.debug_layer) {
+      const HRESULT qh = device->QueryInterface(__uuidof(ID3D11InfoQueue), reinterpret_cast<void**>(info_queue.put()));
+      if (FAILED(qh) && options.host_device)
+        throw std::invalid_argument(
+            "D3D11: debug_layer asks for the host device's debug layer, but it was not made "
+            "with D3D11_CREATE_DEVICE_DEBUG");
+      D3D_CHECK(qh);
+    }
   }
 
   // The scene must fit D3D11's limits: checked before anything is allocated.
@@ -704,6 +745,27 @@ void D3D11Backend::run(std::size_t begin, std::size_t end) { impl_->run(begin, e
 void D3D11Backend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
+
+bool D3D11Backend::adopted_device() const { return impl_->options.host_device != nullptr; }
+
+Backend::DeviceBuffers D3D11Backend::surface_on_device() {
+  const gpu::SurfaceCounts counts = run_surface("surface_on_device");
+  DeviceBuffers out = particles_on_device();
+  out.vertices =
+      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Vertices)].srv.get());
+  out.indices = reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Indices)].srv.get());
+  out.vertex_count = counts.n_vertices;
+  out.index_count = 3u * counts.n_triangles;
+  return out;
+}
+
+Backend::DeviceBuffers D3D11Backend::particles_on_device() {
+  DeviceBuffers out;
+  out.particles =
+      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Particles)].srv.get());
+  out.particle_count = n_active();
+  return out;
+}
 
 std::vector<std::string> D3D11Backend::debug_messages() const { return impl_->debug_messages(); }
 

@@ -88,6 +88,8 @@ std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan,
     o.adapter_index = options.device_index;
     o.debug_layer = options.validation;
     o.shader_dir = options.shader_dir;
+    o.host_device = options.d3d11_device;
+    o.host_context = options.d3d11_context;
     return std::make_unique<D3D11Backend>(std::move(plan), o);
   }
 #endif

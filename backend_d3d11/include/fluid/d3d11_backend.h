@@ -16,6 +16,11 @@
 #include <utility>
 #include <vector>
 
+// The host program's device and immediate context (d3d11.h's COM interfaces), declared here so
+// that a host can hand them over without this header including d3d11.h.
+struct ID3D11Device;
+struct ID3D11DeviceContext;
+
 namespace fluid {
 
 // Any failed Direct3D call (the message names the call and its HRESULT), a shader that is missing
@@ -41,6 +46,23 @@ struct D3D11Options {
   // A folder whose <stem>.dxbc files replace the build's (fluidsim --shader-dir): to try a shader
   // compiled by hand (fxc or vkd3d-compiler, as cmake/FluidDxbc.cmake does) without rebuilding.
   std::string shader_dir{};
+  // The host's own device, to run on instead of making one (an engine's renderer device): the
+  // backend holds a reference to it (AddRef) for its lifetime and makes every resource on it.
+  // Its feature level must be 11_0 or above. With `host_context` null the device's immediate
+  // context is used; a context given must be that device's immediate context. Not together
+  // with `warp` or `adapter_index`; with `debug_layer`, the host must have made the device with
+  // D3D11_CREATE_DEVICE_DEBUG.
+  //
+  // What the host must know: the backend works on that immediate context from the thread that
+  // calls it (the context is not thread-safe). Each pass binds its compute shader, constant
+  // buffer, SRVs, UAVs and samplers to the compute stage and unbinds them all after it, leaving
+  // the compute stage empty; the geometry-shader route (surface_geometry_shader) likewise sets
+  // and then clears the vertex, geometry and pixel shaders and the stream-output target, and
+  // leaves the input layout null and the topology a point list. A host sets its own state again
+  // after a call into the simulation. The immediate context orders the backend's work before
+  // the host's later commands on it: no fence or barrier is needed.
+  ID3D11Device* host_device = nullptr;
+  ID3D11DeviceContext* host_context = nullptr;
 };
 
 class D3D11Backend final : public GpuBackend {
@@ -60,6 +82,19 @@ class D3D11Backend final : public GpuBackend {
   SurfaceMesh surface_geometry_shader() override;
   // Always: feature level 11_0 has geometry shaders with stream output.
   bool has_geometry_shader_route() const override { return true; }
+
+  // The particles and the surface mesh on the device (Backend::DeviceBuffers), for a host that
+  // draws on the same device. Direct3D 11 cannot bind a structured buffer as a vertex or index
+  // buffer, so the handles are the buffers' shader resource views (ID3D11ShaderResourceView*,
+  // StructuredBuffer<SurfaceVertex> / <uint> / <gpu::Particle>, interop.h), read in the host's
+  // vertex shader by SV_VertexID ("vertex pulling"): Draw(index_count, 0) with
+  //   SurfaceVertex v = vertices[indices[vertex_id]];
+  // The views stay valid, with that content, until the next call that runs passes; the
+  // immediate context orders the host's draw after the passes that wrote them.
+  bool has_device_buffers() const override { return true; }
+  DeviceBuffers surface_on_device() override;
+  DeviceBuffers particles_on_device() override;
+  bool adopted_device() const;  // runs on D3D11Options::host_device
 
   // What the debug layer reported since construction (empty without D3D11Options::debug_layer).
   std::vector<std::string> debug_messages() const;

@@ -72,7 +72,9 @@ class Backend {
 
   // The liquid where it lies on a GPU backend's device, for drawing it there without reading it
   // back (an optional capability: has_device_buffers(); without it the two calls below throw
-  // std::logic_error naming the backend). Handles are the device API's (Vulkan: VkBuffer).
+  // std::logic_error naming the backend). Handles are the device API's: Vulkan, VkBuffer;
+  // Direct3D 11, the buffer's ID3D11ShaderResourceView* (d3d11_backend.h: structured buffers
+  // cannot be vertex or index buffers there, so a draw reads them by SV_VertexID).
   // surface_on_device() runs the surface passes, as extract_surface() does, and leaves the mesh
   // in the vertex buffer (SurfaceVertex, interop.h: 32 bytes, world position and unit normal as
   // float4s) and the index buffer (uint32, a triangle list); particles_on_device() names the

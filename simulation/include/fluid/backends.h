@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+struct ID3D11Device;         // d3d11.h
+struct ID3D11DeviceContext;  // d3d11.h
+
 namespace fluid {
 
 class VulkanContext;  // fluid/vulkan_context.h
@@ -21,6 +24,10 @@ struct BackendOptions {
   // program (e.g. the viewer's window device); null: each makes its own from validation and
   // device_index.
   std::shared_ptr<VulkanContext> vulkan_context{};
+  // Direct3D 11: the host's device and immediate context to run on (D3D11Options::host_device,
+  // host_context: what the host must know is there); null: a device of the backend's own.
+  ID3D11Device* d3d11_device = nullptr;
+  ID3D11DeviceContext* d3d11_context = nullptr;
 };
 
 std::vector<std::string> backend_names();
