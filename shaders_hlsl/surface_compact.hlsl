@@ -23,5 +23,7 @@ void main(uint3 id : SV_DispatchThreadID) {
     counts[0].draw = uint4(n * kGroupBrick, 1u, 0u, 0u);
     counts[0].n_vertices = 0u;
     counts[0].n_triangles = 0u;
+    counts[0].draw_indexed = uint4(0u, 1u, 0u, 0u);
+    counts[0].indexed_tail = uint4(0u, 0u, 0u, 0u);
   }
 }

@@ -38,6 +38,8 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
     uint2 total = bases[last] + totals[last];
     counts[0].n_vertices = total.x;
     counts[0].n_triangles = total.y;
+    counts[0].draw_indexed = uint4(3u * total.y, 1u, 0u, 0u);  // a host's indexed draw (interop.h)
+    counts[0].indexed_tail = uint4(0u, 0u, 0u, 0u);
   }
   uint item = slot * kGroupBrick + l;
   uint code = cases[item], crossed = code >> 8u, cube = code & 0xffu;

@@ -101,6 +101,12 @@ TEST_CASE("D3D11 on the host's own device gives the same bits and hands out its 
       srv->GetDesc(&d);
       CHECK(d.ViewDimension == D3D11_SRV_DIMENSION_BUFFER);
     }
+    // The indexed-draw arguments, in a buffer made for indirect draws.
+    REQUIRE(b.draw_args != 0);
+    D3D11_BUFFER_DESC ad{};
+    reinterpret_cast<ID3D11Buffer*>(b.draw_args)->GetDesc(&ad);
+    CHECK((ad.MiscFlags & D3D11_RESOURCE_MISC_DRAWINDIRECT_ARGS) != 0);
+    CHECK(ad.ByteWidth >= b.draw_args_offset + 5 * sizeof(std::uint32_t));
     D3D11_SHADER_RESOURCE_VIEW_DESC vd{};
     reinterpret_cast<ID3D11ShaderResourceView*>(b.vertices)->GetDesc(&vd);
     CHECK(vd.Buffer.NumElements >= b.vertex_count);

@@ -130,6 +130,17 @@ TEST_CASE("the simulation on a host's own Vulkan device gives the same bits and 
     CHECK(b.particles != 0);
     CHECK(b.index_count == 3 * expected_triangles);
     CHECK(b.particle_count == seeded.size());
+    // The indexed-draw arguments on the device, for an indirect draw (interop.h, SurfaceCounts).
+    REQUIRE(b.draw_args != 0);
+    const std::vector<std::byte> raw = vk.read_buffer(BufferId::SurfCounts);
+    REQUIRE(raw.size() >= b.draw_args_offset + 5 * sizeof(std::uint32_t));
+    std::uint32_t args[5];
+    std::memcpy(args, raw.data() + b.draw_args_offset, sizeof(args));
+    CHECK(args[0] == b.index_count);
+    CHECK(args[1] == 1u);
+    CHECK(args[2] == 0u);
+    CHECK(args[3] == 0u);
+    CHECK(args[4] == 0u);
     // The geometry-shader route needs features the host did not declare enabled.
     CHECK_FALSE(vk.has_geometry_shader_route());
     CHECK_THROWS_WITH(vk.surface_geometry_shader(), Catch::Contains("geometry_and_transform_feedback"));

@@ -756,6 +756,9 @@ Backend::DeviceBuffers D3D11Backend::surface_on_device() {
   out.indices = reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Indices)].srv.get());
   out.vertex_count = counts.n_vertices;
   out.index_count = 3u * counts.n_triangles;
+  impl_->copy_args();  // the arguments buffer (DRAWINDIRECT_ARGS) gets the generate pass's counts
+  out.draw_args = reinterpret_cast<std::uint64_t>(impl_->args.get());
+  out.draw_args_offset = offsetof(gpu::SurfaceCounts, draw_indexed);
   return out;
 }
 

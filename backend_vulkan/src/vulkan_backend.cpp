@@ -1104,6 +1104,8 @@ Backend::DeviceBuffers VulkanBackend::surface_on_device() {
   out.indices = impl_->handle(BufferId::Indices);
   out.vertex_count = counts.n_vertices;
   out.index_count = 3u * counts.n_triangles;
+  out.draw_args = impl_->handle(BufferId::SurfCounts);
+  out.draw_args_offset = offsetof(gpu::SurfaceCounts, draw_indexed);
   return out;
 }
 

@@ -574,8 +574,10 @@ struct Renderer {
     // DeviceBuffers): its compute-shader writes made visible to vertex-attribute and index reads.
     VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-    mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &mb, 0,
+    mb.dstAccessMask =
+        VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                         VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &mb, 0,
                          nullptr, 0, nullptr);
     VkClearValue clear[2];
     clear[0].color = {{0.80f, 0.86f, 0.92f, 1.0f}};
@@ -596,7 +598,8 @@ struct Renderer {
       VkBuffer vb = reinterpret_cast<VkBuffer>(b.vertices);
       vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &zero);
       vkCmdBindIndexBuffer(cmd, reinterpret_cast<VkBuffer>(b.indices), 0, VK_INDEX_TYPE_UINT32);
-      vkCmdDrawIndexed(cmd, b.index_count, 1, 0, 0, 0);
+      // The count as the surface passes wrote it on the device (no host count needed).
+      vkCmdDrawIndexedIndirect(cmd, reinterpret_cast<VkBuffer>(b.draw_args), b.draw_args_offset, 1, 0);
     }
     if (particles && b.particle_count > 0) {
       push.colour[0] = 0.9f;

@@ -84,9 +84,18 @@ class Backend {
   // wrote them is complete when the call returns; a draw reading them needs a memory barrier
   // from compute-shader writes to vertex-attribute and index reads, and must be complete before
   // the backend runs passes again (GpuSurfaceDraw, backend_vulkan/src/scene_draw.h, does both).
+  //
+  // draw_args (with surface_on_device) is the buffer that holds the mesh's indexed-draw
+  // arguments at byte draw_args_offset, written on the device by the surface passes
+  // (gpu::SurfaceCounts::draw_indexed: indexCount, instanceCount, firstIndex, vertexOffset,
+  // firstInstance), for an indirect draw that needs no count on the host: Vulkan, the VkBuffer
+  // for vkCmdDrawIndexedIndirect (a draw-indirect read after the same barrier); Direct3D 11, an
+  // ID3D11Buffer* made with D3D11_RESOURCE_MISC_DRAWINDIRECT_ARGS for DrawInstancedIndirect
+  // (its first four words) with the indices read by SV_VertexID.
   struct DeviceBuffers {
     std::uint64_t vertices = 0, indices = 0, particles = 0;  // buffer handles, 0: none
     std::uint32_t vertex_count = 0, index_count = 0, particle_count = 0;
+    std::uint64_t draw_args = 0, draw_args_offset = 0;
   };
   virtual bool has_device_buffers() const { return false; }
   virtual DeviceBuffers surface_on_device() {

@@ -211,7 +211,8 @@ struct McTables {
 };
 
 // Written on the device: the arguments of the indirect dispatches (one group per marked brick)
-// and of the geometry-shader draw (one point per corner of the marked bricks), and the totals.
+// and of the geometry-shader draw (one point per corner of the marked bricks), the totals, and
+// the arguments of a host's indexed draw of the mesh (Backend::DeviceBuffers::draw_args).
 struct SurfaceCounts {
   uint4 dispatch;    // xyz: groups (n_active_bricks, 1, 1); w: n_active_bricks
   uint4 draw;        // vertexCount, instanceCount, firstVertex, firstInstance
@@ -219,6 +220,12 @@ struct SurfaceCounts {
   uint n_triangles;  // triangles of the mesh
   uint pad0;
   uint pad1;
+  // At byte 48, VkDrawIndexedIndirectCommand and D3D11's DrawIndexedInstancedIndirect arguments
+  // alike: indexCount (3 n_triangles), instanceCount 1, firstIndex 0, vertexOffset 0, then
+  // firstInstance 0 in indexed_tail.x. The first four are also DrawInstancedIndirect's
+  // (vertexCount = indexCount) for a draw that reads the indices itself by SV_VertexID.
+  uint4 draw_indexed;
+  uint4 indexed_tail;
 };
 
 // One mesh vertex: position (w: its grid edge, 3 * lower corner + axis, as uint bits) and the
@@ -232,7 +239,7 @@ struct SurfaceVertex {
 static_assert(sizeof(SimParams) == 320);
 static_assert(sizeof(SurfaceParams) == 80);
 static_assert(sizeof(McTables) == 4096 * 4);
-static_assert(sizeof(SurfaceCounts) == 48);
+static_assert(sizeof(SurfaceCounts) == 80);
 static_assert(sizeof(SurfaceVertex) == 32);
 static_assert(sizeof(StepState) == 16);
 static_assert(sizeof(Particle) == 32);
