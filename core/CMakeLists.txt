@@ -15,7 +15,10 @@ add_library(fluid_core STATIC
   src/terrain.cpp
   src/surface.cpp
   src/camera.cpp
-  src/image.cpp)
+  src/image.cpp
+  src/atomic_file.cpp
+  src/checkpoint.cpp
+  src/vtk.cpp)
 target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX

@@ -52,8 +52,9 @@ target_compile_definitions(fluid_tests_validation PRIVATE FLUID_SOURCE_DIR="${CM
 fluid_warnings(fluid_tests_validation)
 catch_discover_tests(fluid_tests_validation TEST_PREFIX "validation: ")
 
-# fluid::Simulation: one terrain for every backend, its errors, stepping as the runner does.
-add_executable(fluid_tests_simulation test_main.cpp test_simulation.cpp)
+# fluid::Simulation: one terrain for every backend, its errors, stepping as the runner does;
+# checkpoints and resumed runs, the atomic writes, the ParaView files (test_checkpoint.cpp).
+add_executable(fluid_tests_simulation test_main.cpp test_simulation.cpp test_checkpoint.cpp)
 target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation Catch2::Catch2)
 target_compile_definitions(fluid_tests_simulation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_simulation)
@@ -122,6 +123,47 @@ if(FLUID_BUILD_VULKAN)
                    -DOUT=${CMAKE_BINARY_DIR}/test-out/reproducible -DBACKENDS=cpu,vulkan
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_runs.cmake)
 endif()
+# Checkpoints and resume (docs/usage.md, "Resuming a run"): a run stopped by --steps or --time or
+# killed with SIGKILL at five moments, then resumed, writes byte for byte an uninterrupted run's
+# outputs; what a killed run leaves is complete (check_outputs.py: every PLY, OBJ, VTP, .pvd and
+# stats.csv row; with python3-vtk9 installed VTK's own reader opens every .vtp too); --resume's
+# errors. Needs python3 and coreutils' timeout and truncate.
+find_program(FLUID_PYTHON3 NAMES python3)
+find_program(FLUID_TIMEOUT NAMES timeout)
+find_program(FLUID_TRUNCATE NAMES truncate)
+if(FLUID_PYTHON3 AND FLUID_TIMEOUT AND FLUID_TRUNCATE)
+  add_test(NAME "app: resume: a stopped or SIGKILLed run resumed writes an uninterrupted run's bytes"
+           COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
+                   -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json
+                   -DOTHER_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small_stiffer.json
+                   -DFOREIGN_SCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
+                   -DOUT=${CMAKE_BINARY_DIR}/test-out/resume -DPYTHON=${FLUID_PYTHON3} -DTIMEOUT=${FLUID_TIMEOUT}
+                   -DTRUNCATE=${FLUID_TRUNCATE} -DCHECKER=${CMAKE_CURRENT_SOURCE_DIR}/check_outputs.py
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/resume_runs.cmake)
+else()
+  message(STATUS "python3, timeout or truncate not found: the resume test is left out")
+endif()
+add_test(NAME "app: resume: --resume refuses --out"
+         COMMAND ${EXPECT} 108 "--out excludes --resume" $<TARGET_FILE:fluidsim> run
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json --backend cpu --resume ${CMAKE_BINARY_DIR}/test-out
+                 --out ${CMAKE_BINARY_DIR}/test-out/elsewhere)
+if(FLUID_BUILD_VULKAN)
+  # A CPU run's checkpoint is not resumed on Vulkan (its outputs so far are the CPU's).
+  add_test(NAME "app: resume: --resume refuses another backend's run"
+           COMMAND ${EXPECT} 6 "written by the cpu backend, this run's is vulkan \\(resume it with --backend cpu\\)"
+                   $<TARGET_FILE:fluidsim> run ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json --backend vulkan
+                   --resume ${CMAKE_BINARY_DIR}/test-out/resume/steps_stopped)
+  set_tests_properties("app: resume: --resume refuses another backend's run" PROPERTIES
+                       DEPENDS "app: resume: a stopped or SIGKILLed run resumed writes an uninterrupted run's bytes")
+  # Vulkan resumes its own runs: stopped at step 123 and resumed, the later outputs are there, in
+  # order, with the same steps and times as an uninterrupted Vulkan run's (and, a run being
+  # bit-reproducible on one device, the same bytes).
+  add_test(NAME "app: resume: a Vulkan run stopped and resumed writes an uninterrupted run's outputs"
+           COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
+                   -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json -DOUT=${CMAKE_BINARY_DIR}/test-out/resume_vulkan
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/resume_vulkan.cmake)
+endif()
+
 # What the plan holds: the terrain pass and its variants only where the scene has a terrain,
 # which samples the maps (s) as textures through their sampler.
 # Device memory per particle: particles and sorted 32 B each, cell_of, rank, density, pressure

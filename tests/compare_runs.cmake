@@ -3,16 +3,7 @@
 #   1. SCENE on cpu and on BACKEND, 100 fixed steps: compare exits 0 and says they agree;
 #   2. SCENE on cpu against OTHER_SCENE (other physics) on cpu: compare exits 5 and says where;
 #   3. runs of different lengths: compare exits 4, naming the outputs' counts.
-function(run_checked expect_rc pattern)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  message("${out}${err}")
-  if(NOT rc EQUAL expect_rc)
-    message(FATAL_ERROR "exit ${rc}, expected ${expect_rc}: ${ARGN}")
-  endif()
-  if(NOT "${out}${err}" MATCHES "${pattern}")
-    message(FATAL_ERROR "the output does not match /${pattern}/: ${ARGN}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_checked.cmake)
 file(REMOVE_RECURSE ${OUT})
 run_checked(0 "" ${FLUIDSIM} run ${SCENE} --backend cpu --steps 100 --out ${OUT}/cpu)
 run_checked(0 "" ${FLUIDSIM} run ${SCENE} --backend ${BACKEND} --steps 100 --out ${OUT}/other)

@@ -1,5 +1,6 @@
 // test_outputs.cpp - PLY round trip and layout, stats.csv, compute_stats and summary.json.
 #include "fluid/outputs.h"
+#include "fluid/atomic_file.h"
 
 #include "temp_dir.h"
 
@@ -67,7 +68,7 @@ TEST_CASE("PLY snapshots round-trip as floats", "[outputs]") {
   const std::string path = (dir.path / "frame.ply").string();
   const fluid::Snapshot s = sample_snapshot(5000);  // more than one write chunk
   fluid::write_ply(path, s);
-  CHECK_FALSE(fs::exists(path + ".tmp"));
+  CHECK_FALSE(fs::exists(fluid::temp_path_for(path)));
 
   const fluid::Snapshot r = fluid::read_ply(path);
   REQUIRE(r.particles.size() == s.particles.size());
@@ -247,7 +248,7 @@ TEST_CASE("summary.json has every key", "[outputs]") {
   s.max_speed = 1.25;
   s.nan_count = 3;
   fluid::write_summary_json(path.string(), s);
-  CHECK_FALSE(fs::exists(path.string() + ".tmp"));
+  CHECK_FALSE(fs::exists(fluid::temp_path_for(path.string())));
 
   const nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_all(path));
   for (const char* key : {"scene", "backend", "device", "particles", "steps", "simulated_time_s", "wall_time_s",

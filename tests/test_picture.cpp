@@ -1,5 +1,6 @@
 // test_picture.cpp - the picture's camera (default framing, projection) and PNG files: no
 // device needed.
+#include "fluid/atomic_file.h"
 #include "fluid/camera.h"
 #include "fluid/image.h"
 
@@ -103,7 +104,7 @@ TEST_CASE("a picture survives a PNG round trip", "[image]") {
   CHECK(back.rgba == img.rgba);
   CHECK(back.pixel(3, 2)[0] == 90);
   CHECK(back.pixel(3, 2)[1] == 100);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK_FALSE(std::filesystem::exists(temp_path_for(path)));
 
   CHECK_THROWS_AS(write_png(dir.file("bad.png"), 4, 4, std::vector<std::uint8_t>(10)), std::invalid_argument);
   CHECK_THROWS_WITH(write_png(dir.file("no/such/dir.png"), img), Catch::Contains("no/such/dir.png"));

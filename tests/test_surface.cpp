@@ -1,6 +1,7 @@
 // The liquid surface (METHOD.md §3): marching-cubes tables, analytic fields, particle fields,
 // the grid's border and the mesh writers.
 #include "fluid/surface.h"
+#include "fluid/atomic_file.h"
 #include "fluid/kernels.h"
 #include "mesh_util.h"
 #include "test_util.h"
@@ -248,8 +249,8 @@ TEST_CASE("OBJ and PLY surface meshes read back", "[surface]") {
   const std::string obj = (dir / "mesh.obj").string(), ply = (dir / "mesh.ply").string();
   write_obj(obj, m);
   write_mesh_ply(ply, m);
-  CHECK(!std::filesystem::exists(obj + ".tmp"));
-  CHECK(!std::filesystem::exists(ply + ".tmp"));
+  CHECK(!std::filesystem::exists(temp_path_for(obj)));
+  CHECK(!std::filesystem::exists(temp_path_for(ply)));
 
   {  // OBJ: shortest round-trip text, so the doubles come back exactly.
     std::ifstream in(obj);

@@ -1,5 +1,5 @@
 // fluidsim - the command-line simulator.
-//   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR] [--render]
+//   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR | --resume DIR] [--render]
 //   fluidsim stability SCENE [--backend B] [--k-values ...] [--factors ...] [--time T] [--out DIR]
 #include "fluid/backends.h"
 #include "fluid/plan.h"
@@ -21,7 +21,7 @@ int plan_command(const std::string& scene_path);
 int compare_command(const std::string& scene_path, const std::string& ref_dir, const std::string& got_dir);
 int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
-                bool warp, const std::string& shader_dir);
+                bool warp, const std::string& shader_dir, const std::string& resume_dir);
 int stability_command(const std::string& scene_path, const std::string& backend, std::vector<double> ks,
                       std::vector<double> factors, std::optional<double> time, std::uint64_t max_steps,
                       const std::string& out_dir, bool validation, int device);
@@ -55,7 +55,12 @@ int main(int argc, char** argv) {
   run->add_option("--time", time, "simulated seconds to run (default: the scene's time.duration)")
       ->check(CLI::PositiveNumber)
       ->excludes(o_steps);
-  run->add_option("--out", out, "output folder (default: out/<scene name>)");
+  std::string resume_dir;
+  auto* o_out = run->add_option("--out", out, "output folder (default: out/<scene name>)");
+  run->add_option("--resume", resume_dir,
+                  "continue the run whose output folder is DIR from its last checkpoint, writing the later outputs "
+                  "there (--steps / --time: the run's total)")
+      ->excludes(o_out);
   run->add_flag("--validation", validation, "Vulkan: enable the Khronos validation layer");
   run->add_option("--device", device, "Vulkan: physical device index (default: the best); D3D11: DXGI adapter index");
   run->add_flag("--warp", warp, "D3D11: the WARP software device instead of a hardware adapter");
@@ -157,7 +162,9 @@ int main(int argc, char** argv) {
   if (*stab)
     return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps,
                                     stab_out, validation, device);
-  if (*run) return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp, shader_dir);
+  if (*run)
+    return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp, shader_dir,
+                              resume_dir);
   if (*plan) return fluid::plan_command(plan_scene);
   if (*compare) return fluid::compare_command(cmp_scene, cmp_ref, cmp_got);
   return 2;

@@ -159,7 +159,7 @@ int plan_command(const std::string& scene_path) {
 
 int run_command(const std::string& scene_path, const std::string& backend_name, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
-                bool warp, const std::string& shader_dir) {
+                bool warp, const std::string& shader_dir, const std::string& resume_dir) {
   return with_exit_codes(
       [&] {
         const Scene scene = load_scene(scene_path);
@@ -181,7 +181,10 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
 #endif
         Simulation sim(scene, so);
         RunConfig config;
-        config.out_dir = out_dir.empty() ? (std::filesystem::path("out") / scene.name).string() : out_dir;
+        config.out_dir = !resume_dir.empty() ? resume_dir
+                         : out_dir.empty()   ? (std::filesystem::path("out") / scene.name).string()
+                                             : out_dir;
+        config.resume = !resume_dir.empty();
 #if FLUID_HAVE_VULKAN
         // Made before the first step: without a device the run stops before it starts.
         std::unique_ptr<SceneRenderer> renderer;
@@ -220,6 +223,9 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         if (tty) config.progress = progress_bar;
         const RunSummary s = sim.run(config);
         if (tty) std::fprintf(stderr, "\n");
+        if (s.resumed_from_step)
+          std::printf("resumed from the checkpoint at step %llu in %s\n",
+                      static_cast<unsigned long long>(*s.resumed_from_step), config.out_dir.c_str());
         const double ns =
             s.steps ? s.wall_time * 1e9 / (static_cast<double>(s.particles) * static_cast<double>(s.steps)) : 0.0;
         std::printf(

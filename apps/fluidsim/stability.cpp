@@ -6,6 +6,7 @@
 // seconds or at most N steps; a run is stable when the runner's blow-up check never trips.
 // Writes stability.csv, stability.md and, with gnuplot installed, stability.png.
 #include "exit_codes.h"
+#include "fluid/atomic_file.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
 #include "fluid/scene.h"
@@ -71,16 +72,8 @@ std::string csv_quote(const std::string& s) {
   return out + "\"";
 }
 
-// Written to NAME.tmp and renamed: a stopped command leaves no half-written file.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
+// Written to .NAME.tmp and renamed (atomic_file.h): a stopped command leaves no half-written file.
+void write_atomically(const fs::path& path, const std::string& text) { write_file_atomically(path.string(), text); }
 
 std::string first_line_of_blow_up(const std::string& what) {
   // "... blew up at step N (t = T s): <what>. Lower ..." -> without the advice.

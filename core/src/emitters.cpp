@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace fluid {
 
@@ -12,7 +14,7 @@ namespace {
 const double kGoldenAngle = std::numbers::pi * (3.0 - std::sqrt(5.0));  // 137.5 degrees
 }  // namespace
 
-EmitterSchedule::EmitterSchedule(const Scene& scene, std::uint32_t first_id) : next_id_(first_id) {
+EmitterSchedule::EmitterSchedule(const Scene& scene, std::uint32_t first_id) : first_id_(first_id), next_id_(first_id) {
   const double s = scene.fluid.spacing;
   for (const Emitter& e : scene.emitters) {
     Stream st;
@@ -68,6 +70,28 @@ std::uint64_t EmitterSchedule::released() const {
   std::uint64_t n = 0;
   for (const auto& st : streams_) n += st.released;
   return n;
+}
+
+std::vector<std::uint64_t> EmitterSchedule::progress() const {
+  std::vector<std::uint64_t> out;
+  for (const auto& st : streams_) out.push_back(st.released);
+  return out;
+}
+
+void EmitterSchedule::restore(const std::vector<std::uint64_t>& released) {
+  if (released.size() != streams_.size())
+    throw std::invalid_argument("emitters: progress of " + std::to_string(released.size()) +
+                                " emitters for a scene with " + std::to_string(streams_.size()));
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < released.size(); ++i) {
+    if (released[i] > streams_[i].total)
+      throw std::invalid_argument("emitters: emitter " + std::to_string(i) + " released " +
+                                  std::to_string(released[i]) + " particles of its " +
+                                  std::to_string(streams_[i].total));
+    sum += released[i];
+  }
+  for (std::size_t i = 0; i < released.size(); ++i) streams_[i].released = released[i];
+  next_id_ = static_cast<std::uint32_t>(first_id_ + sum);
 }
 
 }  // namespace fluid

@@ -1,6 +1,8 @@
 // image.cpp - PNG files of RGBA8 pictures through libpng.
 #include "fluid/image.h"
 
+#include "fluid/atomic_file.h"
+
 #if FLUID_WITH_PNG
 #include <png.h>
 #endif
@@ -32,7 +34,14 @@ void on_warning(png_structp, png_const_charp) {}
 
 // libpng reports errors by longjmp: these functions keep only trivially destructible locals
 // (the pixels live in the caller's frame), so the jump skips no destructor.
-bool encode(std::FILE* fp, std::uint32_t w, std::uint32_t h, const std::uint8_t* rgba, PngError& err) {
+// The encoded bytes go to a string the caller holds (then written atomically, atomic_file.h).
+void append_bytes(png_structp png, png_bytep data, png_size_t n) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+}
+
+void no_flush(png_structp) {}
+
+bool encode(std::string* bytes, std::uint32_t w, std::uint32_t h, const std::uint8_t* rgba, PngError& err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -44,7 +53,7 @@ bool encode(std::FILE* fp, std::uint32_t w, std::uint32_t h, const std::uint8_t*
     png_destroy_write_struct(&png, &info);
     return false;
   }
-  png_init_io(png, fp);
+  png_set_write_fn(png, bytes, append_bytes, no_flush);
   png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
@@ -97,23 +106,11 @@ void write_png(const std::string& path, std::uint32_t width, std::uint32_t heigh
   if (width == 0 || height == 0 || rgba.size() != std::size_t{4} * width * height)
     throw std::invalid_argument("write_png " + path + ": " + std::to_string(rgba.size()) + " bytes for " +
                                 std::to_string(width) + " x " + std::to_string(height) + " RGBA pixels");
-  const std::string tmp = path + ".tmp";
-  std::FILE* fp = std::fopen(tmp.c_str(), "wb");
-  if (!fp) throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
+  std::string bytes;
   PngError err;
-  const bool ok = encode(fp, width, height, rgba.data(), err);
-  const bool closed = std::fclose(fp) == 0;
-  std::error_code ec;
-  if (!ok || !closed) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + tmp + ": " + (ok ? std::string(std::strerror(errno)) : err.message));
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  }
+  if (!encode(&bytes, width, height, rgba.data(), err))
+    throw std::runtime_error("cannot encode " + path + ": " + err.message);
+  write_file_atomically(path, bytes);
 }
 
 Image read_png(const std::string& path) {

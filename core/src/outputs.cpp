@@ -1,7 +1,7 @@
 // outputs.cpp - stats.csv rows, PLY particle snapshots and summary.json.
 #include "fluid/outputs.h"
 
-#include "atomic_file.h"
+#include "fluid/atomic_file.h"
 
 #include <nlohmann/json.hpp>
 
@@ -96,14 +96,10 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
   return r;
 }
 
-StatsCsv::StatsCsv(const std::string& path) : out_(path, std::ios::out | std::ios::trunc), path_(path) {
-  if (!out_) throw std::runtime_error("cannot open " + path + " for writing: " + detail::os_reason());
-  out_ << "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n";
-  out_.flush();
-  if (!out_) throw std::runtime_error("cannot write " + path + ": " + detail::os_reason());
-}
+const char* const kStatsHeader =
+    "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n";
 
-void StatsCsv::write(const StatsRow& row) {
+std::string stats_line(const StatsRow& row) {
   std::string line;
   append_number(line, row.step);
   for (double v : {row.time, row.dt, row.kinetic_energy, row.max_speed, row.min.x, row.min.y, row.min.z, row.max.x,
@@ -114,9 +110,25 @@ void StatsCsv::write(const StatsRow& row) {
   line += ',';
   append_number(line, row.penetrations);
   line += '\n';
-  out_ << line;
-  out_.flush();  // a crashed run keeps every row written so far
-  if (!out_) throw std::runtime_error("cannot write " + path_ + ": " + detail::os_reason());
+  return line;
+}
+
+StatsCsv::StatsCsv(const std::string& path, std::vector<StatsRow> rows) : path_(path), rows_(std::move(rows)) {
+  for (const StatsRow& r : rows_) text_ += stats_line(r);
+  flush();
+}
+
+void StatsCsv::write(const StatsRow& row) {
+  rows_.push_back(row);
+  text_ += stats_line(row);
+  flush();
+}
+
+void StatsCsv::flush() const {
+  write_file_atomically(path_, [&](std::ostream& out) {
+    out << kStatsHeader;
+    out.write(text_.data(), static_cast<std::streamsize>(text_.size()));
+  });
 }
 
 void write_ply(const std::string& path, const Snapshot& s) {
@@ -129,7 +141,7 @@ void write_ply(const std::string& path, const Snapshot& s) {
   for (const char* p : kPlyProps) header += std::string("property float ") + p + "\n";
   header += "end_header\n";
 
-  detail::write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
+  write_file_atomically(path, [&](std::ostream& out) {
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     constexpr std::size_t kChunk = 4096;  // records per write
     std::vector<char> buf(kChunk * kPlyRecord);
@@ -158,7 +170,7 @@ void write_ply(const std::string& path, const Snapshot& s) {
 
 Snapshot read_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("read_ply: cannot open " + path + ": " + detail::os_reason());
+  if (!in) throw std::runtime_error("read_ply: cannot open " + path + ": " + std::strerror(errno));
   const auto fail = [&](const std::string& what) -> std::runtime_error {
     return std::runtime_error("read_ply: " + path + ": " + what);
   };
@@ -240,10 +252,9 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["max_speed"] = s.max_speed;
   j["nan_count"] = s.nan_count;
   j["capacity"] = s.capacity;
+  if (s.resumed_from_step) j["resumed_from_step"] = *s.resumed_from_step;
   const std::string text = j.dump(2) + "\n";
-  detail::write_atomically(path, std::ios::openmode{}, [&](std::ofstream& out) {
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  });
+  write_file_atomically(path, text);
 }
 
 }  // namespace fluid

@@ -1,7 +1,7 @@
 // surface.cpp - volume-fraction field, marching cubes and the mesh writers.
 #include "fluid/surface.h"
 
-#include "atomic_file.h"
+#include "fluid/atomic_file.h"
 
 #include "fluid/kernels.h"
 #include "mc_tables.h"
@@ -112,12 +112,6 @@ void append_number(std::string& out, std::uint64_t x) {
 
 void put_le32(std::string& out, std::uint32_t u) {
   for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
-}
-
-void write_file_atomically(const std::string& path, const std::string& bytes) {
-  detail::write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  });
 }
 
 void check_mesh(const std::string& what, const SurfaceMesh& m) {

@@ -1,11 +1,13 @@
 #include "fluid/runner.h"
 
+#include "fluid/atomic_file.h"
 #include "fluid/emitters.h"
 #include "fluid/policy.h"
 #include "fluid/surface.h"
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,18 +23,89 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What an earlier run left in the folder would mix with this run's outputs.
-void clear_outputs(const fs::path& dir) {
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    const bool snapshot =
-        name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0 || name.rfind("frame_", 0) == 0;
-    const auto ext = e.path().extension();
-    const bool ours = (snapshot && (ext == ".ply" || ext == ".obj" || ext == ".png")) || name == "stats.csv" ||
-                      name == "summary.json" ||
-                      (e.path().extension() == ".tmp" && (snapshot || name.rfind("summary.json", 0) == 0));
-    if (ours && e.is_regular_file()) fs::remove(e.path());
+// The number NNNNN of an output file "prefix_NNNNN.ext" (particles_, surface_, frame_ with .ply,
+// .obj, .vtp, .png), or nothing for any other name.
+std::optional<std::uint64_t> output_number(const fs::path& p) {
+  const std::string name = p.filename().string(), ext = p.extension().string();
+  if (ext != ".ply" && ext != ".obj" && ext != ".vtp" && ext != ".png") return std::nullopt;
+  for (const char* prefix : {"particles_", "surface_", "frame_"}) {
+    const std::string pre = prefix;
+    if (name.rfind(pre, 0) != 0) continue;
+    const std::string digits = name.substr(pre.size(), name.size() - pre.size() - ext.size());
+    if (digits.empty() || digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos)
+      return std::nullopt;
+    return std::stoull(digits);
   }
+  return std::nullopt;
+}
+
+// What an earlier run left in the folder would mix with this run's outputs: a fresh run
+// (from = 0) removes every output of ours, the indexes, the checkpoint and any temporary file of
+// ours; a resumed one the outputs numbered `from` on, summary.json and the temporary files.
+void clear_outputs(const fs::path& dir, std::uint64_t from) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = e.path().filename().string();
+    const auto number = output_number(e.path());
+    // (NAME.tmp: an older build's temporary files)
+    const bool old_tmp =
+        e.path().extension() == ".tmp" && (name.rfind("particles_", 0) == 0 || name.rfind("surface_", 0) == 0 ||
+                                           name.rfind("frame_", 0) == 0 || name.rfind("summary.json", 0) == 0);
+    const bool ours = (number && *number >= from) || name == "summary.json" || is_temp_name(name) || old_tmp ||
+                      (from == 0 && (name == "stats.csv" || name == "particles.pvd" || name == "surface.pvd" ||
+                                     name == kCheckpointFile));
+    if (ours) fs::remove(e.path());
+  }
+}
+
+std::string numbered(const char* prefix, std::uint64_t index, const char* ext) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_%05llu%s", prefix, static_cast<unsigned long long>(index), ext);
+  return name;
+}
+
+// The ParaView index of outputs 0 .. rows - 1 of one kind (particles or surface).
+void write_index(const fs::path& dir, const char* prefix, const std::vector<StatsRow>& rows) {
+  std::vector<PvdEntry> entries;
+  for (std::size_t i = 0; i < rows.size(); ++i) entries.push_back({rows[i].time, numbered(prefix, i, ".vtp")});
+  write_pvd((dir / (std::string(prefix) + ".pvd")).string(), entries);
+}
+
+std::vector<PassTiming> merged(std::vector<PassTiming> before, const std::vector<PassTiming>& now) {
+  for (const PassTiming& p : now) {
+    auto it = std::find_if(before.begin(), before.end(), [&](const PassTiming& b) { return b.name == p.name; });
+    if (it == before.end()) before.push_back(p);
+    else it->total_ms += p.total_ms, it->runs += p.runs;
+  }
+  return before;
+}
+
+// The run's checkpoint in out_dir, checked against the backend and the run's limits.
+Checkpoint run_checkpoint(const fs::path& dir, Backend& backend, const RunConfig& config, double end_time) {
+  const fs::path path = dir / kCheckpointFile;
+  if (!fs::exists(path))
+    throw CheckpointError("cannot resume: no checkpoint in " + dir.string() + " (" + kCheckpointFile +
+                          "; a run writes one at every output into its output folder)");
+  Checkpoint c = read_checkpoint(path.string());
+  check_checkpoint(c, backend.plan(), path.string());
+  if (!c.has_run)
+    throw CheckpointError("cannot resume: checkpoint " + path.string() +
+                          " was saved by Simulation::save_checkpoint, not by a run; load it with load_checkpoint");
+  if (c.backend != backend.name())
+    throw CheckpointError("cannot resume: checkpoint " + path.string() + " was written by the " + c.backend +
+                          " backend, this run's is " + backend.name() + " (resume it with --backend " + c.backend +
+                          ")");
+  const Scene& scene = backend.plan().scene;
+  if (config.steps && c.steps > *config.steps)
+    throw CheckpointError("cannot resume: checkpoint " + path.string() + " is at step " + std::to_string(c.steps) +
+                          ", past the " + std::to_string(*config.steps) + " steps asked for");
+  // (a run steps while t < end: its last step may pass the end by up to one dt)
+  const std::uint64_t fixed_steps =
+      scene.time.dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *scene.time.dt - 1e-9))) : 0;
+  if (!config.steps && (scene.time.dt ? c.steps > fixed_steps : c.time - c.dt > end_time))
+    throw CheckpointError("cannot resume: checkpoint " + path.string() + " is at t = " + std::to_string(c.time) +
+                          " s, past the run's end at " + std::to_string(end_time) + " s");
+  return c;
 }
 
 [[noreturn]] void blow_up(std::uint64_t step, double t, const std::string& what) {
@@ -101,13 +174,20 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   const Scene& scene = plan.scene;
   const double end_time = config.time.value_or(scene.time.duration);
   const double mass = scene.particle_mass();
-
-  std::unique_ptr<StatsCsv> csv;
   const bool files = !config.out_dir.empty();
+  const fs::path dir(config.out_dir);
+  if (config.resume && !files) throw std::invalid_argument("run_simulation: resume needs the run's out_dir");
+
+  std::optional<Checkpoint> resumed;
+  if (config.resume) resumed = run_checkpoint(dir, backend, config, end_time);
+  std::unique_ptr<StatsCsv> csv;
   if (files) {
-    fs::create_directories(config.out_dir);
-    clear_outputs(config.out_dir);
-    csv = std::make_unique<StatsCsv>((fs::path(config.out_dir) / "stats.csv").string());
+    fs::create_directories(dir);
+    clear_outputs(dir, resumed ? resumed->output_index : 0);
+    csv = std::make_unique<StatsCsv>((dir / "stats.csv").string(),
+                                     resumed ? resumed->stats_rows : std::vector<StatsRow>{});
+    if (resumed && scene.output.particles) write_index(dir, "particles", csv->rows());
+    if (resumed && scene.output.surface) write_index(dir, "surface", csv->rows());
   }
 
   RunSummary summary;
@@ -117,47 +197,8 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   summary.particles = plan.n_particles;
   summary.capacity = plan.n_particles;
 
-  std::uint64_t output_index = 0;
-  // One output: a stats row and (if asked) a PLY; a non-finite particle stops the run after it
-  // is written, so the outputs show the state that failed.
-  const auto output = [&](const Snapshot& snap, std::uint64_t step, double t, double dt) {
-    const StatsRow row = compute_stats(snap, mass, step, t, dt, &plan.terrain, scene.domain.min.y);
-    summary.particles = snap.particles.size();
-    summary.max_speed = std::max(summary.max_speed, row.max_speed);
-    summary.nan_count = row.nan_count;
-    if (csv) csv->write(row);
-    char name[64];
-    if (files && scene.output.particles) {
-      std::snprintf(name, sizeof name, "particles_%05llu.ply", static_cast<unsigned long long>(output_index));
-      write_ply((fs::path(config.out_dir) / name).string(), snap);
-    }
-    const bool surface_files = files && scene.output.surface;
-    std::optional<SurfaceMesh> mesh;
-    if (surface_files || (config.frame && config.frame_surface)) mesh = backend.extract_surface();
-    if (surface_files) {
-      std::snprintf(name, sizeof name, "surface_%05llu", static_cast<unsigned long long>(output_index));
-      write_obj((fs::path(config.out_dir) / (std::string(name) + ".obj")).string(), *mesh);
-      write_mesh_ply((fs::path(config.out_dir) / (std::string(name) + ".ply")).string(), *mesh);
-    }
-    if (config.frame) config.frame(output_index, snap, config.frame_surface ? &*mesh : nullptr);
-    ++output_index;
-    if (const auto what = find_blow_up(snap, scene)) blow_up(step, t, *what);
-  };
-
   // Emitters release their particles into the unused capacity, the same ones on every backend.
   EmitterSchedule emitters(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
-  backend.emit(emitters.due(0.0));
-
-  // The output at t = 0 needs densities: run the grid and density passes once on the initial
-  // state (they change nothing the step depends on) and output the sorted particles.
-  backend.run_passes(0, plan.pass_index("density") + 1);
-  {
-    State s = backend.get_state();
-    const std::size_t live = s.step.n_active;
-    s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
-    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, 0, 0.0, 0.0);
-  }
-  backend.reset_timings();
 
   // A fixed step advances the clock by the scene's dt in double (the device holds it as a float),
   // so that every backend takes the same number of steps and outputs at the same ones.
@@ -168,11 +209,111 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0);
   };
 
-  const double max_speed = speed_limit(scene);
   double t = 0.0, next_output = scene.output.every, dt = 0.0;
-  std::uint64_t step = 0;
+  std::uint64_t step = 0, output_index = 0;
   bool last_was_output = true;
-  const auto t0 = std::chrono::steady_clock::now();
+  double wall_before = 0.0;                                 // a resumed run's wall time before it
+  std::vector<PassTiming> passes_before;                    // and its pass timings
+  std::optional<std::chrono::steady_clock::time_point> t0;  // the stepping loop's start
+  const auto wall = [&] {
+    return wall_before + (t0 ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *t0).count() : 0.0);
+  };
+
+  // The checkpoint after an output: `particles` the backend's state (its order), density and
+  // pressure theirs (empty at t = 0). An output off the schedule (the run's end between two) is
+  // not counted as done: a resumed run writes it again, with its number, if it ends there.
+  const auto save_checkpoint = [&](const std::vector<Particle>& particles, const std::vector<double>& density,
+                                   const std::vector<double>& pressure, const StepScalars& scalars, bool scheduled) {
+    Checkpoint c;
+    c.scene_name = scene.name;
+    c.scene_hash = scene_fingerprint(plan);
+    c.backend = backend.name();
+    c.capacity = plan.n_particles;
+    c.particles = particles;
+    c.density = density;
+    c.pressure = pressure;
+    c.step = scalars;
+    c.step.n_active = static_cast<std::uint32_t>(particles.size());
+    c.time = t;
+    c.steps = step;
+    c.emitted = emitters.progress();
+    c.has_run = true;
+    c.next_output = next_output;
+    c.dt = dt;
+    c.last_was_output = scheduled;
+    c.stats_rows = csv->rows();
+    if (!scheduled) c.stats_rows.pop_back();
+    c.output_index = c.stats_rows.size();
+    for (const StatsRow& r : c.stats_rows) c.max_speed = std::max(c.max_speed, r.max_speed);
+    c.nan_count = c.stats_rows.empty() ? 0 : c.stats_rows.back().nan_count;
+    c.wall_time = wall();
+    c.passes = t0 ? merged(passes_before, backend.pass_timings()) : passes_before;
+    write_checkpoint((dir / kCheckpointFile).string(), c);
+  };
+
+  // One output: its files (each complete before the next), then the indexes and stats.csv that
+  // name it, then the checkpoint; a particle out of bounds stops the run after the files are
+  // written (not the checkpoint), so that the outputs show the state that failed.
+  // `state` is the backend's particles where they differ from the snapshot's (t = 0: the
+  // snapshot's are sorted by cell).
+  const auto output = [&](const Snapshot& snap, bool scheduled, const std::vector<Particle>* state = nullptr,
+                          bool checkpoint = true) {
+    const StatsRow row = compute_stats(snap, mass, step, t, dt, &plan.terrain, scene.domain.min.y);
+    summary.particles = snap.particles.size();
+    summary.max_speed = std::max(summary.max_speed, row.max_speed);
+    summary.nan_count = row.nan_count;
+    if (files && scene.output.particles) {
+      write_ply((dir / numbered("particles", output_index, ".ply")).string(), snap);
+      write_vtp_particles((dir / numbered("particles", output_index, ".vtp")).string(), snap, t);
+    }
+    const bool surface_files = files && scene.output.surface;
+    std::optional<SurfaceMesh> mesh;
+    if (surface_files || (config.frame && config.frame_surface)) mesh = backend.extract_surface();
+    if (surface_files) {
+      write_obj((dir / numbered("surface", output_index, ".obj")).string(), *mesh);
+      write_mesh_ply((dir / numbered("surface", output_index, ".ply")).string(), *mesh);
+      write_vtp_surface((dir / numbered("surface", output_index, ".vtp")).string(), *mesh, t);
+    }
+    if (config.frame) config.frame(output_index, snap, config.frame_surface ? &*mesh : nullptr);
+    if (csv) {
+      csv->write(row);
+      if (scene.output.particles) write_index(dir, "particles", csv->rows());
+      if (scene.output.surface) write_index(dir, "surface", csv->rows());
+    }
+    ++output_index;
+    if (const auto what = find_blow_up(snap, scene)) blow_up(step, t, *what);
+    if (files && config.checkpoints && checkpoint)
+      save_checkpoint(state ? *state : snap.particles, state ? std::vector<double>{} : snap.density,
+                      state ? std::vector<double>{} : snap.pressure, snap.step, scheduled);
+  };
+
+  if (resumed) {
+    const Checkpoint& c = *resumed;
+    backend.set_state(checkpoint_state(c, plan));
+    emitters.restore(c.emitted);
+    t = c.time, step = c.steps, next_output = c.next_output, dt = c.dt;
+    output_index = c.output_index;
+    last_was_output = c.last_was_output;
+    summary.particles = c.particles.size();
+    summary.max_speed = c.max_speed;
+    summary.nan_count = c.nan_count;
+    summary.resumed_from_step = c.steps;
+    wall_before = c.wall_time;
+    passes_before = c.passes;
+  } else {
+    backend.emit(emitters.due(0.0));
+    // The output at t = 0 needs densities: run the grid and density passes once on the initial
+    // state (they change nothing the step depends on) and output the sorted particles.
+    backend.run_passes(0, plan.pass_index("density") + 1);
+    State s = backend.get_state();
+    const std::size_t live = s.step.n_active;
+    s.particles.resize(live), s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
+    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, true, &s.particles);
+  }
+  backend.reset_timings();
+
+  const double max_speed = speed_limit(scene);
+  t0 = std::chrono::steady_clock::now();
   const auto more = [&] {
     if (config.steps) return step < *config.steps;
     return fixed_dt ? step < fixed_steps : t < end_time * (1.0 - 1e-9);
@@ -184,7 +325,8 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||
         s.max_speed > max_speed) {
       const Snapshot snap = backend.snapshot();
-      output(snap, step, t, s.dt);  // throws naming the particle when one is out of bounds
+      dt = s.dt;
+      output(snap, false, nullptr, false);  // throws naming the particle when one is out of bounds
       // The maxima tripped but no particle is (e.g. a non-finite acceleration or dt): name the
       // fastest one with the step's figures.
       std::size_t fastest = 0;
@@ -201,18 +343,18 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     t = fixed_dt ? static_cast<double>(step) * *fixed_dt : t + dt;
     last_was_output = false;
     if (t >= next_output * (1.0 - 1e-9)) {
-      output(backend.snapshot(), step, t, dt);
-      last_was_output = true;
       next_output = next_output_after(t);
+      output(backend.snapshot(), true);
+      last_was_output = true;
     }
     if (config.progress) config.progress(step, t, end_time);
   }
-  if (!last_was_output) output(backend.snapshot(), step, t, dt);
-  summary.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!last_was_output) output(backend.snapshot(), false);
+  summary.wall_time = wall();
   summary.steps = step;
   summary.simulated_time = t;
-  summary.passes = backend.pass_timings();
-  if (files) write_summary_json((fs::path(config.out_dir) / "summary.json").string(), summary);
+  summary.passes = merged(passes_before, backend.pass_timings());
+  if (files) write_summary_json((dir / "summary.json").string(), summary);
   return summary;
 }
 

@@ -84,4 +84,40 @@ RunSummary Simulation::run(const RunConfig& config) {
   return s;
 }
 
+Checkpoint Simulation::checkpoint() {
+  if (ran_) throw std::logic_error("Simulation::checkpoint after run(): reset() first (the run's are in its out_dir)");
+  Snapshot s = backend_->snapshot();
+  Checkpoint c;
+  c.scene_name = scene().name;
+  c.scene_hash = scene_fingerprint(plan());
+  c.backend = backend_->name();
+  c.capacity = plan().n_particles;
+  c.particles = std::move(s.particles);
+  c.density = std::move(s.density);
+  c.pressure = std::move(s.pressure);
+  c.step = s.step;
+  c.time = time_;
+  c.steps = steps_;
+  c.emitted = emitters_->progress();
+  return c;
+}
+
+void Simulation::restore(const Checkpoint& c) { restore_from(c, "'" + c.scene_name + "'"); }
+
+void Simulation::restore_from(const Checkpoint& c, const std::string& what) {
+  if (ran_) throw std::logic_error("Simulation::load_checkpoint after run(): reset() first");
+  check_checkpoint(c, plan(), what);
+  EmitterSchedule emitters(scene(), seeded_);
+  try {
+    emitters.restore(c.emitted);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError("checkpoint " + what + ": " + e.what());
+  }
+  backend_->set_state(checkpoint_state(c, plan()));
+  emitters_.emplace(std::move(emitters));
+  time_ = c.time;
+  steps_ = c.steps;
+  pristine_ = false;
+}
+
 }  // namespace fluid

@@ -26,6 +26,13 @@ class EmitterSchedule {
   std::vector<Particle> due(double t);
   std::uint64_t total() const;     // all the particles the emitters will release
   std::uint64_t released() const;  // so far
+  // How far each emitter has got: the particles it has released, in the scene's emitter order
+  // (the next one it releases is its k = released-th, due at start + k / rate). What a checkpoint
+  // saves; restore() puts a fresh schedule of the same scene there (the next ids follow on from
+  // first_id + the total released). Throws std::invalid_argument for another emitter count or a
+  // count beyond an emitter's total.
+  std::vector<std::uint64_t> progress() const;
+  void restore(const std::vector<std::uint64_t>& released);
 
  private:
   struct Stream {
@@ -35,6 +42,7 @@ class EmitterSchedule {
     std::uint64_t total = 0, released = 0;
   };
   std::vector<Stream> streams_;
+  std::uint32_t first_id_;
   std::uint32_t next_id_;
 };
 

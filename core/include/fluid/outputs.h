@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,15 +34,26 @@ struct StatsRow {
 StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,
                        const HeightField* terrain = nullptr, double floor_y = 0.0);
 
+// stats.csv, kept whole: every write() rewrites the file through write_file_atomically
+// (atomic_file.h), so a reader, or a run killed at any moment, sees the header and complete rows
+// only, never a torn last line; the file always ends with the row of a complete output. (The
+// cost is the file's size per output: about 150 B a row, 150 kB at the thousandth output.)
 class StatsCsv {
  public:
-  explicit StatsCsv(const std::string& path);  // writes the header; throws if it cannot open
-  void write(const StatsRow& row);             // one line, flushed
+  // Writes the header and `rows` (a resumed run's rows so far); throws if it cannot write.
+  explicit StatsCsv(const std::string& path, std::vector<StatsRow> rows = {});
+  void write(const StatsRow& row);  // appends the row and rewrites the file
+  const std::vector<StatsRow>& rows() const { return rows_; }
 
  private:
-  std::ofstream out_;
+  void flush() const;
   std::string path_;
+  std::vector<StatsRow> rows_;
+  std::string text_;  // the rows' lines
 };
+
+// One row of stats.csv as its line ("\n"-terminated): numbers in their shortest round-trip form.
+std::string stats_line(const StatsRow& row);
 
 // Binary little-endian PLY with float properties x y z vx vy vz density pressure.
 void write_ply(const std::string& path, const Snapshot& s);
@@ -60,8 +72,29 @@ struct RunSummary {
   std::vector<PassTiming> passes;  // mean ms per pass
   double max_speed = 0.0;          // over the whole run's outputs
   std::uint64_t nan_count = 0;     // at the last output
+  // A resumed run (RunConfig::resume): the step of the checkpoint it went on from (summary.json's
+  // "resumed_from_step"; steps, simulated_time, wall_time and pass_ms are the whole run's).
+  std::optional<std::uint64_t> resumed_from_step;
 };
 
 void write_summary_json(const std::string& path, const RunSummary& s);
+
+// ParaView (VTK XML PolyData, written atomically like every output): version 1.0, little-endian,
+// the arrays raw in one <AppendedData> block, each preceded by its byte count as a UInt64.
+// Particles: Points (Float32 x 3), PointData velocity (Float32 x 3), density, pressure (Float32),
+// id (UInt32), one vertex cell per particle (Verts, Int32 connectivity and offsets): 44 B a
+// particle (2.9 MB at 65,536). `time` goes into FieldData TimeValue (ParaView shows it when the
+// file is opened alone). Throws std::invalid_argument when density/pressure do not match.
+void write_vtp_particles(const std::string& path, const Snapshot& s, double time);
+// The surface: Points (Float32 x 3), PointData Normals (Float32 x 3), Polys (Int32 triangles).
+void write_vtp_surface(const std::string& path, const SurfaceMesh& mesh, double time);
+
+// A ParaView time series: <VTKFile type="Collection"> with a <DataSet timestep="T" file="F"/> per
+// entry, F relative to the .pvd's folder. ParaView opens the whole run as one animated dataset.
+struct PvdEntry {
+  double time = 0.0;  // simulated seconds
+  std::string file;   // e.g. particles_00003.vtp
+};
+void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
 
 }  // namespace fluid

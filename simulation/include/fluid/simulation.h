@@ -9,10 +9,15 @@
 //   const SurfaceMesh mesh = sim.surface();
 //   // or the whole run with its files, as `fluidsim run` writes them:
 //   const RunSummary summary = sim.run({.out_dir = "out/dam_break"});
+//   // saved and continued later, in this process or another:
+//   sim.save_checkpoint("dam_break.ckpt");
+//   Simulation later(load_scene("scenes/dam_break.json"), {.backend = "cpu"});
+//   later.load_checkpoint("dam_break.ckpt");  // later.step() goes on as sim.step() would
 #pragma once
 
 #include "fluid/backend.h"
 #include "fluid/backends.h"
+#include "fluid/checkpoint.h"
 #include "fluid/emitters.h"
 #include "fluid/outputs.h"
 #include "fluid/plan.h"
@@ -94,11 +99,32 @@ class Simulation {
   // Back to the initial state: the seeded particles, the emitters from the start, time 0.
   void reset();
   // The whole run from the initial state (reset() first if it has stepped), with its outputs,
-  // as run_simulation does it (runner.h: stats.csv, PLY/OBJ snapshots, summary.json, the
-  // blow-up check and its errors). Afterwards the state is the run's end; step() needs reset().
+  // as run_simulation does it (runner.h: stats.csv, PLY/OBJ/VTP snapshots, the .pvd indexes, a
+  // checkpoint per output, summary.json, the blow-up check and its errors); with
+  // config.resume, the run continued from the checkpoint in config.out_dir instead (runner.h).
+  // Afterwards the state is the run's end; step() needs reset().
   RunSummary run(const RunConfig& config);
 
+  // Checkpoints (checkpoint.h): everything step() needs to go on exactly as it would have, i.e.
+  // the backend's live particles (in its order, double on the CPU; a GPU backend's are its
+  // floats, exactly), their last densities and pressures, the step's scalars, time(), steps()
+  // and the emitters' progress. save_checkpoint writes it atomically (the file is the old
+  // checkpoint or the new one, whenever the process dies). The CPU reference continued from a
+  // checkpoint takes bit for bit the steps it would have taken; a GPU backend's state is its
+  // device's floats, restored exactly, and its steps are as reproducible as its runs are
+  // (runs are bit-reproducible on one device). A checkpoint loads into a Simulation of the
+  // same scene (scene_fingerprint: the same simulation settings, the same baked terrain) and
+  // capacity on any backend (a CPU one on Vulkan: rounded to float). load_checkpoint throws
+  // CheckpointError naming the file for a missing, truncated, corrupt or foreign checkpoint
+  // and leaves the simulation as it was then. Both throw std::logic_error after run() until
+  // reset() (a run keeps its own checkpoints in its folder: RunConfig::resume).
+  Checkpoint checkpoint();
+  void restore(const Checkpoint& checkpoint);
+  void save_checkpoint(const std::string& path) { write_checkpoint(path, checkpoint()); }
+  void load_checkpoint(const std::string& path) { restore_from(read_checkpoint(path), path); }
+
  private:
+  void restore_from(const Checkpoint& checkpoint, const std::string& what);
   std::unique_ptr<Backend> backend_;
   std::optional<EmitterSchedule> emitters_;
   std::uint32_t seeded_ = 0;
