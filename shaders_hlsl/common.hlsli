@@ -89,6 +89,15 @@ bool neighbour_row(int3 ci, int dy, int dz, out uint first, out uint last) {
 // W_spiky; else the cubic spline for both (scene.h, PressureForce; kernels.h, DensityKernel).
 bool paper_pressure() { return (P.flags & FLUID_FLAG_PAPER_PRESSURE) != 0u; }
 
+// Eq. (12)'s pressure of a density (negative p clamped to 0 with FLUID_FLAG_CLAMP_PRESSURE): the
+// density pass stores it, and the forces pass computes a neighbour's from its density rather
+// than load it (one load less per neighbour), the same float operations, so the same bits.
+float pressure_of(float rho) {
+  float excess = rho - P.rest_density;
+  if ((P.flags & FLUID_FLAG_CLAMP_PRESSURE) != 0u) excess = max(excess, 0.0);
+  return P.stiffness * excess;
+}
+
 // The density kernel over h^3 (poly6_scaled / cubic_scaled carry the rest), from q^2 = |r|^2 / h^2 < 1.
 float density_w(float q2, bool poly6) {
   if (poly6) {

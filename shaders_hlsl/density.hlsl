@@ -23,6 +23,7 @@ StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 RWStructuredBuffer<uint> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
 RWStructuredBuffer<uint> neighbour_count : FLUID_UAV(FLUID_SLOT_NEIGHBOUR_COUNT, 3);
+StructuredBuffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
 // One particle's sums and its list.
 struct Sums {
@@ -64,9 +65,7 @@ void finish(Sums s, bool poly6) {
   rho += P.mass * (poly6 ? P.poly6_scaled : P.cubic_scaled) * s.sum_b;
   density[s.i] = rho;
   neighbour_count[s.i] = s.listed;
-  float excess = rho - P.rest_density;
-  if ((P.flags & FLUID_FLAG_CLAMP_PRESSURE) != 0u) excess = max(excess, 0.0);
-  pressure[s.i] = P.stiffness * excess;
+  pressure[s.i] = pressure_of(rho);
 }
 
 // Whether particle k (in cell ck) walks with the thread's first particle (in cell c0): in the same
@@ -78,6 +77,7 @@ bool walks_with(int3 c0, int3 ck, bool live) {
 // Particle s's rows alone (one that does not walk with the first).
 void walk_alone(inout Sums s, float inv_h2, bool poly6, bool walls) {
   int3 cs = cell_coord(s.x);
+  walls = walls && boundary_near[cell_linear(cs)] != 0u;  // no sample within a cell: nothing to add
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy) {
       uint c0, c1;
@@ -107,6 +107,8 @@ void main(uint3 id : SV_DispatchThreadID) {
   float inv_h2 = P.inv_h * P.inv_h;
   bool poly6 = paper_pressure();
   bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;
+  bool walls_shared = walls && (boundary_near[cell_linear(ca)] != 0u ||
+                                boundary_near[cell_linear(int3(x_last, ca.y, ca.z))] != 0u);
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy) {
       uint c0, c1;
@@ -119,7 +121,7 @@ void main(uint3 id : SV_DispatchThreadID) {
         if (with_c) add_liquid(c, j, xj, inv_h2, poly6);
         if (with_d) add_liquid(d, j, xj, inv_h2, poly6);
       }
-      if (!walls) continue;
+      if (!walls_shared) continue;
       uint bstart = boundary_start[c0], bend = boundary_start[c1] + boundary_count[c1];
       for (uint k = bstart; k < bend; ++k) {
         float3 xb = boundary[k].xyz;

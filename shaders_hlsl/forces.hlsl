@@ -18,7 +18,6 @@ StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
-StructuredBuffer<float> pressure : FLUID_SRV(FLUID_SLOT_PRESSURE);
 RWStructuredBuffer<float4> accel : FLUID_UAV(FLUID_SLOT_ACCEL, 0);
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
 StructuredBuffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
@@ -38,6 +37,7 @@ float adhesion_a(float q) { return q > 0.5 ? pow(max(-4.0 * q * q + 6.0 * q - 2.
 
 StructuredBuffer<uint> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);
 StructuredBuffer<uint> neighbour_count : FLUID_SRV(FLUID_SLOT_NEIGHBOUR_COUNT);
+StructuredBuffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
 groupshared float s_speed[FLUID_GROUP_PARTICLES];
 groupshared float s_accel[FLUID_GROUP_PARTICLES];
@@ -63,7 +63,7 @@ void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 
   if (r2 >= P.h2) return;
   float len = sqrt(r2);
   float q = len * P.inv_h;
-  float rho_j = density[j], p_j = pressure[j];
+  float rho_j = density[j], p_j = pressure_of(rho_j);  // (the density pass's p_j, bit for bit)
   // -grad W = grad_w r, for the pressure term and the artificial viscosity alike.
   float grad_w = len > 0.0 ? pressure_grad(q, s.paper) / len : 0.0;
   if (len > 0.0) fp += pressure_coefficient(s, rho_j, p_j) * grad_w * r;
@@ -110,7 +110,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     s.x = sorted[i].position;
     s.v = sorted[i].velocity;
     s.rho = density[i];
-    s.p = pressure[i];
+    s.p = pressure_of(s.rho);
     s.paper = paper_pressure();
 #ifdef FLUID_TENSION
     s.n = particle_normal[i].xyz;
@@ -138,8 +138,8 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
             if (j != i) liquid_pair(s, j, fp, fv, ft);
         }
     }
-    // The boundary samples, from the cells.
-    if (walls)
+    // The boundary samples, from the cells (none within a cell of most of the liquid).
+    if (walls && boundary_near[cell_linear(ci)] != 0u)
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy) {
           uint c0, c1;

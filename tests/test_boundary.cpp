@@ -84,6 +84,37 @@ TEST_CASE("boundary samples: the box alone without a terrain, none when switched
   CHECK_THROWS(off.pass_index("boundary_pressure"));
 }
 
+TEST_CASE("boundary samples: each cell's count of samples in its 3 x 3 x 3 block, by brute force", "[boundary]") {
+  // What lets the GPU passes skip a particle's boundary rows (boundary_near): exact, and zero
+  // only where no sample lies in the 27 cells a particle of the cell visits.
+  const Scene s = small_dam_break();
+  const Plan plan = build_plan(s, static_cast<std::uint32_t>(seed_particles(s).size()));
+  const BoundarySamples& b = plan.boundary;
+  const glm::ivec3 d(plan.grid.dims);
+  REQUIRE(b.cell_near.size() == plan.grid.cells());
+  std::vector<std::uint32_t> brute(plan.grid.cells(), 0u);
+  for (const glm::dvec3& x : b.positions) {
+    const std::uint32_t c = plan.grid.cell_of(x);
+    const glm::ivec3 at(static_cast<int>(c % d.x), static_cast<int>(c / d.x % d.y), static_cast<int>(c / d.x / d.y));
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const glm::ivec3 n = at + glm::ivec3(dx, dy, dz);
+          if (n.x >= 0 && n.y >= 0 && n.z >= 0 && n.x < d.x && n.y < d.y && n.z < d.z)
+            ++brute[static_cast<std::size_t>(n.x + d.x * (n.y + d.y * n.z))];
+        }
+  }
+  CHECK(b.cell_near == brute);
+  const auto empty = std::count(b.cell_near.begin(), b.cell_near.end(), 0u);
+  CHECK(empty > 0);  // the liquid's inside: cells two or more from every wall
+  CHECK(static_cast<std::size_t>(empty) < b.cell_near.size());
+  Scene off = s;
+  off.boundary.particles = false;
+  const Plan none = build_plan(off, 100);
+  CHECK(std::all_of(none.boundary.cell_near.begin(), none.boundary.cell_near.end(),
+                    [](std::uint32_t v) { return v == 0u; }));
+}
+
 TEST_CASE("boundary samples: a flat terrain replaces the floor, never counted twice", "[boundary]") {
   TerrainShape plane;
   plane.type = ShapeType::Plane;

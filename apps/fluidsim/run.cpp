@@ -103,7 +103,8 @@ int plan_command(const std::string& scene_path) {
       const BoundarySamples& bs = plan.boundary;
       const std::uint64_t bytes =
           plan.buffer(BufferId::Boundary).bytes() + plan.buffer(BufferId::BoundaryStart).bytes() +
-          plan.buffer(BufferId::BoundaryCount).bytes() + plan.buffer(BufferId::BoundaryPressure).bytes();
+          plan.buffer(BufferId::BoundaryCount).bytes() + plan.buffer(BufferId::BoundaryNear).bytes() +
+          plan.buffer(BufferId::BoundaryPressure).bytes();
       if (!plan.scene.boundary.particles)
         std::printf("\nboundary samples: none (boundary.particles is off: collision only)\n");
       else

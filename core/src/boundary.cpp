@@ -34,6 +34,7 @@ BoundarySamples make_boundary_samples(const Scene& scene, const HeightField& ter
   BoundarySamples out;
   out.cell_start.assign(grid.cells(), 0u);
   out.cell_count.assign(grid.cells(), 0u);
+  out.cell_near.assign(grid.cells(), 0u);
   if (!scene.boundary.particles) return out;
 
   const double s = scene.fluid.spacing, h = scene.h();
@@ -127,6 +128,21 @@ BoundarySamples make_boundary_samples(const Scene& scene, const HeightField& ter
   out.positions.resize(all.size());
   std::vector<std::uint32_t> fill = out.cell_start;
   for (const glm::dvec3& x : all) out.positions[fill[grid.cell_of(x)]++] = x;
+  // Each cell's count summed over its 3 x 3 x 3 block, clipped to the grid.
+  const glm::ivec3 d(grid.dims);
+  for (int z = 0; z < d.z; ++z)
+    for (int y = 0; y < d.y; ++y)
+      for (int x = 0; x < d.x; ++x) {
+        std::uint32_t near = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const glm::ivec3 c(x + dx, y + dy, z + dz);
+              if (c.x < 0 || c.y < 0 || c.z < 0 || c.x >= d.x || c.y >= d.y || c.z >= d.z) continue;
+              near += out.cell_count[static_cast<std::size_t>(c.x + d.x * (c.y + d.y * c.z))];
+            }
+        out.cell_near[static_cast<std::size_t>(x + d.x * (y + d.y * z))] = near;
+      }
   return out;
 }
 

@@ -284,6 +284,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       {B::Boundary, "boundary", sizeof(gpu::float4), std::max<std::uint64_t>(1, plan.boundary.positions.size())},
       {B::BoundaryStart, "boundary_start", 4, cells},
       {B::BoundaryCount, "boundary_count", 4, cells},
+      {B::BoundaryNear, "boundary_near", 4, cells},
       {B::BoundaryPressure, "boundary_pressure", 4, std::max<std::uint64_t>(1, plan.boundary.positions.size())},
       {B::Neighbours, "neighbours", 4, n * FLUID_MAX_NEIGHBOURS},
       {B::NeighbourCount, "neighbour_count", 4, n},
@@ -328,15 +329,17 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_DENSITY, B::Density), w(FLUID_SLOT_PRESSURE, B::Pressure),
       r(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
       r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
+      r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
       w(FLUID_SLOT_NEIGHBOURS, B::Neighbours), w(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
      std::string(paper ? "rho_i = sum_j m W_poly6 + sum_b m W_poly6 (boundary samples); p_i = k (rho_i - rho_0), eq. (12)"
                        : "rho_i = sum_j m W_cubic + sum_b m W_cubic (boundary samples); p_i = k (rho_i - rho_0), eq. (12)") +
          "; the list of neighbours j != i within h for the passes after it"},
     {"forces", ShaderId::Forces, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-      r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density), r(FLUID_SLOT_PRESSURE, B::Pressure),
+      r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),
       w(FLUID_SLOT_ACCEL, B::Accel), w(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
       r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
+      r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
       r(FLUID_SLOT_BOUNDARY_PRESSURE, B::BoundaryPressure), r(FLUID_SLOT_NEIGHBOURS, B::Neighbours),
       r(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
      (paper ? std::string("pressure force eq. (11) with grad W_spiky")

@@ -122,6 +122,9 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
     case BufferId::BoundaryCount:
       std::memcpy(out.data(), plan.boundary.cell_count.data(), plan.boundary.cell_count.size() * 4);
       break;
+    case BufferId::BoundaryNear:
+      std::memcpy(out.data(), plan.boundary.cell_near.data(), plan.boundary.cell_near.size() * 4);
+      break;
     case BufferId::McTables: {
       gpu::McTables t{};
       for (int c = 0; c < 256; ++c)
@@ -147,7 +150,8 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
     case BufferId::TerrainSampler:
     case BufferId::Boundary:
     case BufferId::BoundaryStart:
-    case BufferId::BoundaryCount: break;  // inputs of the plan, not state
+    case BufferId::BoundaryCount:
+    case BufferId::BoundaryNear: break;  // inputs of the plan, not state
     case BufferId::Particles: unpack<gpu::Particle>(in, s.particles, from_gpu); break;
     case BufferId::Sorted: unpack<gpu::Particle>(in, s.sorted, from_gpu); break;
     case BufferId::Density: unpack<float>(in, s.density, from_f32); break;

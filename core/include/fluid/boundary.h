@@ -33,8 +33,12 @@ struct BoundarySamples {
   std::vector<glm::dvec3> positions;      // sorted by cell
   std::vector<std::uint32_t> cell_start;  // per grid cell: the first of its samples
   std::vector<std::uint32_t> cell_count;  // per grid cell: how many
-  std::size_t box = 0;                    // the box walls' samples
-  std::size_t terrain = 0;                // the height map's
+  // Per grid cell: the samples in it and its 26 neighbour cells, the ones a particle in the cell
+  // may have within h. 0 lets the GPU passes skip the boundary rows of such a particle (most of
+  // the liquid's inside), where they would find nothing.
+  std::vector<std::uint32_t> cell_near;
+  std::size_t box = 0;      // the box walls' samples
+  std::size_t terrain = 0;  // the height map's
   bool empty() const { return positions.empty(); }
 };
 

@@ -64,8 +64,9 @@ enum class BufferId : std::uint32_t {
   ParticleNormal,    // float4 per particle: the surface tension's normal (only with surface tension or adhesion)
   Neighbours,        // FLUID_MAX_NEIGHBOURS uint per particle: its neighbours within h, from the density pass
   NeighbourCount,    // uint per particle: how many (more than FLUID_MAX_NEIGHBOURS: the list is cut short)
+  BoundaryNear,      // uint per cell: boundary samples in it and its 26 neighbours (BoundarySamples::cell_near)
 };
-inline constexpr std::size_t kBufferIdCount = 36;
+inline constexpr std::size_t kBufferIdCount = 37;
 
 // Every shader of the plan (fluid/shaders.def: the geometry-shader route's stages are
 // SurfacePoints, SurfaceGeometry and, drawn, SurfaceShade; the variants ForcesInviscid,
