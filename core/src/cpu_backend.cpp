@@ -15,7 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 namespace fluid {
 
@@ -40,7 +42,13 @@ CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)) {
 }
 
 std::string CpuBackend::device_name() const {
-  return "CPU reference (double, " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " threads)";
+  // The threads its loops run on: OpenMP's (OMP_NUM_THREADS), or one in a build without OpenMP.
+#if defined(_OPENMP)
+  const int threads = omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+  return "CPU reference (double, " + std::to_string(std::max(1, threads)) + (threads == 1 ? " thread)" : " threads)");
 }
 
 void CpuBackend::set_state(const State& s) {
