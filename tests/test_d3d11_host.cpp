@@ -13,7 +13,6 @@
 #include <d3d11.h>
 
 #include <cstdlib>
-#include <cstring>
 #include <string>
 
 using namespace fluid;
@@ -78,13 +77,7 @@ TEST_CASE("D3D11 on the host's own device gives the same bits and hands out its 
     dx.set_state(initial_state(seeded));
     for (int i = 0; i < 20; ++i) dx.step();
     const Snapshot got = dx.snapshot();
-    REQUIRE(got.particles.size() == expected.particles.size());
-    std::size_t differing = 0;
-    for (std::size_t i = 0; i < got.particles.size(); ++i)
-      if (std::memcmp(&got.particles[i].position, &expected.particles[i].position, sizeof(glm::dvec3)) != 0 ||
-          std::memcmp(&got.particles[i].velocity, &expected.particles[i].velocity, sizeof(glm::dvec3)) != 0)
-        ++differing;
-    CHECK(differing == 0);
+    CHECK(particles_differing_in_bits(got.particles, expected.particles) == 0);
 
     const Backend::DeviceBuffers b = dx.surface_on_device();
     CHECK(b.index_count == 3 * expected_triangles);

@@ -116,13 +116,7 @@ TEST_CASE("the simulation on a host's own Vulkan device gives the same bits and 
     vk.set_state(initial_state(seeded));
     for (int i = 0; i < 20; ++i) vk.step();
     const Snapshot got = vk.snapshot();
-    REQUIRE(got.particles.size() == expected.particles.size());
-    std::size_t differing = 0;
-    for (std::size_t i = 0; i < got.particles.size(); ++i)
-      if (std::memcmp(&got.particles[i].position, &expected.particles[i].position, sizeof(glm::dvec3)) != 0 ||
-          std::memcmp(&got.particles[i].velocity, &expected.particles[i].velocity, sizeof(glm::dvec3)) != 0)
-        ++differing;
-    CHECK(differing == 0);
+    CHECK(particles_differing_in_bits(got.particles, expected.particles) == 0);
     // The surface where the host draws it from, as many triangles as the readback's.
     const Backend::DeviceBuffers b = vk.surface_on_device();
     CHECK(b.vertices != 0);

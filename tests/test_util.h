@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -55,6 +56,18 @@ inline State cpu_state_after(const Scene& scene, int steps) {
   cpu.set_state(initial_state(particles));
   for (int i = 0; i < steps; ++i) cpu.step();
   return cpu.get_state();
+}
+
+// How many particles of `a` differ from `b`'s in a bit of their position or velocity (the same
+// count of particles, in the same order).
+inline std::size_t particles_differing_in_bits(const std::vector<Particle>& a, const std::vector<Particle>& b) {
+  REQUIRE(a.size() == b.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i].position, &b[i].position, sizeof(glm::dvec3)) != 0 ||
+        std::memcmp(&a[i].velocity, &b[i].velocity, sizeof(glm::dvec3)) != 0)
+      ++differing;
+  return differing;
 }
 
 }  // namespace fluid::test

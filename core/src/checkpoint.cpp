@@ -3,6 +3,7 @@
 #include "fluid/checkpoint.h"
 
 #include "fluid/atomic_file.h"
+#include "little_endian.h"
 
 #include <bit>
 #include <cerrno>
@@ -29,12 +30,8 @@ std::uint64_t fnv1a(const char* data, std::size_t n, std::uint64_t h = 146959810
 class Writer {
  public:
   void u8(std::uint8_t v) { out.push_back(static_cast<char>(v)); }
-  void u32(std::uint32_t v) {
-    for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((v >> (8 * b)) & 0xffu));
-  }
-  void u64(std::uint64_t v) {
-    for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((v >> (8 * b)) & 0xffu));
-  }
+  void u32(std::uint32_t v) { le::append32(out, v); }
+  void u64(std::uint64_t v) { le::append64(out, v); }
   void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
   void vec3(const glm::dvec3& v) { f64(v.x), f64(v.y), f64(v.z); }
   void str(const std::string& s) {
@@ -52,18 +49,8 @@ class Reader {
  public:
   Reader(const std::string& bytes, std::size_t at, const std::string& what) : b_(bytes), at_(at), what_(what) {}
   std::uint8_t u8() { return static_cast<std::uint8_t>(take(1)[0]); }
-  std::uint32_t u32() {
-    const char* p = take(4);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(p[i])) << (8 * i);
-    return v;
-  }
-  std::uint64_t u64() {
-    const char* p = take(8);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(p[i])) << (8 * i);
-    return v;
-  }
+  std::uint32_t u32() { return le::load32(take(4)); }
+  std::uint64_t u64() { return le::load64(take(8)); }
   double f64() { return std::bit_cast<double>(u64()); }
   glm::dvec3 vec3() {
     glm::dvec3 v;

@@ -2,6 +2,7 @@
 #include "fluid/outputs.h"
 
 #include "fluid/atomic_file.h"
+#include "little_endian.h"
 
 #include <nlohmann/json.hpp>
 
@@ -41,16 +42,8 @@ void append_number(std::string& out, std::uint64_t v) {
 }
 
 // Byte order is explicit so the file is little-endian whatever the host.
-void put_le(char* dst, float f) {
-  const auto u = std::bit_cast<std::uint32_t>(f);
-  for (int b = 0; b < 4; ++b) dst[b] = static_cast<char>((u >> (8 * b)) & 0xffu);
-}
-
-float get_le(const char* src) {
-  std::uint32_t u = 0;
-  for (int b = 0; b < 4; ++b) u |= static_cast<std::uint32_t>(static_cast<unsigned char>(src[b])) << (8 * b);
-  return std::bit_cast<float>(u);
-}
+void put_le(char* dst, float f) { le::store32(dst, std::bit_cast<std::uint32_t>(f)); }
+float get_le(const char* src) { return std::bit_cast<float>(le::load32(src)); }
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 

@@ -4,12 +4,12 @@
 #include "fluid/atomic_file.h"
 
 #include "fluid/kernels.h"
+#include "little_endian.h"
 #include "mc_tables.h"
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -108,10 +108,6 @@ void append_number(std::string& out, double x) {
 void append_number(std::string& out, std::uint64_t x) {
   char buf[32];
   out.append(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
-
-void put_le32(std::string& out, std::uint32_t u) {
-  for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
 }
 
 void check_mesh(const std::string& what, const SurfaceMesh& m) {
@@ -263,10 +259,10 @@ void write_mesh_ply(const std::string& path, const SurfaceMesh& m) {
   out.reserve(out.size() + m.positions.size() * 24 + m.triangles.size() * 13);
   for (std::size_t i = 0; i < m.positions.size(); ++i)
     for (const glm::dvec3* x : {&m.positions[i], &m.normals[i]})
-      for (int a = 0; a < 3; ++a) put_le32(out, std::bit_cast<std::uint32_t>(static_cast<float>((*x)[a])));
+      for (int a = 0; a < 3; ++a) le::append_f32(out, static_cast<float>((*x)[a]));
   for (const glm::uvec3& t : m.triangles) {
     out.push_back(3);
-    for (int c = 0; c < 3; ++c) put_le32(out, t[c]);
+    for (int c = 0; c < 3; ++c) le::append32(out, t[c]);
   }
   write_file_atomically(path, out);
 }

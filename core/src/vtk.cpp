@@ -2,8 +2,8 @@
 // appended block, and the .pvd time-series index.
 #include "fluid/atomic_file.h"
 #include "fluid/outputs.h"
+#include "little_endian.h"
 
-#include <bit>
 #include <charconv>
 #include <cstdint>
 #include <limits>
@@ -21,13 +21,8 @@ std::string number(double v) {
   return {buf, std::to_chars(buf, buf + sizeof buf, v).ptr};
 }
 
-void put_u32(std::string& out, std::uint32_t u) {
-  for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
-}
-void put_f32(std::string& out, double v) { put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
-void put_u64(std::string& out, std::uint64_t u) {
-  for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
-}
+using le::append32;
+void append_f32(std::string& out, double v) { le::append_f32(out, static_cast<float>(v)); }
 
 // One array of the appended block: its XML element (with its offset into the block) and its bytes.
 struct Array {
@@ -51,6 +46,21 @@ class Appended {
   std::uint64_t offset_ = 0;
 };
 
+// The end of a piece after its point data: the points, then its cells (`kind`: Verts or Polys)
+// as connectivity and offsets, each element in its own statement so that the appended offsets
+// follow the order of the blocks.
+std::string points_and_cells(Appended& ap, const Array& points, const char* kind, const Array& conn,
+                             const Array& offsets) {
+  std::string xml = "      </PointData>\n      <Points>\n        ";
+  xml += ap.element(points);
+  xml += std::string("      </Points>\n      <") + kind + ">\n        ";
+  xml += ap.element(conn);
+  xml += "        ";
+  xml += ap.element(offsets);
+  xml += std::string("      </") + kind + ">\n    </Piece>\n  </PolyData>\n";
+  return xml;
+}
+
 std::string xml_head(double time) {
   return "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
@@ -68,7 +78,7 @@ void write_vtp(const std::string& path, const std::string& xml, const std::vecto
     out << xml << "  <AppendedData encoding=\"raw\">\n   _";
     for (const Array* a : order) {
       std::string size;
-      put_u64(size, a->bytes.size());
+      le::append64(size, a->bytes.size());
       out.write(size.data(), 8);
       out.write(a->bytes.data(), static_cast<std::streamsize>(a->bytes.size()));
     }
@@ -97,12 +107,12 @@ void write_vtp_particles(const std::string& path, const Snapshot& s, double time
   for (Array* a : {&density, &pressure, &id, &conn, &offsets}) a->bytes.reserve(4 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const Particle& p = s.particles[i];
-    for (int c = 0; c < 3; ++c) put_f32(points.bytes, p.position[c]), put_f32(velocity.bytes, p.velocity[c]);
-    put_f32(density.bytes, has_density ? s.density[i] : 0.0);
-    put_f32(pressure.bytes, has_pressure ? s.pressure[i] : 0.0);
-    put_u32(id.bytes, p.id);
-    put_u32(conn.bytes, static_cast<std::uint32_t>(i));
-    put_u32(offsets.bytes, static_cast<std::uint32_t>(i + 1));
+    for (int c = 0; c < 3; ++c) append_f32(points.bytes, p.position[c]), append_f32(velocity.bytes, p.velocity[c]);
+    append_f32(density.bytes, has_density ? s.density[i] : 0.0);
+    append_f32(pressure.bytes, has_pressure ? s.pressure[i] : 0.0);
+    append32(id.bytes, p.id);
+    append32(conn.bytes, static_cast<std::uint32_t>(i));
+    append32(offsets.bytes, static_cast<std::uint32_t>(i + 1));
   }
   // (each element in its own statement: the offsets follow the order of the blocks)
   Appended ap;
@@ -111,13 +121,7 @@ void write_vtp_particles(const std::string& path, const Snapshot& s, double time
                     "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
                     "      <PointData Scalars=\"density\" Vectors=\"velocity\">\n";
   for (const Array* a : {&velocity, &density, &pressure, &id}) xml += "        " + ap.element(*a);
-  xml += "      </PointData>\n      <Points>\n        ";
-  xml += ap.element(points);
-  xml += "      </Points>\n      <Verts>\n        ";
-  xml += ap.element(conn);
-  xml += "        ";
-  xml += ap.element(offsets);
-  xml += "      </Verts>\n    </Piece>\n  </PolyData>\n";
+  xml += points_and_cells(ap, points, "Verts", conn, offsets);
   write_vtp(path, xml, {&velocity, &density, &pressure, &id, &points, &conn, &offsets});
 }
 
@@ -132,28 +136,22 @@ void write_vtp_surface(const std::string& path, const SurfaceMesh& m, double tim
   points.bytes.reserve(12 * nv), normals.bytes.reserve(12 * nv), conn.bytes.reserve(12 * nt),
       offsets.bytes.reserve(4 * nt);
   for (std::size_t i = 0; i < nv; ++i)
-    for (int c = 0; c < 3; ++c) put_f32(points.bytes, m.positions[i][c]), put_f32(normals.bytes, m.normals[i][c]);
+    for (int c = 0; c < 3; ++c) append_f32(points.bytes, m.positions[i][c]), append_f32(normals.bytes, m.normals[i][c]);
   for (std::size_t t = 0; t < nt; ++t) {
     for (int c = 0; c < 3; ++c) {
       if (m.triangles[t][c] >= nv)
         throw std::invalid_argument("write_vtp_surface " + path + ": a triangle refers to vertex " +
                                     std::to_string(m.triangles[t][c]) + " of " + std::to_string(nv));
-      put_u32(conn.bytes, m.triangles[t][c]);
+      append32(conn.bytes, m.triangles[t][c]);
     }
-    put_u32(offsets.bytes, static_cast<std::uint32_t>(3 * (t + 1)));
+    append32(offsets.bytes, static_cast<std::uint32_t>(3 * (t + 1)));
   }
   Appended ap;
   std::string xml = xml_head(time) + "    <Piece NumberOfPoints=\"" + std::to_string(nv) +
                     "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"" +
                     std::to_string(nt) + "\">\n      <PointData Normals=\"Normals\">\n        ";
   xml += ap.element(normals);
-  xml += "      </PointData>\n      <Points>\n        ";
-  xml += ap.element(points);
-  xml += "      </Points>\n      <Polys>\n        ";
-  xml += ap.element(conn);
-  xml += "        ";
-  xml += ap.element(offsets);
-  xml += "      </Polys>\n    </Piece>\n  </PolyData>\n";
+  xml += points_and_cells(ap, points, "Polys", conn, offsets);
   write_vtp(path, xml, {&normals, &points, &conn, &offsets});
 }
 
