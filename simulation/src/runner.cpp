@@ -80,6 +80,12 @@ std::vector<PassTiming> merged(std::vector<PassTiming> before, const std::vector
   return before;
 }
 
+// The steps a run with the scene's fixed time.dt takes to `end_time` (0 with an adaptive step):
+// the clock advances by dt in double, so that every backend takes the same number of steps.
+std::uint64_t fixed_step_count(const Scene& scene, double end_time) {
+  return scene.time.dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *scene.time.dt - 1e-9))) : 0;
+}
+
 // The run's checkpoint in out_dir, checked against the backend and the run's limits.
 Checkpoint run_checkpoint(const fs::path& dir, Backend& backend, const RunConfig& config, double end_time) {
   const fs::path path = dir / kCheckpointFile;
@@ -100,8 +106,7 @@ Checkpoint run_checkpoint(const fs::path& dir, Backend& backend, const RunConfig
     throw CheckpointError("cannot resume: checkpoint " + path.string() + " is at step " + std::to_string(c.steps) +
                           ", past the " + std::to_string(*config.steps) + " steps asked for");
   // (a run steps while t < end: its last step may pass the end by up to one dt)
-  const std::uint64_t fixed_steps =
-      scene.time.dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *scene.time.dt - 1e-9))) : 0;
+  const std::uint64_t fixed_steps = fixed_step_count(scene, end_time);
   if (!config.steps && (scene.time.dt ? c.steps > fixed_steps : c.time - c.dt > end_time))
     throw CheckpointError("cannot resume: checkpoint " + path.string() + " is at t = " + std::to_string(c.time) +
                           " s, past the run's end at " + std::to_string(end_time) + " s");
@@ -203,8 +208,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   // A fixed step advances the clock by the scene's dt in double (the device holds it as a float),
   // so that every backend takes the same number of steps and outputs at the same ones.
   const std::optional<double> fixed_dt = scene.time.dt;
-  const std::uint64_t fixed_steps =
-      fixed_dt ? static_cast<std::uint64_t>(std::max(1.0, std::ceil(end_time / *fixed_dt - 1e-9))) : 0;
+  const std::uint64_t fixed_steps = fixed_step_count(scene, end_time);
   const auto next_output_after = [&](double t) {
     return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0);
   };
