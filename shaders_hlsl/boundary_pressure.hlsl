@@ -7,12 +7,12 @@
 // no sample, or with no particle in the 27 cells around it, costs a few loads, so that the walls
 // far from the liquid cost next to nothing.
 #include "common.hlsli"
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-StructuredBuffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
+Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 StructuredBuffer<float> pressure : FLUID_SRV(FLUID_SLOT_PRESSURE);
-StructuredBuffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
+Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 RWStructuredBuffer<float> boundary_pressure : FLUID_UAV(FLUID_SLOT_BOUNDARY_PRESSURE, 0);
@@ -47,7 +47,7 @@ void main(uint3 id : SV_DispatchThreadID) {
           if (!neighbour_row(ci, dy, dz, c0, c1)) continue;
           uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
           for (uint j = start; j < end; ++j) {
-            float3 xj = sorted[j].position;
+            float3 xj = position_of(sorted, j);
             float4 rx = bx - xj.x, ry = by - xj.y, rz = bz - xj.z;
             float4 q2 = (rx * rx + ry * ry + rz * rz) * inv_h2;
             bool4 near_j = q2 < 1.0;

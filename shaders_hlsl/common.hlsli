@@ -85,6 +85,22 @@ bool neighbour_row(int3 ci, int dy, int dz, out uint first, out uint last) {
   return neighbour_rows(ci, ci.x, dy, dz, first, last);
 }
 
+// The particles in cell order (BufferId::Sorted) are a typed buffer (plan.h, ResourceKind::Typed),
+// read as Buffer<float4>: particle j is the texels 2j, (position, id bits), and 2j + 1, (velocity,
+// pad), each one vector fetch. (On lavapipe a texel fetch loads the SIMD lanes at once, where a
+// structured load loads each lane's each float alone: about 6x the cost of a float4.)
+float3 position_of(Buffer<float4> sorted, uint j) { return sorted[2u * j].xyz; }
+float3 velocity_of(Buffer<float4> sorted, uint j) { return sorted[2u * j + 1u].xyz; }
+Particle particle_of(Buffer<float4> sorted, uint j) {
+  float4 a = sorted[2u * j], b = sorted[2u * j + 1u];
+  Particle p;
+  p.position = a.xyz;
+  p.id = asuint(a.w);
+  p.velocity = b.xyz;
+  p.pad0 = b.w;
+  return p;
+}
+
 // The paper's pressure form (FLUID_FLAG_PAPER_PRESSURE): poly6 density and eq. 11 with grad
 // W_spiky; else the cubic spline for both (scene.h, PressureForce; kernels.h, DensityKernel).
 bool paper_pressure() { return (P.flags & FLUID_FLAG_PAPER_PRESSURE) != 0u; }

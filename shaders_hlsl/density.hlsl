@@ -12,13 +12,13 @@
 // another row (the end of a row of cells) walks its own rows after.
 #include "common.hlsli"
 static const uint kParticlesPerThread = 4u;
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-RWStructuredBuffer<float> density : FLUID_UAV(FLUID_SLOT_DENSITY, 0);
+RWBuffer<float> density : FLUID_UAV(FLUID_SLOT_DENSITY, 0);
 RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE, 1);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
-StructuredBuffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
+Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 RWStructuredBuffer<uint> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
@@ -35,7 +35,7 @@ struct Sums {
 
 Sums start_sums(uint i) {
   Sums s;
-  s.x = sorted[i].position;
+  s.x = position_of(sorted, i);
   s.i = i;
   s.sum = 0.0;
   s.sum_b = 0.0;
@@ -83,7 +83,7 @@ void walk_alone(inout Sums s, float inv_h2, bool poly6, bool walls) {
       uint c0, c1;
       if (!neighbour_row(cs, dy, dz, c0, c1)) continue;
       uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
-      for (uint j = start; j < end; ++j) add_liquid(s, j, sorted[j].position, inv_h2, poly6);
+      for (uint j = start; j < end; ++j) add_liquid(s, j, position_of(sorted, j), inv_h2, poly6);
       if (!walls) continue;
       uint bstart = boundary_start[c0], bend = boundary_start[c1] + boundary_count[c1];
       for (uint k = bstart; k < bend; ++k) add_sample(s, boundary[k].xyz, inv_h2, poly6);
@@ -115,7 +115,7 @@ void main(uint3 id : SV_DispatchThreadID) {
       if (!neighbour_rows(ca, x_last, dy, dz, c0, c1)) continue;
       uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
       for (uint j = start; j < end; ++j) {
-        float3 xj = sorted[j].position;
+        float3 xj = position_of(sorted, j);
         add_liquid(a, j, xj, inv_h2, poly6);
         if (with_b) add_liquid(b, j, xj, inv_h2, poly6);
         if (with_c) add_liquid(c, j, xj, inv_h2, poly6);

@@ -14,13 +14,13 @@
 // Compiled four times (shaders.def): forces, and with FLUID_INVISCID (mu = 0: no viscosity term
 // between particles) and / or FLUID_TENSION forces_inviscid, forces_tension, forces_tension_inviscid.
 #include "common.hlsli"
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-StructuredBuffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
+Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 RWStructuredBuffer<float4> accel : FLUID_UAV(FLUID_SLOT_ACCEL, 0);
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
-StructuredBuffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
+Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 StructuredBuffer<float> boundary_pressure : FLUID_SRV(FLUID_SLOT_BOUNDARY_PRESSURE);
@@ -58,7 +58,7 @@ float pressure_coefficient(Self s, float rho_j, float p_j) {
 
 // Liquid particle j's share (j != i): pressure fp, viscosities fv, surface tension ft.
 void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 ft) {
-  float3 r = s.x - sorted[j].position;
+  float3 r = s.x - position_of(sorted, j);
   float r2 = dot(r, r);
   if (r2 >= P.h2) return;
   float len = sqrt(r2);
@@ -67,7 +67,7 @@ void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 
   // -grad W = grad_w r, for the pressure term and the artificial viscosity alike.
   float grad_w = len > 0.0 ? pressure_grad(q, s.paper) / len : 0.0;
   if (len > 0.0) fp += pressure_coefficient(s, rho_j, p_j) * grad_w * r;
-  float3 vj = sorted[j].velocity;
+  float3 vj = velocity_of(sorted, j);
   float vr = dot(s.v - vj, r);
   if (P.artificial_viscosity > 0.0 && vr < 0.0 && len > 0.0) {
     float hs = 0.5 * P.h, mu_ij = hs * vr / (r2 + 0.01 * hs * hs);
@@ -107,8 +107,8 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
   float speed = 0.0, amag = 0.0;
   if (i < step_state[0].n_active) {
     Self s;
-    s.x = sorted[i].position;
-    s.v = sorted[i].velocity;
+    s.x = position_of(sorted, i);
+    s.v = velocity_of(sorted, i);
     s.rho = density[i];
     s.p = pressure_of(s.rho);
     s.paper = paper_pressure();

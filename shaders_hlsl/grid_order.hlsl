@@ -8,7 +8,33 @@
 #include "common.hlsli"
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-RWStructuredBuffer<Particle> sorted : FLUID_UAV(FLUID_SLOT_SORTED, 0);
+// Loaded and stored in place, so viewed as R32_FLOAT (plan.cpp): Direct3D 11 at feature level
+// 11_0 loads typed UAVs of one 32-bit channel only. Particle k is floats 8k .. 8k + 7, the two
+// float4 texels the other passes read (common.hlsli): position, id bits, velocity, pad.
+RWBuffer<float> sorted : FLUID_UAV(FLUID_SLOT_SORTED, 0);
+
+struct Texels {
+  float4 a, b;
+};
+Texels load_particle(uint k) {
+  uint o = 8u * k;
+  Texels t;
+  t.a = float4(sorted[o], sorted[o + 1u], sorted[o + 2u], sorted[o + 3u]);
+  t.b = float4(sorted[o + 4u], sorted[o + 5u], sorted[o + 6u], sorted[o + 7u]);
+  return t;
+}
+void store_particle(uint k, Texels t) {
+  uint o = 8u * k;
+  sorted[o] = t.a.x;
+  sorted[o + 1u] = t.a.y;
+  sorted[o + 2u] = t.a.z;
+  sorted[o + 3u] = t.a.w;
+  sorted[o + 4u] = t.b.x;
+  sorted[o + 5u] = t.b.y;
+  sorted[o + 6u] = t.b.z;
+  sorted[o + 7u] = t.b.w;
+}
+uint id_at(uint k) { return asuint(sorted[8u * k + 3u]); }
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {
@@ -18,14 +44,13 @@ void main(uint3 id : SV_DispatchThreadID) {
   if (count < 2u || count > FLUID_MAX_ORDERED) return;
   uint end = start + count;
   for (uint k = start + 1u; k < end; ++k) {
-    Particle p = sorted[k];
-    uint j = k;
+    Texels p = load_particle(k);
+    uint pid = asuint(p.a.w), j = k;
     while (j > start) {
-      Particle q = sorted[j - 1u];
-      if (q.id <= p.id) break;
-      sorted[j] = q;
+      if (id_at(j - 1u) <= pid) break;
+      store_particle(j, load_particle(j - 1u));
       --j;
     }
-    sorted[j] = p;
+    store_particle(j, p);
   }
 }

@@ -3,10 +3,10 @@
 // grad W the pressure force's (common.hlsli, pressure_grad): zero inside the liquid, about one
 // spacing^-1 h long at its surface. Only in a plan with surface tension or adhesion.
 #include "common.hlsli"
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
-StructuredBuffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
+Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 RWStructuredBuffer<float4> particle_normal : FLUID_UAV(FLUID_SLOT_PARTICLE_NORMAL, 0);
 StructuredBuffer<uint> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);
@@ -14,7 +14,7 @@ StructuredBuffer<uint> neighbour_count : FLUID_SRV(FLUID_SLOT_NEIGHBOUR_COUNT);
 
 // Particle j's share of the sum, for j != i within h.
 float3 normal_term(float3 xi, uint j, bool paper) {
-  float3 r = xi - sorted[j].position;
+  float3 r = xi - position_of(sorted, j);
   float r2 = dot(r, r);
   if (r2 >= P.h2 || r2 <= 0.0) return float3(0.0, 0.0, 0.0);
   float len = sqrt(r2);
@@ -26,7 +26,7 @@ float3 normal_term(float3 xi, uint j, bool paper) {
 void main(uint3 id : SV_DispatchThreadID) {
   uint i = id.x;
   if (i >= step_state[0].n_active) return;
-  float3 xi = sorted[i].position;
+  float3 xi = position_of(sorted, i);
   int3 ci = cell_coord(xi);
   bool paper = paper_pressure();
   float3 sum = float3(0.0, 0.0, 0.0);

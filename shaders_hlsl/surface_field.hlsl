@@ -8,7 +8,7 @@
 // own three cells of a row is farther than a cell (>= h) and adds nothing.
 #include "common.hlsli"
 #include "surface.hlsli"
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
@@ -40,7 +40,7 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
         if (!neighbour_rows(ci, x_last, dy, dz, cfirst, clast)) continue;
         uint start = cell_start[cfirst], end = cell_start[clast] + cell_count[clast];
         for (uint j = start; j < end; ++j) {
-          float3 xj = sorted[j].position;
+          float3 xj = position_of(sorted, j);
           float4 rx = xs - xj.x;
           float ry = x0.y - xj.y, rz = x0.z - xj.z;
           float4 q2 = (rx * rx + ry * ry + rz * rz) * inv_h2;

@@ -6,7 +6,7 @@
 // then D = B + c ((C - B) . n) n and v' = v - c (v . n) n with n the normal at C. A last guard
 // lifts D above the surface if the surface's curvature left it below.
 #include "common.hlsli"
-StructuredBuffer<Particle> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 #include "terrain.hlsli"  // and the height and normal maps with their sampler
@@ -15,7 +15,7 @@ StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 void main(uint3 id : SV_DispatchThreadID) {
   uint i = id.x;
   if (i >= step_state[0].n_active) return;
-  float3 a = sorted[i].position, b = particles[i].position, v = particles[i].velocity;
+  float3 a = position_of(sorted, i), b = particles[i].position, v = particles[i].velocity;
   if (terrain_clearance(b) >= 0.0) return;
   float c = P.collision_c;
   float3 d;

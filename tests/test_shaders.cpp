@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <map>
 #include <set>
 
 using namespace fluid;
@@ -71,6 +72,12 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
     }
     CHECK(h.images == textures);
     CHECK(h.samplers == samplers);
+    // Typed buffers are read and written through texel views of the plan's format for the binding.
+    std::map<std::uint32_t, TexelFormat> typed;
+    for (const Binding& b : pass.bindings)
+      if (plan_of(terrain, plain, b).kind == ResourceKind::Typed)
+        typed[b.slot] = view_format(b, plan_of(terrain, plain, b));
+    CHECK(h.texel_buffers == typed);
     // No slot is declared twice (Direct3D's compiler rejects two resources at one register).
     CHECK(h.unused_aliases.empty());
     // The backend's own check at load time agrees.
@@ -122,6 +129,19 @@ TEST_CASE("a module run for another pass is refused, naming the pass, the shader
     if (b.buffer == BufferId::Density) b.access = Access::Read;
   CHECK_THAT(vk::module_mismatch(other, plan.buffers, inspect_spirv(hlsl_spirv(density.shader))),
              Catch::Contains("the module binds"));
+  // A typed buffer (plan.h, ResourceKind::Typed) viewed in another format than the module's: the
+  // density pass reads the particles as float4 texels, the plan's view here is R32_FLOAT.
+  other = density;
+  for (Binding& b : other.bindings)
+    if (b.buffer == BufferId::Sorted) b.format = TexelFormat::R32Float;
+  CHECK_THAT(vk::module_mismatch(other, plan.buffers, inspect_spirv(hlsl_spirv(density.shader))),
+             Catch::Contains("typed buffers") && Catch::Contains("R32G32B32A32_FLOAT") && Catch::Contains("R32_FLOAT"));
+  // And a typed buffer the plan binds as a structured one.
+  std::vector<BufferDesc> structured = plan.buffers;
+  for (BufferDesc& d : structured)
+    if (d.id == BufferId::Sorted) d.kind = ResourceKind::Storage, d.format = TexelFormat::None;
+  CHECK_THAT(vk::module_mismatch(density, structured, inspect_spirv(hlsl_spirv(density.shader))),
+             Catch::Contains("typed buffers"));
   // Words that are not SPIR-V.
   const std::uint32_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
   CHECK_THROWS_WITH(inspect_spirv(junk), Catch::Contains("not a SPIR-V module"));

@@ -97,6 +97,9 @@ struct Buffer {
   Com<ID3D11SamplerState> sampler;
   Com<ID3D11ShaderResourceView> srv;
   Com<ID3D11UnorderedAccessView> uav;
+  // A ResourceKind::Typed buffer's views, by TexelFormat (those whose texels its elements hold).
+  std::array<Com<ID3D11ShaderResourceView>, 3> typed_srv;
+  std::array<Com<ID3D11UnorderedAccessView>, 3> typed_uav;
   std::uint64_t bytes = 0;
 };
 
@@ -269,6 +272,12 @@ struct D3D11Backend::Impl {
         throw D3D11Error("buffer '" + b.name + "' (" + std::to_string(b.count) + " x " +
                          std::to_string(b.element_size) +
                          " B) cannot be a Direct3D 11 buffer: elements must be whole words, buffers below 4 GiB");
+      // A typed buffer's views: at most 2^27 texels (its R32_FLOAT view has the most).
+      constexpr std::uint64_t kMaxViewTexels = 1ull << D3D11_REQ_BUFFER_RESOURCE_TEXEL_COUNT_2_TO_EXP;
+      if (b.kind == ResourceKind::Typed && b.texels(TexelFormat::R32Float) > kMaxViewTexels)
+        throw D3D11Error("scene too large for Direct3D 11: buffer '" + b.name + "' is viewed as " +
+                         std::to_string(b.texels(TexelFormat::R32Float)) + " R32_FLOAT texels, at most " +
+                         std::to_string(kMaxViewTexels) + " a typed view (fewer particles)");
       constexpr std::uint32_t kMaxTexels = D3D11_REQ_TEXTURE2D_U_OR_V_DIMENSION;
       if (b.kind == ResourceKind::Texture2D && (b.width > kMaxTexels || b.height > kMaxTexels))
         throw D3D11Error("scene too large for Direct3D 11: texture '" + b.name + "' has " + std::to_string(b.width) +
@@ -345,6 +354,7 @@ struct D3D11Backend::Impl {
       check(device->CreateBuffer(&bd, nullptr, b.buffer.put()), call("ID3D11Device::CreateBuffer", d.name));
       return b;
     }
+    if (d.kind == ResourceKind::Typed) return make_typed(d);
     const std::uint32_t stride = stride_of(d);
     const std::uint64_t elements = std::max<std::uint64_t>(d.bytes() / stride, 1);
     b.bytes = elements * stride;
@@ -370,6 +380,39 @@ struct D3D11Backend::Impl {
     ud.Buffer.NumElements = static_cast<UINT>(elements);
     check(device->CreateUnorderedAccessView(b.buffer.get(), &ud, b.uav.put()),
           call("ID3D11Device::CreateUnorderedAccessView", d.name));
+    return b;
+  }
+
+  // A typed buffer: no structure (a structured buffer has no typed views), its typed SRV and UAV
+  // in each format whose texels its elements hold (Buffer<T> read, RWBuffer<T> written).
+  Buffer make_typed(const BufferDesc& d) {
+    Buffer b;
+    b.bytes = (std::max<std::uint64_t>(d.bytes(), 16) + 15) / 16 * 16;
+    D3D11_BUFFER_DESC bd{};
+    bd.ByteWidth = static_cast<UINT>(b.bytes);
+    bd.Usage = D3D11_USAGE_DEFAULT;
+    bd.BindFlags = D3D11_BIND_SHADER_RESOURCE | D3D11_BIND_UNORDERED_ACCESS;
+    check_created(device->CreateBuffer(&bd, nullptr, b.buffer.put()), b.bytes, "buffer", d.name,
+                  "ID3D11Device::CreateBuffer");
+    for (const TexelFormat f : {TexelFormat::R32Float, TexelFormat::R32G32B32A32Float}) {
+      if (d.element_size % texel_bytes(f) != 0) continue;
+      const UINT texels = static_cast<UINT>(b.bytes / texel_bytes(f));
+      D3D11_SHADER_RESOURCE_VIEW_DESC sd{};
+      sd.Format = dxgi_format(f);
+      sd.ViewDimension = D3D11_SRV_DIMENSION_BUFFER;
+      sd.Buffer.FirstElement = 0;
+      sd.Buffer.NumElements = texels;
+      const auto i = static_cast<std::size_t>(f);
+      check(device->CreateShaderResourceView(b.buffer.get(), &sd, b.typed_srv[i].put()),
+            call("ID3D11Device::CreateShaderResourceView", d.name + " as " + format_name(f)));
+      D3D11_UNORDERED_ACCESS_VIEW_DESC ud{};
+      ud.Format = dxgi_format(f);
+      ud.ViewDimension = D3D11_UAV_DIMENSION_BUFFER;
+      ud.Buffer.FirstElement = 0;
+      ud.Buffer.NumElements = texels;
+      check(device->CreateUnorderedAccessView(b.buffer.get(), &ud, b.typed_uav[i].put()),
+            call("ID3D11Device::CreateUnorderedAccessView", d.name + " as " + format_name(f)));
+    }
     return b;
   }
 
@@ -476,19 +519,22 @@ struct D3D11Backend::Impl {
   // One binding of a compute pass at its register (Binding::reg), or (bound = false) that register
   // cleared: the constant buffer b<reg>, the UAV u<reg>, the sampler s<reg>, or the SRV t<reg> of
   // a buffer read or a texture sampled.
+  bool typed(const Binding& b) const { return plan.buffer(b.buffer).kind == ResourceKind::Typed; }
+  std::size_t view(const Binding& b) const { return static_cast<std::size_t>(view_format(b, plan.buffer(b.buffer))); }
+
   void bind_cs(const Binding& b, bool bound) {
     Buffer& r = buf(b.buffer);
     if (b.access == Access::Uniform) {
       ID3D11Buffer* cb = bound ? r.buffer.get() : nullptr;
       ctx->CSSetConstantBuffers(b.reg, 1, &cb);
     } else if (b.access == Access::ReadWrite) {
-      ID3D11UnorderedAccessView* v = bound ? r.uav.get() : nullptr;
+      ID3D11UnorderedAccessView* v = !bound ? nullptr : typed(b) ? r.typed_uav.at(view(b)).get() : r.uav.get();
       ctx->CSSetUnorderedAccessViews(b.reg, 1, &v, nullptr);
     } else if (plan.buffer(b.buffer).kind == ResourceKind::Sampler) {
       ID3D11SamplerState* smp = bound ? r.sampler.get() : nullptr;
       ctx->CSSetSamplers(b.reg, 1, &smp);
     } else {
-      ID3D11ShaderResourceView* v = bound ? r.srv.get() : nullptr;
+      ID3D11ShaderResourceView* v = !bound ? nullptr : typed(b) ? r.typed_srv.at(view(b)).get() : r.srv.get();
       ctx->CSSetShaderResources(b.reg, 1, &v);
     }
   }
@@ -645,7 +691,7 @@ struct D3D11Backend::Impl {
         ID3D11Buffer* cb = r.buffer.get();
         ctx->GSSetConstantBuffers(b.reg, 1, &cb);
       } else {
-        ID3D11ShaderResourceView* v = r.srv.get();
+        ID3D11ShaderResourceView* v = typed(b) ? r.typed_srv.at(view(b)).get() : r.srv.get();
         ctx->GSSetShaderResources(b.reg, 1, &v);
       }
     }

@@ -115,13 +115,16 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
       case D3D_SIT_CBUFFER: want = Access::Uniform, reg = 'b'; break;
       case D3D_SIT_STRUCTURED: want = Access::Read, reg = 't'; break;
       case D3D_SIT_UAV_RWSTRUCTURED: want = Access::ReadWrite, reg = 'u'; break;
-      case D3D_SIT_TEXTURE: want = Access::Sampled, reg = 't'; break;
+      case D3D_SIT_TEXTURE:  // a Texture2D sampled, or a typed buffer read (Buffer<T>)
+        want = r.Dimension == D3D_SRV_DIMENSION_BUFFER ? Access::Read : Access::Sampled, reg = 't';
+        break;
+      case D3D_SIT_UAV_RWTYPED: want = Access::ReadWrite, reg = 'u'; break;  // RWBuffer<T>
       case D3D_SIT_SAMPLER: want = Access::Sampled, reg = 's'; break;
       default:
         throw D3D11Error(who + " declares '" + r.Name + "' at register " + std::to_string(r.BindPoint) +
                          " as a resource of D3D_SHADER_INPUT_TYPE " + std::to_string(int(r.Type)) +
-                         "; this backend binds constant buffers (b), StructuredBuffer and Texture2D (t), "
-                         "RWStructuredBuffer (u) and samplers (s) only");
+                         "; this backend binds constant buffers (b), StructuredBuffer, Buffer<T> and Texture2D "
+                         "(t), RWStructuredBuffer and RWBuffer<T> (u) and samplers (s) only");
     }
     const std::string declared = std::string("'") + r.Name + "' at " + reg + std::to_string(r.BindPoint);
     std::size_t k = 0;
@@ -143,7 +146,17 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
       throw D3D11Error(who + " declares " + declared + " with a stride of " + std::to_string(r.NumSamples) +
                        " bytes; the pass binds " + res.name + " there, whose elements are " +
                        std::to_string(res.stride) + " bytes");
-    if (r.Type == D3D_SIT_TEXTURE) {
+    // A typed view (Buffer<T> / RWBuffer<T>) of float texels, of a typed buffer only. (The
+    // channels are the view's format's: vkd3d-shader declares four whatever T is.)
+    const bool typed =
+        r.Type == D3D_SIT_UAV_RWTYPED || (r.Type == D3D_SIT_TEXTURE && r.Dimension == D3D_SRV_DIMENSION_BUFFER);
+    if (typed != (res.kind == ResourceKind::Typed) || (typed && r.ReturnType != D3D_RETURN_TYPE_FLOAT))
+      throw D3D11Error(
+          who + " declares " + declared +
+          (typed ? " as a typed buffer of return type " + std::to_string(int(r.ReturnType)) : " as no typed buffer") +
+          "; the pass binds " + res.name + " there, a " + resource_kind_name(res.kind) +
+          (res.kind == ResourceKind::Typed ? " of float texels (Buffer<T> / RWBuffer<T>)" : ""));
+    if (r.Type == D3D_SIT_TEXTURE && !typed) {
       const std::uint32_t channels = ((r.uFlags & D3D_SIF_TEXTURE_COMPONENTS) >> 2) + 1;
       if (r.Dimension != D3D_SRV_DIMENSION_TEXTURE2D || r.ReturnType != D3D_RETURN_TYPE_FLOAT ||
           channels != res.channels)

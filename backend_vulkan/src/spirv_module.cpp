@@ -33,7 +33,8 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   SpirvModule m;
   std::map<std::uint32_t, std::uint32_t> binding_of, pointee_of, type_of, class_of;  // variable / pointer ids
   std::set<std::uint32_t> block, non_writable;                                       // struct type ids
-  std::set<std::uint32_t> floats, images_2d, samplers, used;  // type ids; ids used as pointers in code
+  std::set<std::uint32_t> floats, images_2d, samplers, used;                  // type ids; ids used as pointers in code
+  std::map<std::uint32_t, std::pair<std::uint32_t, TexelFormat>> texel_type;  // buffer image type -> Sampled, format
   bool in_code = false;
   for (std::size_t i = 5; i < code.size();) {
     const std::uint32_t n = code[i] >> 16, op = code[i] & 0xffffu;
@@ -53,6 +54,12 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     // A sampled (Sampled = 1) 2D (Dim = 1) image of float, no array, single-sampled: Texture2D.
     if (op == kOpTypeImage && floats.count(w[2]) && w[3] == 1 && w[5] == 0 && w[6] == 0 && w[7] == 1)
       images_2d.insert(w[1]);
+    // A buffer image (Dim = 5) of float: a texel buffer, sampled (1, Buffer<T>: read) or storage
+    // (2, RWBuffer<T>: read-write), of format Rgba32f (1) or R32f (3).
+    if (op == kOpTypeImage && floats.count(w[2]) && w[3] == 5 && n > 8)
+      texel_type[w[1]] = {w[7], w[8] == 1   ? TexelFormat::R32G32B32A32Float
+                                : w[8] == 3 ? TexelFormat::R32Float
+                                            : TexelFormat::None};
     if (op == kOpTypeSampler) samplers.insert(w[1]);
     if (op == kOpEntryPoint) m.model = w[1];
     if (op == kOpCapability && w[1] == 53) m.xfb = true;  // TransformFeedback
@@ -83,14 +90,20 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     // textures and samplers are UniformConstant (0) images and samplers.
     const bool uniform = class_of.at(var) == 2 && block.count(type);
     const bool image = images_2d.count(type) > 0, sampler = samplers.count(type) > 0;
+    const auto texel = texel_type.find(type);
     if (m.bindings.count(slot)) {  // a second variable at the slot: keep the used one
       m.unused_aliases.insert(slot);
       if (taken.count(slot) || !used.count(var)) continue;
-      m.images.erase(slot), m.samplers.erase(slot);
+      m.images.erase(slot), m.samplers.erase(slot), m.texel_buffers.erase(slot);
     }
     if (used.count(var)) taken.insert(slot);
     if (image) m.images.insert(slot);
     if (sampler) m.samplers.insert(slot);
+    if (texel != texel_type.end()) {
+      m.texel_buffers[slot] = texel->second.second;
+      m.bindings[slot] = texel->second.first == 1 ? Access::Read : Access::ReadWrite;
+      continue;
+    }
     m.bindings[slot] = uniform                    ? Access::Uniform
                        : image || sampler         ? Access::Sampled
                        : non_writable.count(type) ? Access::Read
@@ -137,6 +150,17 @@ std::string module_mismatch(const PassDesc& pass, const std::vector<BufferDesc>&
       }
   if (m.images != textures || m.samplers != samplers)
     s << who << "the module's textures and samplers are not at the plan's texture and sampler slots; ";
+  std::map<std::uint32_t, TexelFormat> typed;
+  for (const Binding& b : pass.bindings)
+    for (const BufferDesc& d : buffers)
+      if (d.id == b.buffer && d.kind == ResourceKind::Typed) typed[b.slot] = view_format(b, d);
+  if (m.texel_buffers != typed) {
+    s << who << "the module's typed buffers (Buffer<T> / RWBuffer<T>) are";
+    for (const auto& [slot, f] : m.texel_buffers) s << " " << slot << ":" << format_name(f);
+    s << ", the plan's";
+    for (const auto& [slot, f] : typed) s << " " << slot << ":" << format_name(f);
+    s << "; ";
+  }
   if (!m.unused_aliases.empty()) s << who << "the module declares slot " << *m.unused_aliases.begin() << " twice; ";
   std::string out = s.str();
   if (!out.empty()) out.resize(out.size() - 2);

@@ -25,6 +25,7 @@ struct SpirvModule {
   std::map<std::uint32_t, Access> bindings;  // slot -> uniform / read-only / read-write / sampled
   std::set<std::uint32_t> images;            // slots of sampled 2D float images (Access::Sampled)
   std::set<std::uint32_t> samplers;          // slots of samplers (Access::Sampled)
+  std::map<std::uint32_t, TexelFormat> texel_buffers;  // slots of texel buffers (typed views), their formats
   // Slots declared twice, by a variable the code never uses beside the one it does (which is
   // the one in `bindings`): a Vulkan pipeline checks only what its shader uses, Direct3D's
   // compilers reject two resources at one register.
@@ -41,7 +42,8 @@ std::map<std::uint32_t, Access> declared_bindings(const PassDesc& pass, const Sp
 // What is wrong with running `m` for `pass` (a compute pass, or the geometry stage of the
 // geometry-shader route) over the plan's resources `buffers`: another group size, a binding the
 // plan does not make or makes with another access (a read-only buffer, a read-write one, a
-// texture, a sampler, the parameters), a slot declared twice. Empty when nothing is.
+// texture, a sampler, the parameters), a typed buffer viewed in another format or not as one, a
+// slot declared twice. Empty when nothing is.
 std::string module_mismatch(const PassDesc& pass, const std::vector<BufferDesc>& buffers, const SpirvModule& m);
 
 // " 0b 2t 5u 12s": bindings as slots and register classes, for messages.

@@ -39,6 +39,8 @@ struct Buffer {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkDeviceSize size = 0;
   void* mapped = nullptr;
+  // A ResourceKind::Typed buffer's views, by TexelFormat, made when a binding first needs one.
+  std::array<VkBufferView, 3> views{};
 };
 
 // A ResourceKind::Texture2D: an optimally tiled image, only sampled (and copied to and from), in
@@ -55,7 +57,7 @@ VkFormat vk_format(TexelFormat f) {
     case TexelFormat::R32G32B32A32Float: return VK_FORMAT_R32G32B32A32_SFLOAT;
     case TexelFormat::None: break;
   }
-  throw std::logic_error("a texture without a texel format");
+  throw std::logic_error("a texture or typed buffer without a texel format");
 }
 
 const char* vk_format_name(VkFormat f) {
@@ -207,6 +209,16 @@ struct VulkanBackend::Impl {
         throw DeviceCapacityError("scene too large for the device '" + std::string(props.deviceName) + "': buffer '" +
                                   b.name + "' needs " + std::to_string(b.bytes()) + " bytes, the device allows " +
                                   std::to_string(limit) + " per buffer (fewer particles or a coarser grid)");
+      // A typed buffer's views (R32_SFLOAT and R32G32B32A32_SFLOAT texel buffers, which every
+      // Vulkan device reads and writes) must fit maxTexelBufferElements.
+      for (const auto& pass : lowered)
+        for (const Binding& x : pass.bindings)
+          if (x.buffer == b.id && b.kind == ResourceKind::Typed &&
+              b.texels(view_format(x, b)) > props.limits.maxTexelBufferElements)
+            throw DeviceCapacityError(
+                "scene too large for the device '" + std::string(props.deviceName) + "': buffer '" + b.name +
+                "' is viewed as " + std::to_string(b.texels(view_format(x, b))) + " texels, the device allows " +
+                std::to_string(props.limits.maxTexelBufferElements) + " per texel buffer view (fewer particles)");
     }
     total += largest;  // the staging buffer
     VkDeviceSize heap = 0;
@@ -311,6 +323,8 @@ struct VulkanBackend::Impl {
   }
 
   void destroy(Buffer& b) {
+    for (VkBufferView v : b.views)
+      if (v) vkDestroyBufferView(device, v, alloc);
     if (b.buffer) vkDestroyBuffer(device, b.buffer, alloc);
     if (b.memory) vkFreeMemory(device, b.memory, alloc);
     b = {};
@@ -381,6 +395,7 @@ struct VulkanBackend::Impl {
       const auto i = static_cast<std::size_t>(d.id);
       switch (d.kind) {
         case ResourceKind::Storage:
+        case ResourceKind::Typed:
         case ResourceKind::Uniform: buffers[i] = make_buffer(d.bytes(), usage_of(d), false); break;
         case ResourceKind::Texture2D: make_texture(textures[i], d); break;
         case ResourceKind::Sampler: samplers[i] = make_sampler(); break;
@@ -397,9 +412,13 @@ struct VulkanBackend::Impl {
                                          ? VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
                                      : d.id == BufferId::Indices ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
                                                                  : 0;
-    return (d.kind == ResourceKind::Uniform ? VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT : VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) |
-           (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) | drawn |
-           VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    const VkBufferUsageFlags kind =
+        d.kind == ResourceKind::Uniform ? VkBufferUsageFlags{VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT}
+        : d.kind == ResourceKind::Typed
+            ? VkBufferUsageFlags{VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT}
+            : VkBufferUsageFlags{VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    return kind | (d.indirect ? VkBufferUsageFlags{VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT} : VkBufferUsageFlags{0}) |
+           drawn | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   }
 
   Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
@@ -428,9 +447,13 @@ struct VulkanBackend::Impl {
   }
 
   // The descriptor type of a binding follows its resource's kind: the parameter block, a storage
-  // buffer, a sampled image (a texture, with its sampler bound separately) or a sampler.
+  // buffer, a typed buffer's texel view (uniform read, storage written), a sampled image (a texture, with its sampler
+  // bound separately) or a sampler.
   VkDescriptorType descriptor_type(const Binding& b) const {
     switch (plan.buffer(b.buffer).kind) {
+      case ResourceKind::Typed:
+        return b.access == Access::Read ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                        : VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
       case ResourceKind::Uniform: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
       case ResourceKind::Storage: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       case ResourceKind::Texture2D: return VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE;
@@ -448,10 +471,32 @@ struct VulkanBackend::Impl {
     w.dstBinding = b.slot;
     w.descriptorCount = 1;
     w.descriptorType = descriptor_type(b);
+    VkBufferView view = VK_NULL_HANDLE;
     if (w.descriptorType == VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE || w.descriptorType == VK_DESCRIPTOR_TYPE_SAMPLER)
       w.pImageInfo = &image_info;
-    else w.pBufferInfo = &info;
+    else if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER ||
+             w.descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER) {
+      view = view_of(b);
+      w.pTexelBufferView = &view;
+    } else w.pBufferInfo = &info;
     vkUpdateDescriptorSets(device, 1, &w, 0, nullptr);
+  }
+
+  // A typed buffer's view in the binding's format, made the first time it is bound (and again
+  // after a resize, which destroys the buffer's views with it).
+  VkBufferView view_of(const Binding& b) {
+    const BufferDesc& d = plan.buffer(b.buffer);
+    const TexelFormat f = view_format(b, d);
+    Buffer& x = buf(b.buffer);
+    VkBufferView& v = x.views.at(static_cast<std::size_t>(f));
+    if (v) return v;
+    VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    ci.buffer = x.buffer;
+    ci.format = vk_format(f);
+    ci.offset = 0;
+    ci.range = VK_WHOLE_SIZE;
+    VK_CHECK(vkCreateBufferView(device, &ci, alloc, &v));
+    return v;
   }
 
   // ---- pipelines --------------------------------------------------------------------------------
@@ -491,8 +536,10 @@ struct VulkanBackend::Impl {
   }
 
   void create_pipelines() {
-    std::array<VkDescriptorPoolSize, 4> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0},
+    std::array<VkDescriptorPoolSize, 6> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0},
                                                {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0},
+                                               {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 0},
+                                               {VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 0},
                                                {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, 0},
                                                {VK_DESCRIPTOR_TYPE_SAMPLER, 0}}};
     const auto count = [&](const Binding& b) {

@@ -55,8 +55,18 @@ const char* resource_kind_name(ResourceKind k) {
     case ResourceKind::Uniform: return "uniform";
     case ResourceKind::Texture2D: return "texture 2D";
     case ResourceKind::Sampler: return "sampler";
+    case ResourceKind::Typed: return "typed buffer";
   }
   throw std::logic_error("resource_kind_name: unknown resource kind");
+}
+
+std::uint64_t BufferDesc::texels(TexelFormat f) const {
+  const std::uint32_t t = texel_bytes(f == TexelFormat::None ? format : f);
+  return t == 0 ? 0 : bytes() / t;
+}
+
+TexelFormat view_format(const Binding& b, const BufferDesc& d) {
+  return b.format == TexelFormat::None ? d.format : b.format;
 }
 
 Grid make_grid(const Scene& scene) {
@@ -96,6 +106,12 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
 Binding u(BufferId b) { return {0, b, Access::Uniform}; }
 Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
 Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
+
+// A buffer the neighbour loops read through typed views (ResourceKind::Typed): `count`
+// elements of `size` bytes, each size / texel_bytes(f) texels of format f.
+BufferDesc typed(BufferId id, const char* name, std::uint32_t size, std::uint64_t count, TexelFormat f) {
+  return {id, name, size, count, ResourceKind::Typed, false, 0, 0, f};
+}
 
 // The terrain's maps as 2D textures of nx x nz texels, texel (i, k) = [i + nx k], and the one
 // point sampler they are read through. The shaders fetch the texels (a gather of the four
@@ -270,18 +286,20 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   plan.buffers = {
       {B::Params, "params", sizeof(gpu::SimParams), 1, ResourceKind::Uniform},
       {B::Particles, "particles", sizeof(gpu::Particle), n},
-      {B::Sorted, "sorted", sizeof(gpu::Particle), n},
+      // Read by the neighbour loops as two float4 texels a particle: (position, id), (velocity, pad).
+      typed(B::Sorted, "sorted", sizeof(gpu::Particle), n, TexelFormat::R32G32B32A32Float),
       {B::CellOf, "cell_of", 4, n},
       {B::Rank, "rank", 4, n},
       {B::CellCount, "cell_count", 4, cells},
       {B::CellStart, "cell_start", 4, cells},
       {B::BlockSums, "block_sums", 4, blocks},
-      {B::Density, "density", 4, n},
+      typed(B::Density, "density", 4, n, TexelFormat::R32Float),
       {B::Pressure, "pressure", 4, n},
       {B::Accel, "accel", sizeof(gpu::float4), n},
       {B::Step, "step", sizeof(gpu::StepState), 1},
       // The boundary samples (at least one element: a buffer of no bytes cannot be bound).
-      {B::Boundary, "boundary", sizeof(gpu::float4), std::max<std::uint64_t>(1, plan.boundary.positions.size())},
+      typed(B::Boundary, "boundary", sizeof(gpu::float4), std::max<std::uint64_t>(1, plan.boundary.positions.size()),
+            TexelFormat::R32G32B32A32Float),
       {B::BoundaryStart, "boundary_start", 4, cells},
       {B::BoundaryCount, "boundary_count", 4, cells},
       {B::BoundaryNear, "boundary_near", 4, cells},
@@ -321,7 +339,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
      "reorder particles by cell for locality of the neighbour loops"},
     {"grid_order", ShaderId::GridOrder, C, D::Cells,
      {u(B::Params), r(FLUID_SLOT_CELL_COUNT, B::CellCount), r(FLUID_SLOT_CELL_START, B::CellStart),
-      w(FLUID_SLOT_SORTED, B::Sorted)},
+      {FLUID_SLOT_SORTED, B::Sorted, Access::ReadWrite, 0, TexelFormat::R32Float}},  // loaded and stored in place
      "each cell's particles by id (insertion sort, a thread per cell): the same order, and the same sums, run after run"},
     // SPH (METHOD.md §1).
     {"density", ShaderId::Density, P, D::ParticleQuads,
@@ -417,6 +435,15 @@ void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
     throw std::logic_error("pass '" + pass.name + "' " + what + " (Direct3D 11 feature level 11_0)");
   };
   for (Binding& b : pass.bindings) {
+    // A typed view: of a typed buffer only, its elements whole texels of the view's format.
+    const auto it = std::find_if(buffers.begin(), buffers.end(), [&](const BufferDesc& x) { return x.id == b.buffer; });
+    if (it != buffers.end() && (it->kind == ResourceKind::Typed || b.format != TexelFormat::None)) {
+      const std::uint32_t t = texel_bytes(view_format(b, *it));
+      if (it->kind != ResourceKind::Typed || t == 0 || it->element_size % t != 0)
+        throw std::logic_error("pass '" + pass.name + "' views buffer '" + it->name + "' as " +
+                               format_name(view_format(b, *it)) + ", which its elements of " +
+                               std::to_string(it->element_size) + " bytes are not a whole number of");
+    }
     switch (b.access) {
       case Access::Uniform:
         if (uniforms++ > 0) fail("binds more than one parameter block; the shaders read theirs at b0");

@@ -109,6 +109,11 @@ enum class Domain : std::uint32_t {
   MarkedCorners
 };
 
+// A texture's or a typed buffer's texel format: 32-bit float channels, so that texels hold the host's floats exactly.
+enum class TexelFormat : std::uint32_t { None, R32Float, R32G32B32A32Float };
+const char* format_name(TexelFormat f);    // "R32_FLOAT", "R32G32B32A32_FLOAT" (the DXGI names), "none"
+std::uint32_t texel_bytes(TexelFormat f);  // 4, 16, 0
+
 struct Binding {
   std::uint32_t slot;  // SPIR-V binding (set 0), interop.h's FLUID_SLOT_*
   BufferId buffer;
@@ -118,6 +123,10 @@ struct Binding {
   // has 8 UAV registers, u0-u7); what it reads is the SRV t<slot> (t0-t127), a sampler
   // s<slot - FLUID_SAMPLER_SLOT_BASE> (s0-s15), the parameters b0. (Vulkan binds by slot.)
   std::uint32_t reg = 0;
+  // A typed buffer's view for this binding, where it differs from the buffer's own format (a
+  // pass that loads and stores a typed buffer in place views it as R32_FLOAT: Direct3D 11 at
+  // feature level 11_0 loads typed UAVs of single 32-bit channels only); None: the buffer's.
+  TexelFormat format = TexelFormat::None;
 };
 
 // Direct3D 11's register files at feature level 11_0 (the paper's hardware class): the limits
@@ -137,19 +146,20 @@ struct PassDesc {
 
 // What a resource is on the device, so that a backend creates it without knowing what it holds:
 //   Storage    a storage buffer (SSBO; StructuredBuffer / RWStructuredBuffer)
+//   Typed      a buffer of `format` texels (Buffer<T> / RWBuffer<T>; Vulkan: a uniform texel
+//              buffer read, a storage texel buffer written), an element a whole number of
+//              texels (a Particle: two float4). The hot loops read it so: on lavapipe a texel
+//              fetch gathers the SIMD lanes in one vector load, where a storage-buffer load
+//              loads each lane's each float alone (docs/results.md, issue 14)
 //   Uniform    a parameter block (UBO; cbuffer)
 //   Texture2D  width x height texels of `format`, one mip level, only sampled (texel (x, y) at
 //              byte (x + width y) element_size of its contents, rows tightly packed)
 //   Sampler    point (nearest) filtering, clamp-to-edge addressing on every axis, LOD 0 only,
 //              normalised coordinates: the one sampler state the shaders need (they blend the
 //              texels they fetch in their own arithmetic; see terrain.glsl)
-enum class ResourceKind : std::uint32_t { Storage, Uniform, Texture2D, Sampler };
+enum class ResourceKind : std::uint32_t { Storage, Uniform, Texture2D, Sampler, Typed };
 
-// A texture's texel format: 32-bit float channels, so that texels hold the host's floats exactly.
-enum class TexelFormat : std::uint32_t { None, R32Float, R32G32B32A32Float };
-const char* format_name(TexelFormat f);          // "R32_FLOAT", "R32G32B32A32_FLOAT" (the DXGI names), "none"
-std::uint32_t texel_bytes(TexelFormat f);        // 4, 16, 0
-const char* resource_kind_name(ResourceKind k);  // "buffer", "uniform", "texture 2D", "sampler"
+const char* resource_kind_name(ResourceKind k);  // "buffer", "uniform", "texture 2D", "sampler", "typed buffer"
 
 struct BufferDesc {
   BufferId id;
@@ -159,9 +169,13 @@ struct BufferDesc {
   ResourceKind kind = ResourceKind::Storage;
   bool indirect = false;                                        // also read as indirect dispatch / draw arguments
   std::uint32_t width = 0, height = 0;                          // a texture's texels per row, and rows
-  TexelFormat format = TexelFormat::None;                       // a texture's texel format
+  TexelFormat format = TexelFormat::None;                       // a texture's or a typed buffer's texel format
   std::uint64_t bytes() const { return element_size * count; }  // a texture: its texels' bytes
-  bool is_buffer() const { return kind == ResourceKind::Storage || kind == ResourceKind::Uniform; }
+  bool is_buffer() const {
+    return kind == ResourceKind::Storage || kind == ResourceKind::Uniform || kind == ResourceKind::Typed;
+  }
+  // A typed buffer's texels in the view format f (None: its own format).
+  std::uint64_t texels(TexelFormat f = TexelFormat::None) const;
 };
 
 // The uniform grid of the neighbour search: cells of size >= h covering the domain.
@@ -175,6 +189,9 @@ struct Grid {
   // stray particle or boundary sample lands in a valid cell, a NaN in cell 0.
   std::uint32_t cell_of(const glm::dvec3& x) const;
 };
+
+// The format a binding views its typed buffer in (the binding's, else the buffer's own).
+TexelFormat view_format(const Binding& b, const BufferDesc& d);
 
 struct Plan {
   Scene scene;
