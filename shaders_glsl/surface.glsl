@@ -23,24 +23,24 @@ vec3 corner_position(uvec3 c) { return S.origin.xyz + S.origin.w * vec3(c); }
 // The slot-major index of corner c's value, or FLUID_NO_SLOT where its brick is not marked
 // (no particle within h: the field is exactly 0 there).
 uint corner_item(uvec3 c) {
-  uint slot = brick_slot[brick_linear(c / FLUID_BRICK)];
+  uint slot = texelFetch(brick_slot, int(brick_linear(c / FLUID_BRICK))).x;
   return slot == FLUID_NO_SLOT ? FLUID_NO_SLOT : slot * FLUID_GROUP_BRICK + local_linear(c % FLUID_BRICK);
 }
 
 float corner_value(uvec3 c) {
   uint item = corner_item(c);
-  return item == FLUID_NO_SLOT ? 0.0 : field[item];
+  return item == FLUID_NO_SLOT ? 0.0 : texelFetch(field, int(item)).x;
 }
 
 // Case index of the cube with lowest corner c: bit i set when corner i (mc_tables.h order) is
 // below the iso level.
-const uvec3 kCubeCorner[8] = uvec3[8](uvec3(0, 0, 0), uvec3(1, 0, 0), uvec3(1, 1, 0), uvec3(0, 1, 0),
-                                      uvec3(0, 0, 1), uvec3(1, 0, 1), uvec3(1, 1, 1), uvec3(0, 1, 1));
+// (Bit masks over i, as surface.hlsli's cube_corner.)
+uvec3 cube_corner(uint i) { return uvec3((0x66u >> i) & 1u, (0xCCu >> i) & 1u, (0xF0u >> i) & 1u); }
 
 uint cube_case(uvec3 c) {
   uint cube = 0u;
   for (uint i = 0u; i < 8u; ++i)
-    if (corner_value(c + kCubeCorner[i]) < S.iso) cube |= 1u << i;
+    if (corner_value(c + cube_corner(i)) < S.iso) cube |= 1u << i;
   return cube;
 }
 
@@ -85,9 +85,9 @@ SurfaceVertex edge_vertex_data(uvec3 c, uint a) {
   return v;
 }
 
-// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis.
-const uvec4 kEdge[12] = uvec4[12](uvec4(0, 0, 0, 0), uvec4(1, 0, 0, 1), uvec4(0, 1, 0, 0), uvec4(0, 0, 0, 1),
-                                  uvec4(0, 0, 1, 0), uvec4(1, 0, 1, 1), uvec4(0, 1, 1, 0), uvec4(0, 0, 1, 1),
-                                  uvec4(0, 0, 0, 2), uvec4(1, 0, 0, 2), uvec4(1, 1, 0, 2), uvec4(0, 1, 0, 2));
+// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis (bit masks, as
+// surface.hlsli's edge_offset and edge_axis).
+uvec3 edge_offset(uint e) { return uvec3((0x622u >> e) & 1u, (0xC44u >> e) & 1u, (0x0F0u >> e) & 1u); }
+uint edge_axis(uint e) { return e < 8u ? (e & 1u) : 2u; }
 
 #endif

@@ -8,8 +8,8 @@
 // are rasterised through view_proj and shaded by surface_shade.frag; captured, view_proj is the
 // identity and nothing is rasterised.
 #include "common.glsl"
-layout(std430, binding = FLUID_SLOT_BRICK_SLOT) readonly buffer BrickSlot { uint brick_slot[]; };
-layout(std430, binding = FLUID_SLOT_FIELD) readonly buffer Field { float field[]; };
+layout(binding = FLUID_SLOT_BRICK_SLOT) uniform usamplerBuffer brick_slot;  // typed buffers (plan.h): texel fetches
+layout(binding = FLUID_SLOT_FIELD) uniform samplerBuffer field;
 #define FLUID_SURFACE_LOOKUP
 #include "surface.glsl"
 layout(std430, binding = FLUID_SLOT_MC_TABLES) readonly buffer Tables { McTables tables; };
@@ -32,8 +32,8 @@ void main() {
   uint cube = cube_case(c);
   for (uint n = 0u; n < 15u && tables.tri_table[16u * cube + n] >= 0; n += 3u) {
     for (uint k = 0u; k < 3u; ++k) {
-      uvec4 e = kEdge[uint(tables.tri_table[16u * cube + n + k])];
-      SurfaceVertex v = edge_vertex_data(c + e.xyz, e.w);
+      uint e = uint(tables.tri_table[16u * cube + n + k]);
+      SurfaceVertex v = edge_vertex_data(c + edge_offset(e), edge_axis(e));
       g_position = v.position;
       g_normal = v.normal;
       gl_Position = D.view_proj * vec4(v.position.xyz, 1.0);

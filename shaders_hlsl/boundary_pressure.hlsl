@@ -11,7 +11,6 @@ Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
-StructuredBuffer<float> pressure : FLUID_SRV(FLUID_SLOT_PRESSURE);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
@@ -32,8 +31,8 @@ void main(uint3 id : SV_DispatchThreadID) {
     }
   float inv_h2 = P.inv_h * P.inv_h;
   bool poly6 = paper_pressure();
-  // Four samples at a time: one walk over the cell's rows serves them, each candidate's position,
-  // pressure and density loaded once.
+  // Four samples at a time: one walk over the cell's rows serves them, each candidate's position
+  // and density loaded once (its pressure computed from the density, as the forces pass does).
   for (uint b0 = first; b0 < last; b0 += 4u) {
     float3 x0 = boundary[b0].xyz, x1 = boundary[min(b0 + 1u, last - 1u)].xyz;
     float3 x2 = boundary[min(b0 + 2u, last - 1u)].xyz, x3 = boundary[min(b0 + 3u, last - 1u)].xyz;
@@ -54,7 +53,7 @@ void main(uint3 id : SV_DispatchThreadID) {
             if (!any(near_j)) continue;
             float4 w = float4(density_w(q2.x, poly6), density_w(q2.y, poly6), density_w(q2.z, poly6),
                               density_w(q2.w, poly6));
-            float p_j = pressure[j], rho_j = density[j];
+            float rho_j = density[j], p_j = pressure_of(rho_j);  // the density pass's p_j, bit for bit
             float4 g_r = P.gravity.x * rx + P.gravity.y * ry + P.gravity.z * rz;  // g . r
             float4 zero = float4(0.0, 0.0, 0.0, 0.0);
             sw += near_j ? w : zero;

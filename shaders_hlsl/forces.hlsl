@@ -41,6 +41,8 @@ StructuredBuffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
 groupshared float s_speed[FLUID_GROUP_PARTICLES];
 groupshared float s_accel[FLUID_GROUP_PARTICLES];
+groupshared float s_row_speed[8];  // the maxima of rows of FLUID_GROUP_PARTICLES / 8
+groupshared float s_row_accel[8];
 
 // Particle i's state, for its pairs.
 struct Self {
@@ -156,19 +158,30 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     if (non_finite(speed)) speed = inf;
     if (non_finite(amag)) amag = inf;
   }
+  // The group's maxima in rows (two barriers: on lavapipe a barrier costs as much as the rest;
+  // group_scan.hlsli), then one atomic each. Neither value is a NaN, so the order of max() is free.
   s_speed[lid] = speed;
   s_accel[lid] = amag;
   GroupMemoryBarrierWithGroupSync();
-  for (uint off = kGroupParticles / 2u; off > 0u; off >>= 1u) {
-    if (lid < off) {
-      s_speed[lid] = max(s_speed[lid], s_speed[lid + off]);
-      s_accel[lid] = max(s_accel[lid], s_accel[lid + off]);
+  const uint row = kGroupParticles / 8u;
+  if (lid < 8u) {
+    float ms = s_speed[row * lid], ma = s_accel[row * lid];
+    for (uint k = row * lid + 1u; k < row * (lid + 1u); ++k) {
+      ms = max(ms, s_speed[k]);
+      ma = max(ma, s_accel[k]);
     }
-    GroupMemoryBarrierWithGroupSync();
+    s_row_speed[lid] = ms;
+    s_row_accel[lid] = ma;
   }
+  GroupMemoryBarrierWithGroupSync();
   if (lid == 0u) {
+    float ms = s_row_speed[0], ma = s_row_accel[0];
+    for (uint r = 1u; r < 8u; ++r) {
+      ms = max(ms, s_row_speed[r]);
+      ma = max(ma, s_row_accel[r]);
+    }
     // Non-negative floats order like their bit patterns, so a uint max is a float max.
-    InterlockedMax(step_state[0].max_speed_bits, asuint(s_speed[0]));
-    InterlockedMax(step_state[0].max_accel_bits, asuint(s_accel[0]));
+    InterlockedMax(step_state[0].max_speed_bits, asuint(ms));
+    InterlockedMax(step_state[0].max_accel_bits, asuint(ma));
   }
 }

@@ -3,7 +3,9 @@
 #include "common.hlsli"
 RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS, 0);
 
-groupshared uint tmp[FLUID_SCAN_BLOCK];
+#define FLUID_SCAN_TYPE uint
+#define FLUID_SCAN_SIZE FLUID_SCAN_BLOCK
+#include "group_scan.hlsli"
 
 [numthreads(FLUID_SCAN_BLOCK, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID) {
@@ -12,16 +14,10 @@ void main(uint3 lid3 : SV_GroupThreadID) {
   for (uint base = 0u; base < P.n_scan_blocks; base += kScanBlock) {
     uint b = base + lid;
     uint v = b < P.n_scan_blocks ? block_sums[b] : 0u;
-    tmp[lid] = v;
-    GroupMemoryBarrierWithGroupSync();
-    for (uint off = 1u; off < kScanBlock; off <<= 1u) {
-      uint add = lid >= off ? tmp[lid - off] : 0u;
-      GroupMemoryBarrierWithGroupSync();
-      tmp[lid] += add;
-      GroupMemoryBarrierWithGroupSync();
-    }
-    if (b < P.n_scan_blocks) block_sums[b] = carry + tmp[lid] - v;
-    carry += tmp[kScanBlock - 1u];
-    GroupMemoryBarrierWithGroupSync();  // everyone has read tmp before the next chunk overwrites it
+    uint total;
+    uint before = group_exclusive_scan(lid, v, total);
+    if (b < P.n_scan_blocks) block_sums[b] = carry + before;
+    carry += total;
+    GroupMemoryBarrierWithGroupSync();  // everyone has read the scan before the next chunk overwrites it
   }
 }

@@ -40,13 +40,15 @@ float corner_value(uint3 c) {
 
 // Case index of the cube with lowest corner c: bit i set when corner i (mc_tables.h order) is
 // below the iso level.
-static const uint3 kCubeCorner[8] = {uint3(0, 0, 0), uint3(1, 0, 0), uint3(1, 1, 0), uint3(0, 1, 0),
-                                     uint3(0, 0, 1), uint3(1, 0, 1), uint3(1, 1, 1), uint3(0, 1, 1)};
+// Corner i of a cube (mc_tables.h order): (0,0,0), (1,0,0), (1,1,0), (0,1,0), (0,0,1), (1,0,1),
+// (1,1,1), (0,1,1), as bit masks over i. (Bits, not a constant array: lavapipe materialises a
+// dynamically indexed constant array in every invocation, run or not: 30 ns each, docs/results.md.)
+uint3 cube_corner(uint i) { return uint3((0x66u >> i) & 1u, (0xCCu >> i) & 1u, (0xF0u >> i) & 1u); }
 
 uint cube_case(uint3 c) {
   uint cube = 0u;
   for (uint i = 0u; i < 8u; ++i)
-    if (corner_value(c + kCubeCorner[i]) < S.iso) cube |= 1u << i;
+    if (corner_value(c + cube_corner(i)) < S.iso) cube |= 1u << i;
   return cube;
 }
 
@@ -93,10 +95,12 @@ SurfaceVertex edge_vertex_data(uint3 c, uint a) {
   return v;
 }
 
-// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis.
-static const uint4 kEdge[12] = {uint4(0, 0, 0, 0), uint4(1, 0, 0, 1), uint4(0, 1, 0, 0), uint4(0, 0, 0, 1),
-                                uint4(0, 0, 1, 0), uint4(1, 0, 1, 1), uint4(0, 1, 1, 0), uint4(0, 0, 1, 1),
-                                uint4(0, 0, 0, 2), uint4(1, 0, 0, 2), uint4(1, 1, 0, 2), uint4(0, 1, 0, 2)};
+// Edge e of a cube (mc_tables.h numbering) as its lower corner's offset and axis: edges 0-7 run
+// along x and y in turn at the four corners (0,0,0), (1,0,0), (0,1,0), (0,0,0) of the bottom face
+// and then of the top one, edges 8-11 along z from (0,0,0), (1,0,0), (1,1,0), (0,1,0). (Bit masks
+// over e, for the reason of cube_corner.)
+uint3 edge_offset(uint e) { return uint3((0x622u >> e) & 1u, (0xC44u >> e) & 1u, (0x0F0u >> e) & 1u); }
+uint edge_axis(uint e) { return e < 8u ? (e & 1u) : 2u; }
 
 #endif  // FLUID_SURFACE_LOOKUP
 #endif  // FLUID_SURFACE_HLSLI

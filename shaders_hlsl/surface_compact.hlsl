@@ -5,7 +5,7 @@
 #include "surface.hlsli"
 StructuredBuffer<uint2> brick_flags : FLUID_SRV(FLUID_SLOT_BRICK_FLAGS);
 StructuredBuffer<uint2> slot_scan : FLUID_SRV(FLUID_SLOT_SCAN_OUT);
-RWStructuredBuffer<uint> brick_slot : FLUID_UAV(FLUID_SLOT_BRICK_SLOT, 0);
+RWBuffer<uint> brick_slot : FLUID_UAV(FLUID_SLOT_BRICK_SLOT, 0);
 RWStructuredBuffer<uint> marked_bricks : FLUID_UAV(FLUID_SLOT_ACTIVE, 1);
 RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS, 2);
 

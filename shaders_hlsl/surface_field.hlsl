@@ -12,13 +12,11 @@ Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
-RWStructuredBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
+RWBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
 
-[numthreads(FLUID_GROUP_BRICK, 1, 1)]
+[numthreads(FLUID_GROUP_BRICK_ROWS, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
   uint slot = group.x, t = lid3.x;
-  // The brick's group as the other surface passes', its first FLUID_BRICK^2 threads at work.
-  if (t >= kBrick * kBrick) return;
   uint3 c0 = brick_coord(marked_bricks[slot]) * kBrick + uint3(0u, t % kBrick, t / kBrick);  // the row's first corner
   // The row's corners: x of each, whether inside the grid.
   float3 x0 = corner_position(c0);

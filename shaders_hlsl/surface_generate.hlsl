@@ -5,8 +5,8 @@
 // Nothing is written beyond the buffers' capacities: the totals tell the host to grow them and
 // run this pass again. marching_cubes() in surface.cpp is its reference.
 #include "common.hlsli"
-StructuredBuffer<uint> brick_slot : FLUID_SRV(FLUID_SLOT_BRICK_SLOT);
-StructuredBuffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
+Buffer<uint> brick_slot : FLUID_SRV(FLUID_SLOT_BRICK_SLOT);
+Buffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 #define FLUID_SURFACE_LOOKUP
 #include "surface.hlsli"
 StructuredBuffer<int> tri_table : FLUID_SRV(FLUID_SLOT_MC_TABLES);  // McTables::tri_table
@@ -24,23 +24,14 @@ uint2 item_base(uint item) { return bases[item / kGroupBrick] + items[item]; }
 
 // A crossed edge's lower corner has a value >= iso at one end, so it lies in a marked brick.
 uint edge_vertex(uint3 c, uint e) {
-  uint item = corner_item(c + kEdge[e].xyz);
-  uint axis = kEdge[e].w;
+  uint item = corner_item(c + edge_offset(e));
+  uint axis = edge_axis(e);
   uint below = (cases[item] >> 8u) & ((1u << axis) - 1u);  // its crossed edges before this one
   return item_base(item).x + countbits(below);
 }
 
-[numthreads(FLUID_GROUP_BRICK, 1, 1)]
-void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
-  uint slot = group.x, l = lid3.x;
-  if (slot == 0u && l == 0u) {
-    uint last = S.brick_dims.w - 1u;
-    uint2 total = bases[last] + totals[last];
-    counts[0].n_vertices = total.x;
-    counts[0].n_triangles = total.y;
-    counts[0].draw_indexed = uint4(3u * total.y, 1u, 0u, 0u);  // a host's indexed draw (interop.h)
-    counts[0].indexed_tail = uint4(0u, 0u, 0u, 0u);
-  }
+// Corner l of the brick in `slot`: its vertices and its cube's triangles.
+void generate(uint slot, uint l) {
   uint item = slot * kGroupBrick + l;
   uint code = cases[item], crossed = code >> 8u, cube = code & 0xffu;
   if (crossed == 0u && (cube == 0u || cube == 0xffu)) return;  // inside or outside the liquid
@@ -59,4 +50,21 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
     if (ti >= S.triangle_capacity) continue;
     for (uint k = 0u; k < 3u; ++k) indices[3u * ti + k] = edge_vertex(c, uint(tri_table[16u * cube + n + k]));
   }
+}
+
+// A thread takes a row of the brick's corners along x (FLUID_BRICK of them, FLUID_BRICK^2
+// threads a brick), as the field pass: on lavapipe every invocation of a shader this size costs
+// about 50 ns before it runs a line (docs/results.md), and most corners have nothing to write.
+[numthreads(FLUID_GROUP_BRICK_ROWS, 1, 1)]
+void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
+  uint slot = group.x, t = lid3.x;
+  if (slot == 0u && t == 0u) {
+    uint last = S.brick_dims.w - 1u;
+    uint2 total = bases[last] + totals[last];
+    counts[0].n_vertices = total.x;
+    counts[0].n_triangles = total.y;
+    counts[0].draw_indexed = uint4(3u * total.y, 1u, 0u, 0u);  // a host's indexed draw (interop.h)
+    counts[0].indexed_tail = uint4(0u, 0u, 0u, 0u);
+  }
+  for (uint x = 0u; x < kBrick; ++x) generate(slot, kBrick * t + x);  // local_linear(x, t % 4, t / 4)
 }

@@ -5,8 +5,8 @@
 // of surface_generate.hlsl. Vulkan runs its GLSL twin, shaders_glsl/surface_geometry.geom, since
 // plain SM5 HLSL cannot say what transform feedback captures (see README.md).
 #include "common.hlsli"
-StructuredBuffer<uint> brick_slot : FLUID_SRV(FLUID_SLOT_BRICK_SLOT);
-StructuredBuffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
+Buffer<uint> brick_slot : FLUID_SRV(FLUID_SLOT_BRICK_SLOT);
+Buffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 #define FLUID_SURFACE_LOOKUP
 #include "surface.hlsli"
 #include "surface_stages.hlsli"
@@ -22,8 +22,8 @@ void main(point SurfacePoint input[1], inout TriangleStream<SurfaceGsOut> stream
   uint cube = cube_case(c);
   for (uint n = 0u; n < 15u && tri_table[16u * cube + n] >= 0; n += 3u) {
     for (uint k = 0u; k < 3u; ++k) {
-      uint4 e = kEdge[uint(tri_table[16u * cube + n + k])];
-      SurfaceVertex v = edge_vertex_data(c + e.xyz, e.w);
+      uint e = uint(tri_table[16u * cube + n + k]);
+      SurfaceVertex v = edge_vertex_data(c + edge_offset(e), edge_axis(e));
       SurfaceGsOut o;
       o.position = v.position;
       o.normal = v.normal;

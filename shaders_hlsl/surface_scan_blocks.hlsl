@@ -4,7 +4,9 @@
 #include "surface.hlsli"
 RWStructuredBuffer<uint2> scan_sums : FLUID_UAV(FLUID_SLOT_SCAN_SUMS, 0);
 
-groupshared uint2 tmp[FLUID_SCAN_BLOCK];
+#define FLUID_SCAN_TYPE uint2
+#define FLUID_SCAN_SIZE FLUID_SCAN_BLOCK
+#include "group_scan.hlsli"
 
 [numthreads(FLUID_SCAN_BLOCK, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID) {
@@ -13,16 +15,10 @@ void main(uint3 lid3 : SV_GroupThreadID) {
   for (uint base = 0u; base < S.n_scan_blocks; base += kScanBlock) {
     uint b = base + lid;
     uint2 v = b < S.n_scan_blocks ? scan_sums[b] : uint2(0u, 0u);
-    tmp[lid] = v;
-    GroupMemoryBarrierWithGroupSync();
-    for (uint off = 1u; off < kScanBlock; off <<= 1u) {
-      uint2 add = lid >= off ? tmp[lid - off] : uint2(0u, 0u);
-      GroupMemoryBarrierWithGroupSync();
-      tmp[lid] += add;
-      GroupMemoryBarrierWithGroupSync();
-    }
-    if (b < S.n_scan_blocks) scan_sums[b] = carry + tmp[lid] - v;
-    carry += tmp[kScanBlock - 1u];
-    GroupMemoryBarrierWithGroupSync();
+    uint2 total;
+    uint2 before = group_exclusive_scan(lid, v, total);
+    if (b < S.n_scan_blocks) scan_sums[b] = carry + before;
+    carry += total;
+    GroupMemoryBarrierWithGroupSync();  // everyone has read the scan before the next chunk overwrites it
   }
 }

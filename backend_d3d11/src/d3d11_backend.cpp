@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <cstring>
 #include <optional>
+#include <set>
 #include <thread>
 #include <utility>
 
@@ -98,8 +99,8 @@ struct Buffer {
   Com<ID3D11ShaderResourceView> srv;
   Com<ID3D11UnorderedAccessView> uav;
   // A ResourceKind::Typed buffer's views, by TexelFormat (those whose texels its elements hold).
-  std::array<Com<ID3D11ShaderResourceView>, 3> typed_srv;
-  std::array<Com<ID3D11UnorderedAccessView>, 3> typed_uav;
+  std::array<Com<ID3D11ShaderResourceView>, 4> typed_srv;
+  std::array<Com<ID3D11UnorderedAccessView>, 4> typed_uav;
   std::uint64_t bytes = 0;
 };
 
@@ -107,6 +108,7 @@ DXGI_FORMAT dxgi_format(TexelFormat f) {
   switch (f) {
     case TexelFormat::R32Float: return DXGI_FORMAT_R32_FLOAT;
     case TexelFormat::R32G32B32A32Float: return DXGI_FORMAT_R32G32B32A32_FLOAT;
+    case TexelFormat::R32Uint: return DXGI_FORMAT_R32_UINT;
     case TexelFormat::None: break;
   }
   throw std::logic_error("a texture without a texel format");
@@ -384,7 +386,7 @@ struct D3D11Backend::Impl {
   }
 
   // A typed buffer: no structure (a structured buffer has no typed views), its typed SRV and UAV
-  // in each format whose texels its elements hold (Buffer<T> read, RWBuffer<T> written).
+  // in its format and in each its passes view it in (Buffer<T> read, RWBuffer<T> written).
   Buffer make_typed(const BufferDesc& d) {
     Buffer b;
     b.bytes = (std::max<std::uint64_t>(d.bytes(), 16) + 15) / 16 * 16;
@@ -394,8 +396,11 @@ struct D3D11Backend::Impl {
     bd.BindFlags = D3D11_BIND_SHADER_RESOURCE | D3D11_BIND_UNORDERED_ACCESS;
     check_created(device->CreateBuffer(&bd, nullptr, b.buffer.put()), b.bytes, "buffer", d.name,
                   "ID3D11Device::CreateBuffer");
-    for (const TexelFormat f : {TexelFormat::R32Float, TexelFormat::R32G32B32A32Float}) {
-      if (d.element_size % texel_bytes(f) != 0) continue;
+    std::set<TexelFormat> formats{d.format};  // its own, and those its bindings view it in
+    for (const auto& pass : lowered)
+      for (const Binding& x : pass.bindings)
+        if (x.buffer == d.id) formats.insert(view_format(x, d));
+    for (const TexelFormat f : formats) {
       const UINT texels = static_cast<UINT>(b.bytes / texel_bytes(f));
       D3D11_SHADER_RESOURCE_VIEW_DESC sd{};
       sd.Format = dxgi_format(f);
@@ -465,8 +470,8 @@ struct D3D11Backend::Impl {
       std::vector<d3d::BoundResource> out;
       for (const Binding& b : pass.bindings) {
         const BufferDesc& d = plan.buffer(b.buffer);
-        out.push_back(
-            {d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u, d.name});
+        out.push_back({d.kind, d.kind == ResourceKind::Storage ? stride_of(d) : 0u, texel_bytes(d.format) / 4u, d.name,
+                       d.kind == ResourceKind::Typed ? view_format(b, d) : TexelFormat::None});
       }
       return out;
     };

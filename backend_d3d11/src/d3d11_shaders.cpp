@@ -146,16 +146,21 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
       throw D3D11Error(who + " declares " + declared + " with a stride of " + std::to_string(r.NumSamples) +
                        " bytes; the pass binds " + res.name + " there, whose elements are " +
                        std::to_string(res.stride) + " bytes");
-    // A typed view (Buffer<T> / RWBuffer<T>) of float texels, of a typed buffer only. (The
-    // channels are the view's format's: vkd3d-shader declares four whatever T is.)
+    // A typed view (Buffer<T> / RWBuffer<T>), of a typed buffer only, of float texels (uint for an
+    // R32_UINT view). (The channels are the view's format's: vkd3d-shader declares four whatever
+    // T is.)
     const bool typed =
         r.Type == D3D_SIT_UAV_RWTYPED || (r.Type == D3D_SIT_TEXTURE && r.Dimension == D3D_SRV_DIMENSION_BUFFER);
-    if (typed != (res.kind == ResourceKind::Typed) || (typed && r.ReturnType != D3D_RETURN_TYPE_FLOAT))
+    const D3D_RESOURCE_RETURN_TYPE returns =
+        res.view == TexelFormat::R32Uint ? D3D_RETURN_TYPE_UINT : D3D_RETURN_TYPE_FLOAT;
+    if (typed != (res.kind == ResourceKind::Typed) || (typed && r.ReturnType != returns))
       throw D3D11Error(
           who + " declares " + declared +
           (typed ? " as a typed buffer of return type " + std::to_string(int(r.ReturnType)) : " as no typed buffer") +
           "; the pass binds " + res.name + " there, a " + resource_kind_name(res.kind) +
-          (res.kind == ResourceKind::Typed ? " of float texels (Buffer<T> / RWBuffer<T>)" : ""));
+          (res.kind == ResourceKind::Typed
+               ? std::string(" viewed as ") + format_name(res.view) + " (Buffer<T> / RWBuffer<T>)"
+               : std::string()));
     if (r.Type == D3D_SIT_TEXTURE && !typed) {
       const std::uint32_t channels = ((r.uFlags & D3D_SIF_TEXTURE_COMPONENTS) >> 2) + 1;
       if (r.Dimension != D3D_SRV_DIMENSION_TEXTURE2D || r.ReturnType != D3D_RETURN_TYPE_FLOAT ||

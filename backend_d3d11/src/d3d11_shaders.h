@@ -36,7 +36,8 @@ struct BoundResource {
   ResourceKind kind = ResourceKind::Storage;
   std::uint32_t stride = 0;
   std::uint32_t channels = 0;
-  std::string name;  // the plan's name of the resource
+  std::string name;                      // the plan's name of the resource
+  TexelFormat view = TexelFormat::None;  // a typed buffer's view format for the binding
 };
 
 // Every resource the compiled shader declares must be bound by the pass at that register

@@ -12,9 +12,11 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     kOpEntryPoint = 15,
     kOpExecutionMode = 16,
     kOpCapability = 17,
+    kOpTypeInt = 21,
     kOpTypeFloat = 22,
     kOpTypeImage = 25,
     kOpTypeSampler = 26,
+    kOpTypeSampledImage = 27,
     kOpTypePointer = 32,
     kOpFunction = 54,
     kOpFunctionCall = 57,
@@ -33,7 +35,7 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   SpirvModule m;
   std::map<std::uint32_t, std::uint32_t> binding_of, pointee_of, type_of, class_of;  // variable / pointer ids
   std::set<std::uint32_t> block, non_writable;                                       // struct type ids
-  std::set<std::uint32_t> floats, images_2d, samplers, used;                  // type ids; ids used as pointers in code
+  std::set<std::uint32_t> floats, uints, images_2d, samplers, used;           // type ids; ids used as pointers in code
   std::map<std::uint32_t, std::pair<std::uint32_t, TexelFormat>> texel_type;  // buffer image type -> Sampled, format
   bool in_code = false;
   for (std::size_t i = 5; i < code.size();) {
@@ -54,12 +56,16 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     // A sampled (Sampled = 1) 2D (Dim = 1) image of float, no array, single-sampled: Texture2D.
     if (op == kOpTypeImage && floats.count(w[2]) && w[3] == 1 && w[5] == 0 && w[6] == 0 && w[7] == 1)
       images_2d.insert(w[1]);
-    // A buffer image (Dim = 5) of float: a texel buffer, sampled (1, Buffer<T>: read) or storage
-    // (2, RWBuffer<T>: read-write), of format Rgba32f (1) or R32f (3).
-    if (op == kOpTypeImage && floats.count(w[2]) && w[3] == 5 && n > 8)
-      texel_type[w[1]] = {w[7], w[8] == 1   ? TexelFormat::R32G32B32A32Float
-                                : w[8] == 3 ? TexelFormat::R32Float
-                                            : TexelFormat::None};
+    if (op == kOpTypeInt && w[2] == 32 && w[3] == 0) uints.insert(w[1]);
+    // A buffer image (Dim = 5) of float or uint: a texel buffer, sampled (1, Buffer<T>: read) or
+    // storage (2, RWBuffer<T>: read-write), of format Rgba32f (1), R32f (3) or R32ui (33), or
+    // Unknown (0: GLSL's samplerBuffer, which says no format; wrapped in an OpTypeSampledImage).
+    if (op == kOpTypeImage && (floats.count(w[2]) || uints.count(w[2])) && w[3] == 5 && n > 8)
+      texel_type[w[1]] = {w[7], w[8] == 1    ? TexelFormat::R32G32B32A32Float
+                                : w[8] == 3  ? TexelFormat::R32Float
+                                : w[8] == 33 ? TexelFormat::R32Uint
+                                             : TexelFormat::None};
+    if (op == kOpTypeSampledImage && texel_type.count(w[2])) texel_type[w[1]] = texel_type.at(w[2]);
     if (op == kOpTypeSampler) samplers.insert(w[1]);
     if (op == kOpEntryPoint) m.model = w[1];
     if (op == kOpCapability && w[1] == 53) m.xfb = true;  // TransformFeedback
@@ -154,7 +160,11 @@ std::string module_mismatch(const PassDesc& pass, const std::vector<BufferDesc>&
   for (const Binding& b : pass.bindings)
     for (const BufferDesc& d : buffers)
       if (d.id == b.buffer && d.kind == ResourceKind::Typed) typed[b.slot] = view_format(b, d);
-  if (m.texel_buffers != typed) {
+  // (A module's texel buffer of no declared format, GLSL's samplerBuffer, takes any.)
+  bool same = m.texel_buffers.size() == typed.size();
+  for (const auto& [slot, f] : m.texel_buffers)
+    same = same && typed.count(slot) && (f == TexelFormat::None || f == typed.at(slot));
+  if (!same) {
     s << who << "the module's typed buffers (Buffer<T> / RWBuffer<T>) are";
     for (const auto& [slot, f] : m.texel_buffers) s << " " << slot << ":" << format_name(f);
     s << ", the plan's";

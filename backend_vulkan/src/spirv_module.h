@@ -25,7 +25,8 @@ struct SpirvModule {
   std::map<std::uint32_t, Access> bindings;  // slot -> uniform / read-only / read-write / sampled
   std::set<std::uint32_t> images;            // slots of sampled 2D float images (Access::Sampled)
   std::set<std::uint32_t> samplers;          // slots of samplers (Access::Sampled)
-  std::map<std::uint32_t, TexelFormat> texel_buffers;  // slots of texel buffers (typed views), their formats
+  std::map<std::uint32_t, TexelFormat>
+      texel_buffers;  // slots of texel buffers (typed views), their formats (None: not declared)
   // Slots declared twice, by a variable the code never uses beside the one it does (which is
   // the one in `bindings`): a Vulkan pipeline checks only what its shader uses, Direct3D's
   // compilers reject two resources at one register.

@@ -36,6 +36,7 @@ const char* format_name(TexelFormat f) {
     case TexelFormat::None: return "none";
     case TexelFormat::R32Float: return "R32_FLOAT";
     case TexelFormat::R32G32B32A32Float: return "R32G32B32A32_FLOAT";
+    case TexelFormat::R32Uint: return "R32_UINT";
   }
   throw std::logic_error("format_name: unknown texel format");
 }
@@ -45,6 +46,7 @@ std::uint32_t texel_bytes(TexelFormat f) {
     case TexelFormat::None: return 0;
     case TexelFormat::R32Float: return 4;
     case TexelFormat::R32G32B32A32Float: return 16;
+    case TexelFormat::R32Uint: return 4;
   }
   throw std::logic_error("texel_bytes: unknown texel format");
 }
@@ -168,10 +170,11 @@ void add_surface(Plan& plan) {
   plan.buffers.push_back({B::BrickFlags, "brick_flags", uint2, bricks});
   plan.buffers.push_back({B::SlotScan, "slot_scan", uint2, bricks});
   plan.buffers.push_back({B::ScanSums, "scan_sums", uint2, plan.brick_scan_blocks()});
-  plan.buffers.push_back({B::BrickSlot, "brick_slot", 4, bricks});
+  // The two the marching passes look every corner's value up through: typed (texel fetches).
+  plan.buffers.push_back(typed(B::BrickSlot, "brick_slot", 4, bricks, TexelFormat::R32Uint));
   plan.buffers.push_back({B::Active, "active", 4, bricks});
   plan.buffers.push_back({B::SurfCounts, "surf_counts", sizeof(gpu::SurfaceCounts), 1, ResourceKind::Storage, true});
-  plan.buffers.push_back({B::Field, "field", 4, corners});
+  plan.buffers.push_back(typed(B::Field, "field", 4, corners, TexelFormat::R32Float));
   plan.buffers.push_back({B::Items, "items", uint2, corners});
   plan.buffers.push_back({B::Cases, "cases", 4, corners});
   plan.buffers.push_back({B::Totals, "totals", uint2, bricks});
@@ -208,7 +211,9 @@ void add_surface(Plan& plan) {
                                    {u(B::Params), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
                                    "add each block's offset"});
   };
-  constexpr std::uint32_t G = FLUID_GROUP_BRICK;
+  // The marked bricks' passes: a group a brick, a thread a row of its FLUID_BRICK corners along x.
+  constexpr std::uint32_t R = FLUID_GROUP_BRICK_ROWS;
+  static_assert(R == FLUID_BRICK * FLUID_BRICK && FLUID_GROUP_BRICK == R * FLUID_BRICK);
   // clang-format off
   plan.surface_passes.push_back(
       {"surface_clear", ShaderId::SurfaceClear, FLUID_GROUP_CELLS, Domain::Bricks,
@@ -226,19 +231,19 @@ void add_surface(Plan& plan) {
         w(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), w(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
        "list the marked bricks by slot; the indirect arguments"});
   plan.surface_passes.push_back(
-      {"surface_field", ShaderId::SurfaceField, G, Domain::MarkedBricks,
+      {"surface_field", ShaderId::SurfaceField, R, Domain::MarkedBricks,
        {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
         r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_FIELD, B::Field)},
        "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
   plan.surface_passes.push_back(
-      {"surface_classify", ShaderId::SurfaceClassify, G, Domain::MarkedBricks,
+      {"surface_classify", ShaderId::SurfaceClassify, R, Domain::MarkedBricks,
        {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
         r(FLUID_SLOT_FIELD, B::Field), w(FLUID_SLOT_ITEMS, B::Items), w(FLUID_SLOT_CASES, B::Cases),
         w(FLUID_SLOT_TOTALS, B::Totals)},
        "per corner: crossed edges (vertices) and its cube's triangles; prefix sum within the brick"});
   scan("surface_bases", B::Totals, B::Bases, "slots' vertex and triangle totals");
   plan.surface_passes.push_back(
-      {"surface_generate", ShaderId::SurfaceGenerate, G, Domain::MarkedBricks,
+      {"surface_generate", ShaderId::SurfaceGenerate, R, Domain::MarkedBricks,
        {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
         r(FLUID_SLOT_FIELD, B::Field), r(FLUID_SLOT_ITEMS, B::Items), r(FLUID_SLOT_CASES, B::Cases), r(FLUID_SLOT_TOTALS, B::Totals),
         r(FLUID_SLOT_BASES, B::Bases), w(FLUID_SLOT_VERTICES, B::Vertices), w(FLUID_SLOT_INDICES, B::Indices),
@@ -382,7 +387,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
         at, {"boundary_pressure", ShaderId::BoundaryPressure, C, D::Cells,
              {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
               r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),
-              r(FLUID_SLOT_PRESSURE, B::Pressure), r(FLUID_SLOT_BOUNDARY, B::Boundary),
+              r(FLUID_SLOT_BOUNDARY, B::Boundary),
               r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
               w(FLUID_SLOT_BOUNDARY_PRESSURE, B::BoundaryPressure)},
              "each boundary sample's pressure from the liquid within h, p_b = (sum_j p_j W + g . sum_j rho_j "
@@ -499,6 +504,7 @@ std::uint64_t Plan::threads(Domain d) const {
 
 std::uint32_t Plan::groups(const PassDesc& p) const {
   if (p.domain == Domain::Single) return 1;
+  if (p.domain == Domain::MarkedBricks) return bricks();  // at most: a group per marked brick, whatever its size
   return static_cast<std::uint32_t>((threads(p.domain) + p.group_size - 1) / p.group_size);
 }
 
