@@ -9,11 +9,11 @@
 #include "common.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
-StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
-StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
+Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
+Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 RWStructuredBuffer<float> boundary_pressure : FLUID_UAV(FLUID_SLOT_BOUNDARY_PRESSURE, 0);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]

@@ -101,6 +101,12 @@ Particle particle_of(Buffer<float4> sorted, uint j) {
   return p;
 }
 
+// Particle i's neighbour list (BufferId::Neighbours, typed): FLUID_MAX_NEIGHBOURS indices as
+// R32G32B32A32_UINT texels, four a fetch; the k-th is component k % 4 of texel
+// neighbour_texel(i, k).
+static const uint kNeighbourTexels = FLUID_MAX_NEIGHBOURS / 4u;
+uint neighbour_texel(uint i, uint k) { return i * kNeighbourTexels + k / 4u; }
+
 // The paper's pressure form (FLUID_FLAG_PAPER_PRESSURE): poly6 density and eq. 11 with grad
 // W_spiky; else the cubic spline for both (scene.h, PressureForce; kernels.h, DensityKernel).
 bool paper_pressure() { return (P.flags & FLUID_FLAG_PAPER_PRESSURE) != 0u; }

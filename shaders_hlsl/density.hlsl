@@ -14,16 +14,19 @@
 static const uint kParticlesPerThread = 4u;
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 RWBuffer<float> density : FLUID_UAV(FLUID_SLOT_DENSITY, 0);
 RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE, 1);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
-StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
-StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
-RWStructuredBuffer<uint> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
+Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
+Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
+// The list, written one index at a time through an R32_UINT view (plan.cpp), read four at a time
+// by the passes after (common.hlsli, neighbour_texel). (Texels of four written here would hold four
+// lists' partial texels in registers: on lavapipe that made this pass half as slow again.)
+RWBuffer<uint> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
 RWStructuredBuffer<uint> neighbour_count : FLUID_UAV(FLUID_SLOT_NEIGHBOUR_COUNT, 3);
-StructuredBuffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
+Buffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
 // One particle's sums and its list.
 struct Sums {
@@ -65,6 +68,7 @@ void finish(Sums s, bool poly6) {
   rho += P.mass * (poly6 ? P.poly6_scaled : P.cubic_scaled) * s.sum_b;
   density[s.i] = rho;
   neighbour_count[s.i] = s.listed;
+
   pressure[s.i] = pressure_of(rho);
 }
 

@@ -16,13 +16,13 @@
 #include "common.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 RWStructuredBuffer<float4> accel : FLUID_UAV(FLUID_SLOT_ACCEL, 0);
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
-StructuredBuffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
-StructuredBuffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
+Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
+Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 StructuredBuffer<float> boundary_pressure : FLUID_SRV(FLUID_SLOT_BOUNDARY_PRESSURE);
 #ifdef FLUID_TENSION
 StructuredBuffer<float4> particle_normal : FLUID_SRV(FLUID_SLOT_PARTICLE_NORMAL);
@@ -35,9 +35,9 @@ float cohesion_c(float q) {
 float adhesion_a(float q) { return q > 0.5 ? pow(max(-4.0 * q * q + 6.0 * q - 2.0, 0.0), 0.25) : 0.0; }
 #endif
 
-StructuredBuffer<uint> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);
+Buffer<uint4> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);  // four a texel (common.hlsli)
 StructuredBuffer<uint> neighbour_count : FLUID_SRV(FLUID_SLOT_NEIGHBOUR_COUNT);
-StructuredBuffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
+Buffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
 groupshared float s_speed[FLUID_GROUP_PARTICLES];
 groupshared float s_accel[FLUID_GROUP_PARTICLES];
@@ -129,7 +129,13 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     // holds, the cells' candidates in the same order (the same sums, bit for bit).
     uint listed = neighbour_count[i];
     if (listed <= FLUID_MAX_NEIGHBOURS) {
-      for (uint k = 0u; k < listed; ++k) liquid_pair(s, neighbours[i * FLUID_MAX_NEIGHBOURS + k], fp, fv, ft);
+      for (uint k = 0u; k < listed; k += 4u) {
+        uint4 js = neighbours[neighbour_texel(i, k)];
+        liquid_pair(s, js.x, fp, fv, ft);
+        if (k + 1u < listed) liquid_pair(s, js.y, fp, fv, ft);
+        if (k + 2u < listed) liquid_pair(s, js.z, fp, fv, ft);
+        if (k + 3u < listed) liquid_pair(s, js.w, fp, fv, ft);
+      }
     } else {
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy) {

@@ -7,7 +7,7 @@
 // for a quadratic time.
 #include "common.hlsli"
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 // Loaded and stored in place, so viewed as R32_FLOAT (plan.cpp): Direct3D 11 at feature level
 // 11_0 loads typed UAVs of one 32-bit channel only. Particle k is floats 8k .. 8k + 7, the two
 // float4 texels the other passes read (common.hlsli): position, id bits, velocity, pad.

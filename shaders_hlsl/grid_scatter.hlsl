@@ -3,7 +3,7 @@
 StructuredBuffer<Particle> particles : FLUID_SRV(FLUID_SLOT_PARTICLES);
 StructuredBuffer<uint> cell_of : FLUID_SRV(FLUID_SLOT_CELL_OF);
 StructuredBuffer<uint> rank : FLUID_SRV(FLUID_SLOT_RANK);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 RWBuffer<float4> sorted : FLUID_UAV(FLUID_SLOT_SORTED, 0);  // two texels a particle (common.hlsli)
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 

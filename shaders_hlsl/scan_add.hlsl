@@ -1,7 +1,7 @@
 // Counting sort, step 2c: add each block's offset, giving the index of each cell's first particle.
 #include "common.hlsli"
 StructuredBuffer<uint> block_sums : FLUID_SRV(FLUID_SLOT_BLOCK_SUMS);
-RWStructuredBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START, 0);
+RWBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START, 0);
 
 [numthreads(FLUID_GROUP_CELLS, 1, 1)]
 void main(uint3 id : SV_DispatchThreadID) {

@@ -2,7 +2,7 @@
 // FLUID_SCAN_BLOCK cells (group_scan.hlsli); each block's total to block_sums.
 #include "common.hlsli"
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-RWStructuredBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START, 0);
+RWBuffer<uint> cell_start : FLUID_UAV(FLUID_SLOT_CELL_START, 0);
 RWStructuredBuffer<uint> block_sums : FLUID_UAV(FLUID_SLOT_BLOCK_SUMS, 1);
 
 #define FLUID_SCAN_TYPE uint

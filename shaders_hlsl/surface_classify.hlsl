@@ -9,8 +9,8 @@ Buffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 #include "surface.hlsli"
 StructuredBuffer<int> tri_table : FLUID_SRV(FLUID_SLOT_MC_TABLES);  // McTables::tri_table
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
-RWStructuredBuffer<uint2> items : FLUID_UAV(FLUID_SLOT_ITEMS, 0);
-RWStructuredBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES, 1);
+RWBuffer<uint> items : FLUID_UAV(FLUID_SLOT_ITEMS, 0);  // typed: an item's uint2 is texels 2k, 2k + 1
+RWBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES, 1);
 RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS, 2);
 
 #if FLUID_BRICK != 4
@@ -52,6 +52,11 @@ uint2 classify(uint3 c, out uint code) {
   return v;
 }
 
+void store_item(uint k, uint2 v) {
+  items[2u * k] = v.x;
+  items[2u * k + 1u] = v.y;
+}
+
 // A thread takes a row of the brick's corners along x (FLUID_BRICK of them, FLUID_BRICK^2
 // threads a brick), as the field and generation passes (fewer invocations: docs/results.md); the
 // rows' sums are scanned, each corner's offset is its row's plus those before it in the row.
@@ -70,9 +75,9 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
   cases[base + 3u] = code3;
   uint2 total;
   uint2 before = group_exclusive_scan(t, v0 + v1 + v2 + v3, total);
-  items[base] = before;
-  items[base + 1u] = before + v0;
-  items[base + 2u] = before + v0 + v1;
-  items[base + 3u] = before + v0 + v1 + v2;
+  store_item(base, before);
+  store_item(base + 1u, before + v0);
+  store_item(base + 2u, before + v0 + v1);
+  store_item(base + 3u, before + v0 + v1 + v2);
   if (t == 0u) totals[slot] = total;
 }

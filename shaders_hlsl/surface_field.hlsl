@@ -10,7 +10,7 @@
 #include "surface.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
-StructuredBuffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
+Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
 RWBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
 

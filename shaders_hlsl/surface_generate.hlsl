@@ -11,8 +11,8 @@ Buffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 #include "surface.hlsli"
 StructuredBuffer<int> tri_table : FLUID_SRV(FLUID_SLOT_MC_TABLES);  // McTables::tri_table
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
-StructuredBuffer<uint2> items : FLUID_SRV(FLUID_SLOT_ITEMS);
-StructuredBuffer<uint> cases : FLUID_SRV(FLUID_SLOT_CASES);
+Buffer<uint> items : FLUID_SRV(FLUID_SLOT_ITEMS);  // typed: an item's uint2 is texels 2k, 2k + 1
+Buffer<uint> cases : FLUID_SRV(FLUID_SLOT_CASES);
 StructuredBuffer<uint2> totals : FLUID_SRV(FLUID_SLOT_TOTALS);
 StructuredBuffer<uint2> bases : FLUID_SRV(FLUID_SLOT_BASES);
 RWStructuredBuffer<SurfaceVertex> vertices : FLUID_UAV(FLUID_SLOT_VERTICES, 0);
@@ -20,7 +20,7 @@ RWStructuredBuffer<uint> indices : FLUID_UAV(FLUID_SLOT_INDICES, 1);
 RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS, 2);
 
 // The first vertex and triangle of an item (a corner of a marked brick) in the whole mesh.
-uint2 item_base(uint item) { return bases[item / kGroupBrick] + items[item]; }
+uint2 item_base(uint item) { return bases[item / kGroupBrick] + uint2(items[2u * item], items[2u * item + 1u]); }
 
 // A crossed edge's lower corner has a value >= iso at one end, so it lies in a marked brick.
 uint edge_vertex(uint3 c, uint e) {

@@ -4,7 +4,9 @@
 // much costs a little work, marking too little would lose triangles.
 #include "common.hlsli"
 #include "surface.hlsli"
-StructuredBuffer<Particle> particles : FLUID_SRV(FLUID_SLOT_PARTICLES);
+// The particles in cell order (the surface's grid passes ran just before): the same set as
+// `particles`, fetched as texels (common.hlsli).
+Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS, 0);
 
@@ -12,7 +14,7 @@ RWStructuredBuffer<uint2> brick_flags : FLUID_UAV(FLUID_SLOT_BRICK_FLAGS, 0);
 void main(uint3 id : SV_DispatchThreadID) {
   uint i = id.x;
   if (i >= step_state[0].n_active) return;
-  float3 x = particles[i].position;
+  float3 x = position_of(sorted, i);
   if (any_non_finite(x)) return;
   float3 lo = floor((x - P.h - S.origin.xyz) / S.origin.w) - 2.0;  // -1 for the cube, -1 for rounding
   float3 hi = floor((x + P.h - S.origin.xyz) / S.origin.w) + 1.0;

@@ -276,14 +276,14 @@ TEST_CASE("the plan gives every pass Direct3D 11 registers within feature level 
   far.bindings = {{200, BufferId::Density, Access::Read}};
   CHECK_THROWS_WITH(assign_registers(far, plan.buffers), Catch::Contains("far_read") && Catch::Contains("t0-t127"));
   // A typed view (Buffer<T> / RWBuffer<T>) only of a typed buffer, in texels its elements hold:
-  // density (4-byte elements) cannot be viewed as float4s, cell_count is no typed buffer.
+  // density (4-byte elements) cannot be viewed as float4s, rank is no typed buffer.
   PassDesc view = plan.passes[0];
   view.name = "bad_view";
   view.bindings = {{1, BufferId::Density, Access::Read, 0, TexelFormat::R32G32B32A32Float}};
   CHECK_THROWS_WITH(assign_registers(view, plan.buffers),
                     Catch::Contains("bad_view") && Catch::Contains("density") && Catch::Contains("R32G32B32A32_FLOAT"));
-  view.bindings = {{1, BufferId::CellCount, Access::Read, 0, TexelFormat::R32Float}};
-  CHECK_THROWS_WITH(assign_registers(view, plan.buffers), Catch::Contains("cell_count"));
+  view.bindings = {{1, BufferId::Rank, Access::Read, 0, TexelFormat::R32Float}};
+  CHECK_THROWS_WITH(assign_registers(view, plan.buffers), Catch::Contains("rank"));
   view.bindings = {{1, BufferId::Sorted, Access::ReadWrite, 0, TexelFormat::R32Float}};
   CHECK_NOTHROW(assign_registers(view, plan.buffers));  // grid_order's view of the particles
 }

@@ -95,6 +95,7 @@ int plan_command(const std::string& scene_path) {
         const bool sampler = plan.buffer(b.buffer).kind == ResourceKind::Sampler;
         const char file = b.access == Access::Uniform ? 'b' : b.access == Access::ReadWrite ? 'u' : sampler ? 's' : 't';
         std::printf(" %s:%s/%c%u", plan.buffer(b.buffer).name.c_str(), access, file, b.reg);
+        if (b.format != TexelFormat::None) std::printf("(%s)", format_name(b.format));  // a view of its own
       }
       std::printf("\n");
     };
@@ -133,9 +134,11 @@ int plan_command(const std::string& scene_path) {
     std::printf("\nbuffers:\n");
     for (const BufferDesc& b : plan.buffers)
       if (b.is_buffer())
-        std::printf("  %-17s %10llu x %3u B = %12llu B%s\n", b.name.c_str(), static_cast<unsigned long long>(b.count),
-                    b.element_size, static_cast<unsigned long long>(b.bytes()),
-                    is_per_particle(b.id) ? "  (per particle)" : "");
+        std::printf("  %-17s %10llu x %3u B = %12llu B%s%s%s\n", b.name.c_str(),
+                    static_cast<unsigned long long>(b.count), b.element_size,
+                    static_cast<unsigned long long>(b.bytes()), is_per_particle(b.id) ? "  (per particle)" : "",
+                    b.kind == ResourceKind::Typed ? "  typed, " : "",
+                    b.kind == ResourceKind::Typed ? format_name(b.format) : "");
     // With a terrain: its maps as textures, read through a sampler (none without a terrain).
     if (std::any_of(plan.buffers.begin(), plan.buffers.end(), [](const BufferDesc& b) { return !b.is_buffer(); }))
       std::printf("textures and samplers:\n");

@@ -99,8 +99,8 @@ struct Buffer {
   Com<ID3D11ShaderResourceView> srv;
   Com<ID3D11UnorderedAccessView> uav;
   // A ResourceKind::Typed buffer's views, by TexelFormat (those whose texels its elements hold).
-  std::array<Com<ID3D11ShaderResourceView>, 4> typed_srv;
-  std::array<Com<ID3D11UnorderedAccessView>, 4> typed_uav;
+  std::array<Com<ID3D11ShaderResourceView>, 5> typed_srv;
+  std::array<Com<ID3D11UnorderedAccessView>, 5> typed_uav;
   std::uint64_t bytes = 0;
 };
 
@@ -109,6 +109,7 @@ DXGI_FORMAT dxgi_format(TexelFormat f) {
     case TexelFormat::R32Float: return DXGI_FORMAT_R32_FLOAT;
     case TexelFormat::R32G32B32A32Float: return DXGI_FORMAT_R32G32B32A32_FLOAT;
     case TexelFormat::R32Uint: return DXGI_FORMAT_R32_UINT;
+    case TexelFormat::R32G32B32A32Uint: return DXGI_FORMAT_R32G32B32A32_UINT;
     case TexelFormat::None: break;
   }
   throw std::logic_error("a texture without a texel format");

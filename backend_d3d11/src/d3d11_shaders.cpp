@@ -152,7 +152,8 @@ void check_resources(std::span<const unsigned char> code, const std::string& ori
     const bool typed =
         r.Type == D3D_SIT_UAV_RWTYPED || (r.Type == D3D_SIT_TEXTURE && r.Dimension == D3D_SRV_DIMENSION_BUFFER);
     const D3D_RESOURCE_RETURN_TYPE returns =
-        res.view == TexelFormat::R32Uint ? D3D_RETURN_TYPE_UINT : D3D_RETURN_TYPE_FLOAT;
+        res.view == TexelFormat::R32Uint || res.view == TexelFormat::R32G32B32A32Uint ? D3D_RETURN_TYPE_UINT
+                                                                                      : D3D_RETURN_TYPE_FLOAT;
     if (typed != (res.kind == ResourceKind::Typed) || (typed && r.ReturnType != returns))
       throw D3D11Error(
           who + " declares " + declared +

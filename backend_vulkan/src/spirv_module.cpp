@@ -58,12 +58,13 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
       images_2d.insert(w[1]);
     if (op == kOpTypeInt && w[2] == 32 && w[3] == 0) uints.insert(w[1]);
     // A buffer image (Dim = 5) of float or uint: a texel buffer, sampled (1, Buffer<T>: read) or
-    // storage (2, RWBuffer<T>: read-write), of format Rgba32f (1), R32f (3) or R32ui (33), or
+    // storage (2, RWBuffer<T>: read-write), of format Rgba32f (1), R32f (3), R32ui (33) or Rgba32ui (30), or
     // Unknown (0: GLSL's samplerBuffer, which says no format; wrapped in an OpTypeSampledImage).
     if (op == kOpTypeImage && (floats.count(w[2]) || uints.count(w[2])) && w[3] == 5 && n > 8)
       texel_type[w[1]] = {w[7], w[8] == 1    ? TexelFormat::R32G32B32A32Float
                                 : w[8] == 3  ? TexelFormat::R32Float
                                 : w[8] == 33 ? TexelFormat::R32Uint
+                                : w[8] == 30 ? TexelFormat::R32G32B32A32Uint
                                              : TexelFormat::None};
     if (op == kOpTypeSampledImage && texel_type.count(w[2])) texel_type[w[1]] = texel_type.at(w[2]);
     if (op == kOpTypeSampler) samplers.insert(w[1]);

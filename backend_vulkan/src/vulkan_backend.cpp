@@ -40,7 +40,7 @@ struct Buffer {
   VkDeviceSize size = 0;
   void* mapped = nullptr;
   // A ResourceKind::Typed buffer's views, by TexelFormat, made when a binding first needs one.
-  std::array<VkBufferView, 4> views{};
+  std::array<VkBufferView, 5> views{};
 };
 
 // A ResourceKind::Texture2D: an optimally tiled image, only sampled (and copied to and from), in
@@ -56,6 +56,7 @@ VkFormat vk_format(TexelFormat f) {
     case TexelFormat::R32Float: return VK_FORMAT_R32_SFLOAT;
     case TexelFormat::R32G32B32A32Float: return VK_FORMAT_R32G32B32A32_SFLOAT;
     case TexelFormat::R32Uint: return VK_FORMAT_R32_UINT;
+    case TexelFormat::R32G32B32A32Uint: return VK_FORMAT_R32G32B32A32_UINT;
     case TexelFormat::None: break;
   }
   throw std::logic_error("a texture or typed buffer without a texel format");

@@ -37,6 +37,7 @@ const char* format_name(TexelFormat f) {
     case TexelFormat::R32Float: return "R32_FLOAT";
     case TexelFormat::R32G32B32A32Float: return "R32G32B32A32_FLOAT";
     case TexelFormat::R32Uint: return "R32_UINT";
+    case TexelFormat::R32G32B32A32Uint: return "R32G32B32A32_UINT";
   }
   throw std::logic_error("format_name: unknown texel format");
 }
@@ -47,6 +48,7 @@ std::uint32_t texel_bytes(TexelFormat f) {
     case TexelFormat::R32Float: return 4;
     case TexelFormat::R32G32B32A32Float: return 16;
     case TexelFormat::R32Uint: return 4;
+    case TexelFormat::R32G32B32A32Uint: return 16;
   }
   throw std::logic_error("texel_bytes: unknown texel format");
 }
@@ -175,8 +177,8 @@ void add_surface(Plan& plan) {
   plan.buffers.push_back({B::Active, "active", 4, bricks});
   plan.buffers.push_back({B::SurfCounts, "surf_counts", sizeof(gpu::SurfaceCounts), 1, ResourceKind::Storage, true});
   plan.buffers.push_back(typed(B::Field, "field", 4, corners, TexelFormat::R32Float));
-  plan.buffers.push_back({B::Items, "items", uint2, corners});
-  plan.buffers.push_back({B::Cases, "cases", 4, corners});
+  plan.buffers.push_back(typed(B::Items, "items", uint2, corners, TexelFormat::R32Uint));  // two texels an item
+  plan.buffers.push_back(typed(B::Cases, "cases", 4, corners, TexelFormat::R32Uint));
   plan.buffers.push_back({B::Totals, "totals", uint2, bricks});
   plan.buffers.push_back({B::Bases, "bases", uint2, bricks});
   plan.buffers.push_back({B::Vertices, "vertices", sizeof(gpu::SurfaceVertex), sp.vertex_capacity});
@@ -221,7 +223,7 @@ void add_surface(Plan& plan) {
        "unmark every brick, zero the slots' totals"});
   plan.surface_passes.push_back(
       {"surface_mark", ShaderId::SurfaceMark, FLUID_GROUP_PARTICLES, Domain::Particles,
-       {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step),
+       {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_STEP, B::Step),
         w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags)},
        "mark the bricks with a corner within h of the particle, or one cell below such a corner"});
   scan("surface_slots", B::BrickFlags, B::SlotScan, "brick marks");
@@ -263,6 +265,8 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions
   return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{}, options);
 }
 
+static_assert(FLUID_MAX_NEIGHBOURS % 4 == 0, "the neighbour list is whole R32G32B32A32_UINT texels");
+
 std::uint32_t initial_vertex_capacity(std::uint32_t n) { return 4096u + 4u * n; }
 std::uint32_t initial_triangle_capacity(std::uint32_t n) { return 8192u + 8u * n; }
 
@@ -295,8 +299,11 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       typed(B::Sorted, "sorted", sizeof(gpu::Particle), n, TexelFormat::R32G32B32A32Float),
       {B::CellOf, "cell_of", 4, n},
       {B::Rank, "rank", 4, n},
+      // The rows' bounds every neighbour walk looks up, and the samples': typed too.
+      // (cell_count stays a structured buffer: as a typed one, grid_clear's stores to it and to
+      // step were lost under Direct3D 11 on Wine, and its atomics in grid_count are few.)
       {B::CellCount, "cell_count", 4, cells},
-      {B::CellStart, "cell_start", 4, cells},
+      typed(B::CellStart, "cell_start", 4, cells, TexelFormat::R32Uint),
       {B::BlockSums, "block_sums", 4, blocks},
       typed(B::Density, "density", 4, n, TexelFormat::R32Float),
       {B::Pressure, "pressure", 4, n},
@@ -305,11 +312,13 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       // The boundary samples (at least one element: a buffer of no bytes cannot be bound).
       typed(B::Boundary, "boundary", sizeof(gpu::float4), std::max<std::uint64_t>(1, plan.boundary.positions.size()),
             TexelFormat::R32G32B32A32Float),
-      {B::BoundaryStart, "boundary_start", 4, cells},
-      {B::BoundaryCount, "boundary_count", 4, cells},
-      {B::BoundaryNear, "boundary_near", 4, cells},
+      typed(B::BoundaryStart, "boundary_start", 4, cells, TexelFormat::R32Uint),
+      typed(B::BoundaryCount, "boundary_count", 4, cells, TexelFormat::R32Uint),
+      typed(B::BoundaryNear, "boundary_near", 4, cells, TexelFormat::R32Uint),
       {B::BoundaryPressure, "boundary_pressure", 4, std::max<std::uint64_t>(1, plan.boundary.positions.size())},
-      {B::Neighbours, "neighbours", 4, n * FLUID_MAX_NEIGHBOURS},
+      // Four indices a texel, fetched four at a time (common.hlsli, neighbour_texel).
+      // (static_assert below: FLUID_MAX_NEIGHBOURS is a multiple of four)
+      typed(B::Neighbours, "neighbours", 16, n * FLUID_MAX_NEIGHBOURS / 4, TexelFormat::R32G32B32A32Uint),
       {B::NeighbourCount, "neighbour_count", 4, n},
   };
   if (has_terrain) add_terrain_maps(plan);
@@ -353,7 +362,9 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       r(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
       r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
       r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
-      w(FLUID_SLOT_NEIGHBOURS, B::Neighbours), w(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
+      // the list written an index at a time (an R32_UINT view), read four at a time after
+      {FLUID_SLOT_NEIGHBOURS, B::Neighbours, Access::ReadWrite, 0, TexelFormat::R32Uint},
+      w(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
      std::string(paper ? "rho_i = sum_j m W_poly6 + sum_b m W_poly6 (boundary samples); p_i = k (rho_i - rho_0), eq. (12)"
                        : "rho_i = sum_j m W_cubic + sum_b m W_cubic (boundary samples); p_i = k (rho_i - rho_0), eq. (12)") +
          "; the list of neighbours j != i within h for the passes after it"},

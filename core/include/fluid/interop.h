@@ -101,9 +101,10 @@ struct uint4 {
 #define FLUID_SLOT_BOUNDARY_COUNT 32     // uint[cells]: samples in each cell
 #define FLUID_SLOT_BOUNDARY_PRESSURE 33  // float[samples]: each sample's pressure (boundary_pressure pass)
 #define FLUID_SLOT_PARTICLE_NORMAL 34    // float4[n]: n_i = h sum_j m / rho_j grad W of sorted[i] (surface tension)
-#define FLUID_SLOT_NEIGHBOURS 35         // uint[n * FLUID_MAX_NEIGHBOURS]: sorted[i]'s neighbours j != i within h
-#define FLUID_SLOT_NEIGHBOUR_COUNT 36    // uint[n]: how many; above FLUID_MAX_NEIGHBOURS the list is cut short
-#define FLUID_SLOT_BOUNDARY_NEAR 37      // uint[cells]: boundary samples in each cell's 3 x 3 x 3 block (0: skip them)
+#define FLUID_SLOT_NEIGHBOURS \
+  35  // uint[n * FLUID_MAX_NEIGHBOURS]: sorted[i]'s neighbours j != i within h, four a texel
+#define FLUID_SLOT_NEIGHBOUR_COUNT 36  // uint[n]: how many; above FLUID_MAX_NEIGHBOURS the list is cut short
+#define FLUID_SLOT_BOUNDARY_NEAR 37    // uint[cells]: boundary samples in each cell's 3 x 3 x 3 block (0: skip them)
 
 // The density pass lists each particle's neighbours (j != i, |x_i - x_j|^2 < h^2, in the order
 // of the neighbour rows) for the passes after it, which then visit those instead of the 27 cells'
