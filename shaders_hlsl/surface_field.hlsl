@@ -2,10 +2,11 @@
 // corner of a marked brick (one group per brick), gathered from the 27 grid cells around the
 // corner (nine rows of three, common.hlsli; the grid passes ran on the current positions).
 // surface_field() in surface.cpp is its reference.
-// A thread takes a row of the brick's corners along x (FLUID_BRICK of them, FLUID_BRICK^2 threads
-// of the brick's group): they share y and z, and their cells' rows, so that one walk over the union of
-// the rows serves the four, each candidate's position loaded once; a candidate beyond a corner's
-// own three cells of a row is farther than a cell (>= h) and adds nothing.
+// A thread takes two rows of the brick's corners along x, at y and y + 1 (2 FLUID_BRICK corners,
+// FLUID_BRICK^2 / 2 threads a brick): they share z and most of their cells' rows, so that one walk
+// over the union of the rows serves the eight, each candidate's position loaded once; a candidate
+// beyond a corner's own three cells of a row, or its own three rows, is farther than a cell
+// (>= h) and adds nothing. (On lavapipe fewer, fuller invocations cost less: docs/results.md.)
 #include "common.hlsli"
 #include "surface.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
@@ -14,43 +15,56 @@ Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
 RWBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
 
-[numthreads(FLUID_GROUP_BRICK_ROWS, 1, 1)]
+[numthreads(FLUID_GROUP_BRICK_PAIRS, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
   uint slot = group.x, t = lid3.x;
-  uint3 c0 = brick_coord(marked_bricks[slot]) * kBrick + uint3(0u, t % kBrick, t / kBrick);  // the row's first corner
-  // The row's corners: x of each, whether inside the grid.
+  // Two rows of the brick's corners along x a thread, at y and y + 1: eight corners.
+  uint3 c0 = brick_coord(marked_bricks[slot]) * kBrick + uint3(0u, 2u * (t % 2u), t / 2u);  // the first row's first corner
   float3 x0 = corner_position(c0);
   float4 xs = x0.x + S.origin.w * float4(0.0, 1.0, 2.0, 3.0);
-  // Which of the four lie on the grid, by unsigned compares (c0 is never negative). With
+  float y1 = x0.y + S.origin.w;  // the second row's y
+  // Which of the eight lie on the grid, by unsigned compares (c0 is never negative). With
   // corner_inside(int3(c0)) the first corner of every row read 0 under Direct3D 11 on Wine
   // (vkd3d-shader 2.1's DXBC), the other three right.
-  bool row_inside = c0.y < S.corner_dims.y && c0.z < S.corner_dims.z;
-  bool4 inside = bool4(row_inside && c0.x < S.corner_dims.x, row_inside && c0.x + 1u < S.corner_dims.x,
-                       row_inside && c0.x + 2u < S.corner_dims.x, row_inside && c0.x + 3u < S.corner_dims.x);
-  float4 sum = float4(0.0, 0.0, 0.0, 0.0);
-  if (any(inside)) {
+  bool4 on_x = bool4(c0.x < S.corner_dims.x, c0.x + 1u < S.corner_dims.x, c0.x + 2u < S.corner_dims.x,
+                     c0.x + 3u < S.corner_dims.x);
+  bool z_on = c0.z < S.corner_dims.z;
+  bool row0 = z_on && c0.y < S.corner_dims.y, row1 = z_on && c0.y + 1u < S.corner_dims.y;
+  bool4 inside0 = bool4(row0 && on_x.x, row0 && on_x.y, row0 && on_x.z, row0 && on_x.w);
+  bool4 inside1 = bool4(row1 && on_x.x, row1 && on_x.y, row1 && on_x.z, row1 && on_x.w);
+  float4 sum0 = float4(0.0, 0.0, 0.0, 0.0), sum1 = float4(0.0, 0.0, 0.0, 0.0);
+  if (any(inside0) || any(inside1)) {
     int3 ci = cell_coord(x0);
     int x_last = cell_coord(float3(xs.w, x0.y, x0.z)).x;
+    // The rows of cells of both corner rows: the first's three, and one more where the second
+    // lies in the next cell up (a candidate in a row beyond a corner's own three is >= h away
+    // and adds nothing, so each corner sums the same terms in the same order as alone).
+    int dy_last = cell_coord(float3(x0.x, y1, x0.z)).y - ci.y + 1;
     float inv_h2 = P.inv_h * P.inv_h;
     for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy) {
+      for (int dy = -1; dy <= dy_last; ++dy) {
         uint cfirst, clast;
         if (!neighbour_rows(ci, x_last, dy, dz, cfirst, clast)) continue;
         uint start = cell_start[cfirst], end = cell_start[clast] + cell_count[clast];
         for (uint j = start; j < end; ++j) {
           float3 xj = position_of(sorted, j);
-          float4 rx = xs - xj.x;
-          float ry = x0.y - xj.y, rz = x0.z - xj.z;
-          float4 q2 = (rx * rx + ry * ry + rz * rz) * inv_h2;
-          float4 d = 1.0 - q2;
-          sum += (q2 < 1.0) ? d * d * d : float4(0.0, 0.0, 0.0, 0.0);
+          float4 rx = xs - xj.x, rx2 = rx * rx;
+          float rz = x0.z - xj.z, ry0 = x0.y - xj.y, ry1 = y1 - xj.y;
+          float4 q0 = (rx2 + ry0 * ry0 + rz * rz) * inv_h2, q1 = (rx2 + ry1 * ry1 + rz * rz) * inv_h2;
+          float4 d0 = 1.0 - q0, d1 = 1.0 - q1;
+          sum0 += (q0 < 1.0) ? d0 * d0 * d0 : float4(0.0, 0.0, 0.0, 0.0);
+          sum1 += (q1 < 1.0) ? d1 * d1 * d1 : float4(0.0, 0.0, 0.0, 0.0);
         }
       }
   }
-  float4 phi = S.volume * P.poly6_scaled * sum;
-  uint base = slot * kGroupBrick + kBrick * t;  // local_linear(0, t % 4, t / 4)
-  field[base + 0u] = inside.x ? phi.x : 0.0;
-  field[base + 1u] = inside.y ? phi.y : 0.0;
-  field[base + 2u] = inside.z ? phi.z : 0.0;
-  field[base + 3u] = inside.w ? phi.w : 0.0;
+  float4 phi0 = S.volume * P.poly6_scaled * sum0, phi1 = S.volume * P.poly6_scaled * sum1;
+  uint base = slot * kGroupBrick + kBrick * (2u * (t % 2u) + kBrick * (t / 2u));  // local_linear(0, y, z)
+  field[base + 0u] = inside0.x ? phi0.x : 0.0;
+  field[base + 1u] = inside0.y ? phi0.y : 0.0;
+  field[base + 2u] = inside0.z ? phi0.z : 0.0;
+  field[base + 3u] = inside0.w ? phi0.w : 0.0;
+  field[base + kBrick + 0u] = inside1.x ? phi1.x : 0.0;
+  field[base + kBrick + 1u] = inside1.y ? phi1.y : 0.0;
+  field[base + kBrick + 2u] = inside1.z ? phi1.z : 0.0;
+  field[base + kBrick + 3u] = inside1.w ? phi1.w : 0.0;
 }

@@ -213,9 +213,11 @@ void add_surface(Plan& plan) {
                                    {u(B::Params), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
                                    "add each block's offset"});
   };
-  // The marked bricks' passes: a group a brick, a thread a row of its FLUID_BRICK corners along x.
+  // The marked bricks' passes: a group a brick, a thread a row of its FLUID_BRICK corners along x
+  // (the field pass: two rows).
   constexpr std::uint32_t R = FLUID_GROUP_BRICK_ROWS;
-  static_assert(R == FLUID_BRICK * FLUID_BRICK && FLUID_GROUP_BRICK == R * FLUID_BRICK);
+  static_assert(R == FLUID_BRICK * FLUID_BRICK && FLUID_GROUP_BRICK == R * FLUID_BRICK &&
+                2 * FLUID_GROUP_BRICK_PAIRS == R);
   // clang-format off
   plan.surface_passes.push_back(
       {"surface_clear", ShaderId::SurfaceClear, FLUID_GROUP_CELLS, Domain::Bricks,
@@ -233,7 +235,7 @@ void add_surface(Plan& plan) {
         w(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), w(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
        "list the marked bricks by slot; the indirect arguments"});
   plan.surface_passes.push_back(
-      {"surface_field", ShaderId::SurfaceField, R, Domain::MarkedBricks,
+      {"surface_field", ShaderId::SurfaceField, FLUID_GROUP_BRICK_PAIRS, Domain::MarkedBricks,
        {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
         r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_FIELD, B::Field)},
        "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});

@@ -44,11 +44,13 @@ struct uint4 {
 #define FLUID_GROUP_SINGLE 1       // the time-step pass: one thread
 // The surface grid is cut into bricks of FLUID_BRICK^3 corners; the surface passes that work on
 // the bricks near the liquid run one group per brick, one thread per row of FLUID_BRICK corners
-// along x (field, classification, generation: FLUID_GROUP_BRICK_ROWS threads; on lavapipe every
-// invocation costs, docs/results.md), or one per corner (the geometry route's points).
+// along x (classification, generation: FLUID_GROUP_BRICK_ROWS threads; the field pass two rows a
+// thread; on lavapipe every invocation costs, docs/results.md), or one per corner (the geometry
+// route's points).
 #define FLUID_BRICK 4
 #define FLUID_GROUP_BRICK 64       // FLUID_BRICK^3
 #define FLUID_GROUP_BRICK_ROWS 16  // FLUID_BRICK^2
+#define FLUID_GROUP_BRICK_PAIRS 8  // FLUID_BRICK^2 / 2: the field pass's threads, two rows each
 #define FLUID_NO_SLOT 0xffffffffu  // brick_slot of a brick with no liquid near it
 
 // ---- binding slots --------------------------------------------------------------------------
