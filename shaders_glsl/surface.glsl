@@ -46,17 +46,6 @@ uint cube_case(uvec3 c) {
 
 bool cube_inside(uvec3 c) { return all(lessThan(c + 1u, S.corner_dims.xyz)); }
 
-// The crossed edges of corner c along +x, +y, +z (bits 0, 1, 2): one vertex each.
-uint crossed_edges(uvec3 c) {
-  bool in0 = corner_value(c) >= S.iso;
-  uint bits = 0u;
-  for (uint a = 0u; a < 3u; ++a) {
-    uvec3 d = uvec3(0u);
-    d[a] = 1u;
-    if (c[a] + 1u < S.corner_dims[a] && (corner_value(c + d) >= S.iso) != in0) bits |= 1u << a;
-  }
-  return bits;
-}
 vec3 corner_gradient(uvec3 c) {
   vec3 g = vec3(0.0);
   for (uint a = 0u; a < 3u; ++a) {

@@ -54,20 +54,6 @@ uint cube_case(uint3 c) {
 
 bool cube_inside(uint3 c) { return all(c + 1u < S.corner_dims.xyz); }
 
-// The crossed edges of corner c along +x, +y, +z (bits 0, 1, 2): one vertex each. (Nested ifs,
-// not &&: SM5's && need not short-circuit, and the neighbour may lie off the grid.)
-uint crossed_edges(uint3 c) {
-  bool in0 = corner_value(c) >= S.iso;
-  uint bits = 0u;
-  for (uint a = 0u; a < 3u; ++a) {
-    uint3 d = axis_step(a);
-    if (c[a] + 1u < S.corner_dims[a]) {
-      if ((corner_value(c + d) >= S.iso) != in0) bits |= 1u << a;
-    }
-  }
-  return bits;
-}
-
 float3 corner_gradient(uint3 c) {
   float3 g = float3(0.0, 0.0, 0.0);
   for (uint a = 0u; a < 3u; ++a) {

@@ -25,8 +25,9 @@ uint2 classify(uint3 c, out uint code) {
   uint2 v = uint2(0u, 0u);
   code = 0u;
   if (corner_inside(int3(c))) {
-    // crossed_edges(c) and cube_case(c) from the cube's eight corner values, each looked up once
-    // (c and its +x, +y, +z neighbours serve both): the same comparisons, the same bits.
+    // The crossed +x, +y, +z edges (bits 0, 1, 2: one vertex each, where the neighbour is on the
+    // grid) and cube_case(c), from the cube's eight corner values, each looked up once (c and its
+    // +x, +y, +z neighbours serve both).
     float iso = S.iso, v0 = corner_value(c), vx = 0.0, vy = 0.0, vz = 0.0;
     bool3 on = c + 1u < S.corner_dims.xyz;  // the +x, +y, +z neighbour lies on the grid
     if (on.x) vx = corner_value(c + uint3(1u, 0u, 0u));

@@ -99,8 +99,8 @@ struct Buffer {
   Com<ID3D11ShaderResourceView> srv;
   Com<ID3D11UnorderedAccessView> uav;
   // A ResourceKind::Typed buffer's views, by TexelFormat (those whose texels its elements hold).
-  std::array<Com<ID3D11ShaderResourceView>, 5> typed_srv;
-  std::array<Com<ID3D11UnorderedAccessView>, 5> typed_uav;
+  std::array<Com<ID3D11ShaderResourceView>, kTexelFormatCount> typed_srv;
+  std::array<Com<ID3D11UnorderedAccessView>, kTexelFormatCount> typed_uav;
   std::uint64_t bytes = 0;
 };
 

@@ -40,7 +40,7 @@ struct Buffer {
   VkDeviceSize size = 0;
   void* mapped = nullptr;
   // A ResourceKind::Typed buffer's views, by TexelFormat, made when a binding first needs one.
-  std::array<VkBufferView, 5> views{};
+  std::array<VkBufferView, kTexelFormatCount> views{};
 };
 
 // A ResourceKind::Texture2D: an optimally tiled image, only sampled (and copied to and from), in

@@ -112,6 +112,7 @@ enum class Domain : std::uint32_t {
 // A texture's or a typed buffer's texel format: 32-bit channels, so that texels hold the host's
 // floats exactly (R32Uint, R32G32B32A32Uint: typed buffers only).
 enum class TexelFormat : std::uint32_t { None, R32Float, R32G32B32A32Float, R32Uint, R32G32B32A32Uint };
+inline constexpr std::size_t kTexelFormatCount = 5;  // a backend's views of a typed buffer, by format
 const char* format_name(TexelFormat f);  // "R32_FLOAT", "R32G32B32A32_FLOAT", "R32_UINT", ... (the DXGI names), "none"
 std::uint32_t texel_bytes(TexelFormat f);  // 4, 16, 4, 16, 0
 
