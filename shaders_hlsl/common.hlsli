@@ -101,11 +101,54 @@ Particle particle_of(Buffer<float4> sorted, uint j) {
   return p;
 }
 
-// Particle i's neighbour list (BufferId::Neighbours, typed): FLUID_MAX_NEIGHBOURS indices as
-// R32G32B32A32_UINT texels, four a fetch; the k-th is component k % 4 of texel
-// neighbour_texel(i, k).
-static const uint kNeighbourTexels = FLUID_MAX_NEIGHBOURS / 4u;
-uint neighbour_texel(uint i, uint k) { return i * kNeighbourTexels + k / 4u; }
+// Particle i's neighbour record (BufferId::Neighbours, typed; interop.h): a 64-bit mask for each
+// of its nine neighbour rows, two rows a R32G32B32A32_UINT texel: row r is (x, y) of texel
+// neighbour_texel(i, r) if r is even, else (z, w); bit k of the row at (dy, dz) =
+// (r % 3 - 1, r / 3 - 1) is the candidate cell_start[first] + k, first the row's first cell
+// (neighbour_row). The passes after the density pass visit the bits row after row, lowest first,
+// in the order of the cells' candidates (NeighbourWalk).
+static const uint kNeighbourTexels = FLUID_NEIGHBOUR_TEXELS;
+uint neighbour_texel(uint i, uint r) { return i * kNeighbourTexels + r / 2u; }
+bool neighbours_listed(uint count) { return (count & FLUID_NEIGHBOURS_UNLISTED) == 0u; }
+
+// A walk over particle i's recorded neighbours, one a call of next_neighbour, as many calls as its
+// count: one loop of `count` pairs in the pass (a CPU device's SIMD lanes then take as long as the
+// longest record, not as the longest of each row).
+struct NeighbourWalk {
+  uint i, r, first;
+  int3 ci;
+  uint2 mask;  // the bits of row r - 1 not yet visited
+};
+NeighbourWalk start_neighbours(uint i, int3 ci) {
+  NeighbourWalk w;
+  w.i = i;
+  w.r = 0u;
+  w.first = 0u;
+  w.ci = ci;
+  w.mask = uint2(0u, 0u);
+  return w;
+}
+// The next neighbour's index (false past the last set bit: a record that does not hold `count`).
+bool next_neighbour(Buffer<uint4> neighbours, Buffer<uint> cell_start, inout NeighbourWalk w, out uint j) {
+  j = 0u;
+  while ((w.mask.x | w.mask.y) == 0u) {
+    if (w.r >= FLUID_NEIGHBOUR_ROWS) return false;
+    uint4 t = neighbours[neighbour_texel(w.i, w.r)];
+    w.mask = (w.r & 1u) != 0u ? t.zw : t.xy;
+    uint c0, c1;  // the row's first cell: bit 0's candidate (a row with a bit set lies in the grid)
+    neighbour_row(w.ci, int(w.r % 3u) - 1, int(w.r / 3u) - 1, c0, c1);
+    w.first = cell_start[c0];
+    ++w.r;
+  }
+  if (w.mask.x != 0u) {
+    j = w.first + firstbitlow(w.mask.x);
+    w.mask.x &= w.mask.x - 1u;
+  } else {
+    j = w.first + 32u + firstbitlow(w.mask.y);
+    w.mask.y &= w.mask.y - 1u;
+  }
+  return true;
+}
 
 // The paper's pressure form (FLUID_FLAG_PAPER_PRESSURE): poly6 density and eq. 11 with grad
 // W_spiky; else the cubic spline for both (scene.h, PressureForce; kernels.h, DensityKernel).

@@ -3,13 +3,13 @@
 //   W = W_poly6 with FLUID_FLAG_PAPER_PRESSURE, else W_cubic (the conservative pressure force's;
 //   scene.h), the second sum over the boundary samples with FLUID_FLAG_BOUNDARY (boundary.h)
 // (negative p clamped to 0 with FLUID_FLAG_CLAMP_PRESSURE, the default; see scene.h).
-// Also each particle's neighbour list for the passes after it (interop.h, FLUID_MAX_NEIGHBOURS).
+// Also each particle's neighbour masks for the passes after it (interop.h, FLUID_SLOT_NEIGHBOURS).
 //
 // A thread takes four particles, sorted[4t .. 4t + 3] (Domain::ParticleQuads): in cell order
 // they are mostly in one cell or in two side by side along x, and then one walk over the rows of
-// them all serves the four, each candidate's position loaded once. A candidate in a cell beyond a
-// particle's own three of the row is farther than a cell (>= h) and adds nothing. A particle in
-// another row (the end of a row of cells) walks its own rows after.
+// them all serves the four, each candidate's position loaded once; each particle takes the
+// candidates of its own three cells of the row. Those in the next row of cells (the end of a
+// row) walk together after.
 #include "common.hlsli"
 static const uint kParticlesPerThread = 4u;
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
@@ -21,39 +21,71 @@ StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
-// The list, written one index at a time through an R32_UINT view (plan.cpp), read four at a time
-// by the passes after (common.hlsli, neighbour_texel). (Texels of four written here would hold four
-// lists' partial texels in registers: on lavapipe that made this pass half as slow again.)
-RWBuffer<uint> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
+// Two rows' masks a texel, written once a particle's second row is done (five stores a particle:
+// on lavapipe an index stored for each neighbour, as a list, took half this pass's time).
+RWBuffer<uint4> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
 RWStructuredBuffer<uint> neighbour_count : FLUID_UAV(FLUID_SLOT_NEIGHBOUR_COUNT, 3);
 Buffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
-// One particle's sums and its list.
+// One particle's sums and its record.
 struct Sums {
   float3 x;
+  int cx;  // its cell's x
   uint i;
   float sum, sum_b;
   uint listed;
+  bool unlisted;
+  uint start, count;  // the candidates of its own cells of the row being walked
+  uint2 mask, held;   // that row's neighbours; the row before, until its texel is written
 };
 
 Sums start_sums(uint i) {
   Sums s;
   s.x = position_of(sorted, i);
+  s.cx = cell_coord(s.x).x;
   s.i = i;
   s.sum = 0.0;
   s.sum_b = 0.0;
   s.listed = 0u;
+  s.unlisted = false;
+  s.start = 0u;
+  s.count = 0u;
+  s.mask = uint2(0u, 0u);
+  s.held = uint2(0u, 0u);
   return s;
 }
 
-// Liquid particle j at xj.
+// The particle's own cells of the row at `row` (the linear index of the row's cell x = 0):
+// x - 1 .. x + 1, clipped.
+void begin_row(inout Sums s, uint row) {
+  uint first = row + uint(max(s.cx - 1, 0)), last = row + uint(min(s.cx + 1, int(P.grid_dims.x) - 1));
+  s.start = cell_start[first];
+  s.count = cell_start[last] + cell_count[last] - s.start;
+  s.unlisted = s.unlisted || s.count > FLUID_ROW_CANDIDATES;
+  s.mask = uint2(0u, 0u);
+}
+
+// Row r done (0 for a row outside the grid): its mask kept, or written with the one before.
+void end_row(inout Sums s, uint r) {
+  if ((r & 1u) == 0u && r + 1u < FLUID_NEIGHBOUR_ROWS) {
+    s.held = s.mask;
+    return;
+  }
+  uint4 t = (r & 1u) != 0u ? uint4(s.held, s.mask) : uint4(s.mask, 0u, 0u);
+  neighbours[neighbour_texel(s.i, r)] = t;
+}
+
+// Liquid particle j at xj, if among the particle's own candidates.
 void add_liquid(inout Sums s, uint j, float3 xj, float inv_h2, bool poly6) {
+  uint k = j - s.start;  // (wraps past count below the start)
+  if (k >= s.count) return;
   float3 r = s.x - xj;
   float r2 = dot(r, r), q2 = r2 * inv_h2;
   if (q2 < 1.0) s.sum += density_w(q2, poly6);
   if (r2 < P.h2 && j != s.i) {  // the later passes' test
-    if (s.listed < FLUID_MAX_NEIGHBOURS) neighbours[s.i * FLUID_MAX_NEIGHBOURS + s.listed] = j;
     ++s.listed;
+    if (k < 32u) s.mask.x |= 1u << k;
+    else if (k < FLUID_ROW_CANDIDATES) s.mask.y |= 1u << (k - 32u);
   }
 }
 
@@ -67,30 +99,56 @@ void finish(Sums s, bool poly6) {
   float rho = P.mass * (poly6 ? P.poly6_scaled : P.cubic_scaled) * s.sum;
   rho += P.mass * (poly6 ? P.poly6_scaled : P.cubic_scaled) * s.sum_b;
   density[s.i] = rho;
-  neighbour_count[s.i] = s.listed;
-
+  neighbour_count[s.i] = s.listed | (s.unlisted ? FLUID_NEIGHBOURS_UNLISTED : 0u);
   pressure[s.i] = pressure_of(rho);
 }
 
-// Whether particle k (in cell ck) walks with the thread's first particle (in cell c0): in the same
+// Whether particle k (in cell ck) walks with a walk's first particle (in cell c0): in the same
 // row of cells, at most two cells after it. The walk then spans c0.x - 1 .. ck.x + 1.
-bool walks_with(int3 c0, int3 ck, bool live) {
-  return live && ck.y == c0.y && ck.z == c0.z && ck.x >= c0.x && ck.x <= c0.x + 2;
-}
+bool walks_with(int3 c0, int3 ck) { return ck.y == c0.y && ck.z == c0.z && ck.x >= c0.x && ck.x <= c0.x + 2; }
 
-// Particle s's rows alone (one that does not walk with the first).
-void walk_alone(inout Sums s, float inv_h2, bool poly6, bool walls) {
-  int3 cs = cell_coord(s.x);
-  walls = walls && boundary_near[cell_linear(cs)] != 0u;  // no sample within a cell: nothing to add
+// One walk over the rows of the cells c0.x - 1 .. x_last + 1 around c0's row, for those of the
+// thread's four particles that join it; walls: whether a boundary sample is within a cell of any.
+void walk(inout Sums a, inout Sums b, inout Sums c, inout Sums d, bool ja, bool jb, bool jc, bool jd, int3 c0,
+          int x_last, float inv_h2, bool poly6, bool walls) {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy) {
-      uint c0, c1;
-      if (!neighbour_row(cs, dy, dz, c0, c1)) continue;
-      uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
-      for (uint j = start; j < end; ++j) add_liquid(s, j, position_of(sorted, j), inv_h2, poly6);
-      if (!walls) continue;
-      uint bstart = boundary_start[c0], bend = boundary_start[c1] + boundary_count[c1];
-      for (uint k = bstart; k < bend; ++k) add_sample(s, boundary[k].xyz, inv_h2, poly6);
+      uint r = uint(3 * (dz + 1) + (dy + 1));
+      uint r0, r1;
+      if (neighbour_rows(c0, x_last, dy, dz, r0, r1)) {
+        uint row = r0 - uint(max(c0.x - 1, 0));
+        if (ja) begin_row(a, row);
+        if (jb) begin_row(b, row);
+        if (jc) begin_row(c, row);
+        if (jd) begin_row(d, row);
+        uint start = cell_start[r0], end = cell_start[r1] + cell_count[r1];
+        for (uint j = start; j < end; ++j) {
+          float3 xj = position_of(sorted, j);
+          if (ja) add_liquid(a, j, xj, inv_h2, poly6);
+          if (jb) add_liquid(b, j, xj, inv_h2, poly6);
+          if (jc) add_liquid(c, j, xj, inv_h2, poly6);
+          if (jd) add_liquid(d, j, xj, inv_h2, poly6);
+        }
+        if (walls) {
+          uint bstart = boundary_start[r0], bend = boundary_start[r1] + boundary_count[r1];
+          for (uint k = bstart; k < bend; ++k) {
+            float3 xb = boundary[k].xyz;
+            if (ja) add_sample(a, xb, inv_h2, poly6);
+            if (jb) add_sample(b, xb, inv_h2, poly6);
+            if (jc) add_sample(c, xb, inv_h2, poly6);
+            if (jd) add_sample(d, xb, inv_h2, poly6);
+          }
+        }
+      } else {  // outside the grid: no neighbours
+        a.mask = uint2(0u, 0u);
+        b.mask = a.mask;
+        c.mask = a.mask;
+        d.mask = a.mask;
+      }
+      if (ja) end_row(a, r);
+      if (jb) end_row(b, r);
+      if (jc) end_row(c, r);
+      if (jd) end_row(d, r);
     }
 }
 
@@ -99,47 +157,38 @@ void main(uint3 id : SV_DispatchThreadID) {
   uint n = step_state[0].n_active, i0 = kParticlesPerThread * id.x;
   if (i0 >= n) return;
   // The thread's four particles (one past the live ones stands in as the first, not written).
-  bool4 live = bool4(true, i0 + 1u < n, i0 + 2u < n, i0 + 3u < n);
-  Sums a = start_sums(i0), b = start_sums(live.y ? i0 + 1u : i0);
-  Sums c = start_sums(live.z ? i0 + 2u : i0), d = start_sums(live.w ? i0 + 3u : i0);
+  bool live_b = i0 + 1u < n, live_c = i0 + 2u < n, live_d = i0 + 3u < n;
+  Sums a = start_sums(i0), b = start_sums(live_b ? i0 + 1u : i0);
+  Sums c = start_sums(live_c ? i0 + 2u : i0), d = start_sums(live_d ? i0 + 3u : i0);
   int3 ca = cell_coord(a.x), cb = cell_coord(b.x), cc = cell_coord(c.x), cd = cell_coord(d.x);
-  bool with_b = walks_with(ca, cb, live.y), with_c = walks_with(ca, cc, live.z), with_d = walks_with(ca, cd, live.w);
-  int x_last = ca.x;
-  if (with_b) x_last = max(x_last, cb.x);
-  if (with_c) x_last = max(x_last, cc.x);
-  if (with_d) x_last = max(x_last, cd.x);
   float inv_h2 = P.inv_h * P.inv_h;
   bool poly6 = paper_pressure();
   bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;
-  bool walls_shared = walls && (boundary_near[cell_linear(ca)] != 0u ||
-                                boundary_near[cell_linear(int3(x_last, ca.y, ca.z))] != 0u);
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy) {
-      uint c0, c1;
-      if (!neighbour_rows(ca, x_last, dy, dz, c0, c1)) continue;
-      uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
-      for (uint j = start; j < end; ++j) {
-        float3 xj = position_of(sorted, j);
-        add_liquid(a, j, xj, inv_h2, poly6);
-        if (with_b) add_liquid(b, j, xj, inv_h2, poly6);
-        if (with_c) add_liquid(c, j, xj, inv_h2, poly6);
-        if (with_d) add_liquid(d, j, xj, inv_h2, poly6);
-      }
-      if (!walls_shared) continue;
-      uint bstart = boundary_start[c0], bend = boundary_start[c1] + boundary_count[c1];
-      for (uint k = bstart; k < bend; ++k) {
-        float3 xb = boundary[k].xyz;
-        add_sample(a, xb, inv_h2, poly6);
-        if (with_b) add_sample(b, xb, inv_h2, poly6);
-        if (with_c) add_sample(c, xb, inv_h2, poly6);
-        if (with_d) add_sample(d, xb, inv_h2, poly6);
-      }
-    }
-  if (live.y && !with_b) walk_alone(b, inv_h2, poly6, walls);
-  if (live.z && !with_c) walk_alone(c, inv_h2, poly6, walls);
-  if (live.w && !with_d) walk_alone(d, inv_h2, poly6, walls);
+  // Walks until each has had one: each led by the first particle left, joined by those left in
+  // its row within two cells after it. Mostly one walk; two where the four straddle the end of a
+  // row of cells (one walk there, not one for each of the particles past the end, since the SIMD
+  // lanes of a CPU device walk as long as their longest). Every particle sums its own candidates
+  // in the order of its own rows, so the sums do not depend on the grouping.
+  bool left_a = true, left_b = live_b, left_c = live_c, left_d = live_d;
+  while (left_a || left_b || left_c || left_d) {
+    int3 c0 = left_a ? ca : (left_b ? cb : (left_c ? cc : cd));
+    bool ja = left_a && walks_with(c0, ca), jb = left_b && walks_with(c0, cb);
+    bool jc = left_c && walks_with(c0, cc), jd = left_d && walks_with(c0, cd);
+    int x_last = c0.x;
+    if (ja) x_last = max(x_last, ca.x);
+    if (jb) x_last = max(x_last, cb.x);
+    if (jc) x_last = max(x_last, cc.x);
+    if (jd) x_last = max(x_last, cd.x);
+    bool near = walls && (boundary_near[cell_linear(c0)] != 0u ||
+                          boundary_near[cell_linear(int3(x_last, c0.y, c0.z))] != 0u);
+    walk(a, b, c, d, ja, jb, jc, jd, c0, x_last, inv_h2, poly6, near);
+    left_a = left_a && !ja;
+    left_b = left_b && !jb;
+    left_c = left_c && !jc;
+    left_d = left_d && !jd;
+  }
   finish(a, poly6);
-  if (live.y) finish(b, poly6);
-  if (live.z) finish(c, poly6);
-  if (live.w) finish(d, poly6);
+  if (live_b) finish(b, poly6);
+  if (live_c) finish(c, poly6);
+  if (live_d) finish(d, poly6);
 }

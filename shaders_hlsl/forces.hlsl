@@ -35,7 +35,7 @@ float cohesion_c(float q) {
 float adhesion_a(float q) { return q > 0.5 ? pow(max(-4.0 * q * q + 6.0 * q - 2.0, 0.0), 0.25) : 0.0; }
 #endif
 
-Buffer<uint4> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);  // four a texel (common.hlsli)
+Buffer<uint4> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);  // row masks (common.hlsli)
 StructuredBuffer<uint> neighbour_count : FLUID_SRV(FLUID_SLOT_NEIGHBOUR_COUNT);
 Buffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);
 
@@ -125,17 +125,15 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     float3 fp = float3(0.0, 0.0, 0.0), fv = float3(0.0, 0.0, 0.0), fb = float3(0.0, 0.0, 0.0);
     float3 ft = float3(0.0, 0.0, 0.0);  // surface tension and adhesion, per unit mass
     int3 ci = cell_coord(xi);
-    // The liquid: the density pass's list, or, for a particle with more neighbours than it
-    // holds, the cells' candidates in the same order (the same sums, bit for bit).
-    uint listed = neighbour_count[i];
-    if (listed <= FLUID_MAX_NEIGHBOURS) {
-      for (uint k = 0u; k < listed; k += 4u) {
-        uint4 js = neighbours[neighbour_texel(i, k)];
-        liquid_pair(s, js.x, fp, fv, ft);
-        if (k + 1u < listed) liquid_pair(s, js.y, fp, fv, ft);
-        if (k + 2u < listed) liquid_pair(s, js.z, fp, fv, ft);
-        if (k + 3u < listed) liquid_pair(s, js.w, fp, fv, ft);
-      }
+    // The liquid: the density pass's record (common.hlsli), or, for a particle with a row of more
+    // candidates than a mask holds, the cells' candidates in the same order (the same sums, bit
+    // for bit).
+    uint count = neighbour_count[i];
+    if (neighbours_listed(count)) {
+      NeighbourWalk walk = start_neighbours(i, ci);
+      uint j;
+      for (uint k = 0u; k < count && next_neighbour(neighbours, cell_start, walk, j); ++k)
+        liquid_pair(s, j, fp, fv, ft);
     } else {
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy) {

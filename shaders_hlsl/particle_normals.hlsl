@@ -9,7 +9,7 @@ Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 Buffer<float> density : FLUID_SRV(FLUID_SLOT_DENSITY);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 RWStructuredBuffer<float4> particle_normal : FLUID_UAV(FLUID_SLOT_PARTICLE_NORMAL, 0);
-Buffer<uint4> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);  // four a texel (common.hlsli)
+Buffer<uint4> neighbours : FLUID_SRV(FLUID_SLOT_NEIGHBOURS);  // row masks (common.hlsli)
 StructuredBuffer<uint> neighbour_count : FLUID_SRV(FLUID_SLOT_NEIGHBOUR_COUNT);
 
 // Particle j's share of the sum, for j != i within h.
@@ -30,16 +30,13 @@ void main(uint3 id : SV_DispatchThreadID) {
   int3 ci = cell_coord(xi);
   bool paper = paper_pressure();
   float3 sum = float3(0.0, 0.0, 0.0);
-  uint listed = neighbour_count[i];
-  if (listed <= FLUID_MAX_NEIGHBOURS) {
-    for (uint k = 0u; k < listed; k += 4u) {
-      uint4 js = neighbours[neighbour_texel(i, k)];
-      sum += normal_term(xi, js.x, paper);
-      if (k + 1u < listed) sum += normal_term(xi, js.y, paper);
-      if (k + 2u < listed) sum += normal_term(xi, js.z, paper);
-      if (k + 3u < listed) sum += normal_term(xi, js.w, paper);
-    }
-  } else {  // more neighbours than the list holds: the cells' candidates, in the same order
+  uint count = neighbour_count[i];
+  if (neighbours_listed(count)) {  // the density pass's record (common.hlsli)
+    NeighbourWalk walk = start_neighbours(i, ci);
+    uint j;
+    for (uint k = 0u; k < count && next_neighbour(neighbours, cell_start, walk, j); ++k)
+      sum += normal_term(xi, j, paper);
+  } else {  // a row of more candidates than a mask holds: the cells' candidates, in the same order
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy) {
         uint c0, c1;

@@ -279,11 +279,13 @@ TEST_CASE("the device's largest particle count is accepted, one more is refused 
     for (const auto& b : p.buffers) largest = std::max(largest, b.bytes());
     return p.device_bytes() + largest;
   };
-  const std::uint64_t per_particle = bytes(2000) - bytes(1000);
-  REQUIRE(per_particle % 1000 == 0);
-  const std::uint64_t fixed = bytes(1000) - per_particle / 1000 * 1000;
+  // (At counts where a per-particle buffer is the largest: at a thousand particles the boundary
+  // samples' can be.)
+  const std::uint64_t per_particle = bytes(200000) - bytes(100000);
+  REQUIRE(per_particle % 100000 == 0);
+  const std::uint64_t fixed = bytes(100000) - per_particle;
   const std::uint64_t by_range = range / sizeof(gpu::Particle);
-  const std::uint64_t by_heap = heap > fixed ? (heap - fixed) / (per_particle / 1000) : 0;
+  const std::uint64_t by_heap = heap > fixed ? (heap - fixed) / (per_particle / 100000) : 0;
   const std::uint64_t by_groups = std::uint64_t{dev.props.limits.maxComputeWorkGroupCount[0]} * FLUID_GROUP_PARTICLES;
   const std::uint64_t n_max = std::min({by_range, by_heap, by_groups, std::uint64_t{SceneLimits::max_particles}});
   INFO("maxStorageBufferRange " << range << " B, device-local heap " << heap << " B: at most " << by_range

@@ -2,6 +2,7 @@
 // particles exactly on cell faces, at the domain corners and clustered many to a cell.
 #include "fluid/compare.h"
 #include "fluid/kernels.h"
+#include "pass_check.h"
 #include "test_util.h"
 #include "vk_util.h"
 
@@ -67,6 +68,74 @@ std::vector<double> brute_force_density(const Plan& plan, const std::vector<Part
   return rho;
 }
 
+// The density pass's record of each particle's neighbours (interop.h: a 64-bit mask for each of
+// its nine neighbour rows, FLUID_NEIGHBOURS_UNLISTED where a row has more candidates than a mask
+// holds), decoded into pairs (id_i, id_j) for the particles it lists.
+struct Record {
+  Pairs pairs;
+  std::set<std::uint32_t> listed;  // ids whose record holds all their neighbours
+  std::size_t unlisted = 0;        // particles marked FLUID_NEIGHBOURS_UNLISTED
+  std::size_t wrongly_marked = 0;  // marked without a crowded row, or crowded and not marked
+  std::size_t bad_bits = 0;        // bits past a row's candidates, outside the grid, or not as many as the count
+};
+
+Record decode_record(const Plan& plan, const State& s) {
+  Record out;
+  const Grid& g = plan.grid;
+  for (std::size_t i = 0; i < s.sorted.size(); ++i) {
+    const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((s.sorted[i].position - g.origin) / g.cell_size)),
+                                    glm::ivec3(0), glm::ivec3(g.dims) - 1);
+    bool crowded = false;
+    std::uint32_t bits = 0;
+    Pairs mine;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int r = 3 * (dz + 1) + (dy + 1);
+        const std::uint32_t* m = &s.neighbours[(i * FLUID_NEIGHBOUR_TEXELS + r / 2) * 4 + (r % 2) * 2];
+        const int ny = c.y + dy, nz = c.z + dz;
+        if (ny < 0 || nz < 0 || ny >= static_cast<int>(g.dims.y) || nz >= static_cast<int>(g.dims.z)) {
+          out.bad_bits += (m[0] | m[1]) != 0;
+          continue;
+        }
+        const std::uint32_t row = g.dims.x * (ny + g.dims.y * nz);
+        const std::uint32_t first = row + std::max(c.x - 1, 0);
+        const std::uint32_t last = row + std::min(c.x + 1, static_cast<int>(g.dims.x) - 1);
+        const std::uint32_t start = s.cell_start[first], end = s.cell_start[last] + s.cell_count[last];
+        crowded = crowded || end - start > FLUID_ROW_CANDIDATES;
+        for (std::uint32_t k = 0; k < FLUID_ROW_CANDIDATES; ++k)
+          if (m[k / 32] & (1u << (k % 32))) {
+            ++bits;
+            if (start + k >= end) ++out.bad_bits;
+            else mine.insert({s.sorted[i].id, s.sorted[start + k].id});
+          }
+      }
+    const std::uint32_t count = s.neighbour_count[i];
+    const bool marked = (count & FLUID_NEIGHBOURS_UNLISTED) != 0;
+    out.unlisted += marked;
+    out.wrongly_marked += marked != crowded;
+    if (marked) continue;
+    out.bad_bits += bits != count;
+    out.listed.insert(s.sorted[i].id);
+    out.pairs.insert(mine.begin(), mine.end());
+  }
+  return out;
+}
+
+// The pairs of the listed particles, and those of the record, that are not in both and not
+// within `slack` of h apart (a float test of |r|^2 < h^2 on the device).
+std::size_t record_mismatches(const Record& rec, const Pairs& truth, const std::vector<Particle>& by_id, double h,
+                              double slack) {
+  std::size_t n = 0;
+  const auto far_from_h = [&](const std::pair<std::uint32_t, std::uint32_t>& p) {
+    return std::abs(glm::length(by_id[p.first].position - by_id[p.second].position) - h) > slack * h;
+  };
+  for (const auto& p : truth)
+    if (rec.listed.count(p.first) && !rec.pairs.count(p) && far_from_h(p)) ++n;
+  for (const auto& p : rec.pairs)
+    if (!truth.count(p) && far_from_h(p)) ++n;
+  return n;
+}
+
 struct Case {
   const char* name;
   std::vector<glm::dvec3> positions;
@@ -125,14 +194,23 @@ TEST_CASE("grid neighbour search matches brute force on the CPU reference", "[gr
       const State s = cpu.get_state();
       CHECK(invalid_rank_cells(s) == 0);
       CHECK(diff_particles_by_id("sorted", ps, s.sorted)[0].max_abs == 0.0);  // a permutation
-      CHECK(grid_pairs(plan, s) == brute_force_pairs(ps, scene.h()));
+      const Pairs truth = brute_force_pairs(ps, scene.h());
+      CHECK(grid_pairs(plan, s) == truth);
       const auto rho = brute_force_density(plan, s.sorted);
       for (std::size_t i = 0; i < rho.size(); ++i) REQUIRE(s.density[i] == Approx(rho[i]).epsilon(1e-12));
+      // The record for the passes after: every listed particle's pairs, nothing else.
+      const Record rec = decode_record(plan, s);
+      CHECK(rec.bad_bits == 0);
+      CHECK(rec.wrongly_marked == 0);
+      CHECK(record_mismatches(rec, truth, ps, scene.h(), 0.0) == 0);
+      if (std::string(k.name) == "clustered in one cell") CHECK(rec.unlisted > 0);  // the cells' walk after
+      else CHECK(rec.unlisted == 0);
     }
   }
 }
 
-TEST_CASE("grid neighbour search matches brute force on Vulkan", "[grid][vulkan]") {
+TEST_CASE("grid neighbour search matches brute force on Vulkan, and the forces pass the CPU reference",
+          "[grid][vulkan]") {
   const Scene scene = unit_box_scene();
   for (const Case& k : cases(make_grid(scene))) {
     SECTION(k.name) {
@@ -146,11 +224,40 @@ TEST_CASE("grid neighbour search matches brute force on Vulkan", "[grid][vulkan]
       // The device holds float positions: compare against brute force on those same positions.
       const auto dev = sort_by_id(s.sorted);
       CHECK(diff_particles_by_id("sorted", dev, s.sorted)[0].max_abs == 0.0);
-      CHECK(grid_pairs(plan, s) == brute_force_pairs(dev, scene.h()));
+      const Pairs truth = brute_force_pairs(dev, scene.h());
+      CHECK(grid_pairs(plan, s) == truth);
+      // The record: the pairs in float, so a pair within rounding of h apart may go either way.
+      const Record rec = decode_record(plan, s);
+      CHECK(rec.bad_bits == 0);
+      CHECK(rec.wrongly_marked == 0);
+      CHECK(record_mismatches(rec, truth, dev, scene.h(), 1e-6) == 0);
+      if (std::string(k.name) == "clustered in one cell") CHECK(rec.unlisted > 0);
+      else CHECK(rec.unlisted == 0);
       // Density in float against double brute force on the float positions: float sums of up to
       // 500 terms of size <= 1 (scaled poly6) carry a relative error of a few 1e-7 (bound 1e-5).
       const auto rho = brute_force_density(plan, s.sorted);
       for (std::size_t i = 0; i < rho.size(); ++i) REQUIRE(s.density[i] == Approx(rho[i]).epsilon(1e-5));
+      // On through the forces pass, against the CPU reference from the same initial state: the
+      // record's particles read its masks, the crowded ones (the clustered case) walk the cells.
+      const std::size_t forces = plan.pass_index("forces") + 1;
+      vk->run_passes(plan.pass_index("density") + 1, forces);
+      CpuBackend cpu(plan);
+      cpu.set_state(initial_state(ps));
+      cpu.run_passes(0, forces);
+      const State a = cpu.get_state(), b = vk->get_state();
+      // By id: a cell of more than FLUID_MAX_ORDERED particles keeps the device's atomic order.
+      std::vector<glm::dvec3> acc_a(ps.size()), acc_b(ps.size());
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        acc_a[a.sorted[i].id] = a.accel[i];
+        acc_b[b.sorted[i].id] = b.accel[i];
+      }
+      double scale = 0.0, diff = 0.0;
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        scale = std::max(scale, glm::length(acc_a[i]));
+        diff = std::max(diff, glm::length(acc_a[i] - acc_b[i]));
+      }
+      INFO("max |a| " << scale << ", max |a_cpu - a_vulkan| " << diff);
+      CHECK(diff <= kTolerance.at("accel") * scale);
       require_no_validation_messages(*vk);
     }
   }

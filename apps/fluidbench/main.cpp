@@ -4,16 +4,19 @@
 //   fluidbench [--backends cpu,vulkan,d3d11] [--particles 16384,65536] [--steps 10] [--repeat 3]
 //              [--warmup 20] [--out DIR] [--no-compare] [--terrain] [--surface] [--viscosity MU]
 //              [--no-boundary]
-//              [--pressure-force conservative|paper]
+//              [--pressure-force conservative|paper] [--scene FILE]
 //
 // With --surface, each backend also extracts the liquid's surface `repeat` times after the
 // timed steps, and a second table gives the surface passes' milliseconds per extraction, the
 // mesh's size and the extraction's share of a frame (one step plus one extraction).
 // Scene: a dam break (a block of water at rest in the left third of a box) with the requested
-// particle count; timings start after `warmup` steps, when the column is collapsing.
+// particle count; timings start after `warmup` steps, when the column is collapsing. With
+// --scene, that scene file instead, at its own particle count (--particles and the bench liquid's
+// options do not apply): e.g. the default run's scenes/dam_break.json after --warmup 500 steps.
 #include "fluid/compare.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
+#include "fluid/scene.h"
 #include "fluid/simulation.h"
 
 #include <CLI/CLI.hpp>
@@ -192,6 +195,7 @@ int main(int argc, char** argv) {
   bool no_compare = false, terrain = false, surface = false, no_boundary = false;
   double viscosity = 0.2;
   std::string force_name = pressure_force_name(PressureForce::Conservative);
+  std::string scene_path;
   app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
   app.add_option("--particles", counts, "particle counts")->delimiter(',')->check(CLI::Range(1u, 1u << 24));
   app.add_option("--steps", steps, "steps per timed repeat")->check(CLI::Range(1, 100000));
@@ -210,17 +214,25 @@ int main(int argc, char** argv) {
   app.add_option("--pressure-force", force_name, "the bench liquid's fluid.pressure_force")
       ->check(
           CLI::IsMember({pressure_force_name(PressureForce::Conservative), pressure_force_name(PressureForce::Paper)}));
+  app.add_option("--scene", scene_path,
+                 "a scene file to measure instead of the bench block (its own particle count; --particles, "
+                 "--terrain, --no-boundary, --viscosity and --pressure-force do not apply)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   const PressureForce force =
       force_name == pressure_force_name(PressureForce::Paper) ? PressureForce::Paper : PressureForce::Conservative;
 
   try {
+    // The scenes measured: the file's, or the bench block at each count.
+    std::vector<Scene> scenes;
+    if (!scene_path.empty()) scenes.push_back(load_scene(scene_path));
+    else
+      for (auto n : counts) scenes.push_back(bench_scene(n, terrain, viscosity, force, !no_boundary));
     std::vector<Row> rows;
-    for (auto n : counts)
+    for (const Scene& sc : scenes)
       for (const auto& b : backends) {
-        std::fprintf(stderr, "measuring %s at %u particles...\n", b.c_str(), n);
-        rows.push_back(
-            measure(b, bench_scene(n, terrain, viscosity, force, !no_boundary), warmup, steps, repeat, surface));
+        std::fprintf(stderr, "measuring %s on %s...\n", b.c_str(), sc.name.c_str());
+        rows.push_back(measure(b, sc, warmup, steps, repeat, surface));
       }
 
     std::ostringstream md;
@@ -299,12 +311,12 @@ int main(int argc, char** argv) {
       if (b != "cpu") pairs.push_back({b, "cpu"});
     for (const auto& [got, ref] : no_compare ? decltype(pairs){} : pairs) {
       const std::uint32_t n = *std::min_element(counts.begin(), counts.end());
-      std::fprintf(stderr, "comparing %s with %s pass by pass at %u particles...\n", got.c_str(), ref.c_str(), n);
-      const Scene sc = bench_scene(n, terrain, viscosity, force, !no_boundary);
+      const Scene sc = scene_path.empty() ? bench_scene(n, terrain, viscosity, force, !no_boundary) : scenes.front();
+      std::fprintf(stderr, "comparing %s with %s pass by pass on %s...\n", got.c_str(), ref.c_str(), sc.name.c_str());
       md << "\n"
          << got << " against " << (ref == "cpu" ? "the CPU reference" : ref)
-         << ", each pass once on the same state after " << compare_steps << " CPU steps (" << n
-         << " particles). scale: the largest |reference| value, except pressure: "
+         << ", each pass once on the same state after " << compare_steps << " CPU steps (" << sc.name
+         << "). scale: the largest |reference| value, except pressure: "
             "k rho_0 (the pressure of a 100% compression).\n\n"
             "| pass | field | max abs diff | scale | relative | mismatches |\n|---|---|---:|---:|---:|---:|\n";
       for (auto [pass, d] : compare_passes(sc, compare_steps, got, ref)) {

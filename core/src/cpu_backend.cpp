@@ -72,7 +72,7 @@ void CpuBackend::set_state(const State& s) {
   fit(state_.accel, n, "accel");
   fit(state_.boundary_pressure, plan_.buffer(BufferId::BoundaryPressure).count, "boundary_pressure");
   fit(state_.particle_normal, n, "particle_normal");
-  fit(state_.neighbours, n * FLUID_MAX_NEIGHBOURS, "neighbours");
+  fit(state_.neighbours, n * 4 * FLUID_NEIGHBOUR_TEXELS, "neighbours");
   fit(state_.neighbour_count, n, "neighbour_count");
 }
 
@@ -272,17 +272,11 @@ void CpuBackend::density() {
   for (std::int64_t i = 0; i < n; ++i) {
     const glm::dvec3 xi = state_.sorted[i].position;
     double rho = 0.0;
-    std::uint32_t listed = 0;  // the neighbour list (FLUID_SLOT_NEIGHBOURS) the GPU passes after this one read
     for_neighbours(xi, [&](std::uint32_t j) {
       const glm::dvec3 r = xi - state_.sorted[j].position;
-      const double r2 = glm::dot(r, r);
-      rho += m * kernels::density_kernel(kernel, r2, h);
-      if (j != static_cast<std::uint32_t>(i) && r2 < h * h) {
-        if (listed < FLUID_MAX_NEIGHBOURS) state_.neighbours[i * FLUID_MAX_NEIGHBOURS + listed] = j;
-        ++listed;
-      }
+      rho += m * kernels::density_kernel(kernel, glm::dot(r, r), h);
     });
-    state_.neighbour_count[i] = listed;
+    record_neighbours(static_cast<std::uint32_t>(i));
     double boundary = 0.0;  // summed apart, as the shader does
     for_boundary(xi, [&](std::uint32_t b) {
       const glm::dvec3 r = xi - plan_.boundary.positions[b];
@@ -293,6 +287,42 @@ void CpuBackend::density() {
     const double excess = rho - sc.fluid.rest_density;
     state_.pressure[i] = sc.fluid.stiffness * (sc.fluid.clamp_negative_pressure ? std::max(excess, 0.0) : excess);
   }
+}
+
+// The record of sorted[i]'s neighbours j != i within h that the GPU passes after the density
+// read (interop.h): for each of its nine neighbour rows, the cells x - 1 .. x + 1 around its cell
+// at (y + dy, z + dz), a mask with bit k for the row's candidate cell_start[first cell] + k, two
+// uints a row. A row of more than FLUID_ROW_CANDIDATES candidates marks the record unlisted.
+void CpuBackend::record_neighbours(std::uint32_t i) {
+  const Grid& g = plan_.grid;
+  const double h = plan_.scene.h();
+  const glm::dvec3 xi = state_.sorted[i].position;
+  const std::uint32_t c = cell_index(xi);
+  const int cx = static_cast<int>(c % g.dims.x), cy = static_cast<int>((c / g.dims.x) % g.dims.y),
+            cz = static_cast<int>(c / (g.dims.x * g.dims.y));
+  std::uint32_t* const masks = &state_.neighbours[std::size_t(i) * 4 * FLUID_NEIGHBOUR_TEXELS];
+  std::fill(masks, masks + 4 * FLUID_NEIGHBOUR_TEXELS, 0u);
+  std::uint32_t listed = 0;
+  bool unlisted = false;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int ny = cy + dy, nz = cz + dz;
+      if (ny < 0 || nz < 0 || ny >= static_cast<int>(g.dims.y) || nz >= static_cast<int>(g.dims.z)) continue;
+      const std::uint32_t row = g.dims.x * (ny + g.dims.y * nz);
+      const std::uint32_t first = row + std::max(cx - 1, 0);
+      const std::uint32_t last = row + std::min(cx + 1, static_cast<int>(g.dims.x) - 1);
+      const std::uint32_t start = state_.cell_start[first], end = state_.cell_start[last] + state_.cell_count[last];
+      unlisted = unlisted || end - start > FLUID_ROW_CANDIDATES;
+      const int r = 3 * (dz + 1) + (dy + 1);
+      for (std::uint32_t j = start; j < end; ++j) {
+        const glm::dvec3 d = xi - state_.sorted[j].position;
+        if (j == i || glm::dot(d, d) >= h * h) continue;
+        ++listed;
+        const std::uint32_t k = j - start;
+        if (k < FLUID_ROW_CANDIDATES) masks[2 * r + k / 32] |= 1u << (k % 32);
+      }
+    }
+  state_.neighbour_count[i] = listed | (unlisted ? FLUID_NEIGHBOURS_UNLISTED : 0u);
 }
 
 // The boundary samples' pressure, interpolated from the liquid around each (Adami et al. 2012,

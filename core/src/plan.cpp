@@ -267,7 +267,8 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions
   return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{}, options);
 }
 
-static_assert(FLUID_MAX_NEIGHBOURS % 4 == 0, "the neighbour list is whole R32G32B32A32_UINT texels");
+static_assert(FLUID_NEIGHBOUR_TEXELS * 2 >= FLUID_NEIGHBOUR_ROWS && FLUID_ROW_CANDIDATES == 64,
+              "a neighbour row's mask is two uints, two rows an R32G32B32A32_UINT texel");
 
 std::uint32_t initial_vertex_capacity(std::uint32_t n) { return 4096u + 4u * n; }
 std::uint32_t initial_triangle_capacity(std::uint32_t n) { return 8192u + 8u * n; }
@@ -318,9 +319,8 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       typed(B::BoundaryCount, "boundary_count", 4, cells, TexelFormat::R32Uint),
       typed(B::BoundaryNear, "boundary_near", 4, cells, TexelFormat::R32Uint),
       {B::BoundaryPressure, "boundary_pressure", 4, std::max<std::uint64_t>(1, plan.boundary.positions.size())},
-      // Four indices a texel, fetched four at a time (common.hlsli, neighbour_texel).
-      // (static_assert below: FLUID_MAX_NEIGHBOURS is a multiple of four)
-      typed(B::Neighbours, "neighbours", 16, n * FLUID_MAX_NEIGHBOURS / 4, TexelFormat::R32G32B32A32Uint),
+      // Nine rows' masks of neighbours, two a texel (interop.h; common.hlsli, neighbour_masks).
+      typed(B::Neighbours, "neighbours", 16, n * FLUID_NEIGHBOUR_TEXELS, TexelFormat::R32G32B32A32Uint),
       {B::NeighbourCount, "neighbour_count", 4, n},
   };
   if (has_terrain) add_terrain_maps(plan);
@@ -364,12 +364,11 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       r(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
       r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
       r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
-      // the list written an index at a time (an R32_UINT view), read four at a time after
-      {FLUID_SLOT_NEIGHBOURS, B::Neighbours, Access::ReadWrite, 0, TexelFormat::R32Uint},
+      w(FLUID_SLOT_NEIGHBOURS, B::Neighbours),
       w(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
      std::string(paper ? "rho_i = sum_j m W_poly6 + sum_b m W_poly6 (boundary samples); p_i = k (rho_i - rho_0), eq. (12)"
                        : "rho_i = sum_j m W_cubic + sum_b m W_cubic (boundary samples); p_i = k (rho_i - rho_0), eq. (12)") +
-         "; the list of neighbours j != i within h for the passes after it"},
+         "; the masks of neighbours j != i within h for the passes after it"},
     {"forces", ShaderId::Forces, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
       r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),

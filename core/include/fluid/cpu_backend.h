@@ -37,6 +37,7 @@ class CpuBackend final : public Backend {
   void grid_scatter();
   void grid_order();
   void density();
+  void record_neighbours(std::uint32_t i);  // sorted[i]'s neighbour masks and count (interop.h)
   void boundary_pressure();
   void particle_normals();
   void forces();

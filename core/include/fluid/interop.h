@@ -104,15 +104,24 @@ struct uint4 {
 #define FLUID_SLOT_BOUNDARY_PRESSURE 33  // float[samples]: each sample's pressure (boundary_pressure pass)
 #define FLUID_SLOT_PARTICLE_NORMAL 34    // float4[n]: n_i = h sum_j m / rho_j grad W of sorted[i] (surface tension)
 #define FLUID_SLOT_NEIGHBOURS \
-  35  // uint[n * FLUID_MAX_NEIGHBOURS]: sorted[i]'s neighbours j != i within h, four a texel
-#define FLUID_SLOT_NEIGHBOUR_COUNT 36  // uint[n]: how many; above FLUID_MAX_NEIGHBOURS the list is cut short
+  35  // uint4[n * FLUID_NEIGHBOUR_TEXELS]: sorted[i]'s neighbours j != i within h, as row masks (below)
+#define FLUID_SLOT_NEIGHBOUR_COUNT 36  // uint[n]: how many; FLUID_NEIGHBOURS_UNLISTED set: not all in the masks
 #define FLUID_SLOT_BOUNDARY_NEAR 37    // uint[cells]: boundary samples in each cell's 3 x 3 x 3 block (0: skip them)
 
-// The density pass lists each particle's neighbours (j != i, |x_i - x_j|^2 < h^2, in the order
-// of the neighbour rows) for the passes after it, which then visit those instead of the 27 cells'
-// candidates (about 33 at rest at h = 2 spacings, against some 216); a particle with more than
-// this many goes back to the cells.
-#define FLUID_MAX_NEIGHBOURS 48u
+// The density pass records each particle's neighbours (j != i, |x_i - x_j|^2 < h^2) for the
+// passes after it, which then visit those instead of the 27 cells' candidates (about 33 at rest
+// at h = 2 spacings, against some 216), in the same order. The record is a 64-bit mask for each
+// of the particle's nine neighbour rows (row r = 3 (dz + 1) + (dy + 1): the cells x - 1 .. x + 1
+// of the particle's cell at (y + dy, z + dz), clipped to the grid; common.hlsli, neighbour_row):
+// bit k is the row's candidate cell_start[first cell] + k. Two rows a R32G32B32A32_UINT texel
+// (texel t: row 2t in x (bits 0-31) and y (32-63), row 2t + 1 in z and w), five texels a particle;
+// a row outside the grid is 0. A row of more than FLUID_ROW_CANDIDATES candidates does not fit:
+// the particle's count then carries FLUID_NEIGHBOURS_UNLISTED, and the passes after walk the
+// cells for it.
+#define FLUID_NEIGHBOUR_ROWS 9u
+#define FLUID_NEIGHBOUR_TEXELS 5u
+#define FLUID_ROW_CANDIDATES 64u
+#define FLUID_NEIGHBOURS_UNLISTED 0x80000000u
 
 // grid_order sorts each cell's particles by id, up to this many in a cell (a cell holds about 8
 // at h = 2 spacings; more than this only in a run compressed many times over, which keeps the

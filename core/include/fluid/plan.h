@@ -62,8 +62,8 @@ enum class BufferId : std::uint32_t {
   BoundaryCount,
   BoundaryPressure,  // float per sample: its pressure, interpolated from the liquid each step
   ParticleNormal,    // float4 per particle: the surface tension's normal (only with surface tension or adhesion)
-  Neighbours,        // FLUID_MAX_NEIGHBOURS uint per particle: its neighbours within h, from the density pass
-  NeighbourCount,    // uint per particle: how many (more than FLUID_MAX_NEIGHBOURS: the list is cut short)
+  Neighbours,        // FLUID_NEIGHBOUR_TEXELS uint4 per particle: its neighbours within h as row masks (interop.h)
+  NeighbourCount,    // uint per particle: how many (FLUID_NEIGHBOURS_UNLISTED set: not all in the masks)
   BoundaryNear,      // uint per cell: boundary samples in it and its 26 neighbours (BoundarySamples::cell_near)
 };
 inline constexpr std::size_t kBufferIdCount = 37;
@@ -226,12 +226,12 @@ struct Plan {
   std::size_t pass_index(const std::string& name) const;  // throws if absent
   std::uint64_t device_bytes() const;                     // buffers and textures (a texture as its texels' bytes)
   // The bytes of device memory each particle of the capacity takes in the buffers that have one
-  // element (or FLUID_MAX_NEIGHBOURS) per particle: the state, its sorted copy, the grid's
+  // element (or FLUID_NEIGHBOUR_TEXELS) per particle: the state, its sorted copy, the grid's
   // per-particle cell and rank, density, pressure, acceleration, the neighbour list, normals.
   std::uint64_t particle_bytes() const;
 };
 
-// Whether the buffer has one element (the neighbour list: FLUID_MAX_NEIGHBOURS) per particle.
+// Whether the buffer has one element (the neighbour masks: FLUID_NEIGHBOUR_TEXELS) per particle.
 bool is_per_particle(BufferId id);
 
 Grid make_grid(const Scene& scene);

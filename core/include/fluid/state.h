@@ -25,21 +25,21 @@ struct StepScalars {
 };
 
 struct State {
-  std::vector<Particle> particles;             // the state, in the cell order of the last step (may be shorter
-                                               // than the capacity: set_state pads it with unused slots)
-  std::vector<Particle> sorted;                // particles reordered by cell
-  std::vector<std::uint32_t> cell_of;          // cell of particles[i]
-  std::vector<std::uint32_t> rank;             // rank of particles[i] within its cell
-  std::vector<std::uint32_t> cell_count;       // particles per cell
-  std::vector<std::uint32_t> cell_start;       // exclusive prefix sum of cell_count
-  std::vector<std::uint32_t> block_sums;       // per-block totals of the prefix sum
-  std::vector<double> density;                 // of sorted[i]
-  std::vector<double> pressure;                // of sorted[i]
-  std::vector<glm::dvec3> accel;               // of sorted[i]
-  std::vector<double> boundary_pressure;       // of each boundary sample (Plan::boundary)
-  std::vector<glm::dvec3> particle_normal;     // of sorted[i], with surface tension or adhesion
-  std::vector<std::uint32_t> neighbours;       // FLUID_MAX_NEIGHBOURS per particle: sorted[i]'s within h
-  std::vector<std::uint32_t> neighbour_count;  // of sorted[i] (above FLUID_MAX_NEIGHBOURS: the list is cut short)
+  std::vector<Particle> particles;          // the state, in the cell order of the last step (may be shorter
+                                            // than the capacity: set_state pads it with unused slots)
+  std::vector<Particle> sorted;             // particles reordered by cell
+  std::vector<std::uint32_t> cell_of;       // cell of particles[i]
+  std::vector<std::uint32_t> rank;          // rank of particles[i] within its cell
+  std::vector<std::uint32_t> cell_count;    // particles per cell
+  std::vector<std::uint32_t> cell_start;    // exclusive prefix sum of cell_count
+  std::vector<std::uint32_t> block_sums;    // per-block totals of the prefix sum
+  std::vector<double> density;              // of sorted[i]
+  std::vector<double> pressure;             // of sorted[i]
+  std::vector<glm::dvec3> accel;            // of sorted[i]
+  std::vector<double> boundary_pressure;    // of each boundary sample (Plan::boundary)
+  std::vector<glm::dvec3> particle_normal;  // of sorted[i], with surface tension or adhesion
+  std::vector<std::uint32_t> neighbours;    // 4 FLUID_NEIGHBOUR_TEXELS per particle: sorted[i]'s within h (interop.h)
+  std::vector<std::uint32_t> neighbour_count;  // of sorted[i] (FLUID_NEIGHBOURS_UNLISTED set: not all in the masks)
   StepScalars step;
 };
 
