@@ -78,13 +78,14 @@ Grid make_grid(const Scene& scene) {
   g.origin = scene.domain.min;
   const glm::dvec3 extent = scene.domain.max - scene.domain.min;
   const double h = scene.h();
-  // Whole cells of size >= h: floor(extent / h) cells per axis, at least one.
+  // Cubic cells of h, as many per axis as cover the domain (the last may reach past its far
+  // face). Cells wider than h would hold more candidates that are not neighbours: cells of
+  // extent / floor(extent / h), e.g. 0.0417 m at h = 0.04 m for the default run's 0.5 m, cost
+  // the neighbour walks 13% more candidates.
   for (int a = 0; a < 3; ++a) {
-    g.dims[a] = static_cast<unsigned>(std::max(1.0, std::floor(extent[a] / h)));
+    g.dims[a] = static_cast<unsigned>(std::max(1.0, std::ceil(extent[a] / h - 1e-9)));
   }
-  // One cubic cell size for all axes: the largest of extent/dims, so that every axis is covered
-  // and every cell is at least h wide.
-  g.cell_size = std::max({extent.x / g.dims.x, extent.y / g.dims.y, extent.z / g.dims.z});
+  g.cell_size = h;
   return g;
 }
 

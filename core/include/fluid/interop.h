@@ -163,7 +163,7 @@ struct SimParams {
   float4 domain_max;  // xyz: upper corner of the box; w: unused
   float4 gravity;     // xyz: m/s^2; w: unused
   uint4 grid_dims;    // xyz: cells per axis; w: total cells
-  float cell_size;    // >= h, so that neighbours lie in the 27 surrounding cells
+  float cell_size;    // h (>= h suffices), so that neighbours lie in the 27 surrounding cells
   uint n_particles;
   uint n_scan_blocks;  // ceil(cells / FLUID_SCAN_BLOCK)
   uint flags;          // FLUID_FLAG_*

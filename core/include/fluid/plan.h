@@ -180,7 +180,7 @@ struct BufferDesc {
   std::uint64_t texels(TexelFormat f = TexelFormat::None) const;
 };
 
-// The uniform grid of the neighbour search: cells of size >= h covering the domain.
+// The uniform grid of the neighbour search: cubic cells of h (make_grid) covering the domain.
 struct Grid {
   glm::dvec3 origin{0.0};
   double cell_size = 0.0;
