@@ -52,7 +52,7 @@ uint3 axis_step(uint a) { return with_component(uint3(0u, 0u, 0u), a, 1u); }
 
 // Integer cell coordinates of a position, clamped into the grid.
 int3 cell_coord(float3 x) {
-  int3 c = int3(floor((x - P.domain_min.xyz) / P.cell_size));
+  int3 c = int3(floor((x - P.grid_origin.xyz) / P.cell_size));
   return clamp(c, int3(0, 0, 0), int3(P.grid_dims.xyz) - 1);
 }
 

@@ -170,7 +170,7 @@ endif()
 # 4 B each, accel 16 B, the neighbour masks 9 rows x 8 B in 5 texels of 16 B and their count 4 B
 # (dam_break: no tension).
 add_test(NAME "app: fluidsim plan prints the device memory per particle"
-         COMMAND ${EXPECT} 0 "device memory per particle: 180 B in the per-particle buffers; 823.0 B with the grid"
+         COMMAND ${EXPECT} 0 "device memory per particle: 180 B in the per-particle buffers; 827.1 B with the grid"
                  $<TARGET_FILE:fluidsim> plan ${CMAKE_SOURCE_DIR}/scenes/dam_break.json)
 add_test(NAME "app: fluidsim plan lists the terrain pass for road_spill"
          COMMAND ${EXPECT} 0 "terrain_collision.*particles:rw/u0.*heights:s/t12 normals:s/t13 terrain_sampler:s/s0" $<TARGET_FILE:fluidsim> plan

@@ -75,15 +75,18 @@ TexelFormat view_format(const Binding& b, const BufferDesc& d) {
 
 Grid make_grid(const Scene& scene) {
   Grid g;
-  g.origin = scene.domain.min;
   const glm::dvec3 extent = scene.domain.max - scene.domain.min;
   const double h = scene.h();
+  // A layer of cells outside each face of the box holds the walls' boundary samples (all within
+  // h of their face, boundary.h), so that the liquid's second layer of cells, more than h from
+  // every sample, does not walk them, nor the samples its candidates.
+  g.origin = scene.domain.min - glm::dvec3(h);
   // Cubic cells of h, as many per axis as cover the domain (the last may reach past its far
   // face). Cells wider than h would hold more candidates that are not neighbours: cells of
   // extent / floor(extent / h), e.g. 0.0417 m at h = 0.04 m for the default run's 0.5 m, cost
   // the neighbour walks 13% more candidates.
   for (int a = 0; a < 3; ++a) {
-    g.dims[a] = static_cast<unsigned>(std::max(1.0, std::ceil(extent[a] / h - 1e-9)));
+    g.dims[a] = static_cast<unsigned>(std::max(1.0, std::ceil(extent[a] / h - 1e-9))) + 2u;
   }
   g.cell_size = h;
   return g;
@@ -102,6 +105,7 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   p.gravity = f4(scene.gravity);
   p.grid_dims = {grid.dims.x, grid.dims.y, grid.dims.z, grid.cells()};
   p.cell_size = static_cast<float>(grid.cell_size);
+  p.grid_origin = f4(grid.origin);
   p.n_particles = n;
   p.n_scan_blocks = grid.scan_blocks();
   set_physics_params(p, scene);

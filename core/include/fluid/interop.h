@@ -159,11 +159,12 @@ struct SurfaceParams {
 // Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host
 // (in double, then rounded) so that every backend uses the same numbers.
 struct SimParams {
-  float4 domain_min;  // xyz: lower corner of the box; w: unused
-  float4 domain_max;  // xyz: upper corner of the box; w: unused
-  float4 gravity;     // xyz: m/s^2; w: unused
-  uint4 grid_dims;    // xyz: cells per axis; w: total cells
-  float cell_size;    // h (>= h suffices), so that neighbours lie in the 27 surrounding cells
+  float4 domain_min;   // xyz: lower corner of the box; w: unused
+  float4 domain_max;   // xyz: upper corner of the box; w: unused
+  float4 gravity;      // xyz: m/s^2; w: unused
+  uint4 grid_dims;     // xyz: cells per axis; w: total cells
+  float4 grid_origin;  // xyz: the grid's lower corner, a cell below and before the box's (make_grid); w: unused
+  float cell_size;     // h (>= h suffices), so that neighbours lie in the 27 surrounding cells
   uint n_particles;
   uint n_scan_blocks;  // ceil(cells / FLUID_SCAN_BLOCK)
   uint flags;          // FLUID_FLAG_*
@@ -251,7 +252,7 @@ struct SurfaceVertex {
 };
 
 #if defined(__cplusplus)
-static_assert(sizeof(SimParams) == 320);
+static_assert(sizeof(SimParams) == 336);
 static_assert(sizeof(SurfaceParams) == 80);
 static_assert(sizeof(McTables) == 4096 * 4);
 static_assert(sizeof(SurfaceCounts) == 80);

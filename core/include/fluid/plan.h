@@ -180,7 +180,8 @@ struct BufferDesc {
   std::uint64_t texels(TexelFormat f = TexelFormat::None) const;
 };
 
-// The uniform grid of the neighbour search: cubic cells of h (make_grid) covering the domain.
+// The uniform grid of the neighbour search: cubic cells of h (make_grid) covering the domain and
+// a layer of cells outside each of its faces, where the walls' boundary samples lie.
 struct Grid {
   glm::dvec3 origin{0.0};
   double cell_size = 0.0;
