@@ -7,7 +7,7 @@
 // What the next step reads, and so what is saved: the live particles in the backend's order
 // (double positions and velocities and their ids: the grid pass ranks particles in this order)
 // and their count. Every other buffer of the step is recomputed before it is read: the grid and
-// the neighbour lists from the positions, density and pressure by the density pass, the
+// the neighbour records from the positions, density and pressure by the density pass, the
 // boundary pressure, the normals and the accelerations after them; grid_clear zeroes the step's
 // maxima and the time-step pass sets dt from this step's maxima. The integrator is semi-implicit
 // Euler and reads no earlier dt or acceleration. The last density pass's density and pressure of

@@ -228,7 +228,7 @@ struct Plan {
   std::uint64_t device_bytes() const;                     // buffers and textures (a texture as its texels' bytes)
   // The bytes of device memory each particle of the capacity takes in the buffers that have one
   // element (or FLUID_NEIGHBOUR_TEXELS) per particle: the state, its sorted copy, the grid's
-  // per-particle cell and rank, density, pressure, acceleration, the neighbour list, normals.
+  // per-particle cell and rank, density, pressure, acceleration, the neighbour record, normals.
   std::uint64_t particle_bytes() const;
 };
 
