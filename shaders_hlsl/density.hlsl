@@ -39,10 +39,12 @@ struct Sums {
   uint2 mask, held;   // that row's neighbours; the row before, until its texel is written
 };
 
-Sums start_sums(uint i) {
+// Particle i's sums, and its cell.
+Sums start_sums(uint i, out int3 cell) {
   Sums s;
   s.x = position_of(sorted, i);
-  s.cx = cell_coord(s.x).x;
+  cell = cell_coord(s.x);
+  s.cx = cell.x;
   s.i = i;
   s.sum = 0.0;
   s.sum_b = 0.0;
@@ -158,9 +160,9 @@ void main(uint3 id : SV_DispatchThreadID) {
   if (i0 >= n) return;
   // The thread's four particles (one past the live ones stands in as the first, not written).
   bool live_b = i0 + 1u < n, live_c = i0 + 2u < n, live_d = i0 + 3u < n;
-  Sums a = start_sums(i0), b = start_sums(live_b ? i0 + 1u : i0);
-  Sums c = start_sums(live_c ? i0 + 2u : i0), d = start_sums(live_d ? i0 + 3u : i0);
-  int3 ca = cell_coord(a.x), cb = cell_coord(b.x), cc = cell_coord(c.x), cd = cell_coord(d.x);
+  int3 ca, cb, cc, cd;
+  Sums a = start_sums(i0, ca), b = start_sums(live_b ? i0 + 1u : i0, cb);
+  Sums c = start_sums(live_c ? i0 + 2u : i0, cc), d = start_sums(live_d ? i0 + 3u : i0, cd);
   float inv_h2 = P.inv_h * P.inv_h;
   bool poly6 = paper_pressure();
   bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;

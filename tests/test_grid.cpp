@@ -26,14 +26,18 @@ Pairs brute_force_pairs(const std::vector<Particle>& ps, double h) {
   return out;
 }
 
+// The cell of x, clamped into the grid.
+glm::ivec3 cell_of(const Grid& g, const glm::dvec3& x) {
+  return glm::clamp(glm::ivec3(glm::floor((x - g.origin) / g.cell_size)), glm::ivec3(0), glm::ivec3(g.dims) - 1);
+}
+
 // The pairs the built grid yields: for each sorted particle, the 27 cells around its cell.
 Pairs grid_pairs(const Plan& plan, const State& s) {
   Pairs out;
   const Grid& g = plan.grid;
   const double h = plan.scene.h();
   for (const auto& p : s.sorted) {
-    const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((p.position - g.origin) / g.cell_size)), glm::ivec3(0),
-                                    glm::ivec3(g.dims) - 1);
+    const glm::ivec3 c = cell_of(g, p.position);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -83,8 +87,7 @@ Record decode_record(const Plan& plan, const State& s) {
   Record out;
   const Grid& g = plan.grid;
   for (std::size_t i = 0; i < s.sorted.size(); ++i) {
-    const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((s.sorted[i].position - g.origin) / g.cell_size)),
-                                    glm::ivec3(0), glm::ivec3(g.dims) - 1);
+    const glm::ivec3 c = cell_of(g, s.sorted[i].position);
     bool crowded = false;
     std::uint32_t bits = 0;
     Pairs mine;

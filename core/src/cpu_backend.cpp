@@ -165,6 +165,13 @@ void CpuBackend::run_pass(const PassDesc& pass) {
 // in a valid cell rather than out of bounds (Grid::cell_of).
 std::uint32_t CpuBackend::cell_index(const glm::dvec3& x) const { return plan_.grid.cell_of(x); }
 
+glm::ivec3 CpuBackend::cell_coords(const glm::dvec3& x) const {
+  const Grid& g = plan_.grid;
+  const std::uint32_t c = cell_index(x);
+  return {static_cast<int>(c % g.dims.x), static_cast<int>((c / g.dims.x) % g.dims.y),
+          static_cast<int>(c / (g.dims.x * g.dims.y))};
+}
+
 // ---- grid build by counting sort --------------------------------------------------------------
 
 void CpuBackend::grid_clear() {
@@ -225,9 +232,8 @@ void CpuBackend::grid_order() {
 template <class F>
 void CpuBackend::for_cells(const glm::dvec3& x, F&& f) const {
   const Grid& g = plan_.grid;
-  const std::uint32_t c = cell_index(x);
-  const int cx = static_cast<int>(c % g.dims.x), cy = static_cast<int>((c / g.dims.x) % g.dims.y),
-            cz = static_cast<int>(c / (g.dims.x * g.dims.y));
+  const glm::ivec3 c = cell_coords(x);
+  const int cx = c.x, cy = c.y, cz = c.z;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -297,9 +303,8 @@ void CpuBackend::record_neighbours(std::uint32_t i) {
   const Grid& g = plan_.grid;
   const double h = plan_.scene.h();
   const glm::dvec3 xi = state_.sorted[i].position;
-  const std::uint32_t c = cell_index(xi);
-  const int cx = static_cast<int>(c % g.dims.x), cy = static_cast<int>((c / g.dims.x) % g.dims.y),
-            cz = static_cast<int>(c / (g.dims.x * g.dims.y));
+  const glm::ivec3 c = cell_coords(xi);
+  const int cx = c.x, cy = c.y, cz = c.z;
   std::uint32_t* const masks = &state_.neighbours[std::size_t(i) * 4 * FLUID_NEIGHBOUR_TEXELS];
   std::fill(masks, masks + 4 * FLUID_NEIGHBOUR_TEXELS, 0u);
   std::uint32_t listed = 0;

@@ -26,6 +26,7 @@ class CpuBackend final : public Backend {
 
   // The reference also answers the neighbour question directly, for tests.
   std::uint32_t cell_index(const glm::dvec3& x) const;
+  glm::ivec3 cell_coords(const glm::dvec3& x) const;  // cell_index's (x, y, z)
 
  private:
   void run_pass(const PassDesc& pass);
