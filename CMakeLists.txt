@@ -66,6 +66,7 @@ if(FLUID_WITH_PNG)
   find_package(PNG REQUIRED)
 endif()
 
+include(cmake/FluidResources.cmake)  # fluid/slots.h from the resource table
 add_subdirectory(core)
 if(FLUID_BUILD_VULKAN)
   add_subdirectory(shaders_glsl)

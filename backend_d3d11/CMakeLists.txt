@@ -6,7 +6,7 @@ include(${CMAKE_SOURCE_DIR}/cmake/FluidDxbc.cmake)
 include(${CMAKE_SOURCE_DIR}/shaders_hlsl/Shaders.cmake)  # FLUID_HLSL_SHADERS: the one table of entry points
 fluid_embed_dxbc(TARGET fluid_hlsl_dxbc FUNCTION hlsl_dxbc
                  DIRECTORY ${CMAKE_SOURCE_DIR}/shaders_hlsl SOURCES ${FLUID_HLSL_SHADERS}
-                 INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
+                 INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include ${FLUID_GENERATED_INCLUDE})
 
 add_library(fluid_d3d11 STATIC src/d3d11_backend.cpp src/d3d11_shaders.cpp src/d3d11_check.cpp)
 target_include_directories(fluid_d3d11 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

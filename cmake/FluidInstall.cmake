@@ -14,6 +14,7 @@ set_target_properties(fluid_core PROPERTIES EXPORT_NAME core)
 set_target_properties(fluid_simulation PROPERTIES EXPORT_NAME fluid)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/fluid ${PROJECT_SOURCE_DIR}/simulation/include/fluid
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${FLUID_GENERATED_INCLUDE}/fluid/slots.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fluid)  # generated from resources.def
 if(FLUID_BUILD_VULKAN)
   list(APPEND _fluid_export fluid_vulkan fluid_volk fluid_shaders_glsl fluid_shaders_hlsl fluid_shaders_render)
   set_target_properties(fluid_vulkan PROPERTIES EXPORT_NAME vulkan)

@@ -34,7 +34,7 @@ function(fluid_embed_spirv)
     list(APPEND inc_flags -I${inc})
   endforeach()
   file(GLOB_RECURSE shader_deps CONFIGURE_DEPENDS
-       ${CMAKE_SOURCE_DIR}/core/include/fluid/interop.h
+       ${CMAKE_SOURCE_DIR}/core/include/fluid/interop.h ${FLUID_GENERATED_INCLUDE}/fluid/slots.h
        ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli)
   foreach(entry ${ARG_SOURCES})
     # <file>, or a variant <stem>=<file>:<DEFINE>[,...] (shaders_hlsl/Shaders.cmake).

@@ -20,6 +20,7 @@ add_library(fluid_core STATIC
   src/checkpoint.cpp
   src/vtk.cpp)
 target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<BUILD_INTERFACE:${FLUID_GENERATED_INCLUDE}>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                       tinyobjloader::tinyobjloader)

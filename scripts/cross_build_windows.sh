@@ -49,7 +49,7 @@ mkdir -p "$logs"
 rc=0
 cmake -DFLUID_DXBC_MODE=compile -DFLUID_DXBC_COMPILER="$vkd3d" -DFLUID_DXBC_KIND=vkd3d -DFLUID_DXBC_CPP="$(command -v cpp)" \
       -DFLUID_DXBC_SOURCE="$PWD/tests/hlsl/broken.hlsl" -DFLUID_DXBC_PROFILE=cs_5_0 \
-      "-DFLUID_DXBC_INCLUDES=$PWD/shaders_hlsl,$PWD/core/include" -DFLUID_DXBC_OUT="$PWD/$logs/broken.dxbc" \
+      "-DFLUID_DXBC_INCLUDES=$PWD/shaders_hlsl,$PWD/core/include,$PWD/build-mingw/generated/include" -DFLUID_DXBC_OUT="$PWD/$logs/broken.dxbc" \
       -P cmake/FluidDxbc.cmake > "$logs/broken.txt" 2>&1 || rc=$?
 cat "$logs/broken.txt"
 if [ $rc -eq 0 ] || ! grep -q "broken.hlsl (cs_5_0) does not compile" "$logs/broken.txt" ||

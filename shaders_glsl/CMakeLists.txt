@@ -7,6 +7,6 @@ include(${CMAKE_SOURCE_DIR}/cmake/FluidShaders.cmake)
 fluid_embed_spirv(
   TARGET fluid_shaders_glsl
   FUNCTION glsl_spirv
-  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/core/include
+  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/core/include ${FLUID_GENERATED_INCLUDE}
   SOURCES surface_points.vert surface_geometry.geom surface_shade.frag)
 add_subdirectory(render)

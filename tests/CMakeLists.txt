@@ -9,7 +9,7 @@ if(FLUID_BUILD_D3D11)
   include(${CMAKE_SOURCE_DIR}/cmake/FluidDxbc.cmake)
   fluid_embed_dxbc(TARGET fluid_test_dxbc FUNCTION test_dxbc DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/hlsl
                    SOURCES wrong_register.hlsl wrong_stride.hlsl wrong_group.hlsl uav_slots.hlsl atomic_count.hlsl
-                   INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
+                   INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include ${FLUID_GENERATED_INCLUDE})
   add_executable(fluid_tests_d3d11 test_main.cpp test_d3d11.cpp test_d3d11_platform.cpp test_d3d11_host.cpp)
   target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 fluid_test_dxbc Catch2::Catch2 d3d11)
   target_compile_definitions(fluid_tests_d3d11 PRIVATE NOMINMAX WIN32_LEAN_AND_MEAN)

@@ -64,6 +64,31 @@ const char* resource_kind_name(ResourceKind k) {
   throw std::logic_error("resource_kind_name: unknown resource kind");
 }
 
+namespace {
+constexpr ResourceSpec kResources[] = {
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint)               \
+  {BufferId::id,          #name,                  slot, ResourceKind::kind, TexelFormat::format, element, \
+   ResourceCount::count, ResourcePart::part, HostArray::host, checkpoint != 0},
+#include "fluid/resources.def"
+};
+static_assert(std::size(kResources) == kBufferIdCount);
+constexpr bool table_in_enum_order() {
+  for (std::size_t i = 0; i < std::size(kResources); ++i)
+    if (static_cast<std::size_t>(kResources[i].id) != i) return false;
+  return true;
+}
+static_assert(table_in_enum_order());
+}  // namespace
+
+const ResourceSpec& resource_spec(BufferId id) { return kResources[static_cast<std::size_t>(id)]; }
+std::span<const ResourceSpec> resource_table() { return kResources; }
+
+BufferId resource_at_slot(std::uint32_t slot) {
+  for (const ResourceSpec& r : kResources)
+    if (r.slot == slot) return r.id;
+  throw std::logic_error("no resource of the table (resources.def) is at slot " + std::to_string(slot));
+}
+
 std::uint64_t BufferDesc::texels(TexelFormat f) const {
   const std::uint32_t t = texel_bytes(f == TexelFormat::None ? format : f);
   return t == 0 ? 0 : bytes() / t;
@@ -116,27 +141,6 @@ Binding u(BufferId b) { return {0, b, Access::Uniform}; }
 Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
 Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
 
-// A buffer the neighbour loops read through typed views (ResourceKind::Typed): `count`
-// elements of `size` bytes, each size / texel_bytes(f) texels of format f.
-BufferDesc typed(BufferId id, const char* name, std::uint32_t size, std::uint64_t count, TexelFormat f) {
-  return {id, name, size, count, ResourceKind::Typed, false, 0, 0, f};
-}
-
-// The terrain's maps as 2D textures of nx x nz texels, texel (i, k) = [i + nx k], and the one
-// point sampler they are read through. The shaders fetch the texels (a gather of the four
-// heights, the four normals at their centres) and blend them in their own arithmetic, as
-// terrain.cpp does: a linear filter would blend with fixed-point weights (8 fractional bits in
-// D3D11 and on most GPUs), far from the double-precision reference.
-void add_terrain_maps(Plan& plan) {
-  const std::uint32_t nx = plan.terrain.nx, nz = plan.terrain.nz;
-  const auto texture = [&](BufferId id, const char* name, TexelFormat f) {
-    return BufferDesc{id, name, texel_bytes(f), std::uint64_t{nx} * nz, ResourceKind::Texture2D, false, nx, nz, f};
-  };
-  plan.buffers.push_back(texture(BufferId::Heights, "heights", TexelFormat::R32Float));
-  plan.buffers.push_back(texture(BufferId::Normals, "normals", TexelFormat::R32G32B32A32Float));
-  plan.buffers.push_back({BufferId::TerrainSampler, "terrain_sampler", 0, 1, ResourceKind::Sampler});
-}
-
 // What a pass that reads the terrain's maps binds.
 std::vector<Binding> terrain_maps() {
   return {{FLUID_SLOT_HEIGHTS, BufferId::Heights, Access::Sampled},
@@ -158,7 +162,6 @@ void add_surface(Plan& plan) {
   }
   const SurfaceGrid& g = plan.surface_grid;
   for (int a = 0; a < 3; ++a) plan.brick_dims[a] = (g.dims[a] + 1 + FLUID_BRICK - 1) / FLUID_BRICK;
-  const std::uint64_t bricks = plan.bricks(), corners = bricks * FLUID_GROUP_BRICK;
   gpu::SurfaceParams& sp = plan.params.surface;
   sp.origin = {static_cast<float>(g.origin.x), static_cast<float>(g.origin.y), static_cast<float>(g.origin.z),
                static_cast<float>(g.cell)};
@@ -172,23 +175,6 @@ void add_surface(Plan& plan) {
   sp.triangle_capacity = initial_triangle_capacity(plan.n_particles);
 
   using B = BufferId;
-  const auto uint2 = static_cast<std::uint32_t>(2 * sizeof(std::uint32_t));
-  plan.buffers.push_back({B::McTables, "mc_tables", sizeof(gpu::McTables), 1});
-  plan.buffers.push_back({B::BrickFlags, "brick_flags", uint2, bricks});
-  plan.buffers.push_back({B::SlotScan, "slot_scan", uint2, bricks});
-  plan.buffers.push_back({B::ScanSums, "scan_sums", uint2, plan.brick_scan_blocks()});
-  // The two the marching passes look every corner's value up through: typed (texel fetches).
-  plan.buffers.push_back(typed(B::BrickSlot, "brick_slot", 4, bricks, TexelFormat::R32Uint));
-  plan.buffers.push_back({B::Active, "active", 4, bricks});
-  plan.buffers.push_back({B::SurfCounts, "surf_counts", sizeof(gpu::SurfaceCounts), 1, ResourceKind::Storage, true});
-  plan.buffers.push_back(typed(B::Field, "field", 4, corners, TexelFormat::R32Float));
-  plan.buffers.push_back(typed(B::Items, "items", uint2, corners, TexelFormat::R32Uint));  // two texels an item
-  plan.buffers.push_back(typed(B::Cases, "cases", 4, corners, TexelFormat::R32Uint));
-  plan.buffers.push_back({B::Totals, "totals", uint2, bricks});
-  plan.buffers.push_back({B::Bases, "bases", uint2, bricks});
-  plan.buffers.push_back({B::Vertices, "vertices", sizeof(gpu::SurfaceVertex), sp.vertex_capacity});
-  plan.buffers.push_back({B::Indices, "indices", 4, 3ull * sp.triangle_capacity});
-
   // The grid passes again, on the positions as they are now (the step's grid is from before its
   // integration), so that the field pass can gather its neighbours.
   for (const PassDesc& p : plan.passes) {
@@ -203,19 +189,19 @@ void add_surface(Plan& plan) {
          ShaderId::SurfaceScanLocal,
          S,
          Domain::BrickScanBlocks,
-         {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+         {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums)},
          "exclusive prefix sum of the " + what + " within blocks of bricks"});
     plan.surface_passes.push_back({name + "_blocks",
                                    ShaderId::SurfaceScanBlocks,
                                    S,
                                    Domain::Single,
-                                   {u(B::Params), w(FLUID_SLOT_SCAN_SUMS, B::ScanSums)},
+                                   {u(B::Params), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums)},
                                    "exclusive prefix sum of the block totals (one group)"});
     plan.surface_passes.push_back({name + "_add",
                                    ShaderId::SurfaceScanAdd,
                                    FLUID_GROUP_CELLS,
                                    Domain::Bricks,
-                                   {u(B::Params), r(FLUID_SLOT_SCAN_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
+                                   {u(B::Params), r(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
                                    "add each block's offset"});
   };
   // The marked bricks' passes: a group a brick, a thread a row of its FLUID_BRICK corners along x
@@ -266,6 +252,46 @@ void add_surface(Plan& plan) {
   // clang-format on
 }
 
+// The elements of a resource in this plan (resources.def's count).
+std::uint64_t resource_count(const Plan& plan, ResourceCount c) {
+  const std::uint64_t n = plan.n_particles;
+  switch (c) {
+    case ResourceCount::One: return 1;
+    case ResourceCount::Particles: return n;
+    case ResourceCount::ParticleRecords: return n * FLUID_NEIGHBOUR_TEXELS;
+    case ResourceCount::Cells: return plan.grid.cells();
+    case ResourceCount::ScanBlocks: return plan.grid.scan_blocks();
+    case ResourceCount::BoundarySamples: return std::max<std::uint64_t>(1, plan.boundary.positions.size());
+    case ResourceCount::TerrainTexels: return std::uint64_t{plan.terrain.nx} * plan.terrain.nz;
+    case ResourceCount::Bricks: return plan.bricks();
+    case ResourceCount::BrickScanBlocks: return plan.brick_scan_blocks();
+    case ResourceCount::Corners: return std::uint64_t{plan.bricks()} * FLUID_GROUP_BRICK;
+    case ResourceCount::MeshVertices: return plan.params.surface.vertex_capacity;
+    case ResourceCount::MeshIndices: return 3ull * plan.params.surface.triangle_capacity;
+  }
+  throw std::logic_error("resource_count: unknown count");
+}
+
+// Every resource of the table that the plan's parts need, in the table's order. The terrain's
+// maps are 2D textures of nx x nz texels, texel (i, k) = [i + nx k], read through the one point
+// sampler: the shaders fetch the texels (a gather of the four heights, the four normals at their
+// centres) and blend them in their own arithmetic, as terrain.cpp does (a linear filter would
+// blend with fixed-point weights, 8 fractional bits in D3D11 and on most GPUs, far from the
+// double-precision reference).
+void add_resources(Plan& plan, bool tension) {
+  for (const ResourceSpec& r : resource_table()) {
+    const bool needed = r.part == ResourcePart::Step || (r.part == ResourcePart::Terrain && !plan.terrain.empty()) ||
+                        (r.part == ResourcePart::Tension && tension) ||
+                        (r.part == ResourcePart::Surface && plan.has_surface());
+    if (!needed) continue;
+    BufferDesc d{r.id, r.name, r.element_size, resource_count(plan, r.count), r.kind};
+    d.format = r.format;
+    d.indirect = r.id == BufferId::SurfCounts;  // the indirect dispatch and draw arguments
+    if (r.kind == ResourceKind::Texture2D) d.width = plan.terrain.nx, d.height = plan.terrain.nz;
+    plan.buffers.push_back(d);
+  }
+}
+
 }  // namespace
 
 Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions& options) {
@@ -298,37 +324,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   plan.params.n_boundary = static_cast<std::uint32_t>(plan.boundary.positions.size());
   const bool paper = scene.fluid.pressure_force == PressureForce::Paper;
 
-  const std::uint64_t n = n_particles, cells = plan.grid.cells(), blocks = plan.grid.scan_blocks();
   using B = BufferId;
-  plan.buffers = {
-      {B::Params, "params", sizeof(gpu::SimParams), 1, ResourceKind::Uniform},
-      {B::Particles, "particles", sizeof(gpu::Particle), n},
-      // Read by the neighbour loops as two float4 texels a particle: (position, id), (velocity, pad).
-      typed(B::Sorted, "sorted", sizeof(gpu::Particle), n, TexelFormat::R32G32B32A32Float),
-      {B::CellOf, "cell_of", 4, n},
-      {B::Rank, "rank", 4, n},
-      // The rows' bounds every neighbour walk looks up, and the samples': typed too.
-      // (cell_count stays a structured buffer: as a typed one, grid_clear's stores to it and to
-      // step were lost under Direct3D 11 on Wine, and its atomics in grid_count are few.)
-      {B::CellCount, "cell_count", 4, cells},
-      typed(B::CellStart, "cell_start", 4, cells, TexelFormat::R32Uint),
-      {B::BlockSums, "block_sums", 4, blocks},
-      typed(B::Density, "density", 4, n, TexelFormat::R32Float),
-      {B::Pressure, "pressure", 4, n},
-      {B::Accel, "accel", sizeof(gpu::float4), n},
-      {B::Step, "step", sizeof(gpu::StepState), 1},
-      // The boundary samples (at least one element: a buffer of no bytes cannot be bound).
-      typed(B::Boundary, "boundary", sizeof(gpu::float4), std::max<std::uint64_t>(1, plan.boundary.positions.size()),
-            TexelFormat::R32G32B32A32Float),
-      typed(B::BoundaryStart, "boundary_start", 4, cells, TexelFormat::R32Uint),
-      typed(B::BoundaryCount, "boundary_count", 4, cells, TexelFormat::R32Uint),
-      typed(B::BoundaryNear, "boundary_near", 4, cells, TexelFormat::R32Uint),
-      {B::BoundaryPressure, "boundary_pressure", 4, std::max<std::uint64_t>(1, plan.boundary.positions.size())},
-      // Nine rows' masks of neighbours, two a texel (interop.h; common.hlsli, neighbour_masks).
-      typed(B::Neighbours, "neighbours", 16, n * FLUID_NEIGHBOUR_TEXELS, TexelFormat::R32G32B32A32Uint),
-      {B::NeighbourCount, "neighbour_count", 4, n},
-  };
-  if (has_terrain) add_terrain_maps(plan);
 
   constexpr std::uint32_t P = FLUID_GROUP_PARTICLES, C = FLUID_GROUP_CELLS, S = FLUID_SCAN_BLOCK;
   using D = Domain;
@@ -344,14 +340,14 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       w(FLUID_SLOT_RANK, B::Rank), w(FLUID_SLOT_CELL_COUNT, B::CellCount), r(FLUID_SLOT_STEP, B::Step)},
      "cell of each particle; atomic count per cell gives its rank within the cell"},
     {"scan_local", ShaderId::ScanLocal, S, D::ScanBlocks,
-     {u(B::Params), r(FLUID_SLOT_CELL_COUNT, B::CellCount), w(FLUID_SLOT_CELL_START, B::CellStart),
-      w(FLUID_SLOT_BLOCK_SUMS, B::BlockSums)},
+     {u(B::Params), r(FLUID_SLOT_SCAN_IN, B::CellCount), w(FLUID_SLOT_SCAN_OUT, B::CellStart),
+      w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums)},
      "exclusive prefix sum of the counts within blocks of cells"},
     {"scan_blocks", ShaderId::ScanBlocks, S, D::Single,
-     {u(B::Params), w(FLUID_SLOT_BLOCK_SUMS, B::BlockSums)},
+     {u(B::Params), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums)},
      "exclusive prefix sum of the block totals (one group)"},
     {"scan_add", ShaderId::ScanAdd, C, D::Cells,
-     {u(B::Params), r(FLUID_SLOT_BLOCK_SUMS, B::BlockSums), w(FLUID_SLOT_CELL_START, B::CellStart)},
+     {u(B::Params), r(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums), w(FLUID_SLOT_SCAN_OUT, B::CellStart)},
      "add each block's offset: cell_start = first particle of each cell"},
     {"grid_scatter", ShaderId::GridScatter, P, D::Particles,
      {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_CELL_OF, B::CellOf),
@@ -414,7 +410,6 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   // and the forces variant that adds cohesion, curvature and adhesion.
   const bool tension = scene.fluid.surface_tension > 0.0 || scene.boundary.adhesion > 0.0;
   if (tension) {
-    plan.buffers.push_back({B::ParticleNormal, "particle_normal", sizeof(gpu::float4), n});
     const auto at = plan.passes.begin() + static_cast<std::ptrdiff_t>(plan.pass_index("density") + 1);
     plan.passes.insert(at, {"particle_normals", ShaderId::ParticleNormals, P, D::Particles,
                             {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
@@ -445,6 +440,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   }
   // clang-format on
   if (options.surface.value_or(scene.output.surface)) add_surface(plan);
+  add_resources(plan, tension);
   for (PassDesc& p : plan.passes) assign_registers(p, plan.buffers);
   for (PassDesc& p : plan.surface_passes) assign_registers(p, plan.buffers);
   if (plan.has_surface()) assign_registers(plan.surface_geometry, plan.buffers);
@@ -533,19 +529,8 @@ std::size_t Plan::pass_index(const std::string& name) const {
 }
 
 bool is_per_particle(BufferId id) {
-  switch (id) {
-    case BufferId::Particles:
-    case BufferId::Sorted:
-    case BufferId::CellOf:
-    case BufferId::Rank:
-    case BufferId::Density:
-    case BufferId::Pressure:
-    case BufferId::Accel:
-    case BufferId::ParticleNormal:
-    case BufferId::Neighbours:
-    case BufferId::NeighbourCount: return true;
-    default: return false;
-  }
+  const ResourceCount c = resource_spec(id).count;
+  return c == ResourceCount::Particles || c == ResourceCount::ParticleRecords;
 }
 
 std::uint64_t Plan::particle_bytes() const {

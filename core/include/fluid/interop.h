@@ -1,4 +1,4 @@
-// interop.h - the one header shared by C++, GLSL and (later) HLSL.
+// interop.h - the one header shared by C++, GLSL and HLSL.
 //
 // It holds everything the host and the shaders must agree on: struct layouts, binding slots,
 // thread-group sizes and flag bits. Layout rules that keep all three languages identical:
@@ -56,57 +56,14 @@ struct uint4 {
 // ---- binding slots --------------------------------------------------------------------------
 // One number per resource: the SPIR-V binding in set 0, and the HLSL register index (b for the
 // parameters, t for read-only buffers and for textures, u for read-write buffers; samplers
-// below).
-#define FLUID_SLOT_PARAMS 0      // SimParams, uniform / cbuffer
-#define FLUID_SLOT_PARTICLES 1   // Particle[n]: state, in the cell order of the last step
-#define FLUID_SLOT_SORTED 2      // Particle[n]: state reordered by cell (grid scatter output)
-#define FLUID_SLOT_CELL_OF 3     // uint[n]: cell index of particles[i]
-#define FLUID_SLOT_RANK 4        // uint[n]: rank of particles[i] within its cell
-#define FLUID_SLOT_CELL_COUNT 5  // uint[cells]: particles per cell
-#define FLUID_SLOT_CELL_START 6  // uint[cells]: exclusive prefix sum of cell_count
-#define FLUID_SLOT_BLOCK_SUMS 7  // uint[scan blocks]: per-block totals of the prefix sum
-#define FLUID_SLOT_DENSITY 8     // float[n]: rho of sorted[i]
-#define FLUID_SLOT_PRESSURE 9    // float[n]: p of sorted[i]
-#define FLUID_SLOT_ACCEL 10      // float4[n]: acceleration of sorted[i] (xyz)
-#define FLUID_SLOT_STEP 11       // StepState: maxima and the step's dt
-// The terrain's maps are 2D textures of nx x nz texels, texel (i, k) = the map's [i + nx * k],
-// read through the terrain sampler (FLUID_SLOT_TERRAIN_SAMPLER).
-#define FLUID_SLOT_HEIGHTS 12  // Texture2D<float>, R32_FLOAT: the terrain's height map (texel centres)
-#define FLUID_SLOT_NORMALS 13  // Texture2D<float4>, R32G32B32A32_FLOAT: its normal map (xyz)
-// The surface passes (METHOD.md §3; core/src/plan.cpp describes each).
-#define FLUID_SLOT_MC_TABLES 14    // McTables: the marching-cubes triangle table
-#define FLUID_SLOT_BRICK_FLAGS 15  // uint2[bricks]: x = 1 where a particle is near the brick
-#define FLUID_SLOT_BRICK_SLOT 16   // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
-#define FLUID_SLOT_ACTIVE 17       // uint[bricks]: brick of each slot, slots [0, n_active_bricks)
-#define FLUID_SLOT_SURF_COUNTS 18  // SurfaceCounts: indirect arguments and totals
-#define FLUID_SLOT_FIELD 19        // float[bricks * 64]: the field at each slot's corners
-#define FLUID_SLOT_ITEMS 20        // uint2[bricks * 64]: per corner, its first vertex / triangle in the slot
-#define FLUID_SLOT_TOTALS 21       // uint2[bricks]: vertices / triangles of each slot (0 beyond the marked)
-#define FLUID_SLOT_BASES 22        // uint2[bricks]: exclusive prefix sum of the totals
-#define FLUID_SLOT_VERTICES 23     // SurfaceVertex[vertex capacity]
-#define FLUID_SLOT_INDICES 24      // uint[3 * triangle capacity]
-// The surface passes' prefix sum (over uint2) binds its buffers by role, as two different
-// scans use it: the brick flags into slots, and the slots' totals into bases.
-#define FLUID_SLOT_SCAN_IN 25    // uint2[n]: values
-#define FLUID_SLOT_SCAN_OUT 26   // uint2[n]: exclusive prefix sums
-#define FLUID_SLOT_SCAN_SUMS 27  // uint2[ceil(n / FLUID_SCAN_BLOCK)]: block totals
-#define FLUID_SLOT_CASES 28      // uint[bricks * 64]: per corner, its cube's case (bits 0-7) and crossed edges (8-10)
-// Samplers. Direct3D 11 has 16 sampler registers (s0-s15), fewer than the slots above, so a
-// sampler's HLSL register is its slot minus FLUID_SAMPLER_SLOT_BASE; glslang adds the base back
+// below). The slots are the resource table's (fluid/resources.def, which says what each holds),
+// as FLUID_SLOT_<NAME> in the generated fluid/slots.h.
+#include "fluid/slots.h"
+// Samplers. Direct3D 11 has 16 sampler registers (s0-s15), fewer than the slots, so a sampler's
+// HLSL register is its slot minus FLUID_SAMPLER_SLOT_BASE; glslang adds the base back
 // (--shift-sampler-binding, cmake/FluidShaders.cmake), so that the SPIR-V binding is the slot.
 #define FLUID_SAMPLER_SLOT_BASE 29
-#define FLUID_SLOT_TERRAIN_SAMPLER 29  // the terrain maps' sampler: point, clamp-to-edge, LOD 0 (HLSL s0)
-#define FLUID_SAMPLER_TERRAIN 0        // its HLSL register: s0 = FLUID_SLOT_TERRAIN_SAMPLER - FLUID_SAMPLER_SLOT_BASE
-// The boundary samples (core/include/fluid/boundary.h), sorted by the cell of the liquid's grid.
-#define FLUID_SLOT_BOUNDARY 30           // float4[samples]: xyz position (w unused)
-#define FLUID_SLOT_BOUNDARY_START 31     // uint[cells]: first sample of each cell
-#define FLUID_SLOT_BOUNDARY_COUNT 32     // uint[cells]: samples in each cell
-#define FLUID_SLOT_BOUNDARY_PRESSURE 33  // float[samples]: each sample's pressure (boundary_pressure pass)
-#define FLUID_SLOT_PARTICLE_NORMAL 34    // float4[n]: n_i = h sum_j m / rho_j grad W of sorted[i] (surface tension)
-#define FLUID_SLOT_NEIGHBOURS \
-  35  // uint4[n * FLUID_NEIGHBOUR_TEXELS]: sorted[i]'s neighbours j != i within h, as row masks (below)
-#define FLUID_SLOT_NEIGHBOUR_COUNT 36  // uint[n]: how many; FLUID_NEIGHBOURS_UNLISTED set: not all in the masks
-#define FLUID_SLOT_BOUNDARY_NEAR 37    // uint[cells]: boundary samples in each cell's 3 x 3 x 3 block (0: skip them)
+#define FLUID_SAMPLER_TERRAIN 0  // the terrain sampler's HLSL register: s0 = FLUID_SLOT_TERRAIN_SAMPLER - FLUID_SAMPLER_SLOT_BASE
 
 // The density pass records each particle's neighbours (j != i, |x_i - x_j|^2 < h^2) for the
 // passes after it, which then visit those instead of the 27 cells' candidates (about 33 at rest

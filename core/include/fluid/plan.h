@@ -18,55 +18,45 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace fluid {
 
-// Every device resource a plan can hold (the name is older than the textures and the sampler).
+// Every device resource a plan can hold, from the resource table (fluid/resources.def).
 enum class BufferId : std::uint32_t {
-  Params,
-  Particles,
-  Sorted,
-  CellOf,
-  Rank,
-  CellCount,
-  CellStart,
-  BlockSums,
-  Density,
-  Pressure,
-  Accel,
-  Step,
-  Heights,  // the terrain's maps: 2D textures (ResourceKind::Texture2D)
-  Normals,
-  // The surface passes' (only in a plan with a surface).
-  McTables,
-  BrickFlags,
-  BrickSlot,
-  Active,
-  SurfCounts,
-  Field,
-  Items,
-  Totals,
-  Bases,
-  Vertices,
-  Indices,
-  SlotScan,        // exclusive prefix sum of the brick flags: each marked brick's slot
-  ScanSums,        // block totals of the surface scans
-  Cases,           // per corner: cube case and crossed edges, from the classification
-  TerrainSampler,  // the sampler the terrain's maps are read through (ResourceKind::Sampler)
-  // The boundary samples (boundary.h): float4 positions sorted by cell, and per cell their first
-  // and count. Inputs of the plan, uploaded once.
-  Boundary,
-  BoundaryStart,
-  BoundaryCount,
-  BoundaryPressure,  // float per sample: its pressure, interpolated from the liquid each step
-  ParticleNormal,    // float4 per particle: the surface tension's normal (only with surface tension or adhesion)
-  Neighbours,        // FLUID_NEIGHBOUR_TEXELS uint4 per particle: its neighbours within h as row masks (interop.h)
-  NeighbourCount,    // uint per particle: how many (FLUID_NEIGHBOURS_UNLISTED set: not all in the masks)
-  BoundaryNear,      // uint per cell: boundary samples in it and its 26 neighbours (BoundarySamples::cell_near)
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) id,
+#include "fluid/resources.def"
 };
-inline constexpr std::size_t kBufferIdCount = 37;
+inline constexpr std::size_t kBufferIdCount = 0
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) +1
+#include "fluid/resources.def"
+    ;
+inline constexpr std::uint32_t kNoSlot = ~0u;  // a resource bound only by role (resources.def)
+
+// How many elements a resource has (resources.def's count), given the plan.
+enum class ResourceCount : std::uint32_t {
+  One,
+  Particles,        // the capacity n
+  ParticleRecords,  // n * FLUID_NEIGHBOUR_TEXELS: the neighbour record's texels
+  Cells,            // the neighbour grid's cells
+  ScanBlocks,       // ceil(cells / FLUID_SCAN_BLOCK)
+  BoundarySamples,  // the boundary samples (at least one: a buffer of no bytes cannot be bound)
+  TerrainTexels,    // nx * nz of the terrain's maps
+  Bricks,           // the surface grid's bricks
+  BrickScanBlocks,  // ceil(bricks / FLUID_SCAN_BLOCK)
+  Corners,          // bricks * FLUID_GROUP_BRICK
+  MeshVertices,     // initial_vertex_capacity(n)
+  MeshIndices,      // 3 * initial_triangle_capacity(n)
+};
+// Which plans hold a resource (resources.def's part): every plan; one with a terrain; one with
+// surface tension or adhesion; one with the surface passes.
+enum class ResourcePart : std::uint32_t { Step, Terrain, Tension, Surface };
+// The host State's array of a resource (resources.def's host), and so its conversion to and
+// from the device's elements: Particle (gpu::Particle), uint32 (as is), double (float), dvec3
+// (float4, w 0); None: no state (an input of the plan, or a working buffer).
+enum class HostArray : std::uint32_t { None, Particles, U32, F64, Vec3 };
 
 // Every shader of the plan (fluid/shaders.def: the geometry-shader route's stages are
 // SurfacePoints, SurfaceGeometry and, drawn, SurfaceShade; the variants ForcesInviscid,
@@ -179,6 +169,24 @@ struct BufferDesc {
   // A typed buffer's texels in the view format f (None: its own format).
   std::uint64_t texels(TexelFormat f = TexelFormat::None) const;
 };
+
+// One line of the resource table (fluid/resources.def).
+struct ResourceSpec {
+  BufferId id;
+  const char* name;
+  std::uint32_t slot;  // kNoSlot: bound only by role
+  ResourceKind kind;
+  TexelFormat format;
+  std::uint32_t element_size;
+  ResourceCount count;
+  ResourcePart part;
+  HostArray host;
+  bool checkpoint;
+};
+const ResourceSpec& resource_spec(BufferId id);
+std::span<const ResourceSpec> resource_table();  // in the table's order, which is BufferId's
+// The resource at a slot; throws std::logic_error for a role slot or a slot of none.
+BufferId resource_at_slot(std::uint32_t slot);
 
 // The uniform grid of the neighbour search: cubic cells of h (make_grid) covering the domain and
 // a layer of cells outside each of its faces, where the walls' boundary samples lie.
