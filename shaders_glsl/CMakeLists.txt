@@ -1,4 +1,4 @@
-# The GLSL stages of the geometry-shader route to the surface (METHOD.md §3, the paper's route):
+# The GLSL stages of the geometry-shader route to the surface (docs/method.md §3, the paper's route):
 # its transform-feedback capture needs Xfb decorations on the geometry stage's outputs, which
 # Shader Model 5 HLSL cannot say and glslang's HLSL front end never emits. Every compute pass is
 # written once, in shaders_hlsl/ (compiled to SPIR-V there and to DXBC for Direct3D 11). The

@@ -1,4 +1,4 @@
-// surface.glsl - the surface passes' grid (METHOD.md §3; core/include/fluid/surface.h): corners
+// surface.glsl - the surface passes' grid (docs/method.md §3; core/include/fluid/surface.h): corners
 // of the surface grid, their bricks of FLUID_BRICK^3 and the field looked up through the slot of
 // a brick. Corner c of the grid lies at origin + cell c; brick b holds corners FLUID_BRICK b + l,
 // l in [0, FLUID_BRICK)^3, at index l.x + 4 (l.y + 4 l.z) of its slot's 64 values.

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The paper's route to the surface (METHOD.md §3), geometry stage: marching cubes of the cube
+// The paper's route to the surface (docs/method.md §3), geometry stage: marching cubes of the cube
 // whose lowest corner is the incoming point, from the field of the compute passes, emitting up
 // to five separate triangles with their vertices' positions and normals (not welded). Captured
 // by transform feedback in the order of the points, so triangle i here is triangle i of

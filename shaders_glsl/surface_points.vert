@@ -1,5 +1,5 @@
 #version 450
-// The paper's route to the surface (METHOD.md §3), vertex stage: one point per corner of the
+// The paper's route to the surface (docs/method.md §3), vertex stage: one point per corner of the
 // marked bricks (an indirect draw of SurfaceCounts::draw); the geometry stage does the rest.
 layout(location = 0) flat out uint v_item;
 

@@ -1,5 +1,5 @@
 // common.hlsli - included by every shader of this tree: the interop header, the parameter block
-// and the grid helpers; kernels follow METHOD.md §1 in the scaled form documented in interop.h.
+// and the grid helpers; kernels follow docs/method.md §1 in the scaled form documented in interop.h.
 //
 // Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is b0; a
 // buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, with the slot

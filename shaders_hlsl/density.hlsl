@@ -1,4 +1,4 @@
-// Density and pressure by eq. (12) (METHOD.md §1):
+// Density and pressure by eq. (12) (docs/method.md §1):
 //   rho_i = sum_j m W(x_i - x_j, h) + sum_b m W(x_i - x_b, h),  p_i = k (rho_i - rho_0),
 //   W = W_poly6 with FLUID_FLAG_PAPER_PRESSURE, else W_cubic (the conservative pressure force's;
 //   scene.h), the second sum over the boundary samples with FLUID_FLAG_BOUNDARY (boundary.h)
@@ -22,7 +22,7 @@ Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 // Two rows' masks a texel, written once a particle's second row is done (five stores a particle:
-// on lavapipe an index stored for each neighbour, as a list, took half this pass's time).
+// on lavapipe an index stored for each neighbour, a list, costs about half this pass's time).
 RWBuffer<uint4> neighbours : FLUID_UAV(FLUID_SLOT_NEIGHBOURS, 2);
 RWStructuredBuffer<uint> neighbour_count : FLUID_UAV(FLUID_SLOT_NEIGHBOUR_COUNT, 3);
 Buffer<uint> boundary_near : FLUID_SRV(FLUID_SLOT_BOUNDARY_NEAR);

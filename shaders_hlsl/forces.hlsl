@@ -1,4 +1,4 @@
-// Pressure force and viscosity, eq. (14) (METHOD.md §1; scene.h, PressureForce):
+// Pressure force and viscosity, eq. (14) (docs/method.md §1; scene.h, PressureForce):
 //   f_i^p = -rho_i sum_j m (p_i / rho_i^2 + p_j / rho_j^2) grad W_cubic   (conservative), or
 //   f_i^p = -sum_j m (p_i + p_j) / (2 rho_j) grad W_spiky                 (eq. 11, FLUID_FLAG_PAPER_PRESSURE)
 //   f_i^v = mu sum_j m (v_j - v_i) / rho_j lap W_visc - rho_i sum_j m Pi_ij grad W,

@@ -1,4 +1,4 @@
-// The paper's route to the surface (METHOD.md §3), vertex stage: one point per corner of the
+// The paper's route to the surface (docs/method.md §3), vertex stage: one point per corner of the
 // marked bricks (an indirect draw of SurfaceCounts::draw); the geometry stage does the rest.
 // Vulkan runs its GLSL twin, shaders_glsl/surface_points.vert.
 #include "surface_stages.hlsli"

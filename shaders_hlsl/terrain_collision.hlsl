@@ -1,4 +1,4 @@
-// Collision with the height map (METHOD.md §2, the paper's section 5). For a particle that
+// Collision with the height map (docs/method.md §2, the paper's section 5). For a particle that
 // moved on A -> B (A: sorted[i] before the step, B: particles[i] after it) and ends below the
 // surface: a linear search along A -> B with a step of at most terrain_step horizontally finds
 // the first pair of samples that straddles the surface, so that a segment crossing a thin ridge

@@ -1,4 +1,4 @@
-// The step's dt: time.dt, or the smallest of the CFL, force and viscous bounds (METHOD.md §1).
+// The step's dt: time.dt, or the smallest of the CFL, force and viscous bounds (docs/method.md §1).
 #include "common.hlsli"
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 0);
 

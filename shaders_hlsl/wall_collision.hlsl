@@ -1,4 +1,4 @@
-// Reflection off the domain walls with the paper's coefficient c (METHOD.md §2, the wall as the
+// Reflection off the domain walls with the paper's coefficient c (docs/method.md §2, the wall as the
 // surface): x' = x + c ((C - x) . n) n, and v' = v - c (v . n) n when moving into the wall.
 #include "common.hlsli"
 RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);

@@ -1,4 +1,4 @@
-// Collision with the height map (METHOD.md §2): no penetration on extreme terrain, the first of
+// Collision with the height map (docs/method.md §2): no penetration on extreme terrain, the first of
 // several crossings, the coefficient c, Vulkan against the CPU reference, and the map's textures
 // sampled as the reference samples its arrays.
 #include "fluid/collision.h"

@@ -1,4 +1,4 @@
-// Extreme cases (issue 6, stability): stiffness at both ends of the stability map's range, all
+// Extreme cases of stability: stiffness at both ends of the stability map's range, all
 // particles coincident or in one cell, a single free particle, zero and very large viscosity,
 // and scenes at and over the device's capacity. Each runs on the CPU reference and on Vulkan
 // (validation on). The high-speed drop onto spikes is in test_collision.cpp, with the blow-up

@@ -1,4 +1,4 @@
-// The smoothing kernels of METHOD.md §1: normalisation, symmetry, support.
+// The smoothing kernels of docs/method.md §1: normalisation, symmetry, support.
 #include "fluid/kernels.h"
 
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// The liquid surface (METHOD.md §3): marching-cubes tables, analytic fields, particle fields,
+// The liquid surface (docs/method.md §3): marching-cubes tables, analytic fields, particle fields,
 // the grid's border and the mesh writers.
 #include "fluid/surface.h"
 #include "fluid/atomic_file.h"

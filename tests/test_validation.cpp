@@ -231,7 +231,7 @@ TEST_CASE("dam break validation: the front moves forward and within a factor of 
   CHECK(r.figure("max_backward_step") <= 0.5 * scene.fluid.spacing);
   CHECK(r.figure("fit_points") >= 10);
   // Ritter's ideal fluid (no bed friction, no vertical acceleration) is the upper bound; real and
-  // SPH fronts are slower (Martin & Moyce's data: 0.6 to 0.9 of it). Measured here: 0.94 over 0.4 s.
+  // SPH fronts are slower (Martin & Moyce's data: 0.6 to 0.9 of it). Over 1 s: 0.82 (docs/results.md).
   CHECK(r.figure("speed_ratio") > 0.5);
   CHECK(r.figure("speed_ratio") < 1.1);
   CHECK(r.figure("front_end") > 0.7);  // from a = 0.2 m; Ritter: 1.39 m at 0.3 s
@@ -295,7 +295,7 @@ TEST_CASE("hydrostatic validation: pressure grows with depth at the order of rho
 }
 
 TEST_CASE("hydrostatic column: pressure within 2% of rho_0 g d, at rest, off the walls", "[validation]") {
-  // The bundled 0.6 m column over 1 s on the CPU reference (issue 13's targets; measured: binned
+  // The bundled 0.6 m column over 1 s on the CPU reference (docs/results.md, "Physical validation"; measured: binned
   // slope 1.009, kinetic energy 8e-6 of the potential energy, no particle on a wall).
   const Scene scene = load("hydrostatic.json");
   const ValidationReport r = run_validation(scene, ValidationKind::Hydrostatic, {});

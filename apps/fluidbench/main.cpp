@@ -330,7 +330,7 @@ int main(int argc, char** argv) {
                                   {"max_abs", d.max_abs},
                                   {"scale", d.scale},
                                   {"mismatches", d.mismatches}};
-        // "comparison" stays Vulkan against the CPU, as before; the other pairs get their own key.
+        // "comparison" is Vulkan against the CPU; the other pairs get their own key.
         if (got == "vulkan" && ref == "cpu") j["comparison"].push_back(jc);
         else j["comparison_" + got + "_vs_" + ref].push_back(jc);
       }

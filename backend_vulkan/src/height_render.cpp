@@ -1,4 +1,4 @@
-// height_render.cpp - a mesh's height map by an orthographic depth-only render (METHOD.md §2).
+// height_render.cpp - a mesh's height map by an orthographic depth-only render (docs/method.md §2).
 //
 // Pixel (i, k) of an nx x nz viewport at the origin has its centre at framebuffer (i + 1/2,
 // k + 1/2); clip x = 2 (x - min.x) / width_x - 1 and clip y = 2 (z - min.z) / width_z - 1 put

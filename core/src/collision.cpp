@@ -1,4 +1,4 @@
-// collision.cpp - the height-map collision of METHOD.md §2 in double (see collision.h).
+// collision.cpp - the height-map collision of docs/method.md §2 in double (see collision.h).
 #include "fluid/collision.h"
 
 #include "fluid/interop.h"

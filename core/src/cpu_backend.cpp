@@ -265,7 +265,7 @@ void CpuBackend::for_boundary(const glm::dvec3& x, F&& f) const {
 
 // ---- SPH ---------------------------------------------------------------------------------------
 
-// rho_i = sum_j m W(x_i - x_j, h) + sum_b m W(x_i - x_b, h), p_i = k (rho_i - rho_0)   (METHOD.md
+// rho_i = sum_j m W(x_i - x_j, h) + sum_b m W(x_i - x_b, h), p_i = k (rho_i - rho_0)   (docs/method.md
 // §1, eq. 12), W = W_poly6 (the paper's) or W_cubic (the conservative pressure force's,
 // Scene::density_kernel), the second sum over the boundary samples (boundary.h), with negative p
 // clamped to 0 when fluid.clamp_negative_pressure is set.
@@ -477,7 +477,7 @@ void CpuBackend::integrate() {
   }
 }
 
-// Reflection off the box walls (METHOD.md §2 with the wall as the surface): for a wall with
+// Reflection off the box walls (docs/method.md §2 with the wall as the surface): for a wall with
 // inward normal n crossed at C, x' = x + c ((C - x) . n) n and v' = v - c (v . n) n if v . n < 0.
 void CpuBackend::wall_collision() {
   const Scene& sc = plan_.scene;
@@ -499,7 +499,7 @@ void CpuBackend::wall_collision() {
   }
 }
 
-// Collision with the height map (METHOD.md §2), as shaders_glsl/terrain_collision.comp; the
+// Collision with the height map (docs/method.md §2), as shaders_hlsl/terrain_collision.hlsl; the
 // search and the reflection are in collision.cpp. A is the particle's position before the step.
 void CpuBackend::terrain_collision() {
   const Scene& sc = plan_.scene;

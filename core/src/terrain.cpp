@@ -241,7 +241,7 @@ void check_resolution(const Scene& scene, glm::uvec2 r) {
 
 }  // namespace
 
-// Bilinear lookup, mirrored exactly by shaders_glsl/terrain.glsl. Per axis (x shown; z is the
+// Bilinear lookup, mirrored exactly by shaders_hlsl/terrain.hlsli. Per axis (x shown; z is the
 // same with min.y, texel.y, nz):
 //   u  = (x - min.x) / texel.x - 0.5        texel centres sit at integer u
 //   u  = clamp(u, 0, nx - 1)                clamp to edge

@@ -55,12 +55,12 @@ class Backend {
   // non-finite speed or acceleration anywhere shows as an infinite maximum).
   virtual StepScalars step() = 0;
 
-  // The liquid's surface of the live particles as they are now (METHOD.md §3): the iso-kSurfaceIso
+  // The liquid's surface of the live particles as they are now (docs/method.md §3): the iso-kSurfaceIso
   // surface of the volume-fraction field on make_surface_grid(scene, surface.cell_ratio). The GPU
   // backends run the plan's surface passes; the CPU backend is their double-precision reference.
   virtual SurfaceMesh extract_surface() = 0;
 
-  // The same surface by the paper's own route (METHOD.md §3): marching cubes in a geometry
+  // The same surface by the paper's own route (docs/method.md §3): marching cubes in a geometry
   // shader whose triangles stream output (Direct3D 11) or transform feedback (Vulkan) captures;
   // triangle i (vertices 3i..3i+2, not welded) is triangle i of extract_surface(). An optional
   // capability: has_geometry_shader_route() says whether this backend on its device has it;
@@ -83,7 +83,8 @@ class Backend {
   // passes on the backend (step, run_passes, a surface, set_state, emit). On Vulkan the work that
   // wrote them is complete when the call returns; a draw reading them needs a memory barrier
   // from compute-shader writes to vertex-attribute and index reads, and must be complete before
-  // the backend runs passes again (GpuSurfaceDraw, backend_vulkan/src/scene_draw.h, does both).
+  // the backend runs passes again (the Vulkan renderer records the barrier with
+  // record_device_data_barrier and waits for its picture before it returns).
   //
   // draw_args (with surface_on_device) is the buffer that holds the mesh's indexed-draw
   // arguments at byte draw_args_offset, written on the device by the surface passes

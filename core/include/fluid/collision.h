@@ -1,5 +1,5 @@
-// collision.h - collision of a moving particle with the height map (METHOD.md §2), in double:
-// the CPU reference's terrain pass, mirrored step for step by shaders_glsl/terrain_collision.comp.
+// collision.h - collision of a moving particle with the height map (docs/method.md §2), in double:
+// the CPU reference's terrain pass, mirrored step for step by shaders_hlsl/terrain_collision.hlsl.
 #pragma once
 
 #include "fluid/scene.h"
@@ -19,7 +19,7 @@ struct TerrainCollision {
 };
 
 // Height of x above the map (negative: below), less `contact`: the collision surface is the map
-// raised by half the lift eps (see shaders_glsl/terrain.glsl for why).
+// raised by half the lift eps (see shaders_hlsl/terrain.hlsli for why).
 double terrain_clearance(const HeightField& f, const glm::dvec3& x, double contact = 0.0);
 
 // The crossing of A -> B (A above the map, B below) that a particle moving from A meets first:

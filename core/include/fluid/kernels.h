@@ -1,4 +1,4 @@
-// kernels.h - the SPH smoothing kernels of METHOD.md §1 (Müller et al. 2003), in double.
+// kernels.h - the SPH smoothing kernels of docs/method.md §1 (Müller et al. 2003), in double.
 // The shaders implement the same formulas from the same coefficients (SimParams).
 #pragma once
 

@@ -17,7 +17,7 @@
 
 namespace fluid {
 
-// Constants of the adaptive time step (METHOD.md §1), documented in the README:
+// Constants of the adaptive time step (docs/method.md §1), documented in the README:
 //   dt = min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), kViscLambda h^2 rho_0 / mu, kDtMax)
 // The viscous bound: explicit viscosity, eq. (14), damps the mode v_j = -v_i at the rate
 // 2 mu / rho sum_j (m / rho) lap W_visc = 27.2 mu / (rho h^2) on the seeding lattice (h = 2
@@ -31,8 +31,8 @@ inline constexpr double kDtMax = 5e-3;  // s, upper bound on any adaptive step
 // + c_s / 2, with L the domain's diagonal (free fall across the whole box) and c_s = sqrt(k) the
 // speed of sound. The liquid's speeds come from falling and pouring; a weakly compressible liquid
 // whose pressure drives particles to Mach 0.5 (a density error of the order of 25%) has left the
-// model. A run whose particles exceed it has blown up. (It was 10 (c_s + sqrt(2 |g| L)): at
-// k = 1e7 that let 1,730 m/s through.)
+// model. A run whose particles exceed it has blown up. (A limit of 10 (c_s + sqrt(2 |g| L)) would
+// let 1,730 m/s through at k = 1e7.)
 double speed_limit(const Scene& scene);
 
 // The adaptive step's bound at t = 0 (liquid at rest, |v| = 0): the smallest of the CFL bound
@@ -63,7 +63,7 @@ double min_density_ratio(const Scene& scene);  // kMinDensityRatio m W_poly6(0) 
 inline constexpr double kMaxSeedCompression = 0.05;
 std::vector<Particle> seed_particles(const Scene& scene);
 
-// The collision search's constants, tied to the height map's texel (METHOD.md §2): samples of
+// The collision search's constants, tied to the height map's texel (docs/method.md §2): samples of
 // the linear search at most half a texel apart horizontally (a bilinear map cannot turn twice
 // within a texel), bisection down to a thousandth of a texel, corrected particles put a
 // ten-thousandth of a texel (plus float rounding of the height) above the surface.

@@ -1,4 +1,4 @@
-// surface.h - the liquid's surface as a triangle mesh (METHOD.md §3): a volume-fraction field
+// surface.h - the liquid's surface as a triangle mesh (docs/method.md §3): a volume-fraction field
 // splatted from the particles onto a grid, then marching cubes. Double-precision CPU reference.
 #pragma once
 

@@ -1,9 +1,9 @@
-// terrain.h - the world as a height map H(x, z) with a matching normal map (METHOD.md §2).
+// terrain.h - the world as a height map H(x, z) with a matching normal map (docs/method.md §2).
 //
 // Whatever the source (procedural shapes, a grayscale PNG, a triangle mesh rendered from
 // above), the liquid meets the world only through this map. Heights and normals sit at texel
 // centres; lookups between them are bilinear, defined here once and mirrored exactly by
-// shaders_glsl/terrain.glsl.
+// shaders_hlsl/terrain.hlsli.
 #pragma once
 
 #include "fluid/scene.h"
@@ -28,7 +28,7 @@ struct HeightField {
 };
 
 // Bilinear lookups between texel centres; outside the centres' range the border texels' values
-// extend (clamp to edge). The exact formula, for the GLSL mirror, is above sample_height in
+// extend (clamp to edge). The exact formula, for the HLSL mirror, is above sample_height in
 // terrain.cpp. An empty field has height -infinity and normal +y.
 double sample_height(const HeightField& f, double x, double z);
 glm::dvec3 sample_normal(const HeightField& f, double x, double z);  // normalised after blending
