@@ -67,10 +67,28 @@ if(FLUID_WITH_PNG)
 endif()
 
 include(cmake/FluidResources.cmake)  # fluid/slots.h from the resource table
+# The table of every shader's bindings (fluid/shader_bindings.h) is made at build time from the
+# compiled shaders by a build tool (tools/); a cross build, whose tools would not run here, takes
+# the one a build for this machine made: -DFLUID_SHADER_BINDINGS_SOURCE=<build>/generated/shader_bindings.cpp.
+set(FLUID_SHADER_BINDINGS_SOURCE "" CACHE FILEPATH "A shader_bindings.cpp made by a native build (cross builds)")
+if(FLUID_SHADER_BINDINGS_SOURCE)
+  set(FLUID_SHADER_BINDINGS_GIVEN ON)
+  if(NOT EXISTS ${FLUID_SHADER_BINDINGS_SOURCE})
+    message(FATAL_ERROR "FLUID_SHADER_BINDINGS_SOURCE: ${FLUID_SHADER_BINDINGS_SOURCE} does not exist (build the "
+                        "target fluid_shader_bindings_table in a native build first)")
+  endif()
+else()
+  set(FLUID_SHADER_BINDINGS_GIVEN OFF)
+  set(FLUID_SHADER_BINDINGS_SOURCE ${PROJECT_BINARY_DIR}/generated/shader_bindings.cpp)
+endif()
 add_subdirectory(core)
+if(NOT FLUID_SHADER_BINDINGS_GIVEN)
+  add_subdirectory(tools)
+  add_subdirectory(shaders_hlsl)
+  add_dependencies(fluid_core fluid_shader_bindings_table)
+endif()
 if(FLUID_BUILD_VULKAN)
   add_subdirectory(shaders_glsl)
-  add_subdirectory(shaders_hlsl)
   add_subdirectory(backend_vulkan)
 endif()
 if(FLUID_BUILD_D3D11)

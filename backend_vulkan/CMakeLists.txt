@@ -13,7 +13,7 @@ target_include_directories(fluid_volk PUBLIC $<BUILD_INTERFACE:${VOLK_INCLUDE_DI
 target_compile_definitions(fluid_volk PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(fluid_volk PUBLIC Vulkan::Headers ${CMAKE_DL_LIBS})
 
-add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vulkan_context.cpp src/spirv_module.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
+add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vulkan_context.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
             src/scene_draw.cpp src/scene_render.cpp)
 target_include_directories(fluid_vulkan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

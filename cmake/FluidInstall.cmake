@@ -9,8 +9,9 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(_fluid_export fluid_core fluid_simulation)
+set(_fluid_export fluid_core fluid_resources fluid_simulation)
 set_target_properties(fluid_core PROPERTIES EXPORT_NAME core)
+set_target_properties(fluid_resources PROPERTIES EXPORT_NAME resources_private)
 set_target_properties(fluid_simulation PROPERTIES EXPORT_NAME fluid)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/fluid ${PROJECT_SOURCE_DIR}/simulation/include/fluid
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

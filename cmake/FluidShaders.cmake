@@ -27,6 +27,8 @@ function(fluid_embed_spirv)
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
   file(MAKE_DIRECTORY ${out_dir})
   set(headers)
+  set(reflect)
+  set(reflect_deps)
   set(entries)
   set(includes)
   set(inc_flags)
@@ -70,6 +72,20 @@ function(fluid_embed_spirv)
       DEPENDS ${src} ${shader_deps}
       COMMENT "SPIR-V: ${stem} (${src} ${defines})"
       VERBATIM)
+    if(ARG_HLSL)
+      # The same source as Direct3D 11 compiles it (FLUID_D3D11: a read-write buffer at its UAV
+      # register, common.hlsli), for the bindings table only (tools/shader_bindings): never run.
+      set(d3d ${out_dir}/${stem}.d3d11.spv)
+      add_custom_command(
+        OUTPUT ${d3d}
+        COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 ${lang_flags} ${inc_flags} ${def_flags} -DFLUID_D3D11=1
+                ${CMAKE_CURRENT_SOURCE_DIR}/${src} -o ${d3d}
+        DEPENDS ${src} ${shader_deps}
+        COMMENT "SPIR-V (Direct3D 11 registers, for the bindings table): ${stem}"
+        VERBATIM)
+      list(APPEND reflect "${stem}=${spv},${d3d}")
+      list(APPEND reflect_deps ${spv} ${d3d})
+    endif()
     list(APPEND headers ${hdr})
     string(APPEND includes "#include \"${stem}.h\"\n")
     string(APPEND entries "    {\"${stem}\", {spirv_${stem}, sizeof(spirv_${stem}) / sizeof(spirv_${stem}[0])}},\n")
@@ -122,4 +138,6 @@ ${entries}  };
   add_library(${ARG_TARGET} STATIC ${table} ${headers})
   target_include_directories(${ARG_TARGET} PRIVATE ${out_dir})
   target_link_libraries(${ARG_TARGET} PUBLIC fluid_core)
+  set(${ARG_TARGET}_REFLECT ${reflect} PARENT_SCOPE)            # STEM=VULKAN.spv,D3D11.spv for tools/shader_bindings
+  set(${ARG_TARGET}_REFLECT_DEPENDS ${reflect_deps} PARENT_SCOPE)
 endfunction()

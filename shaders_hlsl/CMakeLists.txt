@@ -10,3 +10,14 @@ fluid_embed_spirv(
   HLSL
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/core/include ${FLUID_GENERATED_INCLUDE}
   SOURCES ${FLUID_HLSL_SHADERS})
+
+# The table of every shader's bindings (fluid/shader_bindings.h), read from the compiled SPIR-V
+# by the build tool tools/shader_bindings and held there to the resource table: compiled into
+# fluid_core, whose build_plan makes the passes' bindings from it.
+add_custom_command(
+  OUTPUT ${FLUID_SHADER_BINDINGS_SOURCE}
+  COMMAND fluid_shader_bindings ${FLUID_SHADER_BINDINGS_SOURCE} ${fluid_shaders_hlsl_REFLECT}
+  DEPENDS fluid_shader_bindings ${fluid_shaders_hlsl_REFLECT_DEPENDS}
+  COMMENT "Shader bindings: the compiled shaders against the resource table"
+  VERBATIM)
+add_custom_target(fluid_shader_bindings_table DEPENDS ${FLUID_SHADER_BINDINGS_SOURCE})

@@ -10,8 +10,8 @@ Buffer<float> field : FLUID_SRV(FLUID_SLOT_FIELD);
 StructuredBuffer<int> tri_table : FLUID_SRV(FLUID_SLOT_MC_TABLES);  // McTables::tri_table
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
 RWBuffer<uint> items : FLUID_UAV(FLUID_SLOT_ITEMS, 0);  // typed: an item's uint2 is texels 2k, 2k + 1
-RWBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES, 1);
-RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS, 2);
+RWBuffer<uint> cases : FLUID_UAV(FLUID_SLOT_CASES, 2);
+RWStructuredBuffer<uint2> totals : FLUID_UAV(FLUID_SLOT_TOTALS, 1);
 
 #if FLUID_BRICK != 4
 #error "main() below takes rows of four corners"

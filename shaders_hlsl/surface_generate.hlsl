@@ -15,9 +15,9 @@ Buffer<uint> items : FLUID_SRV(FLUID_SLOT_ITEMS);  // typed: an item's uint2 is 
 Buffer<uint> cases : FLUID_SRV(FLUID_SLOT_CASES);
 StructuredBuffer<uint2> totals : FLUID_SRV(FLUID_SLOT_TOTALS);
 StructuredBuffer<uint2> bases : FLUID_SRV(FLUID_SLOT_BASES);
-RWStructuredBuffer<SurfaceVertex> vertices : FLUID_UAV(FLUID_SLOT_VERTICES, 0);
-RWStructuredBuffer<uint> indices : FLUID_UAV(FLUID_SLOT_INDICES, 1);
-RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS, 2);
+RWStructuredBuffer<SurfaceVertex> vertices : FLUID_UAV(FLUID_SLOT_VERTICES, 1);
+RWStructuredBuffer<uint> indices : FLUID_UAV(FLUID_SLOT_INDICES, 2);
+RWStructuredBuffer<SurfaceCounts> counts : FLUID_UAV(FLUID_SLOT_SURF_COUNTS, 0);
 
 // The first vertex and triangle of an item (a corner of a marked brick) in the whole mesh.
 uint2 item_base(uint item) { return bases[item / kGroupBrick] + uint2(items[2u * item], items[2u * item + 1u]); }

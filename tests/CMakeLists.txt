@@ -37,7 +37,7 @@ if(FLUID_BUILD_VULKAN)
                  test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_shaders.cpp
                  test_render.cpp test_extremes.cpp test_host_device.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
-  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
+  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal fluid_spirv
                         Catch2::Catch2)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")

@@ -8,7 +8,7 @@
 
 #include "fluid/layout.h"
 #include <glm/mat4x4.hpp>
-#include "spirv_module.h"
+#include "fluid/shader_bindings.h"
 #include "vk_check.h"
 #include "vk_instance.h"
 
@@ -514,15 +514,15 @@ struct VulkanBackend::Impl {
     return geometry_route_stage(id) ? glsl_spirv(id) : hlsl_spirv(id);
   }
 
-  // Every module held to the pass it runs (group size, bindings; spirv_module.h) before anything
-  // is created from it: a module that disagrees with the plan is an error naming both.
+  // Every pass binds what its shader declares by construction (build_plan's bindings are read
+  // from the compiled shaders, fluid/shader_bindings.h); what remains to hold is that the embedded
+  // module is the one reflected: its group size.
   void check_modules() const {
-    std::vector<const PassDesc*> passes;
-    for (const PassDesc& pass : lowered) passes.push_back(&pass);
-    if (plan.has_surface()) passes.push_back(&plan.surface_geometry);
-    for (const PassDesc* pass : passes) {
-      const std::string wrong = vk::module_mismatch(*pass, plan.buffers, vk::inspect_spirv(spirv_of(pass->shader)));
-      if (!wrong.empty()) throw VulkanError("compiled shader disagrees with the plan: " + wrong);
+    for (const PassDesc& pass : lowered) {
+      const std::uint32_t reflected = shader_interface(pass.shader).group_size;
+      if (reflected != 0 && reflected != pass.group_size)
+        throw std::logic_error(std::string("pass '") + pass.name + "': its shader '" + shader_stem(pass.shader) +
+                               "' was reflected with groups of " + std::to_string(reflected));
     }
   }
 

@@ -2,6 +2,7 @@
 #include "fluid/plan.h"
 
 #include "fluid/policy.h"
+#include "fluid/shader_bindings.h"
 
 #include <glm/common.hpp>
 
@@ -18,84 +19,6 @@ std::uint32_t Grid::cell_of(const glm::dvec3& x) const {
   glm::ivec3 ci(0);
   for (int a = 0; a < 3; ++a) ci[a] = c[a] >= 0.0 ? std::min(static_cast<int>(std::min(c[a], 1e9)), max[a]) : 0;
   return static_cast<std::uint32_t>(ci.x + dims.x * (ci.y + dims.y * ci.z));
-}
-
-const char* shader_stem(ShaderId id) {
-  switch (id) {
-#define FLUID_SHADER(id, stem, file, defines) \
-  case ShaderId::id:                          \
-    return #stem;
-#include "fluid/shaders.def"
-#undef FLUID_SHADER
-  }
-  throw std::logic_error("shader_stem: unknown shader id");
-}
-
-const char* format_name(TexelFormat f) {
-  switch (f) {
-    case TexelFormat::None: return "none";
-    case TexelFormat::R32Float: return "R32_FLOAT";
-    case TexelFormat::R32G32B32A32Float: return "R32G32B32A32_FLOAT";
-    case TexelFormat::R32Uint: return "R32_UINT";
-    case TexelFormat::R32G32B32A32Uint: return "R32G32B32A32_UINT";
-  }
-  throw std::logic_error("format_name: unknown texel format");
-}
-
-std::uint32_t texel_bytes(TexelFormat f) {
-  switch (f) {
-    case TexelFormat::None: return 0;
-    case TexelFormat::R32Float: return 4;
-    case TexelFormat::R32G32B32A32Float: return 16;
-    case TexelFormat::R32Uint: return 4;
-    case TexelFormat::R32G32B32A32Uint: return 16;
-  }
-  throw std::logic_error("texel_bytes: unknown texel format");
-}
-
-const char* resource_kind_name(ResourceKind k) {
-  switch (k) {
-    case ResourceKind::Storage: return "buffer";
-    case ResourceKind::Uniform: return "uniform";
-    case ResourceKind::Texture2D: return "texture 2D";
-    case ResourceKind::Sampler: return "sampler";
-    case ResourceKind::Typed: return "typed buffer";
-  }
-  throw std::logic_error("resource_kind_name: unknown resource kind");
-}
-
-namespace {
-constexpr ResourceSpec kResources[] = {
-#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint)               \
-  {BufferId::id,          #name,                  slot, ResourceKind::kind, TexelFormat::format, element, \
-   ResourceCount::count, ResourcePart::part, HostArray::host, checkpoint != 0},
-#include "fluid/resources.def"
-};
-static_assert(std::size(kResources) == kBufferIdCount);
-constexpr bool table_in_enum_order() {
-  for (std::size_t i = 0; i < std::size(kResources); ++i)
-    if (static_cast<std::size_t>(kResources[i].id) != i) return false;
-  return true;
-}
-static_assert(table_in_enum_order());
-}  // namespace
-
-const ResourceSpec& resource_spec(BufferId id) { return kResources[static_cast<std::size_t>(id)]; }
-std::span<const ResourceSpec> resource_table() { return kResources; }
-
-BufferId resource_at_slot(std::uint32_t slot) {
-  for (const ResourceSpec& r : kResources)
-    if (r.slot == slot) return r.id;
-  throw std::logic_error("no resource of the table (resources.def) is at slot " + std::to_string(slot));
-}
-
-std::uint64_t BufferDesc::texels(TexelFormat f) const {
-  const std::uint32_t t = texel_bytes(f == TexelFormat::None ? format : f);
-  return t == 0 ? 0 : bytes() / t;
-}
-
-TexelFormat view_format(const Binding& b, const BufferDesc& d) {
-  return b.format == TexelFormat::None ? d.format : b.format;
 }
 
 Grid make_grid(const Scene& scene) {
@@ -137,15 +60,9 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
   return p;
 }
 
-Binding u(BufferId b) { return {0, b, Access::Uniform}; }
-Binding r(std::uint32_t slot, BufferId b) { return {slot, b, Access::Read}; }
-Binding w(std::uint32_t slot, BufferId b) { return {slot, b, Access::ReadWrite}; }
-
-// What a pass that reads the terrain's maps binds.
-std::vector<Binding> terrain_maps() {
-  return {{FLUID_SLOT_HEIGHTS, BufferId::Heights, Access::Sampled},
-          {FLUID_SLOT_NORMALS, BufferId::Normals, Access::Sampled},
-          {FLUID_SLOT_TERRAIN_SAMPLER, BufferId::TerrainSampler, Access::Sampled}};
+// The prefix sum's role slots (scan.hlsli): its values, their exclusive prefix, the block totals.
+std::vector<RoleBinding> scan_roles(BufferId in, BufferId out, BufferId sums) {
+  return {{FLUID_SLOT_SCAN_IN, in}, {FLUID_SLOT_SCAN_OUT, out}, {FLUID_SLOT_SCAN_BLOCK_SUMS, sums}};
 }
 
 // The surface extraction (METHOD.md §3) as passes over bricks of FLUID_BRICK^3 corners of the
@@ -189,20 +106,23 @@ void add_surface(Plan& plan) {
          ShaderId::SurfaceScanLocal,
          S,
          Domain::BrickScanBlocks,
-         {u(B::Params), r(FLUID_SLOT_SCAN_IN, in), w(FLUID_SLOT_SCAN_OUT, out), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums)},
-         "exclusive prefix sum of the " + what + " within blocks of bricks"});
+         {},
+         "exclusive prefix sum of the " + what + " within blocks of bricks",
+         scan_roles(in, out, B::ScanSums)});
     plan.surface_passes.push_back({name + "_blocks",
                                    ShaderId::SurfaceScanBlocks,
                                    S,
                                    Domain::Single,
-                                   {u(B::Params), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums)},
-                                   "exclusive prefix sum of the block totals (one group)"});
+                                   {},
+                                   "exclusive prefix sum of the block totals (one group)",
+                                   scan_roles(in, out, B::ScanSums)});
     plan.surface_passes.push_back({name + "_add",
                                    ShaderId::SurfaceScanAdd,
                                    FLUID_GROUP_CELLS,
                                    Domain::Bricks,
-                                   {u(B::Params), r(FLUID_SLOT_SCAN_BLOCK_SUMS, B::ScanSums), w(FLUID_SLOT_SCAN_OUT, out)},
-                                   "add each block's offset"});
+                                   {},
+                                   "add each block's offset",
+                                   scan_roles(in, out, B::ScanSums)});
   };
   // The marked bricks' passes: a group a brick, a thread a row of its FLUID_BRICK corners along x
   // (the field pass: two rows).
@@ -212,42 +132,33 @@ void add_surface(Plan& plan) {
   // clang-format off
   plan.surface_passes.push_back(
       {"surface_clear", ShaderId::SurfaceClear, FLUID_GROUP_CELLS, Domain::Bricks,
-       {u(B::Params), w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), w(FLUID_SLOT_TOTALS, B::Totals)},
+       {},
        "unmark every brick, zero the slots' totals"});
   plan.surface_passes.push_back(
       {"surface_mark", ShaderId::SurfaceMark, FLUID_GROUP_PARTICLES, Domain::Particles,
-       {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_STEP, B::Step),
-        w(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags)},
+       {},
        "mark the bricks with a corner within h of the particle, or one cell below such a corner"});
   scan("surface_slots", B::BrickFlags, B::SlotScan, "brick marks");
   plan.surface_passes.push_back(
       {"surface_compact", ShaderId::SurfaceCompact, FLUID_GROUP_CELLS, Domain::Bricks,
-       {u(B::Params), r(FLUID_SLOT_BRICK_FLAGS, B::BrickFlags), r(FLUID_SLOT_SCAN_OUT, B::SlotScan),
-        w(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), w(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
-       "list the marked bricks by slot; the indirect arguments"});
+       {},
+       "list the marked bricks by slot; the indirect arguments", {{FLUID_SLOT_SCAN_OUT, B::SlotScan}}});
   plan.surface_passes.push_back(
       {"surface_field", ShaderId::SurfaceField, FLUID_GROUP_BRICK_PAIRS, Domain::MarkedBricks,
-       {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-        r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_ACTIVE, B::Active), w(FLUID_SLOT_FIELD, B::Field)},
+       {},
        "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
   plan.surface_passes.push_back(
       {"surface_classify", ShaderId::SurfaceClassify, R, Domain::MarkedBricks,
-       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
-        r(FLUID_SLOT_FIELD, B::Field), w(FLUID_SLOT_ITEMS, B::Items), w(FLUID_SLOT_CASES, B::Cases),
-        w(FLUID_SLOT_TOTALS, B::Totals)},
+       {},
        "per corner: crossed edges (vertices) and its cube's triangles; prefix sum within the brick"});
   scan("surface_bases", B::Totals, B::Bases, "slots' vertex and triangle totals");
   plan.surface_passes.push_back(
       {"surface_generate", ShaderId::SurfaceGenerate, R, Domain::MarkedBricks,
-       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active), r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot),
-        r(FLUID_SLOT_FIELD, B::Field), r(FLUID_SLOT_ITEMS, B::Items), r(FLUID_SLOT_CASES, B::Cases), r(FLUID_SLOT_TOTALS, B::Totals),
-        r(FLUID_SLOT_BASES, B::Bases), w(FLUID_SLOT_VERTICES, B::Vertices), w(FLUID_SLOT_INDICES, B::Indices),
-        w(FLUID_SLOT_SURF_COUNTS, B::SurfCounts)},
+       {},
        "welded vertices on the crossed edges (normals from the field's gradient), triangles from the table"});
   plan.surface_geometry =
       {"surface_geometry", ShaderId::SurfaceGeometry, 1, Domain::MarkedCorners,
-       {u(B::Params), r(FLUID_SLOT_MC_TABLES, B::McTables), r(FLUID_SLOT_ACTIVE, B::Active),
-        r(FLUID_SLOT_BRICK_SLOT, B::BrickSlot), r(FLUID_SLOT_FIELD, B::Field)},
+       {},
        "geometry shader: marching cubes per cube, triangles with positions and normals (not welded)"};
   // clang-format on
 }
@@ -328,69 +239,52 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
 
   constexpr std::uint32_t P = FLUID_GROUP_PARTICLES, C = FLUID_GROUP_CELLS, S = FLUID_SCAN_BLOCK;
   using D = Domain;
+  const std::vector<RoleBinding> cell_scan = scan_roles(B::CellCount, B::CellStart, B::BlockSums);
   // clang-format off
   plan.passes = {
     // Uniform grid of cell size >= h by counting sort (METHOD.md §1: neighbours within h lie in
     // the 27 surrounding cells).
     {"grid_clear", ShaderId::GridClear, C, D::Cells,
-     {u(B::Params), w(FLUID_SLOT_CELL_COUNT, B::CellCount), w(FLUID_SLOT_STEP, B::Step)},
+     {},
      "zero the per-cell counts and the step maxima"},
     {"grid_count", ShaderId::GridCount, P, D::Particles,
-     {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), w(FLUID_SLOT_CELL_OF, B::CellOf),
-      w(FLUID_SLOT_RANK, B::Rank), w(FLUID_SLOT_CELL_COUNT, B::CellCount), r(FLUID_SLOT_STEP, B::Step)},
+     {},
      "cell of each particle; atomic count per cell gives its rank within the cell"},
     {"scan_local", ShaderId::ScanLocal, S, D::ScanBlocks,
-     {u(B::Params), r(FLUID_SLOT_SCAN_IN, B::CellCount), w(FLUID_SLOT_SCAN_OUT, B::CellStart),
-      w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums)},
-     "exclusive prefix sum of the counts within blocks of cells"},
+     {},
+     "exclusive prefix sum of the counts within blocks of cells", cell_scan},
     {"scan_blocks", ShaderId::ScanBlocks, S, D::Single,
-     {u(B::Params), w(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums)},
-     "exclusive prefix sum of the block totals (one group)"},
+     {},
+     "exclusive prefix sum of the block totals (one group)", cell_scan},
     {"scan_add", ShaderId::ScanAdd, C, D::Cells,
-     {u(B::Params), r(FLUID_SLOT_SCAN_BLOCK_SUMS, B::BlockSums), w(FLUID_SLOT_SCAN_OUT, B::CellStart)},
-     "add each block's offset: cell_start = first particle of each cell"},
+     {},
+     "add each block's offset: cell_start = first particle of each cell", cell_scan},
     {"grid_scatter", ShaderId::GridScatter, P, D::Particles,
-     {u(B::Params), r(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_CELL_OF, B::CellOf),
-      r(FLUID_SLOT_RANK, B::Rank), r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_SORTED, B::Sorted),
-      r(FLUID_SLOT_STEP, B::Step)},
+     {},
      "reorder particles by cell for locality of the neighbour loops"},
     {"grid_order", ShaderId::GridOrder, C, D::Cells,
-     {u(B::Params), r(FLUID_SLOT_CELL_COUNT, B::CellCount), r(FLUID_SLOT_CELL_START, B::CellStart),
-      {FLUID_SLOT_SORTED, B::Sorted, Access::ReadWrite, 0, TexelFormat::R32Float}},  // loaded and stored in place
+     {},  // loaded and stored in place
      "each cell's particles by id (insertion sort, a thread per cell): the same order, and the same sums, run after run"},
     // SPH (METHOD.md §1).
     {"density", ShaderId::Density, P, D::ParticleQuads,
-     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-      r(FLUID_SLOT_CELL_START, B::CellStart), w(FLUID_SLOT_DENSITY, B::Density), w(FLUID_SLOT_PRESSURE, B::Pressure),
-      r(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
-      r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
-      r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
-      w(FLUID_SLOT_NEIGHBOURS, B::Neighbours),
-      w(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
+     {},
      std::string(paper ? "rho_i = sum_j m W_poly6 + sum_b m W_poly6 (boundary samples); p_i = k (rho_i - rho_0), eq. (12)"
                        : "rho_i = sum_j m W_cubic + sum_b m W_cubic (boundary samples); p_i = k (rho_i - rho_0), eq. (12)") +
          "; the masks of neighbours j != i within h for the passes after it"},
     {"forces", ShaderId::Forces, P, D::Particles,
-     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-      r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),
-      w(FLUID_SLOT_ACCEL, B::Accel), w(FLUID_SLOT_STEP, B::Step), r(FLUID_SLOT_BOUNDARY, B::Boundary),
-      r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
-      r(FLUID_SLOT_BOUNDARY_NEAR, B::BoundaryNear),
-      r(FLUID_SLOT_BOUNDARY_PRESSURE, B::BoundaryPressure), r(FLUID_SLOT_NEIGHBOURS, B::Neighbours),
-      r(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
+     {},
      (paper ? std::string("pressure force eq. (11) with grad W_spiky")
             : std::string("pressure force -sum_j m (p_i / rho_i^2 + p_j / rho_j^2) grad W_cubic (conservative)")) +
          ", the boundary samples' at their p_b; viscosity eq. (14) with lap W_visc, the "
          "boundary's friction mu_b; a = f / rho + g"},
     {"timestep", ShaderId::Timestep, FLUID_GROUP_SINGLE, D::Single,
-     {u(B::Params), w(FLUID_SLOT_STEP, B::Step)},
+     {},
      "dt = time.dt, or min of the CFL, force and viscous bounds"},
     {"integrate", ShaderId::Integrate, P, D::Particles,
-     {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_ACCEL, B::Accel), r(FLUID_SLOT_STEP, B::Step),
-      w(FLUID_SLOT_PARTICLES, B::Particles)},
+     {},
      "semi-implicit Euler: v += a dt, x += v dt"},
     {"wall_collision", ShaderId::WallCollision, P, D::Particles,
-     {u(B::Params), w(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step)},
+     {},
      "reflection off the domain walls with coefficient c (METHOD.md §2)"},
   };
   // With boundary samples, their pressure between density and forces.
@@ -398,11 +292,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
     const auto at = plan.passes.begin() + static_cast<std::ptrdiff_t>(plan.pass_index("forces"));
     plan.passes.insert(
         at, {"boundary_pressure", ShaderId::BoundaryPressure, C, D::Cells,
-             {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-              r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),
-              r(FLUID_SLOT_BOUNDARY, B::Boundary),
-              r(FLUID_SLOT_BOUNDARY_START, B::BoundaryStart), r(FLUID_SLOT_BOUNDARY_COUNT, B::BoundaryCount),
-              w(FLUID_SLOT_BOUNDARY_PRESSURE, B::BoundaryPressure)},
+             {},
              "each boundary sample's pressure from the liquid within h, p_b = (sum_j p_j W + g . sum_j rho_j "
              "(x_b - x_j) W) / sum_j W (Adami et al. 2012, eq. 27); a thread per cell, for its samples"});
   }
@@ -412,14 +302,10 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   if (tension) {
     const auto at = plan.passes.begin() + static_cast<std::ptrdiff_t>(plan.pass_index("density") + 1);
     plan.passes.insert(at, {"particle_normals", ShaderId::ParticleNormals, P, D::Particles,
-                            {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), r(FLUID_SLOT_CELL_COUNT, B::CellCount),
-                             r(FLUID_SLOT_CELL_START, B::CellStart), r(FLUID_SLOT_DENSITY, B::Density),
-                             r(FLUID_SLOT_STEP, B::Step), w(FLUID_SLOT_PARTICLE_NORMAL, B::ParticleNormal),
-                             r(FLUID_SLOT_NEIGHBOURS, B::Neighbours), r(FLUID_SLOT_NEIGHBOUR_COUNT, B::NeighbourCount)},
+                            {},
                             "n_i = h sum_j m / rho_j grad W (Akinci et al. 2013, eq. 6)"});
     PassDesc& f = plan.passes[plan.pass_index("forces")];
     f.shader = ShaderId::ForcesTension;
-    f.bindings.push_back(r(FLUID_SLOT_PARTICLE_NORMAL, B::ParticleNormal));
     f.method += "; surface tension gamma (cohesion C, curvature n_i - n_j, 2 rho_0 / (rho_i + rho_j)) and adhesion "
                 "beta (A) to the boundary samples (Akinci et al. 2013)";
   }
@@ -434,17 +320,45 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   if (has_terrain) {
     plan.passes.push_back(
         {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,
-         {u(B::Params), r(FLUID_SLOT_SORTED, B::Sorted), w(FLUID_SLOT_PARTICLES, B::Particles), r(FLUID_SLOT_STEP, B::Step)},
+         {},
          "linear search along A -> B, bisection to the crossing C, reflection with c (METHOD.md §2)"});
-    for (const Binding& b : terrain_maps()) plan.passes.back().bindings.push_back(b);
   }
   // clang-format on
   if (options.surface.value_or(scene.output.surface)) add_surface(plan);
   add_resources(plan, tension);
-  for (PassDesc& p : plan.passes) assign_registers(p, plan.buffers);
-  for (PassDesc& p : plan.surface_passes) assign_registers(p, plan.buffers);
-  if (plan.has_surface()) assign_registers(plan.surface_geometry, plan.buffers);
+  for (PassDesc& p : plan.passes) bind_pass(p, plan.buffers);
+  for (PassDesc& p : plan.surface_passes) bind_pass(p, plan.buffers);
+  if (plan.has_surface()) bind_pass(plan.surface_geometry, plan.buffers);
   return plan;
+}
+
+void bind_pass(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
+  const ShaderInterface shader = shader_interface(pass.shader);
+  const auto fail = [&](const std::string& what) {
+    throw std::logic_error("pass '" + pass.name + "' (shader '" + shader_stem(pass.shader) + "') " + what);
+  };
+  if (shader.group_size != 0 && shader.group_size != pass.group_size)
+    fail("dispatches groups of " + std::to_string(pass.group_size) + "; its shader's are " +
+         std::to_string(shader.group_size));
+  pass.bindings.clear();
+  for (const ShaderBinding& s : shader.bindings) {
+    BufferId id{};
+    const auto role = std::find_if(pass.roles.begin(), pass.roles.end(), [&](const RoleBinding& r) { return r.slot == s.slot; });
+    if (role != pass.roles.end()) {
+      id = role->buffer;
+    } else {
+      try {
+        id = resource_at_slot(s.slot);
+      } catch (const std::logic_error&) {
+        fail("leaves its shader's role slot " + std::to_string(s.slot) + " without a resource");
+      }
+    }
+    if (std::none_of(buffers.begin(), buffers.end(), [&](const BufferDesc& d) { return d.id == id; }))
+      fail(std::string("binds resource '") + resource_spec(id).name + "', which this plan does not hold");
+    // (a role's shader declares the format of its view, which is its buffer's own or another)
+    pass.bindings.push_back({s.slot, id, s.access, s.reg, s.format == resource_spec(id).format ? TexelFormat::None : s.format});
+  }
+  assign_registers(pass, buffers);
 }
 
 void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers) {

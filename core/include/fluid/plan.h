@@ -127,14 +127,27 @@ inline constexpr std::uint32_t kMaxUavRegisters = 8;       // D3D11_PS_CS_UAV_RE
 inline constexpr std::uint32_t kMaxSrvRegisters = 128;     // D3D11_COMMONSHADER_INPUT_RESOURCE_SLOT_COUNT
 inline constexpr std::uint32_t kMaxSamplerRegisters = 16;  // D3D11_COMMONSHADER_SAMPLER_SLOT_COUNT
 
+// A role slot of a pass's shader (resources.def's FLUID_SLOT_ROLE) and the resource the pass
+// binds there: the prefix sums' values, prefix and block totals.
+struct RoleBinding {
+  std::uint32_t slot;
+  BufferId buffer;
+};
+
+// A pass is what its shader cannot say: its name, shader, group size, what it is dispatched
+// over, the resources at its shader's role slots. Its bindings are its shader's
+// (fluid/shader_bindings.h, read from the compiled shader at build time), each slot resolved to
+// its resource by the resource table or by the pass's roles; build_plan fills them.
 struct PassDesc {
   std::string name;  // e.g. "density"
   ShaderId shader;
-  std::uint32_t group_size;  // must equal the shader's local size
+  std::uint32_t group_size;  // must equal the shader's local size (build_plan checks it)
   Domain domain;
-  std::vector<Binding> bindings;
-  std::string method;  // what the pass computes, citing METHOD.md
+  std::vector<Binding> bindings;  // filled by build_plan (bind_pass) from the shader's
+  std::string method;             // what the pass computes, citing docs/method.md
+  std::vector<RoleBinding> roles = {};
 };
+
 
 // What a resource is on the device, so that a backend creates it without knowing what it holds:
 //   Storage    a storage buffer (SSBO; StructuredBuffer / RWStructuredBuffer)
@@ -261,6 +274,12 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
 // of the plan, not of a scene). build_plan calls it for every pass; `buffers` tells samplers
 // from textures.
 void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers);
+
+// Fills the pass's bindings from its shader's (shader_interface), each slot's resource from the
+// pass's roles or the resource table, and sets their Direct3D 11 registers (assign_registers).
+// Throws std::logic_error naming the pass when its group size is not its shader's, when a role
+// slot is left without a resource, or when a resource it binds is not among `buffers`.
+void bind_pass(PassDesc& pass, const std::vector<BufferDesc>& buffers);
 
 // Initial capacities of the surface mesh buffers for n particles; a backend grows them when a
 // surface needs more (SurfaceCounts holds the exact totals).

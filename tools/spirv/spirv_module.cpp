@@ -1,6 +1,8 @@
 // spirv_module.cpp - reads a SPIR-V module's interface and holds it to its pass (spirv_module.h).
 #include "spirv_module.h"
 
+#include <algorithm>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +11,7 @@ namespace fluid::vk {
 SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   if (code.size() <= 5 || code[0] != 0x07230203u) throw std::runtime_error("not a SPIR-V module (no magic number)");
   enum : std::uint32_t {
+    kOpName = 5,
     kOpEntryPoint = 15,
     kOpExecutionMode = 16,
     kOpCapability = 17,
@@ -37,6 +40,8 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   std::set<std::uint32_t> block, non_writable;                                       // struct type ids
   std::set<std::uint32_t> floats, uints, images_2d, samplers, used;           // type ids; ids used as pointers in code
   std::map<std::uint32_t, std::pair<std::uint32_t, TexelFormat>> texel_type;  // buffer image type -> Sampled, format
+  std::map<std::uint32_t, std::string> name_of;  // id -> OpName
+  std::vector<std::uint32_t> variables;           // in declaration order
   bool in_code = false;
   for (std::size_t i = 5; i < code.size();) {
     const std::uint32_t n = code[i] >> 16, op = code[i] & 0xffffu;
@@ -51,6 +56,10 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
       if (op == kOpStore) used.insert(w[1]);
       if (op == kOpFunctionCall)
         for (std::uint32_t k = 4; k < n; ++k) used.insert(w[k]);
+    }
+    if (op == kOpName && n > 2) {
+      const char* text = reinterpret_cast<const char*>(w + 2);
+      name_of[w[1]] = std::string(text, strnlen(text, (n - 2) * 4));
     }
     if (op == kOpTypeFloat && w[2] == 32) floats.insert(w[1]);
     // A sampled (Sampled = 1) 2D (Dim = 1) image of float, no array, single-sampled: Texture2D.
@@ -83,7 +92,7 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     }
     if (op == kOpMemberDecorate && w[3] == 24) non_writable.insert(w[1]);  // NonWritable
     if (op == kOpTypePointer) pointee_of[w[1]] = w[3];
-    if (op == kOpVariable) type_of[w[2]] = w[1], class_of[w[2]] = w[3];
+    if (op == kOpVariable) type_of[w[2]] = w[1], class_of[w[2]] = w[3], variables.push_back(w[2]);
     i += n;
   }
   std::set<std::uint32_t> taken;  // slots of a used variable
@@ -96,6 +105,7 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
     // BufferBlock (glslang's HLSL) or StorageBuffer (12) with Block (its GLSL, SPIR-V 1.3);
     // textures and samplers are UniformConstant (0) images and samplers.
     const bool uniform = class_of.at(var) == 2 && block.count(type);
+    if (name_of.count(var) && !name_of.at(var).empty()) m.slot_of[name_of.at(var)] = slot;  // every variable
     const bool image = images_2d.count(type) > 0, sampler = samplers.count(type) > 0;
     const auto texel = texel_type.find(type);
     if (m.bindings.count(slot)) {  // a second variable at the slot: keep the used one
@@ -104,6 +114,7 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
       m.images.erase(slot), m.samplers.erase(slot), m.texel_buffers.erase(slot);
     }
     if (used.count(var)) taken.insert(slot);
+    if (name_of.count(var)) m.names[slot] = name_of.at(var);
     if (image) m.images.insert(slot);
     if (sampler) m.samplers.insert(slot);
     if (texel != texel_type.end()) {
@@ -116,6 +127,10 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
                        : non_writable.count(type) ? Access::Read
                                                   : Access::ReadWrite;
   }
+  for (const std::uint32_t var : variables)
+    if (binding_of.count(var) && m.bindings.count(binding_of.at(var)) &&
+        std::find(m.order.begin(), m.order.end(), binding_of.at(var)) == m.order.end())
+      m.order.push_back(binding_of.at(var));
   return m;
 }
 

@@ -1,8 +1,7 @@
 // spirv_module.h - what a compiled SPIR-V module declares (entry point, group size, resource
-// bindings), read from its instructions, and the check of a module against the pass it runs:
-// the plan is where a pass's bindings are written; every compiled module is held to it when the
-// backend loads it (as the Direct3D 11 backend reflects its DXBC), so that a shader and the plan
-// cannot drift apart silently.
+// bindings), read from its instructions, and the check of a module against the pass it runs.
+// The build reads every compiled shader with it (tools/shader_bindings) into the table of its
+// bindings that the plan's passes are made from; the tests hold each module to its pass.
 #pragma once
 
 #include "fluid/plan.h"
@@ -31,6 +30,9 @@ struct SpirvModule {
   // the one in `bindings`): a Vulkan pipeline checks only what its shader uses, Direct3D's
   // compilers reject two resources at one register.
   std::set<std::uint32_t> unused_aliases;
+  std::vector<std::uint32_t> order;                // the slots in the order the module declares their variables
+  std::map<std::uint32_t, std::string> names;      // slot -> its variable's name (OpName), where the module names it
+  std::map<std::string, std::uint32_t> slot_of;    // every named variable's slot (aliases too), to match a second compile
 };
 
 // Reads a module; throws std::runtime_error for words that are not SPIR-V.
