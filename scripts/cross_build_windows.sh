@@ -34,7 +34,15 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 vkd3d=$(bash scripts/install_vkd3d.sh | tail -n 1)
 jobs="${FLUID_JOBS:-$(nproc)}"
+# The shaders' bindings table (fluid/shader_bindings.h) is made by a build tool that must run on
+# this machine: the native build's (build/, scripts/build.sh), made here if it is not there.
+if [ ! -f build/build.ninja ]; then
+  bash scripts/install_deps.sh
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build build --parallel "$jobs" --target fluid_shader_bindings_table
 cmake -S . -B build-mingw -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DFLUID_SHADER_BINDINGS_SOURCE="$PWD/build/generated/shader_bindings.cpp" \
       -DCMAKE_TOOLCHAIN_FILE=cmake/mingw-w64.cmake -DFLUID_HLSL_COMPILER="$vkd3d" \
       -DFLUID_BUILD_D3D11=ON -DFLUID_BUILD_VULKAN=OFF -DFLUID_WITH_PNG=OFF -DFLUID_BUILD_TESTS=ON
 cmake --build build-mingw --parallel "$jobs" --target fluid_core fluid_d3d11 fluidsim fluid_tests_d3d11
