@@ -76,6 +76,7 @@ if(FLUID_BUILD_D3D11)
   add_subdirectory(backend_d3d11)
 endif()
 add_subdirectory(simulation)
+add_subdirectory(measure)  # fluid_measure: the measuring runs of fluidsim and the tests
 add_subdirectory(apps)
 if(NOT FLUID_HOST_HEADERS)
   include(cmake/FluidInstall.cmake)  # the installed package: find_package(fluid)

@@ -1,11 +1,3 @@
-# Measuring runs (fluidsim accuracy and validate): metrics, the accuracy sweep, the physical
-# validations and their reports; every run a fluid::Simulation (simulation/).
-add_library(fluid_measure STATIC common/metrics.cpp common/run_scene.cpp common/accuracy_sweep.cpp
-            common/validations.cpp common/reports.cpp)
-target_include_directories(fluid_measure PUBLIC common)
-target_link_libraries(fluid_measure PUBLIC fluid_simulation)
-fluid_warnings(fluid_measure)
-
 add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp)
 target_link_libraries(fluidsim PRIVATE fluid_measure CLI11::CLI11 nlohmann_json::nlohmann_json)
 fluid_warnings(fluidsim)

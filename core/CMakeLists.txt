@@ -1,26 +1,32 @@
 # core: scenes, the pass plan and the double-precision CPU reference. No graphics-API types.
+# src/scene: reading and validating scenes, the emitters' schedule; src/plan: the pass plan, the
+# method's numbers, the host State and the host side of the GPU backends; src/reference: the CPU
+# reference, its surface and the comparison of backends' buffers; src/world: the terrain, the
+# boundary samples and the height-map collision; src/io: the files the runs write and read.
 add_library(fluid_core STATIC
-  src/scene_read.cpp
-  src/scene_validate.cpp
-  src/boundary.cpp
-  src/plan.cpp
-  src/policy.cpp
-  src/state.cpp
-  src/cpu_backend.cpp
-  src/gpu_backend.cpp
-  src/collision.cpp
-  src/emitters.cpp
-  src/compare.cpp
-  src/outputs.cpp
-  src/terrain.cpp
-  src/surface.cpp
+  src/scene/scene_read.cpp
+  src/scene/scene_validate.cpp
+  src/scene/emitters.cpp
+  src/plan/plan.cpp
+  src/plan/policy.cpp
+  src/plan/state.cpp
+  src/plan/gpu_backend.cpp
+  src/reference/cpu_backend.cpp
+  src/reference/surface.cpp
+  src/reference/compare.cpp
+  src/world/terrain.cpp
+  src/world/boundary.cpp
+  src/world/collision.cpp
+  src/io/outputs.cpp
+  src/io/vtk.cpp
+  src/io/checkpoint.cpp
+  src/io/atomic_file.cpp
   src/camera.cpp
-  src/image.cpp
-  src/atomic_file.cpp
-  src/checkpoint.cpp
-  src/vtk.cpp)
+  src/image.cpp)
 target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The core's private headers, by folder: "io/little_endian.h", "reference/mc_tables.h".
+target_include_directories(fluid_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fluid_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                       tinyobjloader::tinyobjloader)
 if(FLUID_WITH_PNG)

@@ -48,13 +48,13 @@ mkdir -p "$logs"
 # ---- 1. a broken shader stops the build-time compile, named -------------------------------------
 rc=0
 cmake -DFLUID_DXBC_MODE=compile -DFLUID_DXBC_COMPILER="$vkd3d" -DFLUID_DXBC_KIND=vkd3d -DFLUID_DXBC_CPP="$(command -v cpp)" \
-      -DFLUID_DXBC_SOURCE="$PWD/tests/hlsl/broken.hlsl" -DFLUID_DXBC_PROFILE=cs_5_0 \
+      -DFLUID_DXBC_SOURCE="$PWD/tests/d3d11/hlsl/broken.hlsl" -DFLUID_DXBC_PROFILE=cs_5_0 \
       "-DFLUID_DXBC_INCLUDES=$PWD/shaders_hlsl,$PWD/core/include" -DFLUID_DXBC_OUT="$PWD/$logs/broken.dxbc" \
       -P cmake/FluidDxbc.cmake > "$logs/broken.txt" 2>&1 || rc=$?
 cat "$logs/broken.txt"
 if [ $rc -eq 0 ] || ! grep -q "broken.hlsl (cs_5_0) does not compile" "$logs/broken.txt" ||
    ! grep -q "undefined_thing" "$logs/broken.txt" || [ -e "$logs/broken.dxbc" ]; then
-  echo "wine: the build-time compile did not report tests/hlsl/broken.hlsl as it should" >&2
+  echo "wine: the build-time compile did not report tests/d3d11/hlsl/broken.hlsl as it should" >&2
   exit 1
 fi
 echo "wine: the build-time compile stops at a broken shader and names it"

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Formats the tracked C and C++ sources (*.h, *.cpp, *.c under core/, apps/, backend_*/, simulation/, tests/, examples/)
+# Formats the tracked C and C++ sources (*.h, *.cpp, *.c under core/, apps/, measure/, backend_*/, simulation/, tests/, examples/)
 # in place with the repository's .clang-format (clang-format-14). `--check` changes nothing and
 # fails, listing the files, if any would change. Shaders (HLSL, GLSL) are not formatted.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CLANG_FORMAT="${CLANG_FORMAT:-clang-format-14}"
-mapfile -t files < <(git ls-files -- 'core/*.h' 'core/*.cpp' 'core/*.c' 'apps/*.h' 'apps/*.cpp' 'apps/*.c' \
+mapfile -t files < <(git ls-files -- 'core/*.h' 'core/*.cpp' 'core/*.c' 'apps/*.h' 'apps/*.cpp' 'apps/*.c' 'measure/*.h' 'measure/*.cpp' \
                        'backend_*/*.h' 'backend_*/*.cpp' 'backend_*/*.c' 'simulation/*.h' 'simulation/*.cpp' \
                        'tests/*.h' 'tests/*.cpp' 'tests/*.c' 'examples/*.h' 'examples/*.cpp')
 existing=()

@@ -1,17 +1,23 @@
 if(NOT TARGET Catch2::Catch2)  # (a cross build defines it: cmake/FluidHostHeaders.cmake)
   find_package(Catch2 REQUIRED)
 endif()
+# support/: Catch2's main and the helpers the test executables share; each group's own helpers
+# (vulkan/vk_util.h, d3d11/dxbc_util.h) sit beside its tests.
+add_library(fluid_test_support INTERFACE)
+target_sources(fluid_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
+target_include_directories(fluid_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(fluid_test_support INTERFACE Catch2::Catch2)
 
 if(FLUID_BUILD_D3D11)
   # Direct3D 11 against the CPU reference: every pass, a short run, the surface, device errors.
   # Runs on the WARP device unless FLUID_D3D11_DEVICE=hardware.
   # The stand-in shaders of its error tests, compiled at build time as shaders_hlsl/ is.
   include(${CMAKE_SOURCE_DIR}/cmake/FluidDxbc.cmake)
-  fluid_embed_dxbc(TARGET fluid_test_dxbc FUNCTION test_dxbc DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/hlsl
+  fluid_embed_dxbc(TARGET fluid_test_dxbc FUNCTION test_dxbc DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/d3d11/hlsl
                    SOURCES wrong_register.hlsl wrong_stride.hlsl wrong_group.hlsl uav_slots.hlsl atomic_count.hlsl
                    INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
-  add_executable(fluid_tests_d3d11 test_main.cpp test_d3d11.cpp test_d3d11_platform.cpp test_d3d11_host.cpp)
-  target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 fluid_test_dxbc Catch2::Catch2 d3d11)
+  add_executable(fluid_tests_d3d11 d3d11/test_d3d11.cpp d3d11/test_d3d11_platform.cpp d3d11/test_d3d11_host.cpp)
+  target_link_libraries(fluid_tests_d3d11 PRIVATE fluid_core fluid_d3d11 fluid_test_dxbc fluid_test_support d3d11)
   target_compile_definitions(fluid_tests_d3d11 PRIVATE NOMINMAX WIN32_LEAN_AND_MEAN)
   fluid_warnings(fluid_tests_d3d11)
 endif()
@@ -24,45 +30,46 @@ if(FLUID_BUILD_D3D11)
 endif()
 
 # CPU-only tests: scenes, outputs, kernels, the reference.
-add_executable(fluid_tests_core test_main.cpp test_scene.cpp test_outputs.cpp test_kernels.cpp test_cpu.cpp test_boundary.cpp
-               test_terrain.cpp test_surface.cpp test_picture.cpp)
-target_link_libraries(fluid_tests_core PRIVATE fluid_core Catch2::Catch2 nlohmann_json::nlohmann_json PNG::PNG)
+add_executable(fluid_tests_core core/test_scene.cpp core/test_outputs.cpp core/test_kernels.cpp core/test_cpu.cpp
+               core/test_boundary.cpp core/test_terrain.cpp core/test_surface.cpp core/test_picture.cpp)
+target_link_libraries(fluid_tests_core PRIVATE fluid_core fluid_test_support nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(fluid_tests_core PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_core)
 catch_discover_tests(fluid_tests_core TEST_PREFIX "core: ")
 
 if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
-  add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
-                 test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_shaders.cpp
-                 test_render.cpp test_extremes.cpp test_host_device.cpp)
+  add_executable(fluid_tests_vulkan vulkan/test_grid.cpp vulkan/test_vulkan.cpp vulkan/test_physics.cpp
+                 vulkan/test_runner.cpp vulkan/test_collision.cpp vulkan/test_scenes.cpp vulkan/test_height_render.cpp
+                 vulkan/test_surface_gpu.cpp vulkan/test_shaders.cpp vulkan/test_render.cpp vulkan/test_extremes.cpp
+                 vulkan/test_host_device.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
   target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
-                        Catch2::Catch2)
+                        fluid_test_support)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
   fluid_warnings(fluid_tests_vulkan)
   catch_discover_tests(fluid_tests_vulkan TEST_PREFIX "vulkan: ")
 endif()
 
-# The measuring machinery of fluidsim accuracy and validate (apps/common/validation.h), CPU runs only.
-add_executable(fluid_tests_validation test_main.cpp test_validation.cpp)
-target_link_libraries(fluid_tests_validation PRIVATE fluid_measure Catch2::Catch2)
+# The measuring machinery of fluidsim accuracy and validate (measure/validation.h), CPU runs only.
+add_executable(fluid_tests_validation measure/test_validation.cpp)
+target_link_libraries(fluid_tests_validation PRIVATE fluid_measure fluid_test_support)
 target_compile_definitions(fluid_tests_validation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_validation)
 catch_discover_tests(fluid_tests_validation TEST_PREFIX "validation: ")
 
 # fluid::Simulation: one terrain for every backend, its errors, stepping as the runner does;
 # checkpoints and resumed runs, the atomic writes, the ParaView files (test_checkpoint.cpp).
-add_executable(fluid_tests_simulation test_main.cpp test_simulation.cpp test_checkpoint.cpp)
-target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation Catch2::Catch2)
+add_executable(fluid_tests_simulation simulation/test_simulation.cpp simulation/test_checkpoint.cpp)
+target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation fluid_test_support)
 target_compile_definitions(fluid_tests_simulation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_simulation)
 catch_discover_tests(fluid_tests_simulation TEST_PREFIX "simulation: ")
 
 # The apps end to end: the default command and the error paths, each checked for its exit code
 # and its message.
-set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.sh)
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/apps/expect_exit.sh)
 add_test(NAME "app: fluidsim runs a short dam break on the CPU"
          COMMAND ${EXPECT} 0 "dam_break: cpu .* 5 steps" $<TARGET_FILE:fluidsim> run
                  ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend cpu --steps 5 --out ${CMAKE_BINARY_DIR}/test-out/cpu)
@@ -114,14 +121,14 @@ if(FLUID_BUILD_VULKAN)
                    -DSCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
                    -DOTHER_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/backend_compare_other.json
                    -DOUT=${CMAKE_BINARY_DIR}/test-out/compare -DBACKEND=vulkan
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_runs.cmake)
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/compare_runs.cmake)
   # Reproducible runs: the CPU reference gives the same bytes with 1 and 2 threads, Vulkan the
   # same bytes run after run (grid_order: the order within a cell is the ids', not the atomics').
   add_test(NAME "app: runs are bit-identical: the CPU at 1 and 2 threads, Vulkan run after run"
            COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
                    -DSCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
                    -DOUT=${CMAKE_BINARY_DIR}/test-out/reproducible -DBACKENDS=cpu,vulkan
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_runs.cmake)
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/reproducible_runs.cmake)
 endif()
 # Checkpoints and resume (docs/usage.md, "Resuming a run"): a run stopped by --steps or --time or
 # killed with SIGKILL at five moments, then resumed, writes byte for byte an uninterrupted run's
@@ -138,8 +145,8 @@ if(FLUID_PYTHON3 AND FLUID_TIMEOUT AND FLUID_TRUNCATE)
                    -DOTHER_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small_stiffer.json
                    -DFOREIGN_SCENE=${CMAKE_SOURCE_DIR}/scenes/validation/backend_compare.json
                    -DOUT=${CMAKE_BINARY_DIR}/test-out/resume -DPYTHON=${FLUID_PYTHON3} -DTIMEOUT=${FLUID_TIMEOUT}
-                   -DTRUNCATE=${FLUID_TRUNCATE} -DCHECKER=${CMAKE_CURRENT_SOURCE_DIR}/check_outputs.py
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/resume_runs.cmake)
+                   -DTRUNCATE=${FLUID_TRUNCATE} -DCHECKER=${CMAKE_CURRENT_SOURCE_DIR}/apps/check_outputs.py
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/resume_runs.cmake)
 else()
   message(STATUS "python3, timeout or truncate not found: the resume test is left out")
 endif()
@@ -161,7 +168,7 @@ if(FLUID_BUILD_VULKAN)
   add_test(NAME "app: resume: a Vulkan run stopped and resumed writes an uninterrupted run's outputs"
            COMMAND ${CMAKE_COMMAND} -DFLUIDSIM=$<TARGET_FILE:fluidsim>
                    -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json -DOUT=${CMAKE_BINARY_DIR}/test-out/resume_vulkan
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/resume_vulkan.cmake)
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/resume_vulkan.cmake)
 endif()
 
 # What the plan holds: the terrain pass and its variants only where the scene has a terrain,
@@ -200,10 +207,10 @@ set_tests_properties("app: fluidsim plan leaves the surface out of a scene witho
 # Pictures: fluidsim --render and the viewer, each checked for its exit code and for PNGs that
 # are not blank (png_check).
 if(FLUID_BUILD_VULKAN)
-  add_executable(png_check png_check.cpp)
+  add_executable(png_check apps/png_check.cpp)
   target_link_libraries(png_check PRIVATE fluid_core)
   fluid_warnings(png_check)
-  set(CHECK_PNG ${CMAKE_CURRENT_SOURCE_DIR}/run_and_check_png.cmake)
+  set(CHECK_PNG ${CMAKE_CURRENT_SOURCE_DIR}/apps/run_and_check_png.cmake)
   set(render_out ${CMAKE_BINARY_DIR}/test-out/render_app)
   add_test(NAME "app: fluidsim --render on the CPU backend writes a picture per output"
            COMMAND ${CMAKE_COMMAND} -DCLEAN=${render_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
@@ -243,7 +250,7 @@ if(FLUID_BUILD_VULKAN)
       add_test(NAME "app: examples/ builds against the installed package and draws the liquid from the simulation's buffers"
                COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${CMAKE_SOURCE_DIR}
                        "-DGENERATOR=${CMAKE_GENERATOR}" -DXVFB=${XVFB_RUN} -DCHECK=$<TARGET_FILE:png_check>
-                       -DOUT=${CMAKE_BINARY_DIR}/test-out/package -P ${CMAKE_CURRENT_SOURCE_DIR}/example_package.cmake)
+                       -DOUT=${CMAKE_BINARY_DIR}/test-out/package -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/example_package.cmake)
     else()
       message(STATUS "xvfb-run not found: the fluidview screenshot test is left out (Debian package xvfb)")
     endif()

@@ -6,7 +6,7 @@
 #include "mesh_util.h"
 #include "test_util.h"
 
-#include "../core/src/mc_tables.h"
+#include "../../core/src/reference/mc_tables.h"
 
 #include <glm/geometric.hpp>
 

@@ -1,7 +1,7 @@
 // state.cpp - the host State and its device layout (interop.h).
 #include "fluid/backend.h"
 #include "fluid/layout.h"
-#include "mc_tables.h"
+#include "reference/mc_tables.h"
 
 #include <algorithm>
 #include <bit>

@@ -4,7 +4,7 @@
 #include "fluid/atomic_file.h"
 
 #include "fluid/kernels.h"
-#include "little_endian.h"
+#include "io/little_endian.h"
 #include "mc_tables.h"
 
 #include <glm/geometric.hpp>
