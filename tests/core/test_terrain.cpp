@@ -1,10 +1,12 @@
-// test_terrain.cpp - height fields: lookups, normals, shapes, PNG and OBJ sources, terrain and
-// emitter scene fields.
+// test_terrain.cpp - height fields: lookups, normals, shapes, PNG and OBJ sources; every terrain
+// source parsed from a scene; the plan's terrain textures. (The terrain's and the emitters' bad
+// fields: test_terrain_fields.cpp.)
 #include "fluid/plan.h"
 #include "fluid/scene.h"
 #include "fluid/terrain.h"
 
 #include "pass_check.h"
+#include "scene_json.h"
 #include "temp_dir.h"
 
 #include <catch2/catch.hpp>
@@ -35,6 +37,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using fluid::test::base_scene;
+using fluid::test::parse;
 using fluid::test::TempDir;
 
 void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
@@ -89,17 +93,6 @@ HeightField with_shape(const TerrainShape& shape) {
 
 // Height at texel (i, k) of a 10 x 10 map of the unit square: centre (0.05 + 0.1 i, 0.05 + 0.1 k).
 double at(const HeightField& f, std::uint32_t i, std::uint32_t k) { return f.height[i + f.nx * k]; }
-
-json base_scene() {
-  return json::parse(R"({
-    "domain": {"min": [0, -0.5, 0], "max": [1, 1, 2]},
-    "fluid": {"spacing": 0.05},
-    "blocks": [{"min": [0, 0.5, 0], "max": [0.5, 1, 0.5]}],
-    "time": {"duration": 2}
-  })");
-}
-
-Scene parse(const json& j) { return fluid::parse_scene(j.dump(), "test.json"); }
 
 const char* const kQuadObj = "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 1\nf 1 2 3 4\n";
 const char* const kTetraObj = "# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 0 1\nv 0 1 0\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
@@ -553,137 +546,6 @@ TEST_CASE("every terrain source parses", "[terrain][scene]") {
     j["terrain"]["mesh"]["render"] = "vulkan";
     REQUIRE_THROWS_WITH(parse(j), Contains("terrain.mesh.render") && Contains("\"gpu\" or \"cpu\""));
   }
-}
-
-TEST_CASE("bad terrain fields are rejected by name", "[terrain][scene]") {
-  json j = base_scene();
-  j["terrain"] = json::parse(R"({"resolution": [8, 8], "shapes": [
-      {"type": "plane", "height": 0}, {"type": "pit", "radius": 0.1, "depth": 0.1}]})");
-  REQUIRE_NOTHROW(parse(j));
-  const auto with = [&](const std::string& pointer, const json& value) {
-    json k = j;
-    k[json::json_pointer(pointer)] = value;
-    return k;
-  };
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0/radius", 0.1)),
-                      Contains("terrain.shapes[0].radius") && Contains("unknown field") && Contains("type, height"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/type", "cone")),
-                      Contains("terrain.shapes[1].type") && Contains("\"cone\"") && Contains("ridges"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", 0)),
-                      Contains("terrain.shapes[1].radius") && Contains("> 0"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/depth", -1)), Contains("terrain.shapes[1].depth"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1/radius", "big")),
-                      Contains("terrain.shapes[1].radius") && Contains("number"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/1", json{{"type", "pit"}, {"radius", 0.1}})),
-                      Contains("terrain.shapes[1].depth") && Contains("missing"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "slope"}, {"angle_deg", 90}})),
-                      Contains("terrain.shapes[0].angle_deg") && Contains("[0, 89.9]"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "ridges"}, {"wavelength", 0}, {"amplitude", 1}})),
-                      Contains("terrain.shapes[0].wavelength"));
-  REQUIRE_THROWS_WITH(
-      parse(with("/terrain/shapes/0", json{{"type", "spikes"}, {"spacing", -1}, {"radius", 1}, {"height", 1}})),
-      Contains("terrain.shapes[0].spacing"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes/0", json{{"type", "step"}, {"height", 1}, {"direction", {0, 0}}})),
-                      Contains("terrain.shapes[0].direction") && Contains("non-zero"));
-  REQUIRE_THROWS_WITH(
-      parse(with("/terrain/shapes/0", json{{"type", "noise"}, {"wavelength", 1}, {"amplitude", 1}, {"seed", -1}})),
-      Contains("terrain.shapes[0].seed") && Contains("out of range"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/shapes", json::array())),
-                      Contains("terrain.shapes") && Contains("non-empty"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/png", {{"path", "x.png"}})),
-                      Contains("terrain") && Contains("'shapes' and 'png'") && Contains("exactly one"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain", {{"resolution", {8, 8}}})),
-                      Contains("terrain") && Contains("exactly one"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/color", 1)), Contains("terrain.color") && Contains("unknown field"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {0, 8})),
-                      Contains("terrain.resolution[0]") && Contains("[1, 4096]"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8, 4097})), Contains("terrain.resolution[1]"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8.5, 8})),
-                      Contains("terrain.resolution[0]") && Contains("integer"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/resolution", {8})), Contains("terrain.resolution") && Contains("[nx, nz]"));
-  json k = j;
-  k["terrain"].erase("resolution");
-  REQUIRE_THROWS_WITH(parse(k), Contains("terrain.resolution") && Contains("missing"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/min", {-0.5, 0})), Contains("terrain.min") && Contains("outside"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/max", {1, 2.5})), Contains("terrain.max") && Contains("outside"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/max", {0.0, 1})), Contains("terrain") && Contains("must exceed"));
-  REQUIRE_THROWS_WITH(parse(with("/terrain/min", {0, 0, 0})), Contains("terrain.min") && Contains("[x, z]"));
-
-  json m = base_scene();
-  m["terrain"] = {{"resolution", {8, 8}}, {"mesh", {{"path", "missing_mesh.obj"}}}};
-  REQUIRE_THROWS_WITH(parse(m), Contains("terrain.mesh.path") && Contains("missing_mesh.obj") && Contains("not found"));
-  m["terrain"]["mesh"]["path"] = fs::temp_directory_path().string();
-  REQUIRE_THROWS_WITH(parse(m), Contains("terrain.mesh.path") && Contains("directory"));
-  m["terrain"]["mesh"] = {{"path", "x.obj"}, {"scale", 1}, {"extra", 1}};
-  REQUIRE_THROWS_WITH(parse(m), Contains("terrain.mesh.extra") && Contains("unknown field"));
-  m["terrain"]["png"] = {{"path", "x.png"}};
-  m["terrain"].erase("mesh");
-  m["terrain"]["png"]["gamma"] = 2.2;
-  REQUIRE_THROWS_WITH(parse(m), Contains("terrain.png.gamma") && Contains("unknown field"));
-}
-
-TEST_CASE("emitters parse, normalise their direction and default to the whole run", "[terrain][scene]") {
-  json j = base_scene();
-  j["emitters"] = json::parse(R"([
-    {"position": [0.5, 0.9, 1], "direction": [0, -2, 0], "speed": 1.5, "radius": 0.05, "rate": 500, "start": 0.1, "stop": 0.6},
-    {"position": [0, 0, 0], "direction": [1, 1, 0], "speed": 1, "radius": 0.025, "rate": 10}])");
-  const Scene s = parse(j);
-  REQUIRE(s.emitters.size() == 2);
-  const fluid::Emitter& e = s.emitters[0];
-  CHECK(e.position == glm::dvec3(0.5, 0.9, 1));
-  CHECK(e.direction == glm::dvec3(0, -1, 0));
-  CHECK(e.speed == 1.5);
-  CHECK(e.radius == 0.05);
-  CHECK(e.rate == 500);
-  CHECK(e.start == 0.1);
-  CHECK(e.stop == 0.6);
-  CHECK(s.emitters[1].direction.x == Approx(std::sqrt(0.5)));
-  CHECK(s.emitters[1].start == 0.0);
-  CHECK(s.emitters[1].stop == 2.0);  // time.duration
-}
-
-TEST_CASE("bad emitter values are rejected by name", "[terrain][scene]") {
-  json j = base_scene();
-  j["emitters"] = json::parse(R"([{"position": [0.5, 0.5, 0.5], "direction": [0, -1, 0], "speed": 1, "radius": 0.05,
-                                   "rate": 100, "start": 0, "stop": 1}])");
-  REQUIRE_NOTHROW(parse(j));
-  const auto with = [&](const std::string& key, const json& value) {
-    json k = j;
-    k["emitters"][0][key] = value;
-    return k;
-  };
-  REQUIRE_THROWS_WITH(parse(with("speed", 0)), Contains("emitters[0].speed") && Contains("> 0"));
-  REQUIRE_THROWS_WITH(parse(with("radius", 0.02)), Contains("emitters[0].radius") && Contains("fluid.spacing / 2"));
-  CHECK_NOTHROW(parse(with("radius", 0.025)));
-  REQUIRE_THROWS_WITH(parse(with("rate", -5)), Contains("emitters[0].rate"));
-  REQUIRE_THROWS_WITH(parse(with("start", -0.1)), Contains("emitters[0].start") && Contains(">= 0"));
-  REQUIRE_THROWS_WITH(parse(with("stop", 0)), Contains("emitters[0].stop") && Contains("> start"));
-  REQUIRE_THROWS_WITH(parse(with("direction", {0, 0, 0})), Contains("emitters[0].direction") && Contains("non-zero"));
-  REQUIRE_THROWS_WITH(parse(with("position", {0.5, 1.5, 0.5})),
-                      Contains("emitters[0].position") && Contains("outside the domain"));
-  REQUIRE_THROWS_WITH(parse(with("position", {0.5, 0.5})), Contains("emitters[0].position") && Contains("3 numbers"));
-  REQUIRE_THROWS_WITH(parse(with("colour", "blue")), Contains("emitters[0].colour") && Contains("unknown field"));
-  json k = j;
-  k["emitters"][0].erase("rate");
-  REQUIRE_THROWS_WITH(parse(k), Contains("emitters[0].rate") && Contains("missing"));
-  k = j;
-  k["emitters"] = json::array({1});
-  REQUIRE_THROWS_WITH(parse(k), Contains("emitters[0]") && Contains("expected an object"));
-  k["emitters"] = 3;
-  REQUIRE_THROWS_WITH(parse(k), Contains("emitters") && Contains("array"));
-}
-
-TEST_CASE("capacity counts seeded and emitted particles", "[terrain][scene]") {
-  json j = base_scene();  // the block holds 10 x 10 x 10 particles
-  CHECK(parse(j).capacity() == 1000);
-  j["emitters"] = json::parse(R"([
-    {"position": [0.5, 0.5, 0.5], "direction": [0, -1, 0], "speed": 1, "radius": 0.05, "rate": 100, "start": 0.5, "stop": 1.5},
-    {"position": [0.5, 0.5, 0.5], "direction": [0, -1, 0], "speed": 1, "radius": 0.05, "rate": 10, "start": 1, "stop": 5},
-    {"position": [0.5, 0.5, 0.5], "direction": [0, -1, 0], "speed": 1, "radius": 0.05, "rate": 3, "stop": 0.5}])");
-  CHECK(parse(j).capacity() == 1000 + 100 + 10 + 2);  // stop clipped to time.duration; 1.5 rounds up
-
-  j["emitters"][0]["rate"] = 1e8;  // 1e8 particles: over the limit
-  REQUIRE_THROWS_WITH(parse(j), Contains("emitters") && Contains("emitters add") && Contains("16777216"));
 }
 
 TEST_CASE("the plan holds the terrain's maps as 2D textures read through one point sampler", "[terrain][plan]") {
