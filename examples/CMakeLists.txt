@@ -2,7 +2,7 @@
 # against the *installed* package (cmake --install), never against the source tree:
 #   cmake --install build --prefix /opt/fluid
 #   cmake -S examples -B build-examples -DCMAKE_PREFIX_PATH=/opt/fluid && cmake --build build-examples
-# The tests do exactly this (tests/example_package.cmake).
+# The tests do exactly this (tests/apps/example_package.cmake).
 cmake_minimum_required(VERSION 3.25)
 project(fluid_examples LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)

@@ -2,7 +2,7 @@
 // and the grid helpers; kernels follow METHOD.md §1 in the scaled form documented in interop.h.
 //
 // Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is b0; a
-// buffer a pass only reads (Access::Read in core/src/plan.cpp) is an SRV t<slot>, with the slot
+// buffer a pass only reads (Access::Read in core/src/plan/plan.cpp) is an SRV t<slot>, with the slot
 // numbers of interop.h; a buffer it writes (Access::ReadWrite) a UAV. Under Direct3D 11
 // (FLUID_D3D11) a pass's UAVs are u0, u1, ... in the order of its bindings in plan.cpp
 // (Binding::reg, assign_registers): feature level 11_0 has 8 UAV registers, while the slots

@@ -1,5 +1,5 @@
 // terrain.hlsli - height and normal lookups in the terrain's maps, step for step as
-// core/src/terrain.cpp's sample_height and sample_normal.
+// core/src/world/terrain.cpp's sample_height and sample_normal.
 //
 // The maps are 2D textures (texel (i, k) = the map's [i + nx k]) read through one sampler with
 // point filtering, clamp-to-edge addressing and LOD 0: the lookups fetch the texels unfiltered

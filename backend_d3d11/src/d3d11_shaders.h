@@ -41,7 +41,7 @@ struct BoundResource {
 };
 
 // Every resource the compiled shader declares must be bound by the pass at that register
-// (Binding::reg, assign_registers in core/src/plan.cpp) with the matching kind (b: Uniform; t:
+// (Binding::reg, assign_registers in core/src/plan/plan.cpp) with the matching kind (b: Uniform; t:
 // Read, a StructuredBuffer or a typed buffer's Buffer<T>, or Sampled, a Texture2D; u: ReadWrite,
 // a RWStructuredBuffer or a typed buffer's RWBuffer<T>; s: Sampled, a sampler) and,
 // for structured buffers, the buffer's stride, for textures a float Texture2D of the texture's

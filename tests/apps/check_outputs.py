@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """check_outputs.py DIR: every file a run left in DIR is complete, as a reader would take it.
 
-Run by tests/resume_runs.cmake on the folders of runs killed with SIGKILL (and of whole runs):
+Run by tests/apps/resume_runs.cmake on the folders of runs killed with SIGKILL (and of whole runs):
   - no output-looking temporary file: a temporary name starts with '.' and ends '.tmp';
   - every particles_NNNNN.ply and surface_NNNNN.ply: its header parses and the body has exactly
     the bytes the header announces; every surface_NNNNN.obj ends with a complete line and its

@@ -232,7 +232,7 @@ TEST_CASE("emitting past the plan's capacity is an error, not an overflow", "[cp
 
 TEST_CASE("the plan gives every pass Direct3D 11 registers within feature level 11_0", "[plan]") {
   // A pass's UAVs are u0, u1, ... in binding order; what it reads is t<slot>; its sampler s0;
-  // the parameters b0 (assign_registers, core/src/plan.cpp). The D3D11 backend checks each
+  // the parameters b0 (assign_registers, core/src/plan/plan.cpp). The D3D11 backend checks each
   // compiled shader against these.
   Scene scene = unit_box_scene();
   scene.blocks = {{{0.3, 0.3, 0.3}, {0.7, 0.7, 0.7}}};

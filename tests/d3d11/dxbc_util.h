@@ -1,4 +1,4 @@
-// dxbc_util.h - the stand-in shaders of the D3D11 tests (tests/hlsl/, compiled to DXBC at build
+// dxbc_util.h - the stand-in shaders of the D3D11 tests (tests/d3d11/hlsl/, compiled to DXBC at build
 // time by tests/CMakeLists.txt, fluid_test_dxbc), by file name.
 #pragma once
 

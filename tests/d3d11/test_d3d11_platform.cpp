@@ -1,5 +1,5 @@
 // test_d3d11_platform.cpp - what the D3D11 backend relies on in the platform, probed with
-// minimal shaders (tests/hlsl/, compiled at build time like shaders_hlsl/): the defects found
+// minimal shaders (tests/d3d11/hlsl/, compiled at build time like shaders_hlsl/): the defects found
 // under Wine and the workarounds in backend_d3d11/README.md, kept as tests that show when a
 // workaround can go. Plain D3D11 calls, no backend; WARP unless FLUID_D3D11_DEVICE=hardware.
 #include "dxbc_util.h"

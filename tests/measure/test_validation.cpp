@@ -1,4 +1,4 @@
-// The measuring machinery of fluidsim accuracy and fluidsim validate (apps/common/validation.h):
+// The measuring machinery of fluidsim accuracy and fluidsim validate (measure/validation.h):
 // metrics on hand-made inputs with known answers, and short runs that must measure physics.
 #include "validation.h"
 

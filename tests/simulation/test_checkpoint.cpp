@@ -1,6 +1,6 @@
 // Checkpoints (checkpoint.h, Simulation::save_checkpoint / load_checkpoint, RunConfig::resume),
 // the atomic writes every output goes through (atomic_file.h) and ParaView's files (outputs.h:
-// .vtp, .pvd). All on the CPU reference. (tests/resume_runs.cmake runs fluidsim --resume, with
+// .vtp, .pvd). All on the CPU reference. (tests/apps/resume_runs.cmake runs fluidsim --resume, with
 // runs killed by SIGKILL.)
 #include "fluid/atomic_file.h"
 #include "fluid/checkpoint.h"

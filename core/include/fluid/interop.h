@@ -73,7 +73,7 @@ struct uint4 {
 // read through the terrain sampler (FLUID_SLOT_TERRAIN_SAMPLER).
 #define FLUID_SLOT_HEIGHTS 12  // Texture2D<float>, R32_FLOAT: the terrain's height map (texel centres)
 #define FLUID_SLOT_NORMALS 13  // Texture2D<float4>, R32G32B32A32_FLOAT: its normal map (xyz)
-// The surface passes (METHOD.md §3; core/src/plan.cpp describes each).
+// The surface passes (METHOD.md §3; core/src/plan/plan.cpp describes each).
 #define FLUID_SLOT_MC_TABLES 14    // McTables: the marching-cubes triangle table
 #define FLUID_SLOT_BRICK_FLAGS 15  // uint2[bricks]: x = 1 where a particle is near the brick
 #define FLUID_SLOT_BRICK_SLOT 16   // uint[bricks]: the brick's slot among the marked ones, or FLUID_NO_SLOT
@@ -220,7 +220,7 @@ struct Particle {
   float pad0;
 };
 
-// Lorensen and Cline's triangle table (core/src/mc_tables.h): for each of the 256 cases, up
+// Lorensen and Cline's triangle table (core/src/reference/mc_tables.h): for each of the 256 cases, up
 // to 5 triangles as edge numbers, -1 terminated, 16 entries a case.
 struct McTables {
   int tri_table[256 * 16];

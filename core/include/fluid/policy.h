@@ -22,7 +22,7 @@ namespace fluid {
 // The viscous bound: explicit viscosity, eq. (14), damps the mode v_j = -v_i at the rate
 // 2 mu / rho sum_j (m / rho) lap W_visc = 27.2 mu / (rho h^2) on the seeding lattice (h = 2
 // spacings), so a step of 2 / rate = 0.0736 h^2 rho / mu or longer makes it grow. 0.05 keeps a
-// third of margin for compressed liquid (more neighbours). tests/test_extremes.cpp holds a block at
+// third of margin for compressed liquid (more neighbours). tests/vulkan/test_extremes.cpp holds a block at
 // mu = 1e3 at rest on this bound (at 0.125 it blew up within 50 steps).
 inline constexpr double kViscLambda = 0.05;
 inline constexpr double kDtMax = 5e-3;  // s, upper bound on any adaptive step
