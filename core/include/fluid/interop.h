@@ -177,7 +177,7 @@ struct Particle {
   float pad0;
 };
 
-// Lorensen and Cline's triangle table (core/src/mc_tables.h): for each of the 256 cases, up
+// Lorensen and Cline's triangle table (core/src/reference/mc_tables.h): for each of the 256 cases, up
 // to 5 triangles as edge numbers, -1 terminated, 16 entries a case.
 struct McTables {
   int tri_table[256 * 16];
