@@ -4,7 +4,8 @@
 #   find_package(fluid CONFIG REQUIRED)
 #   target_link_libraries(app PRIVATE fluid::fluid)   # and fluid::vulkan / fluid::d3d11 where built
 # fluid::fluid is fluid::Simulation (simulation.h) with every backend this build has; fluid::core
-# the scenes, plans and CPU reference alone. examples/ is built against it in the tests. Not in
+# the scenes, plans and CPU reference alone; fluid::render_vulkan the renderer and the camera
+# (with fluid::vulkan, whose vulkan_helpers.h a host may use too). examples/ is built against it in the tests. Not in
 # the mingw-w64 cross build (its header-only dependencies are the build machine's).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -15,10 +16,16 @@ set_target_properties(fluid_simulation PROPERTIES EXPORT_NAME fluid)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/fluid ${PROJECT_SOURCE_DIR}/simulation/include/fluid
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(FLUID_BUILD_VULKAN)
-  list(APPEND _fluid_export fluid_vulkan fluid_volk fluid_shaders_glsl fluid_shaders_hlsl fluid_shaders_render)
+  list(APPEND _fluid_export fluid_vulkan fluid_render_vulkan fluid_volk fluid_shaders_glsl fluid_shaders_hlsl
+       fluid_shaders_render)
   set_target_properties(fluid_vulkan PROPERTIES EXPORT_NAME vulkan)
+  set_target_properties(fluid_render_vulkan PROPERTIES EXPORT_NAME render_vulkan)
   set_target_properties(fluid_volk PROPERTIES EXPORT_NAME volk_private)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/backend_vulkan/include/fluid DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/backend_vulkan/include/fluid ${PROJECT_SOURCE_DIR}/render_vulkan/include/fluid
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # vulkan_volk.h's renames, beside it.
+  install(FILES ${PROJECT_BINARY_DIR}/backend_vulkan/generated/fluid_volk_names.h
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fluid)
 endif()
 if(FLUID_BUILD_D3D11)
   list(APPEND _fluid_export fluid_d3d11 fluid_hlsl_dxbc)

@@ -14,7 +14,6 @@ add_library(fluid_core STATIC
   src/outputs.cpp
   src/terrain.cpp
   src/surface.cpp
-  src/camera.cpp
   src/image.cpp
   src/atomic_file.cpp
   src/checkpoint.cpp

@@ -8,7 +8,7 @@ target_include_directories(fluid_simulation PUBLIC $<BUILD_INTERFACE:${CMAKE_CUR
                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_simulation PUBLIC fluid_core)
 if(FLUID_BUILD_VULKAN)
-  target_link_libraries(fluid_simulation PUBLIC fluid_vulkan)
+  target_link_libraries(fluid_simulation PUBLIC fluid_vulkan fluid_render_vulkan)
   target_compile_definitions(fluid_simulation PUBLIC FLUID_HAVE_VULKAN=1)
 endif()
 if(FLUID_BUILD_D3D11)

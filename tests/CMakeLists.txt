@@ -35,10 +35,10 @@ if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan test_main.cpp test_grid.cpp test_vulkan.cpp test_physics.cpp test_runner.cpp
                  test_collision.cpp test_scenes.cpp test_height_render.cpp test_surface_gpu.cpp test_shaders.cpp
-                 test_render.cpp test_extremes.cpp test_host_device.cpp)
+                 test_render.cpp test_camera.cpp test_extremes.cpp test_host_device.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
-  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal
-                        Catch2::Catch2)
+  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_render_vulkan fluid_simulation
+                        fluid_vulkan_internal Catch2::Catch2)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
   fluid_warnings(fluid_tests_vulkan)

@@ -2,7 +2,7 @@
 // translucent panel, for the scene renderer's overlay (scene_draw.h, SceneDraw::set_overlay).
 #pragma once
 
-#include "scene_draw.h"
+#include "fluid/scene_draw.h"
 
 #include <string>
 #include <vector>

@@ -2,10 +2,8 @@
 #include "swapchain.h"
 
 #include "fluid/vulkan_backend.h"
-#include "vk_check.h"
-#include "vk_instance.h"
-
-#include "fluid_volk.h"
+#include "fluid/vulkan_helpers.h"
+#include "fluid/vulkan_volk.h"
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
@@ -38,11 +36,11 @@ WindowDevice open_window_device(GLFWwindow* window, bool validation, int device_
     if (!support)
       throw NoVulkanDeviceError(std::string("the Vulkan loader has no vkGetPhysicalDeviceSurfaceSupportKHR") +
                                 kNoDeviceHint);
-    VK_CHECK(glfwCreateWindowSurface(instance, window, nullptr, &out.surface));
+    FLUID_VK_CHECK(glfwCreateWindowSurface(instance, window, nullptr, &out.surface));
   };
   o.accept_queue = [&](VkPhysicalDevice p, std::uint32_t family) {
     VkBool32 ok = VK_FALSE;
-    VK_CHECK(support(p, family, out.surface, &ok));
+    FLUID_VK_CHECK(support(p, family, out.surface, &ok));
     return ok == VK_TRUE;
   };
   out.context = std::make_shared<VulkanContext>(o);
@@ -69,7 +67,7 @@ struct Swapchain::Impl {
   VkExtent2D extent() const { return extent_; }
 
   // Waits for the previous frame, so that its buffers can be rewritten.
-  void wait_idle_frame() { VK_CHECK(d_.vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX)); }
+  void wait_idle_frame() { commands_->wait(); }
   vk::SceneDraw& draw() { return *draw_; }
 
   // Draws a frame from the SceneDraw's current content; with `screenshot`, also reads the
@@ -80,41 +78,31 @@ struct Swapchain::Impl {
       if (extent_.width == 0 || extent_.height == 0) return false;
     }
     std::uint32_t index = 0;
-    VkResult r = d_.vkAcquireNextImageKHR(device_, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
+    VkResult r = ctx_.d->vkAcquireNextImageKHR(device_, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
     if (r == VK_ERROR_OUT_OF_DATE_KHR) {
       stale_ = true;
       return false;
     }
-    if (r != VK_SUBOPTIMAL_KHR) VK_CHECK(r);
-    VK_CHECK(d_.vkResetFences(device_, 1, &fence_));
+    if (r != VK_SUBOPTIMAL_KHR) FLUID_VK_CHECK(r);
 
-    VK_CHECK(d_.vkResetCommandBuffer(cmd_, 0));
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_CHECK(d_.vkBeginCommandBuffer(cmd_, &bi));
-    vk::record_device_data_barrier(ctx_, cmd_);  // the simulation's buffers, when drawn from
+    const VkCommandBuffer cmd = commands_->begin();
+    vk::record_device_data_barrier(ctx_, cmd);  // the simulation's buffers, when drawn from
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rbi.renderPass = pass_;
     rbi.framebuffer = targets_->framebuffer(index);
     rbi.renderArea = {{0, 0}, extent_};
     rbi.clearValueCount = targets_->clear_value_count();
     rbi.pClearValues = targets_->clear_values();
-    d_.vkCmdBeginRenderPass(cmd_, &rbi, VK_SUBPASS_CONTENTS_INLINE);
-    draw_->record(cmd_, extent_);
-    d_.vkCmdEndRenderPass(cmd_);
-    if (screenshot) record_copy(images_[index]);
-    VK_CHECK(d_.vkEndCommandBuffer(cmd_));
-
-    const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.waitSemaphoreCount = 1;
-    si.pWaitSemaphores = &acquired_;
-    si.pWaitDstStageMask = &wait_stage;
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd_;
-    si.signalSemaphoreCount = 1;
-    si.pSignalSemaphores = &rendered_[index];
-    VK_CHECK(d_.vkQueueSubmit(queue_, 1, &si, fence_));
+    ctx_.d->vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+    draw_->record(cmd, extent_);
+    ctx_.d->vkCmdEndRenderPass(cmd);
+    // After the pass the image is PRESENT_SRC; it goes to TRANSFER_SRC for the copy and back.
+    if (screenshot)
+      vk::record_readback(ctx_, cmd, images_[index], VK_IMAGE_ASPECT_COLOR_BIT, extent_, readback_.buffer,
+                          VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                          VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    commands_->end();
+    commands_->submit(acquired_, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, rendered_[index]);
 
     VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
     pi.waitSemaphoreCount = 1;
@@ -122,16 +110,16 @@ struct Swapchain::Impl {
     pi.swapchainCount = 1;
     pi.pSwapchains = &swapchain_;
     pi.pImageIndices = &index;
-    r = d_.vkQueuePresentKHR(queue_, &pi);
+    r = ctx_.d->vkQueuePresentKHR(queue_, &pi);
     if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) stale_ = true;
-    else VK_CHECK(r);
+    else FLUID_VK_CHECK(r);
 
     if (screenshot) {
       wait_idle_frame();
       screenshot->width = extent_.width;
       screenshot->height = extent_.height;
       screenshot->rgba.resize(std::size_t{4} * extent_.width * extent_.height);
-      std::memcpy(screenshot->rgba.data(), readback_mapped_, screenshot->rgba.size());
+      std::memcpy(screenshot->rgba.data(), readback_.mapped, screenshot->rgba.size());
       const bool bgra = format_ == VK_FORMAT_B8G8R8A8_UNORM;
       for (std::size_t p = 0; p < screenshot->rgba.size(); p += 4) {
         if (bgra) std::swap(screenshot->rgba[p], screenshot->rgba[p + 2]);
@@ -156,26 +144,12 @@ struct Swapchain::Impl {
     surface_fn_.formats =
         reinterpret_cast<PFN_vkGetPhysicalDeviceSurfaceFormatsKHR>(load("vkGetPhysicalDeviceSurfaceFormatsKHR"));
     surface_fn_.destroy = reinterpret_cast<PFN_vkDestroySurfaceKHR>(load("vkDestroySurfaceKHR"));
-    family_ = context_->queue_family();
     device_ = context_->device();
-    d_ = context_->functions();
     queue_ = context_->queue();
-    ctx_ = vk::device_context(*context_, &d_);
-
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pci.queueFamilyIndex = family_;
-    VK_CHECK(d_.vkCreateCommandPool(device_, &pci, nullptr, &pool_));
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = pool_;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VK_CHECK(d_.vkAllocateCommandBuffers(device_, &ai, &cmd_));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    VK_CHECK(d_.vkCreateFence(device_, &fci, nullptr, &fence_));
+    ctx_ = vk::device_of(*context_);
+    commands_ = std::make_unique<vk::CommandContext>(ctx_, queue_, context_->queue_family(), true);
     VkSemaphoreCreateInfo sci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    VK_CHECK(d_.vkCreateSemaphore(device_, &sci, nullptr, &acquired_));
+    FLUID_VK_CHECK(ctx_.d->vkCreateSemaphore(device_, &sci, nullptr, &acquired_));
 
     format_ = pick_format();
     samples_ = vk::scene_samples(ctx_.props);
@@ -187,15 +161,13 @@ struct Swapchain::Impl {
   // Idempotent: what init() made, in reverse order.
   void destroy() {
     if (device_) {
-      d_.vkDeviceWaitIdle(device_);
+      ctx_.d->vkDeviceWaitIdle(device_);
       draw_.reset();
       destroy_swapchain();
-      d_.vkDestroyRenderPass(device_, pass_, nullptr);
-      d_.vkDestroyBuffer(device_, readback_, nullptr);
-      d_.vkFreeMemory(device_, readback_memory_, nullptr);
-      d_.vkDestroySemaphore(device_, acquired_, nullptr);
-      d_.vkDestroyFence(device_, fence_, nullptr);
-      d_.vkDestroyCommandPool(device_, pool_, nullptr);
+      ctx_.d->vkDestroyRenderPass(device_, pass_, nullptr);
+      vk::destroy(ctx_, readback_);
+      ctx_.d->vkDestroySemaphore(device_, acquired_, nullptr);
+      commands_.reset();
     }
     if (surface_ && surface_fn_.destroy) surface_fn_.destroy(context_->instance(), surface_, nullptr);
     device_ = VK_NULL_HANDLE;
@@ -204,9 +176,9 @@ struct Swapchain::Impl {
 
   VkFormat pick_format() const {
     std::uint32_t n = 0;
-    VK_CHECK(surface_fn_.formats(ctx_.physical, surface_, &n, nullptr));
+    FLUID_VK_CHECK(surface_fn_.formats(ctx_.physical, surface_, &n, nullptr));
     std::vector<VkSurfaceFormatKHR> formats(n);
-    VK_CHECK(surface_fn_.formats(ctx_.physical, surface_, &n, formats.data()));
+    FLUID_VK_CHECK(surface_fn_.formats(ctx_.physical, surface_, &n, formats.data()));
     // UNORM: the shaders encode their output for display themselves, as for the offscreen picture.
     for (VkFormat want : {VK_FORMAT_B8G8R8A8_UNORM, VK_FORMAT_R8G8B8A8_UNORM})
       for (const VkSurfaceFormatKHR& f : formats)
@@ -216,7 +188,7 @@ struct Swapchain::Impl {
 
   void create_swapchain() {
     VkSurfaceCapabilitiesKHR caps;
-    VK_CHECK(surface_fn_.capabilities(ctx_.physical, surface_, &caps));
+    FLUID_VK_CHECK(surface_fn_.capabilities(ctx_.physical, surface_, &caps));
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window_, &fw, &fh);
     extent_ =
@@ -247,92 +219,42 @@ struct Swapchain::Impl {
             : static_cast<VkCompositeAlphaFlagBitsKHR>(caps.supportedCompositeAlpha & -caps.supportedCompositeAlpha);
     sci.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always offered
     sci.clipped = VK_TRUE;
-    VK_CHECK(d_.vkCreateSwapchainKHR(device_, &sci, nullptr, &swapchain_));
+    FLUID_VK_CHECK(ctx_.d->vkCreateSwapchainKHR(device_, &sci, nullptr, &swapchain_));
     std::uint32_t n = 0;
-    VK_CHECK(d_.vkGetSwapchainImagesKHR(device_, swapchain_, &n, nullptr));
+    FLUID_VK_CHECK(ctx_.d->vkGetSwapchainImagesKHR(device_, swapchain_, &n, nullptr));
     images_.resize(n);
-    VK_CHECK(d_.vkGetSwapchainImagesKHR(device_, swapchain_, &n, images_.data()));
+    FLUID_VK_CHECK(ctx_.d->vkGetSwapchainImagesKHR(device_, swapchain_, &n, images_.data()));
     for (VkImage image : images_) {
-      VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-      vci.image = image;
-      vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-      vci.format = format_;
-      vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      VkImageView view = VK_NULL_HANDLE;
-      VK_CHECK(d_.vkCreateImageView(device_, &vci, nullptr, &view));
-      views_.push_back(view);
+      views_.push_back(vk::create_view(ctx_, image, format_, VK_IMAGE_ASPECT_COLOR_BIT));
       // One per image: a present may still wait on it when the next frame signals another.
       VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
       VkSemaphore s = VK_NULL_HANDLE;
-      VK_CHECK(d_.vkCreateSemaphore(device_, &semci, nullptr, &s));
+      FLUID_VK_CHECK(ctx_.d->vkCreateSemaphore(device_, &semci, nullptr, &s));
       rendered_.push_back(s);
     }
     targets_ = std::make_unique<vk::SceneTargets>(ctx_, pass_, format_, samples_, extent_, views_);
 
     // The screenshot's readback, sized for this swapchain.
-    d_.vkDestroyBuffer(device_, readback_, nullptr);
-    d_.vkFreeMemory(device_, readback_memory_, nullptr);
-    readback_ = VK_NULL_HANDLE;
-    readback_memory_ = VK_NULL_HANDLE;
-    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    bci.size = VkDeviceSize{4} * extent_.width * extent_.height;
-    bci.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(d_.vkCreateBuffer(device_, &bci, nullptr, &readback_));
-    VkMemoryRequirements req;
-    d_.vkGetBufferMemoryRequirements(device_, readback_, &req);
-    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = vk::memory_type(ctx_.memory, req.memoryTypeBits,
-                                          VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    VK_CHECK(d_.vkAllocateMemory(device_, &mai, nullptr, &readback_memory_));
-    VK_CHECK(d_.vkBindBufferMemory(device_, readback_, readback_memory_, 0));
-    VK_CHECK(d_.vkMapMemory(device_, readback_memory_, 0, VK_WHOLE_SIZE, 0, &readback_mapped_));
+    vk::destroy(ctx_, readback_);
+    readback_ = vk::create_buffer(ctx_, VkDeviceSize{4} * extent_.width * extent_.height,
+                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "the screenshot's readback");
   }
 
   void destroy_swapchain() {
     targets_.reset();
-    for (VkImageView v : views_) d_.vkDestroyImageView(device_, v, nullptr);
-    for (VkSemaphore s : rendered_) d_.vkDestroySemaphore(device_, s, nullptr);
+    for (VkImageView v : views_) ctx_.d->vkDestroyImageView(device_, v, nullptr);
+    for (VkSemaphore s : rendered_) ctx_.d->vkDestroySemaphore(device_, s, nullptr);
     views_.clear();
     rendered_.clear();
     images_.clear();
-    d_.vkDestroySwapchainKHR(device_, swapchain_, nullptr);
+    ctx_.d->vkDestroySwapchainKHR(device_, swapchain_, nullptr);
     swapchain_ = VK_NULL_HANDLE;
   }
 
   void recreate_swapchain() {
-    VK_CHECK(d_.vkDeviceWaitIdle(device_));
+    FLUID_VK_CHECK(ctx_.d->vkDeviceWaitIdle(device_));
     destroy_swapchain();
     create_swapchain();
-  }
-
-  // After the pass the image is PRESENT_SRC; it goes to TRANSFER_SRC for the copy and back.
-  void record_copy(VkImage image) {
-    VkImageMemoryBarrier b =
-        vk::layout_barrier(image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                           VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-    d_.vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
-                            nullptr, 0, nullptr, 1, &b);
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {extent_.width, extent_.height, 1};
-    d_.vkCmdCopyImageToBuffer(cmd_, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_, 1, &region);
-    b.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    b.dstAccessMask = 0;
-    b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    d_.vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr,
-                            0, nullptr, 1, &b);
-    VkBufferMemoryBarrier h{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-    h.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    h.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    h.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    h.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    h.buffer = readback_;
-    h.size = VK_WHOLE_SIZE;
-    d_.vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &h, 0,
-                            nullptr);
   }
 
   GLFWwindow* window_;
@@ -343,14 +265,10 @@ struct Swapchain::Impl {
     PFN_vkGetPhysicalDeviceSurfaceFormatsKHR formats = nullptr;
     PFN_vkDestroySurfaceKHR destroy = nullptr;
   } surface_fn_;
-  std::uint32_t family_ = 0;
   VkDevice device_ = VK_NULL_HANDLE;
-  VolkDeviceTable d_{};
-  vk::DeviceContext ctx_;
+  vk::Device ctx_;  // calls through the context's table
   VkQueue queue_ = VK_NULL_HANDLE;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
-  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
+  std::unique_ptr<vk::CommandContext> commands_;
   VkSemaphore acquired_ = VK_NULL_HANDLE;
   VkFormat format_ = VK_FORMAT_UNDEFINED;
   VkSampleCountFlagBits samples_ = VK_SAMPLE_COUNT_1_BIT;
@@ -363,9 +281,7 @@ struct Swapchain::Impl {
   std::vector<VkImageView> views_;
   std::vector<VkSemaphore> rendered_;
   std::unique_ptr<vk::SceneTargets> targets_;
-  VkBuffer readback_ = VK_NULL_HANDLE;
-  VkDeviceMemory readback_memory_ = VK_NULL_HANDLE;
-  void* readback_mapped_ = nullptr;
+  vk::Buffer readback_;  // the screenshot's
 };
 
 Swapchain::Swapchain(GLFWwindow* window, const WindowDevice& device)

@@ -1,11 +1,11 @@
 // swapchain.h - the viewer's window on the screen: the Vulkan device that presents to it (one
 // VulkanContext, shared with the simulation and the height-map bake), the window's surface and
-// swapchain, and the scene renderer's drawing (scene_draw.h) into its images.
+// swapchain, and the scene renderer's drawing (fluid/scene_draw.h) into its images.
 #pragma once
 
 #include "fluid/image.h"
+#include "fluid/scene_draw.h"
 #include "fluid/vulkan_context.h"
-#include "scene_draw.h"
 
 #include <memory>
 #include <stdexcept>

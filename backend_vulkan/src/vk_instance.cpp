@@ -48,13 +48,6 @@ int device_preference(VkPhysicalDeviceType t) {
   }
 }
 
-std::uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& props, std::uint32_t bits,
-                          VkMemoryPropertyFlags want) {
-  for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i)
-    if ((bits & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) return i;
-  throw VulkanError("no Vulkan memory type with the required properties");
-}
-
 PickedDevice pick_device(VkInstance instance, int index, VkQueueFlags queue_flags, const char* queue_kind,
                          const char* hint, const QueueFilter& accept) {
   std::uint32_t n = 0;

@@ -3,7 +3,8 @@
 // that collects its messages when asked.
 #pragma once
 
-#include "fluid_volk.h"
+#include "fluid/vulkan_helpers.h"  // memory_type, layout_barrier
+#include "fluid/vulkan_volk.h"
 
 #include <functional>
 #include <mutex>
@@ -40,10 +41,6 @@ Instance create_instance(const char* app_name, bool validation, MessageLog* log,
 // Ranking for picking a physical device: discrete > integrated > virtual > CPU > other.
 int device_preference(VkPhysicalDeviceType t);
 
-// The first memory type among `bits` with all of `want`; VulkanError if there is none.
-std::uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& props, std::uint32_t bits,
-                          VkMemoryPropertyFlags want);
-
 struct PickedDevice {
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
@@ -71,24 +68,5 @@ struct SubmitFunctions {
 // saying that the GPU did not finish `what` on `device_name`.
 void submit_and_wait(const SubmitFunctions& f, VkDevice device, VkQueue queue, VkCommandBuffer cmd, VkFence fence,
                      double timeout_s, const std::string& what, const char* device_name, bool& lost);
-
-// A layout change of a whole one-level, one-layer image (`aspect` colour or depth), with the
-// accesses it orders; the caller records it with the vkCmdPipelineBarrier it has (global or a
-// VolkDeviceTable's) and the stages.
-inline VkImageMemoryBarrier layout_barrier(VkImage image, VkImageLayout from, VkImageLayout to,
-                                           VkAccessFlags src_access, VkAccessFlags dst_access,
-                                           VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT) {
-  VkImageMemoryBarrier b{};
-  b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-  b.srcAccessMask = src_access;
-  b.dstAccessMask = dst_access;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {aspect, 0, 1, 0, 1};
-  return b;
-}
 
 }  // namespace fluid::vk

@@ -2,4 +2,4 @@
    them under VOLK_IMPLEMENTATION). Only volk.h is needed: Debian's libvulkan-volk-dev and vcpkg's
    volk both install it. */
 #define VOLK_IMPLEMENTATION
-#include "fluid_volk.h"
+#include "fluid/vulkan_volk.h"

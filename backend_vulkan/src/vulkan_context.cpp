@@ -5,7 +5,7 @@
 #include "vk_check.h"
 #include "vk_instance.h"
 
-#include "fluid_volk.h"
+#include "fluid/vulkan_volk.h"
 
 #include <algorithm>
 #include <cstring>

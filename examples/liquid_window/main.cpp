@@ -2,7 +2,8 @@
 //
 // The program does what an engine does: it opens a GLFW window, makes its own Vulkan instance
 // (with the Khronos validation layer and its own messenger when asked), device, queue and
-// swapchain, and calls Vulkan through the system loader. It then
+// swapchain, and calls Vulkan through the system loader; its command buffer, buffers, images and
+// pipelines come from the library's small Vulkan layer (fluid/vulkan_helpers.h). It then
 //   1. adopts that device for the simulator (fluid::VulkanHostDevice, with its own allocation
 //      callbacks, which count what the simulator allocates),
 //   2. makes a fluid::Simulation of a scene filled in from C++ (or read from a JSON file) on it,
@@ -22,6 +23,7 @@
 #include <fluid/simulation.h>
 #include <fluid/vulkan_backend.h>
 #include <fluid/vulkan_context.h>
+#include <fluid/vulkan_helpers.h>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -36,6 +38,7 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -47,12 +50,7 @@
 
 namespace {
 
-// ---- checks ----------------------------------------------------------------------------------
-
-void check(VkResult r, const char* call) {
-  if (r != VK_SUCCESS) throw std::runtime_error(std::string(call) + " failed: VkResult " + std::to_string(r));
-}
-#define CHECK(call) check((call), #call)
+namespace vk = fluid::vk;
 
 // ---- the host's allocation callbacks, handed to the simulator --------------------------------
 
@@ -224,19 +222,19 @@ Host make_host(GLFWwindow* window, bool validation) {
   ici.ppEnabledExtensionNames = extensions.data();
   ici.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
   ici.ppEnabledLayerNames = layers.data();
-  CHECK(vkCreateInstance(&ici, nullptr, &h.instance));
+  FLUID_VK_CHECK(vkCreateInstance(&ici, nullptr, &h.instance));
   if (validation) {
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
         vkGetInstanceProcAddr(h.instance, "vkCreateDebugUtilsMessengerEXT"));
     if (!create) throw std::runtime_error("vkCreateDebugUtilsMessengerEXT is missing");
-    CHECK(create(h.instance, &dbg, nullptr, &h.messenger));
+    FLUID_VK_CHECK(create(h.instance, &dbg, nullptr, &h.messenger));
   }
-  CHECK(glfwCreateWindowSurface(h.instance, window, nullptr, &h.surface));
+  FLUID_VK_CHECK(glfwCreateWindowSurface(h.instance, window, nullptr, &h.surface));
 
   std::uint32_t n = 0;
-  CHECK(vkEnumeratePhysicalDevices(h.instance, &n, nullptr));
+  FLUID_VK_CHECK(vkEnumeratePhysicalDevices(h.instance, &n, nullptr));
   std::vector<VkPhysicalDevice> devices(n);
-  CHECK(vkEnumeratePhysicalDevices(h.instance, &n, devices.data()));
+  FLUID_VK_CHECK(vkEnumeratePhysicalDevices(h.instance, &n, devices.data()));
   for (VkPhysicalDevice d : devices) {
     std::uint32_t qn = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, nullptr);
@@ -244,7 +242,7 @@ Host make_host(GLFWwindow* window, bool validation) {
     vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, qf.data());
     for (std::uint32_t q = 0; q < qn && !h.physical; ++q) {
       VkBool32 present = VK_FALSE;
-      CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(d, q, h.surface, &present));
+      FLUID_VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(d, q, h.surface, &present));
       const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
       if ((qf[q].queueFlags & need) == need && present) {
         h.physical = d;
@@ -272,17 +270,9 @@ Host make_host(GLFWwindow* window, bool validation) {
   dci.enabledExtensionCount = 1;
   dci.ppEnabledExtensionNames = &swapchain_ext;
   dci.pEnabledFeatures = &enabled;
-  CHECK(vkCreateDevice(h.physical, &dci, nullptr, &h.device));
+  FLUID_VK_CHECK(vkCreateDevice(h.physical, &dci, nullptr, &h.device));
   vkGetDeviceQueue(h.device, h.family, 0, &h.queue);
   return h;
-}
-
-std::uint32_t memory_type(VkPhysicalDevice physical, std::uint32_t bits, VkMemoryPropertyFlags want) {
-  VkPhysicalDeviceMemoryProperties mp;
-  vkGetPhysicalDeviceMemoryProperties(physical, &mp);
-  for (std::uint32_t i = 0; i < mp.memoryTypeCount; ++i)
-    if ((bits & (1u << i)) && (mp.memoryTypes[i].propertyFlags & want) == want) return i;
-  throw std::runtime_error("no suitable memory type");
 }
 
 // ---- the host's renderer: swapchain, render pass, two pipelines ------------------------------
@@ -295,6 +285,7 @@ struct Push {
 
 struct Renderer {
   const Host& h;
+  vk::Device dev;  // the helpers' view of the host's device, through the simulator's context
   VkSwapchainKHR swapchain = VK_NULL_HANDLE;
   VkFormat format = VK_FORMAT_UNDEFINED;
   VkExtent2D extent{};
@@ -302,26 +293,23 @@ struct Renderer {
   std::vector<VkImageView> views;
   std::vector<VkFramebuffer> framebuffers;
   std::vector<VkSemaphore> rendered;  // one per swapchain image
-  VkImage depth = VK_NULL_HANDLE;
-  VkDeviceMemory depth_memory = VK_NULL_HANDLE;
-  VkImageView depth_view = VK_NULL_HANDLE;
+  vk::ImageResource depth;
   VkRenderPass pass = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline surface_pipeline = VK_NULL_HANDLE, particle_pipeline = VK_NULL_HANDLE;
-  VkCommandPool pool = VK_NULL_HANDLE;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  std::unique_ptr<vk::CommandContext> commands;  // its fence signalled: each frame waits for its own
   VkSemaphore acquired = VK_NULL_HANDLE;
-  VkFence fence = VK_NULL_HANDLE;
-  VkBuffer readback = VK_NULL_HANDLE;
-  VkDeviceMemory readback_memory = VK_NULL_HANDLE;
+  vk::Buffer readback;  // the screenshot, mapped
 
-  explicit Renderer(const Host& host, GLFWwindow* window) : h(host) {
+  Renderer(const Host& host, GLFWwindow* window, const fluid::VulkanContext& context)
+      : h(host), dev(vk::device_of(context)) {
+    dev.alloc = nullptr;  // the program's own objects: the driver's allocator, not counted as the simulator's
     VkSurfaceCapabilitiesKHR caps;
-    CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(h.physical, h.surface, &caps));
+    FLUID_VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(h.physical, h.surface, &caps));
     std::uint32_t nf = 0;
-    CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, nullptr));
+    FLUID_VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, nullptr));
     std::vector<VkSurfaceFormatKHR> formats(nf);
-    CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, formats.data()));
+    FLUID_VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(h.physical, h.surface, &nf, formats.data()));
     VkSurfaceFormatKHR chosen = formats.at(0);
     for (const auto& f : formats)
       if (f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) chosen = f;
@@ -347,30 +335,14 @@ struct Renderer {
     sci.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
     sci.presentMode = VK_PRESENT_MODE_FIFO_KHR;
     sci.clipped = VK_TRUE;
-    CHECK(vkCreateSwapchainKHR(h.device, &sci, nullptr, &swapchain));
+    FLUID_VK_CHECK(vkCreateSwapchainKHR(h.device, &sci, nullptr, &swapchain));
     std::uint32_t ni = 0;
-    CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, nullptr));
+    FLUID_VK_CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, nullptr));
     images.resize(ni);
-    CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, images.data()));
+    FLUID_VK_CHECK(vkGetSwapchainImagesKHR(h.device, swapchain, &ni, images.data()));
 
-    // Depth.
-    VkImageCreateInfo dci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-    dci.imageType = VK_IMAGE_TYPE_2D;
-    dci.format = VK_FORMAT_D32_SFLOAT;
-    dci.extent = {extent.width, extent.height, 1};
-    dci.mipLevels = 1;
-    dci.arrayLayers = 1;
-    dci.samples = VK_SAMPLE_COUNT_1_BIT;
-    dci.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
-    CHECK(vkCreateImage(h.device, &dci, nullptr, &depth));
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(h.device, depth, &req);
-    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = memory_type(h.physical, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    CHECK(vkAllocateMemory(h.device, &mai, nullptr, &depth_memory));
-    CHECK(vkBindImageMemory(h.device, depth, depth_memory, 0));
-    depth_view = view_of(depth, VK_FORMAT_D32_SFLOAT, VK_IMAGE_ASPECT_DEPTH_BIT);
+    depth = vk::create_image(dev, extent, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                             VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT, "the depth buffer");
 
     // The render pass: clear, draw, leave the colour for presenting.
     VkAttachmentDescription att[2]{};
@@ -407,11 +379,11 @@ struct Renderer {
     rci.pSubpasses = &sub;
     rci.dependencyCount = 1;
     rci.pDependencies = &dep;
-    CHECK(vkCreateRenderPass(h.device, &rci, nullptr, &pass));
+    FLUID_VK_CHECK(vkCreateRenderPass(h.device, &rci, nullptr, &pass));
 
     for (VkImage img : images) {
-      views.push_back(view_of(img, format, VK_IMAGE_ASPECT_COLOR_BIT));
-      VkImageView fb_views[2] = {views.back(), depth_view};
+      views.push_back(vk::create_view(dev, img, format, VK_IMAGE_ASPECT_COLOR_BIT));
+      VkImageView fb_views[2] = {views.back(), depth.view};
       VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
       fci.renderPass = pass;
       fci.attachmentCount = 2;
@@ -420,54 +392,28 @@ struct Renderer {
       fci.height = extent.height;
       fci.layers = 1;
       framebuffers.emplace_back();
-      CHECK(vkCreateFramebuffer(h.device, &fci, nullptr, &framebuffers.back()));
+      FLUID_VK_CHECK(vkCreateFramebuffer(h.device, &fci, nullptr, &framebuffers.back()));
       VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
       rendered.emplace_back();
-      CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &rendered.back()));
+      FLUID_VK_CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &rendered.back()));
     }
 
-    VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
-    VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    lci.pushConstantRangeCount = 1;
-    lci.pPushConstantRanges = &range;
-    CHECK(vkCreatePipelineLayout(h.device, &lci, nullptr, &layout));
-    surface_pipeline = pipeline(surface_vert, sizeof(surface_vert), VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true);
-    particle_pipeline = pipeline(particles_vert, sizeof(particles_vert), VK_PRIMITIVE_TOPOLOGY_POINT_LIST, false);
-
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pci.queueFamilyIndex = h.family;
-    CHECK(vkCreateCommandPool(h.device, &pci, nullptr, &pool));
-    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    cai.commandPool = pool;
-    cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    cai.commandBufferCount = 1;
-    CHECK(vkAllocateCommandBuffers(h.device, &cai, &cmd));
+    const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
+    layout = vk::create_pipeline_layout(dev, {&range, 1});
+    surface_pipeline = pipeline(surface_vert, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true);
+    particle_pipeline = pipeline(particles_vert, VK_PRIMITIVE_TOPOLOGY_POINT_LIST, false);
+    commands = std::make_unique<vk::CommandContext>(dev, h.queue, h.family, true);
     VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &acquired));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    CHECK(vkCreateFence(h.device, &fci, nullptr, &fence));
-
-    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    bci.size = VkDeviceSize{4} * extent.width * extent.height;
-    bci.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    CHECK(vkCreateBuffer(h.device, &bci, nullptr, &readback));
-    vkGetBufferMemoryRequirements(h.device, readback, &req);
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = memory_type(h.physical, req.memoryTypeBits,
-                                      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    CHECK(vkAllocateMemory(h.device, &mai, nullptr, &readback_memory));
-    CHECK(vkBindBufferMemory(h.device, readback, readback_memory, 0));
+    FLUID_VK_CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &acquired));
+    readback = vk::create_buffer(dev, VkDeviceSize{4} * extent.width * extent.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                 true, "the screenshot");
   }
 
   ~Renderer() {
     vkDeviceWaitIdle(h.device);
-    vkDestroyBuffer(h.device, readback, nullptr);
-    vkFreeMemory(h.device, readback_memory, nullptr);
-    vkDestroyFence(h.device, fence, nullptr);
+    vk::destroy(dev, readback);
     vkDestroySemaphore(h.device, acquired, nullptr);
-    vkDestroyCommandPool(h.device, pool, nullptr);
+    commands.reset();
     vkDestroyPipeline(h.device, surface_pipeline, nullptr);
     vkDestroyPipeline(h.device, particle_pipeline, nullptr);
     vkDestroyPipelineLayout(h.device, layout, nullptr);
@@ -475,88 +421,26 @@ struct Renderer {
     for (VkFramebuffer f : framebuffers) vkDestroyFramebuffer(h.device, f, nullptr);
     for (VkImageView v : views) vkDestroyImageView(h.device, v, nullptr);
     vkDestroyRenderPass(h.device, pass, nullptr);
-    vkDestroyImageView(h.device, depth_view, nullptr);
-    vkDestroyImage(h.device, depth, nullptr);
-    vkFreeMemory(h.device, depth_memory, nullptr);
+    depth.destroy(dev);
     vkDestroySwapchainKHR(h.device, swapchain, nullptr);
   }
 
-  VkImageView view_of(VkImage image, VkFormat f, VkImageAspectFlags aspect) {
-    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    vci.image = image;
-    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    vci.format = f;
-    vci.subresourceRange = {aspect, 0, 1, 0, 1};
-    VkImageView v;
-    CHECK(vkCreateImageView(h.device, &vci, nullptr, &v));
-    return v;
-  }
-
-  VkPipeline pipeline(const std::uint32_t* vert, std::size_t vert_bytes, VkPrimitiveTopology topology, bool mesh) {
-    auto module = [&](const std::uint32_t* code, std::size_t bytes) {
-      VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-      mci.codeSize = bytes;
-      mci.pCode = code;
-      VkShaderModule m;
-      CHECK(vkCreateShaderModule(h.device, &mci, nullptr, &m));
-      return m;
-    };
-    VkShaderModule vs = module(vert, vert_bytes), fs = module(shade_frag, sizeof(shade_frag));
-    VkPipelineShaderStageCreateInfo stages[2]{};
-    stages[0] = {
-        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main"};
-    stages[1] = {
-        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main"};
+  VkPipeline pipeline(std::span<const std::uint32_t> vert, VkPrimitiveTopology topology, bool mesh) {
+    const VkShaderModule vs = vk::create_shader_module(dev, vert), fs = vk::create_shader_module(dev, shade_frag);
     // Both buffers are 32 bytes an element: SurfaceVertex (position, normal as float4s) and
     // gpu::Particle (position as float3 at 0).
-    VkVertexInputBindingDescription binding{0, 32, VK_VERTEX_INPUT_RATE_VERTEX};
-    VkVertexInputAttributeDescription attrs[2] = {
+    const VkVertexInputBindingDescription binding{0, 32, VK_VERTEX_INPUT_RATE_VERTEX};
+    const VkVertexInputAttributeDescription attrs[2] = {
         {0, 0, mesh ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32G32B32_SFLOAT, 0},
         {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16}};
-    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vi.vertexBindingDescriptionCount = 1;
-    vi.pVertexBindingDescriptions = &binding;
-    vi.vertexAttributeDescriptionCount = mesh ? 2 : 1;
-    vi.pVertexAttributeDescriptions = attrs;
-    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = topology;
-    VkViewport viewport{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
-    VkRect2D scissor{{0, 0}, extent};
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    vp.viewportCount = 1;
-    vp.pViewports = &viewport;
-    vp.scissorCount = 1;
-    vp.pScissors = &scissor;
-    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE;
-    rs.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    ds.depthTestEnable = VK_TRUE;
-    ds.depthWriteEnable = VK_TRUE;
-    ds.depthCompareOp = VK_COMPARE_OP_LESS;
-    VkPipelineColorBlendAttachmentState blend{};
-    blend.colorWriteMask =
-        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 1;
-    cb.pAttachments = &blend;
-    VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    gci.stageCount = 2;
-    gci.pStages = stages;
-    gci.pVertexInputState = &vi;
-    gci.pInputAssemblyState = &ia;
-    gci.pViewportState = &vp;
-    gci.pRasterizationState = &rs;
-    gci.pMultisampleState = &ms;
-    gci.pDepthStencilState = &ds;
-    gci.pColorBlendState = &cb;
-    gci.layout = layout;
-    gci.renderPass = pass;
-    VkPipeline p;
-    CHECK(vkCreateGraphicsPipelines(h.device, VK_NULL_HANDLE, 1, &gci, nullptr, &p));
+    const VkPipeline p = vk::PipelineBuilder()
+                             .stage(VK_SHADER_STAGE_VERTEX_BIT, vs)
+                             .stage(VK_SHADER_STAGE_FRAGMENT_BIT, fs)
+                             .vertex_input({&binding, 1}, {attrs, mesh ? 2u : 1u})
+                             .topology(topology)
+                             .viewport(extent)
+                             .depth(true, true, VK_COMPARE_OP_LESS)
+                             .build(dev, layout, pass);
     vkDestroyShaderModule(h.device, vs, nullptr);
     vkDestroyShaderModule(h.device, fs, nullptr);
     return p;
@@ -565,11 +449,8 @@ struct Renderer {
   // One frame: the simulator's buffers drawn; with `grab`, the picture copied for a screenshot.
   void draw(const fluid::Backend::DeviceBuffers& b, const glm::mat4& view_proj, bool particles, bool grab) {
     std::uint32_t index = 0;
-    CHECK(vkAcquireNextImageKHR(h.device, swapchain, UINT64_MAX, acquired, VK_NULL_HANDLE, &index));
-    CHECK(vkResetCommandBuffer(cmd, 0));
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    CHECK(vkBeginCommandBuffer(cmd, &bi));
+    FLUID_VK_CHECK(vkAcquireNextImageKHR(h.device, swapchain, UINT64_MAX, acquired, VK_NULL_HANDLE, &index));
+    const VkCommandBuffer cmd = commands->begin();
     // What the simulator's documentation asks of a draw from its buffers (backend.h,
     // DeviceBuffers): its compute-shader writes made visible to vertex-attribute and index reads.
     VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -613,47 +494,13 @@ struct Renderer {
       vkCmdDraw(cmd, b.particle_count, 1, 0, 0);
     }
     vkCmdEndRenderPass(cmd);
-    if (grab) {
-      VkImageMemoryBarrier ib{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-      ib.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-      ib.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-      ib.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-      ib.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-      ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-      ib.image = images[index];
-      ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
-                           nullptr, 0, nullptr, 1, &ib);
-      VkBufferImageCopy region{};
-      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-      region.imageExtent = {extent.width, extent.height, 1};
-      vkCmdCopyImageToBuffer(cmd, images[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback, 1, &region);
-      ib.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-      ib.dstAccessMask = 0;
-      ib.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-      ib.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-      VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-      to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-      to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-      to_host.srcQueueFamilyIndex = to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-      to_host.buffer = readback;
-      to_host.size = VK_WHOLE_SIZE;
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                           VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT | VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1,
-                           &to_host, 1, &ib);
-    }
-    CHECK(vkEndCommandBuffer(cmd));
-    CHECK(vkResetFences(h.device, 1, &fence));
-    const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.waitSemaphoreCount = 1;
-    si.pWaitSemaphores = &acquired;
-    si.pWaitDstStageMask = &wait_stage;
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    si.signalSemaphoreCount = 1;
-    si.pSignalSemaphores = &rendered[index];
-    CHECK(vkQueueSubmit(h.queue, 1, &si, fence));
+    // With `grab`: the picture (PRESENT_SRC after the pass) copied for the screenshot, and back.
+    if (grab)
+      vk::record_readback(dev, cmd, images[index], VK_IMAGE_ASPECT_COLOR_BIT, extent, readback.buffer,
+                          VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                          VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+    commands->end();
+    commands->submit(acquired, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, rendered[index]);
     VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
     pi.waitSemaphoreCount = 1;
     pi.pWaitSemaphores = &rendered[index];
@@ -661,20 +508,17 @@ struct Renderer {
     pi.pSwapchains = &swapchain;
     pi.pImageIndices = &index;
     const VkResult pr = vkQueuePresentKHR(h.queue, &pi);
-    if (pr != VK_SUCCESS && pr != VK_SUBOPTIMAL_KHR) check(pr, "vkQueuePresentKHR");
+    if (pr != VK_SUBOPTIMAL_KHR) FLUID_VK_CHECK(pr);
     // The simulator runs passes on these buffers next: this frame's draw must be complete first.
-    CHECK(vkWaitForFences(h.device, 1, &fence, VK_TRUE, UINT64_MAX));
+    commands->wait();
   }
 
   fluid::Image screenshot() {
-    void* mapped = nullptr;
-    CHECK(vkMapMemory(h.device, readback_memory, 0, VK_WHOLE_SIZE, 0, &mapped));
     fluid::Image img;
     img.width = extent.width;
     img.height = extent.height;
     img.rgba.resize(std::size_t{4} * extent.width * extent.height);
-    std::memcpy(img.rgba.data(), mapped, img.rgba.size());
-    vkUnmapMemory(h.device, readback_memory);
+    std::memcpy(img.rgba.data(), readback.mapped, img.rgba.size());
     const bool bgra = format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
     for (std::size_t i = 0; i < img.rgba.size(); i += 4) {
       if (bgra) std::swap(img.rgba[i], img.rgba[i + 2]);
@@ -697,8 +541,6 @@ int run(const Options& opt) {
   const VkAllocationCallbacks callbacks = counting.callbacks();
   int status = 0;
   {
-    Renderer renderer(host, window);
-
     // 1. The simulator on the program's device.
     fluid::VulkanHostDevice hd;
     hd.instance = host.instance;
@@ -710,6 +552,7 @@ int run(const Options& opt) {
     hd.allocator = &callbacks;
     hd.full_draw_index_uint32 = host.full_index;
     auto context = std::make_shared<fluid::VulkanContext>(hd);
+    auto renderer = std::make_unique<Renderer>(host, window, *context);  // gone before the context
 
     // 2. The simulation of a scene, on that device.
     const fluid::Scene scene = opt.scene_file.empty() ? example_scene() : fluid::load_scene(opt.scene_file);
@@ -724,7 +567,7 @@ int run(const Options& opt) {
 
     // The camera of the scene (its render settings, else framing the domain).
     const fluid::Camera cam = fluid::scene_camera(scene);
-    const double aspect = double(renderer.extent.width) / double(renderer.extent.height);
+    const double aspect = double(renderer->extent.width) / double(renderer->extent.height);
     const fluid::ClipRange clip = fluid::clip_range(cam, scene.domain);
     const glm::mat4 view_proj =
         glm::mat4(fluid::projection_matrix(cam, aspect, clip.near, clip.far) * fluid::view_matrix(cam));
@@ -735,16 +578,17 @@ int run(const Options& opt) {
       sim->advance(opt.seconds_per_frame);
       const fluid::Backend::DeviceBuffers b = sim->backend().surface_on_device();
       const bool last = opt.frames > 0 && frame + 1 == opt.frames;
-      renderer.draw(b, view_proj, opt.particles, last && !opt.screenshot.empty());
+      renderer->draw(b, view_proj, opt.particles, last && !opt.screenshot.empty());
       if (opt.frames > 0)
         std::printf("frame %d: t = %.3f s, %llu steps, %u triangles\n", frame, sim->time(),
                     static_cast<unsigned long long>(sim->steps()), b.index_count / 3u);
     }
     if (!opt.screenshot.empty()) {
-      fluid::write_png(opt.screenshot, renderer.screenshot());
+      fluid::write_png(opt.screenshot, renderer->screenshot());
       std::printf("screenshot: %s\n", opt.screenshot.c_str());
     }
     sim.reset();
+    renderer.reset();
     context.reset();
   }
   // Everything the simulator allocated through the host's callbacks is freed once it is gone.

@@ -1,5 +1,5 @@
 # Graphics-pipeline shaders (looked up by file stem, not by ShaderId): the height-map render and
-# the scene renderer (backend_vulkan/src/scene_draw.cpp). Stems must be unique across stages.
+# the scene renderer (render_vulkan/src/scene_draw.cpp). Stems must be unique across stages.
 fluid_embed_spirv(
   TARGET fluid_shaders_render
   FUNCTION render_spirv

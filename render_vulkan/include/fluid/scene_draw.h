@@ -1,12 +1,13 @@
 // scene_draw.h - the scene renderer's drawing, shared by the offscreen SceneRenderer
 // (scene_render.cpp) and the interactive viewer (apps/fluidview), which owns a swapchain: the
-// render pass, the attachments, and the draws recorded into a caller's command buffer.
-// Internal to backend_vulkan (volk types); the viewer links it through fluid_vulkan_internal.
+// render pass, the attachments, and the draws recorded into a caller's command buffer. Calls go
+// through the device's table (vulkan_helpers.h); only Vulkan's types appear here.
 #pragma once
 
 #include "fluid/scene_render.h"
+#include "fluid/vulkan_helpers.h"
 
-#include "fluid_volk.h"
+#include <vulkan/vulkan.h>
 
 #include <array>
 #include <cstdint>
@@ -15,33 +16,6 @@
 #include <vector>
 
 namespace fluid::vk {
-
-// The device a renderer draws on; device calls go through `d`, not volk's globals, which may
-// belong to a live VulkanBackend.
-struct DeviceContext {
-  VkPhysicalDevice physical = VK_NULL_HANDLE;
-  VkDevice device = VK_NULL_HANDLE;
-  const VolkDeviceTable* d = nullptr;
-  const VkAllocationCallbacks* alloc = nullptr;  // of every object made on the device (VulkanContext::allocator)
-  VkPhysicalDeviceProperties props{};
-  VkPhysicalDeviceMemoryProperties memory{};
-  bool full_draw_index_uint32 = false;  // enabled on the device
-  std::string label() const { return "the device '" + std::string(props.deviceName) + "'"; }
-};
-
-// The drawing's view of a shared device: `context`'s, calling through `functions` (a copy of
-// the context's table that the caller keeps alive).
-inline DeviceContext device_context(const VulkanContext& context, const VolkDeviceTable* functions) {
-  DeviceContext c;
-  c.physical = context.physical_device();
-  c.device = context.device();
-  c.d = functions;
-  c.alloc = context.allocator();
-  c.props = context.properties();
-  c.memory = context.memory_properties();
-  c.full_draw_index_uint32 = context.full_draw_index_uint32();
-  return c;
-}
 
 inline constexpr VkFormat kSceneDepthFormat = VK_FORMAT_D32_SFLOAT;
 // The background, as displayed (the targets are UNORM; the shaders encode their own output).
@@ -53,24 +27,14 @@ VkSampleCountFlagBits scene_samples(const VkPhysicalDeviceProperties& props, std
 // One subpass; attachment 0 is the single-sample picture (presented or read back), left in
 // `final_layout`; 1 the depth; 2, when samples > 1, the multisampled colour resolved into 0.
 // Everything is cleared on load.
-VkRenderPass create_scene_render_pass(const DeviceContext& dev, VkFormat colour, VkSampleCountFlagBits samples,
+VkRenderPass create_scene_render_pass(const Device& dev, VkFormat colour, VkSampleCountFlagBits samples,
                                       VkImageLayout final_layout);
-
-struct ImageResource {
-  VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  VkImageView view = VK_NULL_HANDLE;
-  void destroy(const DeviceContext& dev);
-};
-// A 2D image with its memory (device-local where offered) and a view of it.
-ImageResource create_image(const DeviceContext& dev, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
-                           VkSampleCountFlagBits samples, VkImageAspectFlags aspect);
 
 // The depth (and multisampled colour) attachments of one size, and a framebuffer over each of
 // the given pictures (the swapchain's images, or the offscreen one).
 class SceneTargets {
  public:
-  SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
+  SceneTargets(const Device& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
                VkExtent2D extent, std::span<const VkImageView> pictures);
   ~SceneTargets();
   SceneTargets(const SceneTargets&) = delete;
@@ -83,7 +47,7 @@ class SceneTargets {
 
  private:
   void destroy();
-  DeviceContext dev_;
+  Device dev_;
   VkSampleCountFlagBits samples_;
   VkExtent2D extent_;
   ImageResource depth_, multisampled_;
@@ -110,13 +74,13 @@ struct DeviceDrawData {
 
 // What a command buffer that draws RenderInput::device records before its render pass: the
 // simulation's compute-shader writes made visible to the draw's vertex and index reads.
-void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd);
+void record_device_data_barrier(const Device& dev, VkCommandBuffer cmd);
 
 // The pipelines and host-visible vertex buffers of the scene; records its draws into a render
 // pass instance made from create_scene_render_pass (same colour format and samples).
 class SceneDraw {
  public:
-  SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountFlagBits samples);
+  SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits samples);
   ~SceneDraw();
   SceneDraw(const SceneDraw&) = delete;
   SceneDraw& operator=(const SceneDraw&) = delete;
@@ -133,20 +97,13 @@ class SceneDraw {
 
  private:
   void destroy();
-  struct Buffer {
-    VkBuffer buffer = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
-    void* mapped = nullptr;
-    VkDeviceSize capacity = 0;
-  };
   void write(Buffer& b, VkBufferUsageFlags usage, const void* data, VkDeviceSize bytes);
-  void release(Buffer& b);
   VkPipeline make_pipeline(const char* vert, const char* frag, VkPrimitiveTopology topology,
                            std::span<const VkVertexInputBindingDescription> bindings,
                            std::span<const VkVertexInputAttributeDescription> attributes, bool depth, bool blend,
                            VkPipelineLayout layout);
 
-  DeviceContext dev_;
+  Device dev_;
   VkRenderPass pass_;
   VkSampleCountFlagBits samples_;
   std::vector<VkShaderModule> modules_;

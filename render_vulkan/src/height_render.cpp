@@ -11,8 +11,8 @@
 // the render runs once, before the simulation, and needs a graphics queue.
 #include "fluid/height_render.h"
 
-#include "vk_check.h"
-#include "vk_instance.h"
+#include "fluid/vulkan_helpers.h"
+#include "fluid/vulkan_volk.h"
 
 #include <algorithm>
 #include <array>
@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <span>
@@ -43,12 +44,6 @@ struct PushConstants {
   float offset[4];
 };
 
-struct Buffer {
-  VkBuffer buffer = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  void* mapped = nullptr;
-};
-
 // Everything one render needs; the destructor releases whatever was made, in reverse order.
 struct Context {
   VulkanOptions options;
@@ -60,22 +55,14 @@ struct Context {
   VkPhysicalDevice physical = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props{};
   VkPhysicalDeviceFeatures features{};
-  VkPhysicalDeviceMemoryProperties mem_props{};
   std::uint32_t queue_family = 0;
   bool depth_clamp = false;
-  VkDevice device = VK_NULL_HANDLE;
-  const VkAllocationCallbacks* alloc = nullptr;  // the context's
   // Device calls go through the context's table.
-  VolkDeviceTable d{};
-  VkQueue queue = VK_NULL_HANDLE;
-  VkCommandPool pool = VK_NULL_HANDLE;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkFence fence = VK_NULL_HANDLE;
+  vk::Device dev;
+  std::unique_ptr<vk::CommandContext> commands;
 
-  Buffer vertices, indices, readback;
-  VkImage image = VK_NULL_HANDLE;
-  VkDeviceMemory image_memory = VK_NULL_HANDLE;
-  VkImageView view = VK_NULL_HANDLE;
+  vk::Buffer vertices, indices, readback;
+  vk::ImageResource target;
   VkRenderPass render_pass = VK_NULL_HANDLE;
   VkFramebuffer framebuffer = VK_NULL_HANDLE;
   VkShaderModule module = VK_NULL_HANDLE;
@@ -87,22 +74,17 @@ struct Context {
   Context& operator=(const Context&) = delete;
 
   ~Context() {
-    if (device) {
-      if (!context->lost()) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
-      d.vkDestroyPipeline(device, pipeline, alloc);
-      d.vkDestroyPipelineLayout(device, layout, alloc);
-      d.vkDestroyShaderModule(device, module, alloc);
-      d.vkDestroyFramebuffer(device, framebuffer, alloc);
-      d.vkDestroyRenderPass(device, render_pass, alloc);
-      d.vkDestroyImageView(device, view, alloc);
-      d.vkDestroyImage(device, image, alloc);
-      d.vkFreeMemory(device, image_memory, alloc);
-      for (Buffer* b : {&vertices, &indices, &readback}) {
-        d.vkDestroyBuffer(device, b->buffer, alloc);
-        d.vkFreeMemory(device, b->memory, alloc);
-      }
-      d.vkDestroyFence(device, fence, alloc);
-      d.vkDestroyCommandPool(device, pool, alloc);
+    if (dev.device) {
+      const auto& d = *dev.d;
+      if (!context->lost()) d.vkDeviceWaitIdle(dev.device);  // after a timeout it could block for ever
+      d.vkDestroyPipeline(dev.device, pipeline, dev.alloc);
+      d.vkDestroyPipelineLayout(dev.device, layout, dev.alloc);
+      d.vkDestroyShaderModule(dev.device, module, dev.alloc);
+      d.vkDestroyFramebuffer(dev.device, framebuffer, dev.alloc);
+      d.vkDestroyRenderPass(dev.device, render_pass, dev.alloc);
+      target.destroy(dev);
+      for (vk::Buffer* b : {&vertices, &indices, &readback}) vk::destroy(dev, *b);
+      commands.reset();
     }
     if (out_messages && context) {
       const auto messages = context->validation_messages();
@@ -119,7 +101,6 @@ struct Context {
     first_message = context->validation_messages().size();
     physical = context->physical_device();
     props = context->properties();
-    mem_props = context->memory_properties();
     queue_family = context->queue_family();
     vkGetPhysicalDeviceFeatures(physical, &features);
     features.fullDrawIndexUint32 = context->full_draw_index_uint32() ? VK_TRUE : VK_FALSE;
@@ -155,7 +136,7 @@ struct Context {
         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 0, &ifp);
     if (r == VK_ERROR_FORMAT_NOT_SUPPORTED)
       throw VulkanError(device_label() + " does not support VK_FORMAT_D32_SFLOAT depth images");
-    VK_CHECK(r);
+    FLUID_VK_CHECK(r);
     if (res.x > ifp.maxExtent.width || res.y > ifp.maxExtent.height)
       throw DeviceCapacityError("height map of " + std::to_string(res.x) + " x " + std::to_string(res.y) +
                                 " texels too large for " + device_label() + ", whose depth images reach " +
@@ -170,87 +151,21 @@ struct Context {
   }
 
   void create_device() {
-    device = context->device();
-    alloc = context->allocator();
-    queue = context->queue();
-    d = context->functions();
-
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.queueFamilyIndex = queue_family;
-    VK_CHECK(d.vkCreateCommandPool(device, &pci, alloc, &pool));
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = pool;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VK_CHECK(d.vkAllocateCommandBuffers(device, &ai, &cmd));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(d.vkCreateFence(device, &fci, alloc, &fence));
+    dev = vk::device_of(*context);
+    commands = std::make_unique<vk::CommandContext>(dev, context->queue(), queue_family);
   }
 
-  std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const {
-    return vk::memory_type(mem_props, bits, want);
-  }
-
-  VkDeviceMemory allocate(const VkMemoryRequirements& req, std::uint32_t type) {
-    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = type;
-    VkDeviceMemory m = VK_NULL_HANDLE;
-    const VkResult r = d.vkAllocateMemory(device, &ai, alloc, &m);
-    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-      throw DeviceCapacityError("height map too large for " + device_label() + ": allocating " +
-                                std::to_string(req.size) + " bytes failed with " + vk::result_name(r));
-    VK_CHECK(r);
-    return m;
-  }
+  std::string too_large() const { return "height map too large for " + device_label(); }
 
   // Host-visible: the mesh is written once and read once, and the map is read back.
-  Buffer make_host_buffer(VkDeviceSize size, VkBufferUsageFlags usage) {
-    Buffer b;
-    VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    ci.size = std::max<VkDeviceSize>(size, 4);
-    ci.usage = usage;
-    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(d.vkCreateBuffer(device, &ci, alloc, &b.buffer));
-    VkMemoryRequirements req;
-    d.vkGetBufferMemoryRequirements(device, b.buffer, &req);
-    b.memory = allocate(req, memory_type(req.memoryTypeBits,
-                                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT));
-    VK_CHECK(d.vkBindBufferMemory(device, b.buffer, b.memory, 0));
-    VK_CHECK(d.vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
-    return b;
+  vk::Buffer make_host_buffer(VkDeviceSize size, VkBufferUsageFlags usage) {
+    return vk::create_buffer(dev, size, usage, true, too_large());
   }
 
   void create_target(glm::uvec2 res) {
-    VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-    ici.imageType = VK_IMAGE_TYPE_2D;
-    ici.format = kDepthFormat;
-    ici.extent = {res.x, res.y, 1};
-    ici.mipLevels = 1;
-    ici.arrayLayers = 1;
-    ici.samples = VK_SAMPLE_COUNT_1_BIT;
-    ici.tiling = VK_IMAGE_TILING_OPTIMAL;
-    ici.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(d.vkCreateImage(device, &ici, alloc, &image));
-    VkMemoryRequirements req;
-    d.vkGetImageMemoryRequirements(device, image, &req);
-    std::uint32_t type = 0;
-    try {
-      type = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    } catch (const VulkanError&) {
-      type = memory_type(req.memoryTypeBits, 0);
-    }
-    image_memory = allocate(req, type);
-    VK_CHECK(d.vkBindImageMemory(device, image, image_memory, 0));
-
-    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    vci.image = image;
-    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    vci.format = kDepthFormat;
-    vci.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
-    VK_CHECK(d.vkCreateImageView(device, &vci, alloc, &view));
+    target = vk::create_image(dev, {res.x, res.y}, kDepthFormat,
+                              VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                              VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT, too_large());
 
     // Cleared on load, kept in the attachment layout; the move to TRANSFER_SRC is an explicit
     // barrier after the pass.
@@ -272,86 +187,38 @@ struct Context {
     rci.pAttachments = &depth;
     rci.subpassCount = 1;
     rci.pSubpasses = &sub;
-    VK_CHECK(d.vkCreateRenderPass(device, &rci, alloc, &render_pass));
+    FLUID_VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &rci, dev.alloc, &render_pass));
 
     VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fci.renderPass = render_pass;
     fci.attachmentCount = 1;
-    fci.pAttachments = &view;
+    fci.pAttachments = &target.view;
     fci.width = res.x;
     fci.height = res.y;
     fci.layers = 1;
-    VK_CHECK(d.vkCreateFramebuffer(device, &fci, alloc, &framebuffer));
+    FLUID_VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, dev.alloc, &framebuffer));
   }
 
   void create_pipeline(glm::uvec2 res) {
-    const auto code = render_spirv("height_map");
-    VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mci.codeSize = code.size_bytes();
-    mci.pCode = code.data();
-    VK_CHECK(d.vkCreateShaderModule(device, &mci, alloc, &module));
-
+    module = vk::create_shader_module(dev, render_spirv("height_map"));
     const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(PushConstants)};
-    VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    lci.pushConstantRangeCount = 1;
-    lci.pPushConstantRanges = &range;
-    VK_CHECK(d.vkCreatePipelineLayout(device, &lci, alloc, &layout));
-
-    VkPipelineShaderStageCreateInfo stage{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    stage.stage = VK_SHADER_STAGE_VERTEX_BIT;
-    stage.module = module;
-    stage.pName = "main";
+    layout = vk::create_pipeline_layout(dev, {&range, 1});
     const VkVertexInputBindingDescription binding{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
     const VkVertexInputAttributeDescription attribute{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0};
-    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vi.vertexBindingDescriptionCount = 1;
-    vi.pVertexBindingDescriptions = &binding;
-    vi.vertexAttributeDescriptionCount = 1;
-    vi.pVertexAttributeDescriptions = &attribute;
-    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    const VkViewport viewport{0.0f, 0.0f, static_cast<float>(res.x), static_cast<float>(res.y), 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, {res.x, res.y}};
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    vp.viewportCount = 1;
-    vp.pViewports = &viewport;
-    vp.scissorCount = 1;
-    vp.pScissors = &scissor;
-    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    rs.depthClampEnable = depth_clamp ? VK_TRUE : VK_FALSE;
-    rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE;  // meshes come with either winding
-    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    rs.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    ds.depthTestEnable = VK_TRUE;
-    ds.depthWriteEnable = VK_TRUE;
-    ds.depthCompareOp = VK_COMPARE_OP_LESS;
-    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-
-    VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    gci.stageCount = 1;  // no fragment shader: depth only
-    gci.pStages = &stage;
-    gci.pVertexInputState = &vi;
-    gci.pInputAssemblyState = &ia;
-    gci.pViewportState = &vp;
-    gci.pRasterizationState = &rs;
-    gci.pMultisampleState = &ms;
-    gci.pDepthStencilState = &ds;
-    gci.pColorBlendState = &cb;
-    gci.layout = layout;
-    gci.renderPass = render_pass;
-    gci.subpass = 0;
-    VK_CHECK(d.vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &gci, alloc, &pipeline));
+    // No fragment shader: depth only. Meshes come with either winding (no culling).
+    pipeline = vk::PipelineBuilder()
+                   .stage(VK_SHADER_STAGE_VERTEX_BIT, module)
+                   .vertex_input({&binding, 1}, {&attribute, 1})
+                   .viewport({res.x, res.y})
+                   .depth_clamp(depth_clamp)
+                   .depth(true, true, VK_COMPARE_OP_LESS)
+                   .colour_attachments(0)
+                   .build(dev, layout, render_pass);
   }
 
   void record(glm::uvec2 res, const PushConstants& pc, std::uint32_t index_count) {
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_CHECK(d.vkBeginCommandBuffer(cmd, &bi));
-
+    const auto& d = *dev.d;
+    const VkCommandBuffer cmd = commands->begin();
     VkClearValue clear{};
     clear.depthStencil = {1.0f, 0};
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
@@ -370,35 +237,15 @@ struct Context {
       d.vkCmdDrawIndexed(cmd, index_count, 1, 0, 0, 0);
     }
     d.vkCmdEndRenderPass(cmd);
-
-    const VkImageMemoryBarrier to_copy = vk::layout_barrier(
-        image, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-        VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
-    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                           VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &to_copy);
-
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
-    region.imageExtent = {res.x, res.y, 1};
-    d.vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
-
-    VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.buffer = readback.buffer;
-    to_host.size = VK_WHOLE_SIZE;
-    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
-                           0, nullptr);
-    VK_CHECK(d.vkEndCommandBuffer(cmd));
+    vk::record_readback(dev, cmd, target.image, VK_IMAGE_ASPECT_DEPTH_BIT, {res.x, res.y}, readback.buffer,
+                        VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+                        VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                        VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    commands->end();
   }
 
   // Host writes to coherent memory before the submission are visible to it without a barrier.
-  void submit_and_wait() {
-    vk::submit_and_wait({d.vkResetFences, d.vkQueueSubmit, d.vkWaitForFences}, device, queue, cmd, fence,
-                        options.timeout_s, "the height-map render", props.deviceName, context->lost());
-  }
+  void submit_and_wait() { commands->submit_and_wait(options.timeout_s, "the height-map render", context->lost()); }
 };
 
 void check_arguments(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 max, glm::uvec2 res, double floor,

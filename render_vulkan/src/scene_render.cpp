@@ -6,9 +6,8 @@
 // picture with a fence wait, so the vertex buffers are never rewritten while in use.
 #include "fluid/scene_render.h"
 
-#include "scene_draw.h"
-#include "vk_check.h"
-#include "vk_instance.h"
+#include "fluid/scene_draw.h"
+#include "fluid/vulkan_volk.h"
 
 #include <glm/geometric.hpp>
 
@@ -54,23 +53,14 @@ struct SceneRenderer::Impl {
   // made on it.
   std::shared_ptr<VulkanContext> context;
   VkPhysicalDeviceProperties props{};
-  std::uint32_t queue_family = 0;
-  VkDevice device = VK_NULL_HANDLE;
-  const VkAllocationCallbacks* alloc = nullptr;  // the context's
-  VolkDeviceTable d{};
-  vk::DeviceContext ctx;
-  VkQueue queue = VK_NULL_HANDLE;
-  VkCommandPool pool = VK_NULL_HANDLE;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkFence fence = VK_NULL_HANDLE;
+  vk::Device dev;
+  std::unique_ptr<vk::CommandContext> commands;
   VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
   vk::ImageResource picture;
   VkRenderPass pass = VK_NULL_HANDLE;
   std::unique_ptr<vk::SceneTargets> targets;
   std::unique_ptr<vk::SceneDraw> draw;
-  VkBuffer readback = VK_NULL_HANDLE;
-  VkDeviceMemory readback_memory = VK_NULL_HANDLE;
-  void* readback_mapped = nullptr;
+  vk::Buffer readback;
   double last_ms = 0.0;
 
   Impl() = default;
@@ -78,16 +68,14 @@ struct SceneRenderer::Impl {
   Impl& operator=(const Impl&) = delete;
 
   ~Impl() {
-    if (device) {
-      if (!context->lost()) d.vkDeviceWaitIdle(device);  // after a timeout it could block for ever
+    if (dev.device) {
+      if (!context->lost()) dev.d->vkDeviceWaitIdle(dev.device);  // after a timeout it could block for ever
       draw.reset();
       targets.reset();
-      picture.destroy(ctx);
-      d.vkDestroyRenderPass(device, pass, alloc);
-      d.vkDestroyBuffer(device, readback, alloc);
-      d.vkFreeMemory(device, readback_memory, alloc);
-      d.vkDestroyFence(device, fence, alloc);
-      d.vkDestroyCommandPool(device, pool, alloc);
+      picture.destroy(dev);
+      dev.d->vkDestroyRenderPass(dev.device, pass, dev.alloc);
+      vk::destroy(dev, readback);
+      commands.reset();
     }
   }
 
@@ -96,7 +84,6 @@ struct SceneRenderer::Impl {
                              kPictureNoDeviceHint);
     const VkPhysicalDevice physical = context->physical_device();
     props = context->properties();
-    queue_family = context->queue_family();
     const std::string label = "the device '" + std::string(props.deviceName) + "'";
     if (!context->has_graphics())
       throw NoVulkanDeviceError(label + " has no graphics queue to draw with" + kPictureNoDeviceHint);
@@ -116,90 +103,35 @@ struct SceneRenderer::Impl {
     if ((fp.optimalTilingFeatures & need) != need)
       throw VulkanError(label + " cannot render to and copy from a VK_FORMAT_R8G8B8A8_UNORM image");
 
-    device = context->device();
-    alloc = context->allocator();
-    d = context->functions();
-    queue = context->queue();
-    ctx = vk::device_context(*context, &d);
-
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pci.queueFamilyIndex = queue_family;
-    VK_CHECK(d.vkCreateCommandPool(device, &pci, alloc, &pool));
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = pool;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VK_CHECK(d.vkAllocateCommandBuffers(device, &ai, &cmd));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(d.vkCreateFence(device, &fci, alloc, &fence));
-
+    dev = vk::device_of(*context);
+    commands = std::make_unique<vk::CommandContext>(dev, context->queue(), context->queue_family());
     samples = vk::scene_samples(props);
     const VkExtent2D extent{width, height};
-    picture = vk::create_image(ctx, extent, kPictureFormat,
+    picture = vk::create_image(dev, extent, kPictureFormat,
                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                               VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
-    pass = vk::create_scene_render_pass(ctx, kPictureFormat, samples, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-    targets = std::make_unique<vk::SceneTargets>(ctx, pass, kPictureFormat, samples, extent,
+                               VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, "the picture's image does not fit " + label);
+    pass = vk::create_scene_render_pass(dev, kPictureFormat, samples, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    targets = std::make_unique<vk::SceneTargets>(dev, pass, kPictureFormat, samples, extent,
                                                  std::span<const VkImageView>(&picture.view, 1));
-    draw = std::make_unique<vk::SceneDraw>(ctx, pass, samples);
-
-    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    bci.size = VkDeviceSize{4} * width * height;
-    bci.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(d.vkCreateBuffer(device, &bci, alloc, &readback));
-    VkMemoryRequirements req;
-    d.vkGetBufferMemoryRequirements(device, readback, &req);
-    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = vk::memory_type(ctx.memory, req.memoryTypeBits,
-                                          VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    const VkResult r = d.vkAllocateMemory(device, &mai, alloc, &readback_memory);
-    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-      throw DeviceCapacityError("the picture's readback of " + std::to_string(req.size) + " bytes does not fit " +
-                                label + " (" + vk::result_name(r) + ")");
-    VK_CHECK(r);
-    VK_CHECK(d.vkBindBufferMemory(device, readback, readback_memory, 0));
-    VK_CHECK(d.vkMapMemory(device, readback_memory, 0, VK_WHOLE_SIZE, 0, &readback_mapped));
+    draw = std::make_unique<vk::SceneDraw>(dev, pass, samples);
+    readback = vk::create_buffer(dev, VkDeviceSize{4} * width * height, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                                 "the picture's readback does not fit " + label);
   }
 
   void record() {
-    VK_CHECK(d.vkResetCommandBuffer(cmd, 0));
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_CHECK(d.vkBeginCommandBuffer(cmd, &bi));
-    vk::record_device_data_barrier(ctx, cmd);  // the simulation's buffers, when drawn from
+    const VkCommandBuffer cmd = commands->begin();
+    vk::record_device_data_barrier(dev, cmd);  // the simulation's buffers, when drawn from
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rbi.renderPass = pass;
     rbi.framebuffer = targets->framebuffer(0);
     rbi.renderArea = {{0, 0}, {width, height}};
     rbi.clearValueCount = targets->clear_value_count();
     rbi.pClearValues = targets->clear_values();
-    d.vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+    dev.d->vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
     draw->record(cmd, {width, height});
-    d.vkCmdEndRenderPass(cmd);  // the picture is now TRANSFER_SRC_OPTIMAL (the pass's dependency)
-
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {width, height, 1};
-    d.vkCmdCopyImageToBuffer(cmd, picture.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback, 1, &region);
-    VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.buffer = readback;
-    to_host.size = VK_WHOLE_SIZE;
-    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
-                           0, nullptr);
-    VK_CHECK(d.vkEndCommandBuffer(cmd));
-  }
-
-  // Host writes to coherent memory before the submission are visible to it without a barrier.
-  void submit_and_wait() {
-    vk::submit_and_wait({d.vkResetFences, d.vkQueueSubmit, d.vkWaitForFences}, device, queue, cmd, fence,
-                        options.timeout_s, "the picture", props.deviceName, context->lost());
+    dev.d->vkCmdEndRenderPass(cmd);  // the picture is now TRANSFER_SRC_OPTIMAL (the pass's dependency)
+    vk::record_readback(dev, cmd, picture.image, VK_IMAGE_ASPECT_COLOR_BIT, {width, height}, readback.buffer);
+    commands->end();
   }
 };
 
@@ -221,12 +153,13 @@ Image SceneRenderer::render(const RenderInput& input) {
   const auto t0 = std::chrono::steady_clock::now();
   m.draw->update(input);
   m.record();
-  m.submit_and_wait();
+  // Host writes to coherent memory before the submission are visible to it without a barrier.
+  m.commands->submit_and_wait(m.options.timeout_s, "the picture", m.context->lost());
   Image img;
   img.width = m.width;
   img.height = m.height;
   img.rgba.resize(std::size_t{4} * m.width * m.height);
-  std::memcpy(img.rgba.data(), m.readback_mapped, img.rgba.size());
+  std::memcpy(img.rgba.data(), m.readback.mapped, img.rgba.size());
   m.last_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return img;
 }

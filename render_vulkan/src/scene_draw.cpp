@@ -5,12 +5,11 @@
 // their precision. The ground is a grid of at most kGroundCells^2 cells sampled from the
 // height map (bilinear, as the collision pass sees it); the particles are camera-facing quads
 // shaded as spheres; the domain's edges are lines.
-#include "scene_draw.h"
+#include "fluid/scene_draw.h"
 
 #include "fluid/interop.h"
-
-#include "vk_check.h"
-#include "vk_instance.h"
+#include "fluid/vulkan_backend.h"
+#include "fluid/vulkan_volk.h"
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -47,23 +46,9 @@ void to_floats(const glm::dmat4& m, float* out) {
     for (int r = 0; r < 4; ++r) out[4 * c + r] = static_cast<float>(m[c][r]);
 }
 
-VkDeviceMemory allocate(const DeviceContext& dev, const VkMemoryRequirements& req, VkMemoryPropertyFlags want,
-                        const char* what) {
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
-  try {
-    ai.memoryTypeIndex = memory_type(dev.memory, req.memoryTypeBits, want);
-  } catch (const VulkanError&) {
-    if (!(want & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) throw;
-    ai.memoryTypeIndex = memory_type(dev.memory, req.memoryTypeBits, want & ~VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  }
-  VkDeviceMemory m = VK_NULL_HANDLE;
-  const VkResult r = dev.d->vkAllocateMemory(dev.device, &ai, dev.alloc, &m);
-  if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-    throw DeviceCapacityError(std::string("the picture's ") + what + " does not fit " + dev.label() + ": allocating " +
-                              std::to_string(req.size) + " bytes failed with " + result_name(r));
-  VK_CHECK(r);
-  return m;
+// Running out of device memory: "the picture's <what> does not fit the device '...'".
+std::string does_not_fit(const Device& dev, const char* what) {
+  return std::string("the picture's ") + what + " does not fit " + dev.label();
 }
 
 }  // namespace
@@ -76,7 +61,7 @@ VkSampleCountFlagBits scene_samples(const VkPhysicalDeviceProperties& props, std
   return VK_SAMPLE_COUNT_1_BIT;
 }
 
-VkRenderPass create_scene_render_pass(const DeviceContext& dev, VkFormat colour, VkSampleCountFlagBits samples,
+VkRenderPass create_scene_render_pass(const Device& dev, VkFormat colour, VkSampleCountFlagBits samples,
                                       VkImageLayout final_layout) {
   const bool msaa = samples > VK_SAMPLE_COUNT_1_BIT;
   std::array<VkAttachmentDescription, 3> att{};
@@ -140,52 +125,11 @@ VkRenderPass create_scene_render_pass(const DeviceContext& dev, VkFormat colour,
   ci.dependencyCount = static_cast<std::uint32_t>(deps.size());
   ci.pDependencies = deps.data();
   VkRenderPass pass = VK_NULL_HANDLE;
-  VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, dev.alloc, &pass));
+  FLUID_VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, dev.alloc, &pass));
   return pass;
 }
 
-void ImageResource::destroy(const DeviceContext& dev) {
-  if (!dev.device) return;
-  dev.d->vkDestroyImageView(dev.device, view, dev.alloc);
-  dev.d->vkDestroyImage(dev.device, image, dev.alloc);
-  dev.d->vkFreeMemory(dev.device, memory, dev.alloc);
-  *this = {};
-}
-
-ImageResource create_image(const DeviceContext& dev, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
-                           VkSampleCountFlagBits samples, VkImageAspectFlags aspect) {
-  ImageResource out;
-  try {
-    VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-    ici.imageType = VK_IMAGE_TYPE_2D;
-    ici.format = format;
-    ici.extent = {extent.width, extent.height, 1};
-    ici.mipLevels = 1;
-    ici.arrayLayers = 1;
-    ici.samples = samples;
-    ici.tiling = VK_IMAGE_TILING_OPTIMAL;
-    ici.usage = usage;
-    ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(dev.d->vkCreateImage(dev.device, &ici, dev.alloc, &out.image));
-    VkMemoryRequirements req;
-    dev.d->vkGetImageMemoryRequirements(dev.device, out.image, &req);
-    out.memory = allocate(dev, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "image");
-    VK_CHECK(dev.d->vkBindImageMemory(dev.device, out.image, out.memory, 0));
-    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    vci.image = out.image;
-    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    vci.format = format;
-    vci.subresourceRange = {aspect, 0, 1, 0, 1};
-    VK_CHECK(dev.d->vkCreateImageView(dev.device, &vci, dev.alloc, &out.view));
-  } catch (...) {
-    out.destroy(dev);
-    throw;
-  }
-  return out;
-}
-
-SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
+SceneTargets::SceneTargets(const Device& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
                            VkExtent2D extent, std::span<const VkImageView> pictures)
     : dev_(dev), samples_(samples), extent_(extent) {
   clear_[0].color = {{kBackground[0], kBackground[1], kBackground[2], kBackground[3]}};
@@ -193,10 +137,10 @@ SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat
   clear_[2] = clear_[0];
   try {
     depth_ = create_image(dev, extent, kSceneDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples,
-                          VK_IMAGE_ASPECT_DEPTH_BIT);
+                          VK_IMAGE_ASPECT_DEPTH_BIT, does_not_fit(dev, "image"));
     if (samples > VK_SAMPLE_COUNT_1_BIT)
-      multisampled_ =
-          create_image(dev, extent, colour, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, samples, VK_IMAGE_ASPECT_COLOR_BIT);
+      multisampled_ = create_image(dev, extent, colour, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, samples,
+                                   VK_IMAGE_ASPECT_COLOR_BIT, does_not_fit(dev, "image"));
     for (VkImageView picture : pictures) {
       const std::array<VkImageView, 3> views{picture, depth_.view, multisampled_.view};
       VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
@@ -207,7 +151,7 @@ SceneTargets::SceneTargets(const DeviceContext& dev, VkRenderPass pass, VkFormat
       fci.height = extent.height;
       fci.layers = 1;
       VkFramebuffer fb = VK_NULL_HANDLE;
-      VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, dev.alloc, &fb));
+      FLUID_VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, dev.alloc, &fb));
       framebuffers_.push_back(fb);
     }
   } catch (...) {
@@ -227,7 +171,7 @@ void SceneTargets::destroy() {
 
 // --- SceneDraw ---
 
-void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd) {
+void record_device_data_barrier(const Device& dev, VkCommandBuffer cmd) {
   VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
   b.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
@@ -235,16 +179,12 @@ void record_device_data_barrier(const DeviceContext& dev, VkCommandBuffer cmd) {
                               0, nullptr, 0, nullptr);
 }
 
-SceneDraw::SceneDraw(const DeviceContext& dev, VkRenderPass pass, VkSampleCountFlagBits samples)
+SceneDraw::SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits samples)
     : dev_(dev), pass_(pass), samples_(samples) {
   try {
-    VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(FramePush)};
-    VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    lci.pushConstantRangeCount = 1;
-    lci.pPushConstantRanges = &range;
-    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &lci, dev_.alloc, &layout_));
-    VkPipelineLayoutCreateInfo oci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    VK_CHECK(dev_.d->vkCreatePipelineLayout(dev_.device, &oci, dev_.alloc, &overlay_layout_));
+    const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(FramePush)};
+    layout_ = create_pipeline_layout(dev_, {&range, 1});
+    overlay_layout_ = create_pipeline_layout(dev_);
 
     const VkVertexInputBindingDescription mesh_binding{0, 6 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
     const std::array<VkVertexInputAttributeDescription, 2> mesh_attributes{{
@@ -297,7 +237,7 @@ SceneDraw::~SceneDraw() { destroy(); }
 void SceneDraw::destroy() {
   for (Buffer* b : {&ground_vertices_, &ground_indices_, &surface_vertices_, &surface_indices_, &particle_buffer_,
                     &box_buffer_, &overlay_buffer_})
-    release(*b);
+    vk::destroy(dev_, *b);
   for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_, &device_water_, &device_sprites_}) {
     dev_.d->vkDestroyPipeline(dev_.device, *p, dev_.alloc);
     *p = VK_NULL_HANDLE;
@@ -313,112 +253,26 @@ VkPipeline SceneDraw::make_pipeline(const char* vert, const char* frag, VkPrimit
                                     std::span<const VkVertexInputBindingDescription> bindings,
                                     std::span<const VkVertexInputAttributeDescription> attributes, bool depth,
                                     bool blend, VkPipelineLayout layout) {
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+  PipelineBuilder builder;
   const char* stems[2] = {vert, frag};
   const VkShaderStageFlagBits kinds[2] = {VK_SHADER_STAGE_VERTEX_BIT, VK_SHADER_STAGE_FRAGMENT_BIT};
   for (int s = 0; s < 2; ++s) {
-    const std::span<const std::uint32_t> code = render_spirv(stems[s]);
-    VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mci.codeSize = code.size_bytes();
-    mci.pCode = code.data();
-    VkShaderModule module = VK_NULL_HANDLE;
-    VK_CHECK(dev_.d->vkCreateShaderModule(dev_.device, &mci, dev_.alloc, &module));
-    modules_.push_back(module);
-    stages[static_cast<std::size_t>(s)] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    stages[static_cast<std::size_t>(s)].stage = kinds[s];
-    stages[static_cast<std::size_t>(s)].module = module;
-    stages[static_cast<std::size_t>(s)].pName = "main";
+    modules_.push_back(create_shader_module(dev_, render_spirv(stems[s])));
+    builder.stage(kinds[s], modules_.back());
   }
-  VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-  vi.vertexBindingDescriptionCount = static_cast<std::uint32_t>(bindings.size());
-  vi.pVertexBindingDescriptions = bindings.data();
-  vi.vertexAttributeDescriptionCount = static_cast<std::uint32_t>(attributes.size());
-  vi.pVertexAttributeDescriptions = attributes.data();
-  VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-  ia.topology = topology;
-  // Viewport and scissor follow the target (a swapchain is resized).
-  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-  vp.viewportCount = 1;
-  vp.scissorCount = 1;
-  const std::array<VkDynamicState, 2> dynamic{VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-  VkPipelineDynamicStateCreateInfo dyn{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-  dyn.dynamicStateCount = static_cast<std::uint32_t>(dynamic.size());
-  dyn.pDynamicStates = dynamic.data();
-  VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  rs.polygonMode = VK_POLYGON_MODE_FILL;
-  rs.cullMode = VK_CULL_MODE_NONE;  // the shaders light both sides
-  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-  rs.lineWidth = 1.0f;
-  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  ms.rasterizationSamples = samples_;
-  VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-  ds.depthTestEnable = depth ? VK_TRUE : VK_FALSE;
-  ds.depthWriteEnable = depth ? VK_TRUE : VK_FALSE;
-  ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-  VkPipelineColorBlendAttachmentState cba{};
-  cba.colorWriteMask =
-      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-  if (blend) {
-    cba.blendEnable = VK_TRUE;
-    cba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-    cba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-    cba.colorBlendOp = VK_BLEND_OP_ADD;
-    cba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
-    cba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;  // the picture stays opaque
-    cba.alphaBlendOp = VK_BLEND_OP_ADD;
-  }
-  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  cb.attachmentCount = 1;
-  cb.pAttachments = &cba;
-
-  VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-  gci.stageCount = static_cast<std::uint32_t>(stages.size());
-  gci.pStages = stages.data();
-  gci.pVertexInputState = &vi;
-  gci.pInputAssemblyState = &ia;
-  gci.pViewportState = &vp;
-  gci.pRasterizationState = &rs;
-  gci.pMultisampleState = &ms;
-  gci.pDepthStencilState = &ds;
-  gci.pColorBlendState = &cb;
-  gci.pDynamicState = &dyn;
-  gci.layout = layout;
-  gci.renderPass = pass_;
-  gci.subpass = 0;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VK_CHECK(dev_.d->vkCreateGraphicsPipelines(dev_.device, VK_NULL_HANDLE, 1, &gci, dev_.alloc, &pipeline));
-  return pipeline;
-}
-
-void SceneDraw::release(Buffer& b) {
-  if (b.mapped) dev_.d->vkUnmapMemory(dev_.device, b.memory);
-  dev_.d->vkDestroyBuffer(dev_.device, b.buffer, dev_.alloc);
-  dev_.d->vkFreeMemory(dev_.device, b.memory, dev_.alloc);
-  b = {};
+  // Dynamic viewport and scissor; the shaders light both sides (no culling).
+  return builder.vertex_input(bindings, attributes)
+      .topology(topology)
+      .samples(samples_)
+      .depth(depth, depth, VK_COMPARE_OP_LESS_OR_EQUAL)
+      .alpha_blend(blend)
+      .build(dev_, layout, pass_);
 }
 
 // Host-visible and coherent: written once per frame, read once by the draw; the caller keeps
 // the device from reading a buffer while it is rewritten or replaced.
 void SceneDraw::write(Buffer& b, VkBufferUsageFlags usage, const void* data, VkDeviceSize bytes) {
-  if (bytes == 0) return;
-  if (bytes > b.capacity) {
-    release(b);
-    VkDeviceSize capacity = 4096;
-    while (capacity < bytes) capacity *= 2;
-    VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    ci.size = capacity;
-    ci.usage = usage;
-    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(dev_.d->vkCreateBuffer(dev_.device, &ci, dev_.alloc, &b.buffer));
-    VkMemoryRequirements req;
-    dev_.d->vkGetBufferMemoryRequirements(dev_.device, b.buffer, &req);
-    b.memory =
-        allocate(dev_, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "vertex data");
-    VK_CHECK(dev_.d->vkBindBufferMemory(dev_.device, b.buffer, b.memory, 0));
-    VK_CHECK(dev_.d->vkMapMemory(dev_.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
-    b.capacity = capacity;
-  }
-  std::memcpy(b.mapped, data, static_cast<std::size_t>(bytes));
+  upload(dev_, b, usage, data, bytes, does_not_fit(dev_, "vertex data"));
 }
 
 void SceneDraw::update(const RenderInput& in) {
