@@ -1,6 +1,6 @@
 # fluid_volk_names(<volk.h> <output header>): a header of macros that rename volk's symbols in
 # this project's sources (vkFoo -> fluid_vkFoo, volkFoo -> fluid_volkFoo), included before
-# volk.h by backend_vulkan/src/fluid_volk.h. volk defines every Vulkan command as a global
+# volk.h by backend_vulkan/include/fluid/vulkan_volk.h. volk defines every Vulkan command as a global
 # function pointer named like the command; without the renames a program that links this
 # library and calls Vulkan through the system loader (libvulkan's vkFoo functions) or through a
 # volk of its own would have two definitions of each name, and its calls would land on our

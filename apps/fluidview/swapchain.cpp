@@ -148,8 +148,7 @@ struct Swapchain::Impl {
     queue_ = context_->queue();
     ctx_ = vk::device_of(*context_);
     commands_ = std::make_unique<vk::CommandContext>(ctx_, queue_, context_->queue_family(), true);
-    VkSemaphoreCreateInfo sci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    FLUID_VK_CHECK(ctx_.d->vkCreateSemaphore(device_, &sci, nullptr, &acquired_));
+    acquired_ = vk::create_semaphore(ctx_);
 
     format_ = pick_format();
     samples_ = vk::scene_samples(ctx_.props);
@@ -227,10 +226,7 @@ struct Swapchain::Impl {
     for (VkImage image : images_) {
       views_.push_back(vk::create_view(ctx_, image, format_, VK_IMAGE_ASPECT_COLOR_BIT));
       // One per image: a present may still wait on it when the next frame signals another.
-      VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-      VkSemaphore s = VK_NULL_HANDLE;
-      FLUID_VK_CHECK(ctx_.d->vkCreateSemaphore(device_, &semci, nullptr, &s));
-      rendered_.push_back(s);
+      rendered_.push_back(vk::create_semaphore(ctx_));
     }
     targets_ = std::make_unique<vk::SceneTargets>(ctx_, pass_, format_, samples_, extent_, views_);
 

@@ -171,16 +171,15 @@ void record_readback(const Device& dev, VkCommandBuffer cmd, VkImage image, VkIm
   const bool move = layout != VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
   VkImageMemoryBarrier ib = layout_barrier(image, layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, src_access,
                                            VK_ACCESS_TRANSFER_READ_BIT, aspect);
-  if (move)
-    d.vkCmdPipelineBarrier(cmd, src_stages, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &ib);
+  if (move) d.vkCmdPipelineBarrier(cmd, src_stages, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &ib);
   VkBufferImageCopy region{};
   region.imageSubresource = {aspect, 0, 0, 1};
   region.imageExtent = {extent.width, extent.height, 1};
   d.vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
   if (move) {
     ib = layout_barrier(image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, layout, VK_ACCESS_TRANSFER_READ_BIT, 0, aspect);
-    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr,
-                           0, nullptr, 1, &ib);
+    d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
+                           nullptr, 1, &ib);
   }
   VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
   to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -189,8 +188,8 @@ void record_readback(const Device& dev, VkCommandBuffer cmd, VkImage image, VkIm
   to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   to_host.buffer = buffer;
   to_host.size = VK_WHOLE_SIZE;
-  d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host,
-                         0, nullptr);
+  d.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &to_host, 0,
+                         nullptr);
 }
 
 void ImageResource::destroy(const Device& dev) {
@@ -238,6 +237,27 @@ ImageResource create_image(const Device& dev, VkExtent2D extent, VkFormat format
     throw;
   }
   return out;
+}
+
+VkFramebuffer create_framebuffer(const Device& dev, VkRenderPass pass, std::span<const VkImageView> attachments,
+                                 VkExtent2D extent) {
+  VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fci.renderPass = pass;
+  fci.attachmentCount = static_cast<std::uint32_t>(attachments.size());
+  fci.pAttachments = attachments.data();
+  fci.width = extent.width;
+  fci.height = extent.height;
+  fci.layers = 1;
+  VkFramebuffer fb = VK_NULL_HANDLE;
+  VK_CHECK(dev.d->vkCreateFramebuffer(dev.device, &fci, dev.alloc, &fb));
+  return fb;
+}
+
+VkSemaphore create_semaphore(const Device& dev) {
+  VkSemaphoreCreateInfo sci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  VkSemaphore s = VK_NULL_HANDLE;
+  VK_CHECK(dev.d->vkCreateSemaphore(dev.device, &sci, dev.alloc, &s));
+  return s;
 }
 
 // ---- pipelines -----------------------------------------------------------------------------------

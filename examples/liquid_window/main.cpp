@@ -383,19 +383,9 @@ struct Renderer {
 
     for (VkImage img : images) {
       views.push_back(vk::create_view(dev, img, format, VK_IMAGE_ASPECT_COLOR_BIT));
-      VkImageView fb_views[2] = {views.back(), depth.view};
-      VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-      fci.renderPass = pass;
-      fci.attachmentCount = 2;
-      fci.pAttachments = fb_views;
-      fci.width = extent.width;
-      fci.height = extent.height;
-      fci.layers = 1;
-      framebuffers.emplace_back();
-      FLUID_VK_CHECK(vkCreateFramebuffer(h.device, &fci, nullptr, &framebuffers.back()));
-      VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-      rendered.emplace_back();
-      FLUID_VK_CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &rendered.back()));
+      const VkImageView attachments[2] = {views.back(), depth.view};
+      framebuffers.push_back(vk::create_framebuffer(dev, pass, attachments, extent));
+      rendered.push_back(vk::create_semaphore(dev));
     }
 
     const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
@@ -403,8 +393,7 @@ struct Renderer {
     surface_pipeline = pipeline(surface_vert, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, true);
     particle_pipeline = pipeline(particles_vert, VK_PRIMITIVE_TOPOLOGY_POINT_LIST, false);
     commands = std::make_unique<vk::CommandContext>(dev, h.queue, h.family, true);
-    VkSemaphoreCreateInfo semci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    FLUID_VK_CHECK(vkCreateSemaphore(h.device, &semci, nullptr, &acquired));
+    acquired = vk::create_semaphore(dev);
     readback = vk::create_buffer(dev, VkDeviceSize{4} * extent.width * extent.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                  true, "the screenshot");
   }

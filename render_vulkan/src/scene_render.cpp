@@ -107,9 +107,9 @@ struct SceneRenderer::Impl {
     commands = std::make_unique<vk::CommandContext>(dev, context->queue(), context->queue_family());
     samples = vk::scene_samples(props);
     const VkExtent2D extent{width, height};
-    picture = vk::create_image(dev, extent, kPictureFormat,
-                               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                               VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, "the picture's image does not fit " + label);
+    picture = vk::create_image(
+        dev, extent, kPictureFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+        VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_COLOR_BIT, "the picture's image does not fit " + label);
     pass = vk::create_scene_render_pass(dev, kPictureFormat, samples, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
     targets = std::make_unique<vk::SceneTargets>(dev, pass, kPictureFormat, samples, extent,
                                                  std::span<const VkImageView>(&picture.view, 1));

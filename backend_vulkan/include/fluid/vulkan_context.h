@@ -106,8 +106,8 @@ class VulkanContext {
   const std::string& geometry_missing() const;  // what of the two is missing, when not
   bool depth_clamp() const;
   bool full_draw_index_uint32() const;
-  // The device's functions (volk), for the library's parts that call through a table (internal:
-  // the struct is the library's renamed volk's, backend_vulkan/src/fluid_volk.h).
+  // The device's functions (volk), for the parts that call through a table (vulkan_helpers.h;
+  // the struct is the library's renamed volk's, fluid/vulkan_volk.h).
   const VolkDeviceTable& functions() const;
   // Set when a submission timed out or the device was lost: waiting for idle could then block
   // for ever, so nothing waits any more.

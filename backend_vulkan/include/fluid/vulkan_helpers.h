@@ -161,6 +161,11 @@ VkImageView create_view(const Device& dev, VkImage image, VkFormat format, VkIma
 ImageResource create_image(const Device& dev, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                            VkSampleCountFlagBits samples, VkImageAspectFlags aspect, const std::string& what);
 
+// A framebuffer of `pass` over `attachments` (in the pass's order), of one layer.
+VkFramebuffer create_framebuffer(const Device& dev, VkRenderPass pass, std::span<const VkImageView> attachments,
+                                 VkExtent2D extent);
+VkSemaphore create_semaphore(const Device& dev);
+
 // ---- pipelines -----------------------------------------------------------------------------------
 
 VkShaderModule create_shader_module(const Device& dev, std::span<const std::uint32_t> code);

@@ -83,7 +83,7 @@ class Backend {
   // passes on the backend (step, run_passes, a surface, set_state, emit). On Vulkan the work that
   // wrote them is complete when the call returns; a draw reading them needs a memory barrier
   // from compute-shader writes to vertex-attribute and index reads, and must be complete before
-  // the backend runs passes again (GpuSurfaceDraw, backend_vulkan/src/scene_draw.h, does both).
+  // the backend runs passes again (the renderer, fluid/scene_draw.h, does both).
   //
   // draw_args (with surface_on_device) is the buffer that holds the mesh's indexed-draw
   // arguments at byte draw_args_offset, written on the device by the surface passes

@@ -34,8 +34,8 @@ VkRenderPass create_scene_render_pass(const Device& dev, VkFormat colour, VkSamp
 // the given pictures (the swapchain's images, or the offscreen one).
 class SceneTargets {
  public:
-  SceneTargets(const Device& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
-               VkExtent2D extent, std::span<const VkImageView> pictures);
+  SceneTargets(const Device& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples, VkExtent2D extent,
+               std::span<const VkImageView> pictures);
   ~SceneTargets();
   SceneTargets(const SceneTargets&) = delete;
   SceneTargets& operator=(const SceneTargets&) = delete;

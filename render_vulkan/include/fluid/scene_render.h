@@ -1,8 +1,8 @@
 // scene_render.h - pictures of a scene on the Vulkan graphics pipeline: the terrain (or the
 // domain's floor), the liquid's surface mesh, the particles and the domain's edges, through a
 // perspective camera. SceneRenderer draws offscreen and reads the pixels back; the drawing
-// itself (backend_vulkan/src/scene_draw.h) is shared with the interactive viewer, which draws
-// into a swapchain instead.
+// itself (scene_draw.h) is shared with the interactive viewer, which draws into a swapchain
+// instead.
 #pragma once
 
 #include "fluid/camera.h"
