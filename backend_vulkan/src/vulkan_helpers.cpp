@@ -324,6 +324,11 @@ PipelineBuilder& PipelineBuilder::depth_clamp(bool on) {
   return *this;
 }
 
+PipelineBuilder& PipelineBuilder::rasterizer_discard(bool on) {
+  discard_ = on;
+  return *this;
+}
+
 PipelineBuilder& PipelineBuilder::alpha_blend(bool on) {
   blend_ = on;
   return *this;
@@ -358,6 +363,7 @@ VkPipeline PipelineBuilder::build(const Device& dev, VkPipelineLayout layout, Vk
   dyn.pDynamicStates = dynamic.data();
   VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
   rs.depthClampEnable = depth_clamp_ ? VK_TRUE : VK_FALSE;
+  rs.rasterizerDiscardEnable = discard_ ? VK_TRUE : VK_FALSE;
   rs.polygonMode = VK_POLYGON_MODE_FILL;
   rs.cullMode = VK_CULL_MODE_NONE;
   rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;

@@ -188,6 +188,8 @@ class PipelineBuilder {
   PipelineBuilder& samples(VkSampleCountFlagBits s);
   PipelineBuilder& depth(bool test, bool write, VkCompareOp op);
   PipelineBuilder& depth_clamp(bool on);
+  // Nothing rasterised: the vertices are only captured (transform feedback).
+  PipelineBuilder& rasterizer_discard(bool on);
   // Source-alpha blending of the colour; the alpha already there is kept.
   PipelineBuilder& alpha_blend(bool on);
   PipelineBuilder& colour_attachments(std::uint32_t n);  // 0 or 1
@@ -201,7 +203,7 @@ class PipelineBuilder {
   bool fixed_viewport_ = false;
   VkExtent2D extent_{0, 0};
   VkSampleCountFlagBits samples_ = VK_SAMPLE_COUNT_1_BIT;
-  bool depth_test_ = false, depth_write_ = false, depth_clamp_ = false, blend_ = false;
+  bool depth_test_ = false, depth_write_ = false, depth_clamp_ = false, discard_ = false, blend_ = false;
   VkCompareOp depth_op_ = VK_COMPARE_OP_NEVER;
   std::uint32_t colour_attachments_ = 1;
 };
