@@ -31,7 +31,6 @@ add_library(fluid_core STATIC
   src/io/vtk.cpp
   src/io/checkpoint.cpp
   src/io/atomic_file.cpp
-  src/camera.cpp
   src/image.cpp)
 target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<BUILD_INTERFACE:${FLUID_GENERATED_INCLUDE}>

@@ -42,10 +42,10 @@ if(FLUID_BUILD_VULKAN)
   # Tests that run both backends; the Khronos validation layer is on in every Vulkan backend here.
   add_executable(fluid_tests_vulkan vulkan/test_grid.cpp vulkan/test_vulkan.cpp vulkan/test_physics.cpp
                  vulkan/test_runner.cpp vulkan/test_collision.cpp vulkan/test_scenes.cpp vulkan/test_height_render.cpp
-                 vulkan/test_surface_gpu.cpp vulkan/test_shaders.cpp vulkan/test_render.cpp vulkan/test_extremes.cpp
+                 vulkan/test_surface_gpu.cpp vulkan/test_shaders.cpp vulkan/test_render.cpp vulkan/test_camera.cpp vulkan/test_extremes.cpp
                  vulkan/test_host_device.cpp)
   # (fluid_vulkan_internal: test_extremes reads the device's limits as the backend does)
-  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_simulation fluid_vulkan_internal fluid_spirv
+  target_link_libraries(fluid_tests_vulkan PRIVATE fluid_core fluid_vulkan fluid_render_vulkan fluid_simulation fluid_vulkan_internal fluid_spirv
                         fluid_test_support)
   target_compile_definitions(fluid_tests_vulkan PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FLUID_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-out/render")
