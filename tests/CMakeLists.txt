@@ -68,6 +68,28 @@ target_compile_definitions(fluid_tests_simulation PRIVATE FLUID_SOURCE_DIR="${CM
 fluid_warnings(fluid_tests_simulation)
 catch_discover_tests(fluid_tests_simulation TEST_PREFIX "simulation: ")
 
+# The build tool that reads the shaders' bindings (tools/shader_bindings): a shader that agrees
+# with the resource table gives its entry; one that declares another kind, a slot of no resource,
+# or UAV registers out of slot order stops it, naming the shader and the slot.
+if(TARGET fluid_shader_bindings)
+  set(_bindings_check -DGLSLANG=${GLSLANG_VALIDATOR} -DTOOL=$<TARGET_FILE:fluid_shader_bindings>
+      "-DINCLUDES=${CMAKE_SOURCE_DIR}/shaders_hlsl,${CMAKE_SOURCE_DIR}/core/include,${FLUID_GENERATED_INCLUDE}"
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/test-out/bindings -DSTEM=density -DID=Density)
+  foreach(t IN ITEMS "agrees|0|^|a shader that agrees with the resource table gives its bindings"
+                     "wrong_kind|1|shader 'density' .*slot 8: resource 'density' is a typed buffer .*the shader declares a structured buffer|a shader that declares a typed buffer as structured stops the build"
+                     "no_resource|1|shader 'density' .*slot 60: no resource or role|a shader's slot of no resource stops the build"
+                     "uav_order|1|shader 'density' .*slot 3: Direct3D 11 UAV register u1|UAV registers out of slot order stop the build")
+    string(REPLACE "|" ";" f "${t}")
+    list(GET f 0 src)
+    list(GET f 1 code)
+    list(GET f 2 want)
+    list(GET f 3 what)
+    add_test(NAME "tools: ${what}"
+             COMMAND ${CMAKE_COMMAND} ${_bindings_check} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/tools/${src}.hlsl
+                     -DWANT_CODE=${code} "-DWANT=${want}" -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/shader_bindings_check.cmake)
+  endforeach()
+endif()
+
 # The apps end to end: the default command and the error paths, each checked for its exit code
 # and its message.
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/apps/expect_exit.sh)

@@ -48,10 +48,17 @@ struct Checkpoint {
   std::string backend;           // the backend that wrote it: "cpu", "vulkan", ...
   std::uint32_t capacity = 0;    // the plan's particle slots
 
-  // The backend's state: the live particles in its order, and the last density pass's density
-  // and pressure of particles[i] (empty before the first step: zero).
+  // The backend's state: the live particles in its order, and each array that the resource
+  // table marks for the checkpoint (resources.def: the last density pass's density and pressure),
+  // of particles[i] (empty before the first step: zero).
   std::vector<Particle> particles;
-  std::vector<double> density, pressure;
+#define FLUID_CHECKPOINT_ARRAY_0(name)
+#define FLUID_CHECKPOINT_ARRAY_1(name) std::vector<double> name;
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
+  FLUID_CHECKPOINT_ARRAY_##checkpoint(name)
+#include "fluid/resources.def"
+#undef FLUID_CHECKPOINT_ARRAY_0
+#undef FLUID_CHECKPOINT_ARRAY_1
   StepScalars step;  // step.n_active == particles.size()
 
   double time = 0.0;                   // simulated seconds
@@ -73,6 +80,19 @@ struct Checkpoint {
   std::vector<PassTiming> passes;    // the pass timings so far (summed with the resumed run's)
   std::vector<StatsRow> stats_rows;  // stats.csv's rows so far, one per output 0 .. output_index - 1
 };
+
+// Calls f(name, checkpoint's array, state's array) for each array the checkpoint holds (C:
+// Checkpoint or const Checkpoint; S: State or const State), in the table's order.
+template <class C, class S, class F>
+void for_each_checkpoint_array(C& c, S& s, F&& f) {
+#define FLUID_CHECKPOINT_ARRAY_0(name)
+#define FLUID_CHECKPOINT_ARRAY_1(name) f(#name, c.name, s.name);
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
+  FLUID_CHECKPOINT_ARRAY_##checkpoint(name)
+#include "fluid/resources.def"
+#undef FLUID_CHECKPOINT_ARRAY_0
+#undef FLUID_CHECKPOINT_ARRAY_1
+}
 
 // Writes `c` to `path` atomically (atomic_file.h): the file is the old checkpoint or the new one.
 void write_checkpoint(const std::string& path, const Checkpoint& c);

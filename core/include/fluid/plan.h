@@ -10,6 +10,7 @@
 
 #include "fluid/boundary.h"
 #include "fluid/interop.h"
+#include "fluid/resources.h"
 #include "fluid/scene.h"
 #include "fluid/surface.h"
 #include "fluid/terrain.h"
@@ -23,40 +24,6 @@
 #include <vector>
 
 namespace fluid {
-
-// Every device resource a plan can hold, from the resource table (fluid/resources.def).
-enum class BufferId : std::uint32_t {
-#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) id,
-#include "fluid/resources.def"
-};
-inline constexpr std::size_t kBufferIdCount = 0
-#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) +1
-#include "fluid/resources.def"
-    ;
-inline constexpr std::uint32_t kNoSlot = ~0u;  // a resource bound only by role (resources.def)
-
-// How many elements a resource has (resources.def's count), given the plan.
-enum class ResourceCount : std::uint32_t {
-  One,
-  Particles,        // the capacity n
-  ParticleRecords,  // n * FLUID_NEIGHBOUR_TEXELS: the neighbour record's texels
-  Cells,            // the neighbour grid's cells
-  ScanBlocks,       // ceil(cells / FLUID_SCAN_BLOCK)
-  BoundarySamples,  // the boundary samples (at least one: a buffer of no bytes cannot be bound)
-  TerrainTexels,    // nx * nz of the terrain's maps
-  Bricks,           // the surface grid's bricks
-  BrickScanBlocks,  // ceil(bricks / FLUID_SCAN_BLOCK)
-  Corners,          // bricks * FLUID_GROUP_BRICK
-  MeshVertices,     // initial_vertex_capacity(n)
-  MeshIndices,      // 3 * initial_triangle_capacity(n)
-};
-// Which plans hold a resource (resources.def's part): every plan; one with a terrain; one with
-// surface tension or adhesion; one with the surface passes.
-enum class ResourcePart : std::uint32_t { Step, Terrain, Tension, Surface };
-// The host State's array of a resource (resources.def's host), and so its conversion to and
-// from the device's elements: Particle (gpu::Particle), uint32 (as is), double (float), dvec3
-// (float4, w 0); None: no state (an input of the plan, or a working buffer).
-enum class HostArray : std::uint32_t { None, Particles, U32, F64, Vec3 };
 
 // Every shader of the plan (fluid/shaders.def: the geometry-shader route's stages are
 // SurfacePoints, SurfaceGeometry and, drawn, SurfaceShade; the variants ForcesInviscid,
@@ -252,6 +219,10 @@ struct Plan {
   // per-particle cell and rank, density, pressure, acceleration, the neighbour record, normals.
   std::uint64_t particle_bytes() const;
 };
+
+// The elements of a resource with this count in the plan (resources.def's count; a plan's
+// BufferDesc::count).
+std::uint64_t resource_count(const Plan& plan, ResourceCount c);
 
 // Whether the buffer has one element (the neighbour masks: FLUID_NEIGHBOUR_TEXELS) per particle.
 bool is_per_particle(BufferId id);

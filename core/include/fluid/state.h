@@ -4,6 +4,8 @@
 // uploaded or read back. Tests use it to hand one backend's state to another and compare.
 #pragma once
 
+#include "fluid/resources.h"
+
 #include <glm/vec3.hpp>
 
 #include <cstdint>
@@ -24,23 +26,52 @@ struct StepScalars {
   std::uint32_t n_active = 0;  // live particles; the arrays hold the plan's capacity
 };
 
+// The host array of a HostArray kind (resources.def's host): what the State holds for it.
+template <class T>
+using HostVector = std::vector<T>;
+#define FLUID_STATE_ARRAY_None(name)
+#define FLUID_STATE_ARRAY_Particles(name) HostVector<Particle> name;
+#define FLUID_STATE_ARRAY_U32(name) HostVector<std::uint32_t> name;
+#define FLUID_STATE_ARRAY_F64(name) HostVector<double> name;
+#define FLUID_STATE_ARRAY_Vec3(name) HostVector<glm::dvec3> name;
+
+// One array for each resource of the table (fluid/resources.def) with a host array, under the
+// resource's name, each element one of the resource's (the neighbour record: its uints): e.g.
+// `particles` (in the cell order of the last step; may be shorter than the capacity: set_state
+// pads it with unused slots), `sorted`, `density` (of sorted[i]), `boundary_pressure` (of each
+// boundary sample). An array may be left empty: the backend then fills it with zeros.
 struct State {
-  std::vector<Particle> particles;          // the state, in the cell order of the last step (may be shorter
-                                            // than the capacity: set_state pads it with unused slots)
-  std::vector<Particle> sorted;             // particles reordered by cell
-  std::vector<std::uint32_t> cell_of;       // cell of particles[i]
-  std::vector<std::uint32_t> rank;          // rank of particles[i] within its cell
-  std::vector<std::uint32_t> cell_count;    // particles per cell
-  std::vector<std::uint32_t> cell_start;    // exclusive prefix sum of cell_count
-  std::vector<std::uint32_t> block_sums;    // per-block totals of the prefix sum
-  std::vector<double> density;              // of sorted[i]
-  std::vector<double> pressure;             // of sorted[i]
-  std::vector<glm::dvec3> accel;            // of sorted[i]
-  std::vector<double> boundary_pressure;    // of each boundary sample (Plan::boundary)
-  std::vector<glm::dvec3> particle_normal;  // of sorted[i], with surface tension or adhesion
-  std::vector<std::uint32_t> neighbours;    // 4 FLUID_NEIGHBOUR_TEXELS per particle: sorted[i]'s within h (interop.h)
-  std::vector<std::uint32_t> neighbour_count;  // of sorted[i] (FLUID_NEIGHBOURS_UNLISTED set: not all in the masks)
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
+  FLUID_STATE_ARRAY_##host(name)
+#include "fluid/resources.def"
   StepScalars step;
 };
+
+// The bytes of a host array's element on the device (gpu::Particle, uint, float, float4).
+inline constexpr std::size_t device_element_size(const HostVector<Particle>&) { return 32; }
+inline constexpr std::size_t device_element_size(const HostVector<std::uint32_t>&) { return 4; }
+inline constexpr std::size_t device_element_size(const HostVector<double>&) { return 4; }
+inline constexpr std::size_t device_element_size(const HostVector<glm::dvec3>&) { return 16; }
+
+// Calls f(BufferId, states.array...) for each of the State's arrays, in the table's order, with
+// that array of every state given (State or const State): one state to read or fill its arrays,
+// two to compare them.
+template <class F, class... S>
+void for_each_array(F&& f, S&... states) {
+#define FLUID_VISIT_None(id, name)
+#define FLUID_VISIT_Particles(id, name) f(BufferId::id, states.name...);
+#define FLUID_VISIT_U32(id, name) f(BufferId::id, states.name...);
+#define FLUID_VISIT_F64(id, name) f(BufferId::id, states.name...);
+#define FLUID_VISIT_Vec3(id, name) f(BufferId::id, states.name...);
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
+  FLUID_VISIT_##host(id, name)
+#include "fluid/resources.def"
+#undef FLUID_VISIT_None
+#undef FLUID_VISIT_Particles
+#undef FLUID_VISIT_U32
+#undef FLUID_VISIT_F64
+#undef FLUID_VISIT_Vec3
+}
+
 
 }  // namespace fluid

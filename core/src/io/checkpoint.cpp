@@ -159,7 +159,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.str(c.scene_name), w.u64(c.scene_hash), w.str(c.backend), w.u32(c.capacity);
   w.u64(c.particles.size());
   for (const Particle& p : c.particles) w.vec3(p.position), w.vec3(p.velocity), w.u32(p.id);
-  w.f64s(c.density), w.f64s(c.pressure);
+  const State none;
+  for_each_checkpoint_array(c, none, [&](const char*, const std::vector<double>& a, const auto&) { w.f64s(a); });
   w.f64(c.step.max_speed), w.f64(c.step.max_accel), w.f64(c.step.dt), w.u32(c.step.n_active);
   w.f64(c.time), w.u64(c.steps);
   w.u64(c.emitted.size());
@@ -212,7 +213,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.scene_name = r.str(), c.scene_hash = r.u64(), c.backend = r.str(), c.capacity = r.u32();
   c.particles.resize(r.count(52));
   for (Particle& p : c.particles) p.position = r.vec3(), p.velocity = r.vec3(), p.id = r.u32();
-  c.density = r.f64s(), c.pressure = r.f64s();
+  const State none;
+  for_each_checkpoint_array(c, none, [&](const char*, std::vector<double>& a, const auto&) { a = r.f64s(); });
   c.step.max_speed = r.f64(), c.step.max_accel = r.f64(), c.step.dt = r.f64(), c.step.n_active = r.u32();
   c.time = r.f64(), c.steps = r.u64();
   c.emitted.resize(r.count(8));
@@ -240,10 +242,15 @@ void check_checkpoint(const Checkpoint& c, const Plan& plan, const std::string& 
                           " particle slots (backend " + c.backend + "); this one has " +
                           std::to_string(plan.n_particles));
   const std::size_t n = c.particles.size();
-  if (c.step.n_active != n || n > plan.n_particles || (!c.density.empty() && c.density.size() != n) ||
-      (!c.pressure.empty() && c.pressure.size() != n))
+  if (c.step.n_active != n || n > plan.n_particles)
     throw CheckpointError("checkpoint " + what + " is inconsistent: " + std::to_string(n) + " particles, n_active " +
-                          std::to_string(c.step.n_active) + ", " + std::to_string(c.density.size()) + " densities");
+                          std::to_string(c.step.n_active));
+  const State none;
+  for_each_checkpoint_array(c, none, [&](const char* name, const std::vector<double>& a, const auto&) {
+    if (!a.empty() && a.size() != n)
+      throw CheckpointError("checkpoint " + what + " is inconsistent: " + std::to_string(n) + " particles, " +
+                            std::to_string(a.size()) + " of its " + name);
+  });
   if (c.emitted.size() != s.emitters.size())
     throw CheckpointError("checkpoint " + what + " has the progress of " + std::to_string(c.emitted.size()) +
                           " emitters; the scene has " + std::to_string(s.emitters.size()));
@@ -256,8 +263,9 @@ State checkpoint_state(const Checkpoint& c, const Plan& plan) {
   State s = initial_state(c.particles);
   s.step = c.step;
   s.step.n_active = static_cast<std::uint32_t>(c.particles.size());
-  if (!c.density.empty()) (s.density = c.density).resize(plan.n_particles, 0.0);
-  if (!c.pressure.empty()) (s.pressure = c.pressure).resize(plan.n_particles, 0.0);
+  for_each_checkpoint_array(c, s, [&](const char*, const std::vector<double>& from, std::vector<double>& to) {
+    if (!from.empty()) (to = from).resize(plan.n_particles, 0.0);
+  });
   return s;
 }
 

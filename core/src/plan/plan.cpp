@@ -163,25 +163,6 @@ void add_surface(Plan& plan) {
   // clang-format on
 }
 
-// The elements of a resource in this plan (resources.def's count).
-std::uint64_t resource_count(const Plan& plan, ResourceCount c) {
-  const std::uint64_t n = plan.n_particles;
-  switch (c) {
-    case ResourceCount::One: return 1;
-    case ResourceCount::Particles: return n;
-    case ResourceCount::ParticleRecords: return n * FLUID_NEIGHBOUR_TEXELS;
-    case ResourceCount::Cells: return plan.grid.cells();
-    case ResourceCount::ScanBlocks: return plan.grid.scan_blocks();
-    case ResourceCount::BoundarySamples: return std::max<std::uint64_t>(1, plan.boundary.positions.size());
-    case ResourceCount::TerrainTexels: return std::uint64_t{plan.terrain.nx} * plan.terrain.nz;
-    case ResourceCount::Bricks: return plan.bricks();
-    case ResourceCount::BrickScanBlocks: return plan.brick_scan_blocks();
-    case ResourceCount::Corners: return std::uint64_t{plan.bricks()} * FLUID_GROUP_BRICK;
-    case ResourceCount::MeshVertices: return plan.params.surface.vertex_capacity;
-    case ResourceCount::MeshIndices: return 3ull * plan.params.surface.triangle_capacity;
-  }
-  throw std::logic_error("resource_count: unknown count");
-}
 
 // Every resource of the table that the plan's parts need, in the table's order. The terrain's
 // maps are 2D textures of nx x nz texels, texel (i, k) = [i + nx k], read through the one point
@@ -204,6 +185,26 @@ void add_resources(Plan& plan, bool tension) {
 }
 
 }  // namespace
+
+// The elements of a resource in this plan (resources.def's count).
+std::uint64_t resource_count(const Plan& plan, ResourceCount c) {
+  const std::uint64_t n = plan.n_particles;
+  switch (c) {
+    case ResourceCount::One: return 1;
+    case ResourceCount::Particles: return n;
+    case ResourceCount::ParticleRecords: return n * FLUID_NEIGHBOUR_TEXELS;
+    case ResourceCount::Cells: return plan.grid.cells();
+    case ResourceCount::ScanBlocks: return plan.grid.scan_blocks();
+    case ResourceCount::BoundarySamples: return std::max<std::uint64_t>(1, plan.boundary.positions.size());
+    case ResourceCount::TerrainTexels: return std::uint64_t{plan.terrain.nx} * plan.terrain.nz;
+    case ResourceCount::Bricks: return plan.bricks();
+    case ResourceCount::BrickScanBlocks: return plan.brick_scan_blocks();
+    case ResourceCount::Corners: return std::uint64_t{plan.bricks()} * FLUID_GROUP_BRICK;
+    case ResourceCount::MeshVertices: return plan.params.surface.vertex_capacity;
+    case ResourceCount::MeshIndices: return 3ull * plan.params.surface.triangle_capacity;
+  }
+  throw std::logic_error("resource_count: unknown count");
+}
 
 Plan build_plan(const Scene& scene, std::uint32_t n_particles, const PlanOptions& options) {
   return build_plan(scene, n_particles, scene.terrain.present() ? build_height_field(scene) : HeightField{}, options);

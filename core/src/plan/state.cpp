@@ -55,25 +55,29 @@ void unpack(const std::vector<std::byte>& in, std::vector<Host>& v, F&& conv) {
   }
 }
 
-const auto same_u32 = [](std::uint32_t x) { return x; };
 gpu::float4 to_gpu4(const glm::dvec3& v) {
   return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z), 0.0f};
 }
-const auto to_f32 = [](double x) { return static_cast<float>(x); };
-const auto from_f32 = [](float x) { return static_cast<double>(x); };
 
-template <class S>  // State or const State
-auto uint_array(S& s, BufferId id) -> decltype(&s.cell_of) {
-  switch (id) {
-    case BufferId::CellOf: return &s.cell_of;
-    case BufferId::Rank: return &s.rank;
-    case BufferId::CellCount: return &s.cell_count;
-    case BufferId::CellStart: return &s.cell_start;
-    case BufferId::BlockSums: return &s.block_sums;
-    case BufferId::Neighbours: return &s.neighbours;
-    case BufferId::NeighbourCount: return &s.neighbour_count;
-    default: return nullptr;
-  }
+// A host array's device elements (resources.def's host): Particle <-> gpu::Particle, uint32 as
+// is, double <-> float, dvec3 <-> float4 (w 0).
+void pack_array(std::vector<std::byte>& out, const std::vector<Particle>& v) { pack<gpu::Particle>(out, v, to_gpu); }
+void pack_array(std::vector<std::byte>& out, const std::vector<std::uint32_t>& v) {
+  pack<std::uint32_t>(out, v, [](std::uint32_t x) { return x; });
+}
+void pack_array(std::vector<std::byte>& out, const std::vector<double>& v) {
+  pack<float>(out, v, [](double x) { return static_cast<float>(x); });
+}
+void pack_array(std::vector<std::byte>& out, const std::vector<glm::dvec3>& v) { pack<gpu::float4>(out, v, to_gpu4); }
+void unpack_array(const std::vector<std::byte>& in, std::vector<Particle>& v) { unpack<gpu::Particle>(in, v, from_gpu); }
+void unpack_array(const std::vector<std::byte>& in, std::vector<std::uint32_t>& v) {
+  unpack<std::uint32_t>(in, v, [](std::uint32_t x) { return x; });
+}
+void unpack_array(const std::vector<std::byte>& in, std::vector<double>& v) {
+  unpack<float>(in, v, [](float x) { return static_cast<double>(x); });
+}
+void unpack_array(const std::vector<std::byte>& in, std::vector<glm::dvec3>& v) {
+  unpack<gpu::float4>(in, v, [](const gpu::float4& a) { return glm::dvec3(a.x, a.y, a.z); });
 }
 
 }  // namespace
@@ -82,17 +86,6 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
   std::vector<std::byte> out(plan.buffer(id).bytes(), std::byte{0});
   switch (id) {
     case BufferId::Params: std::memcpy(out.data(), &plan.params, sizeof(plan.params)); break;
-    case BufferId::Particles: pack<gpu::Particle>(out, s.particles, to_gpu); break;
-    case BufferId::Sorted: pack<gpu::Particle>(out, s.sorted, to_gpu); break;
-    case BufferId::Density: pack<float>(out, s.density, to_f32); break;
-    case BufferId::Pressure: pack<float>(out, s.pressure, to_f32); break;
-    case BufferId::BoundaryPressure: pack<float>(out, s.boundary_pressure, to_f32); break;
-    case BufferId::Accel:
-      pack<gpu::float4>(out, s.accel, [](const glm::dvec3& a) {
-        return gpu::float4{static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), 0.0f};
-      });
-      break;
-    case BufferId::ParticleNormal: pack<gpu::float4>(out, s.particle_normal, to_gpu4); break;
     case BufferId::Step: {
       const gpu::StepState st{std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_speed)),
                               std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_accel)),
@@ -133,8 +126,13 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
       break;
     }
     default:
-      // The surface passes' working buffers hold no state: they start zeroed.
-      if (auto* a = uint_array(s, id)) pack<std::uint32_t>(out, *a, same_u32);
+      // The State's arrays (resources.def's host); the surface passes' working buffers hold no
+      // state: they start zeroed.
+      for_each_array(
+          [&](BufferId a, const auto& v) {
+            if (a == id) pack_array(out, v);
+          },
+          s);
       break;
   }
   return out;
@@ -152,17 +150,6 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
     case BufferId::BoundaryStart:
     case BufferId::BoundaryCount:
     case BufferId::BoundaryNear: break;  // inputs of the plan, not state
-    case BufferId::Particles: unpack<gpu::Particle>(in, s.particles, from_gpu); break;
-    case BufferId::Sorted: unpack<gpu::Particle>(in, s.sorted, from_gpu); break;
-    case BufferId::Density: unpack<float>(in, s.density, from_f32); break;
-    case BufferId::Pressure: unpack<float>(in, s.pressure, from_f32); break;
-    case BufferId::BoundaryPressure: unpack<float>(in, s.boundary_pressure, from_f32); break;
-    case BufferId::Accel:
-      unpack<gpu::float4>(in, s.accel, [](const gpu::float4& a) { return glm::dvec3(a.x, a.y, a.z); });
-      break;
-    case BufferId::ParticleNormal:
-      unpack<gpu::float4>(in, s.particle_normal, [](const gpu::float4& a) { return glm::dvec3(a.x, a.y, a.z); });
-      break;
     case BufferId::Step: {
       gpu::StepState st;
       std::memcpy(&st, in.data(), sizeof(st));
@@ -170,8 +157,12 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
       break;
     }
     default:
-      if (auto* a = uint_array(s, id)) unpack<std::uint32_t>(in, *a, same_u32);
-      break;  // a surface buffer: no state
+      for_each_array(
+          [&](BufferId a, auto& v) {
+            if (a == id) unpack_array(in, v);
+          },
+          s);
+      break;  // (a surface buffer: no state)
   }
 }
 

@@ -1,5 +1,7 @@
 #include "fluid/compare.h"
 
+#include "fluid/plan.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -55,6 +57,23 @@ void diff_particles(const std::string& name, const std::vector<Particle>& ref, c
   out.push_back(diff_uints(name + ".id", ri, gi));
 }
 
+void diff_array(const std::string& name, const std::vector<Particle>& ref, const std::vector<Particle>& got,
+                std::vector<FieldDiff>& out) {
+  diff_particles(name, ref, got, out);
+}
+void diff_array(const std::string& name, const std::vector<std::uint32_t>& ref, const std::vector<std::uint32_t>& got,
+                std::vector<FieldDiff>& out) {
+  out.push_back(diff_uints(name, ref, got));
+}
+void diff_array(const std::string& name, const std::vector<double>& ref, const std::vector<double>& got,
+                std::vector<FieldDiff>& out) {
+  out.push_back(diff_scalars(name, ref, got));
+}
+void diff_array(const std::string& name, const std::vector<glm::dvec3>& ref, const std::vector<glm::dvec3>& got,
+                std::vector<FieldDiff>& out) {
+  out.push_back(diff_vectors(name, ref, got));
+}
+
 }  // namespace
 
 std::vector<Particle> sort_by_id(std::vector<Particle> v) {
@@ -91,33 +110,30 @@ std::vector<FieldDiff> diff_pass_outputs(const PassDesc& pass, const State& ref,
   for (const Binding& b : pass.bindings) {
     if (b.access != Access::ReadWrite) continue;
     switch (b.buffer) {
-      case BufferId::Particles: diff_particles("particles", ref.particles, got.particles, out); break;
-      case BufferId::Sorted: diff_particles("sorted", ref.sorted, got.sorted, out); break;
-      case BufferId::CellOf: out.push_back(diff_uints("cell_of", ref.cell_of, got.cell_of)); break;
       case BufferId::Rank: {
         // Any permutation within a cell is a valid rank: count the cells where it is not one.
         FieldDiff d{"rank (invalid cells)", 0.0, 0.0, invalid_rank_cells(got), got.cell_count.size()};
         out.push_back(d);
         break;
       }
-      case BufferId::CellCount: out.push_back(diff_uints("cell_count", ref.cell_count, got.cell_count)); break;
-      case BufferId::CellStart: out.push_back(diff_uints("cell_start", ref.cell_start, got.cell_start)); break;
-      case BufferId::BlockSums: out.push_back(diff_uints("block_sums", ref.block_sums, got.block_sums)); break;
-      case BufferId::Density: out.push_back(diff_scalars("density", ref.density, got.density)); break;
-      case BufferId::Pressure: out.push_back(diff_scalars("pressure", ref.pressure, got.pressure)); break;
-      case BufferId::BoundaryPressure:
-        out.push_back(diff_scalars("boundary_pressure", ref.boundary_pressure, got.boundary_pressure));
-        break;
-      case BufferId::Accel: out.push_back(diff_vectors("accel", ref.accel, got.accel)); break;
-      case BufferId::ParticleNormal:
-        out.push_back(diff_vectors("particle_normal", ref.particle_normal, got.particle_normal));
-        break;
       case BufferId::Step:
         out.push_back(diff_scalars("step.max_speed", {ref.step.max_speed}, {got.step.max_speed}));
         out.push_back(diff_scalars("step.max_accel", {ref.step.max_accel}, {got.step.max_accel}));
         out.push_back(diff_scalars("step.dt", {ref.step.dt}, {got.step.dt}));
         break;
-      default: break;  // inputs, and the surface passes' buffers (compared as meshes: compare.h)
+      // The neighbour record is decoded and held to brute force (tests/vulkan/test_grid.cpp): its
+      // bits name candidates by their place in the cell order, not values to compare.
+      case BufferId::Neighbours:
+      case BufferId::NeighbourCount: break;
+      default:
+        // Every other array of the State (resources.def's host); inputs and the surface passes'
+        // buffers have none (the surface is compared as a mesh: compare.h).
+        for_each_array(
+            [&](BufferId id, const auto& r, const auto& g) {
+              if (id == b.buffer) diff_array(resource_spec(id).name, r, g, out);
+            },
+            ref, got);
+        break;
     }
   }
   return out;

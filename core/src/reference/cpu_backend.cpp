@@ -53,7 +53,7 @@ std::string CpuBackend::device_name() const {
 
 void CpuBackend::set_state(const State& s) {
   state_ = s;
-  const std::size_t n = plan_.n_particles, cells = plan_.grid.cells();
+  const std::size_t n = plan_.n_particles;
   if (state_.particles.size() > n)
     throw std::invalid_argument("set_state: " + std::to_string(state_.particles.size()) +
                                 " particles exceed the plan's capacity of " + std::to_string(n));
@@ -61,19 +61,14 @@ void CpuBackend::set_state(const State& s) {
     throw std::invalid_argument("set_state: n_active " + std::to_string(state_.step.n_active) +
                                 " exceeds the particles given");
   state_.particles.resize(n);  // unused slots wait for emitters
-  fit(state_.sorted, n, "sorted");
-  fit(state_.cell_of, n, "cell_of");
-  fit(state_.rank, n, "rank");
-  fit(state_.cell_count, cells, "cell_count");
-  fit(state_.cell_start, cells, "cell_start");
-  fit(state_.block_sums, plan_.grid.scan_blocks(), "block_sums");
-  fit(state_.density, n, "density");
-  fit(state_.pressure, n, "pressure");
-  fit(state_.accel, n, "accel");
-  fit(state_.boundary_pressure, plan_.buffer(BufferId::BoundaryPressure).count, "boundary_pressure");
-  fit(state_.particle_normal, n, "particle_normal");
-  fit(state_.neighbours, n * 4 * FLUID_NEIGHBOUR_TEXELS, "neighbours");
-  fit(state_.neighbour_count, n, "neighbour_count");
+  // Every other array to its resource's elements in this plan (the neighbour record: its uints).
+  for_each_array(
+      [&](BufferId id, auto& v) {
+        if (id == BufferId::Particles) return;
+        const ResourceSpec& r = resource_spec(id);
+        fit(v, resource_count(plan_, r.count) * r.element_size / device_element_size(v), r.name);
+      },
+      state_);
 }
 
 Snapshot CpuBackend::snapshot() {
