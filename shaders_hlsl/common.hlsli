@@ -2,14 +2,15 @@
 // and the grid helpers; kernels follow docs/method.md §1 in the scaled form documented in interop.h.
 //
 // Register convention (Shader Model 5, no Vulkan-only attributes): the parameter block is b0; a
-// buffer a pass only reads (Access::Read in core/src/plan/plan.cpp) is an SRV t<slot>, with the slot
-// numbers of interop.h; a buffer it writes (Access::ReadWrite) a UAV. Under Direct3D 11
-// (FLUID_D3D11) a pass's UAVs are u0, u1, ... in the order of its bindings in plan.cpp
-// (Binding::reg, assign_registers): feature level 11_0 has 8 UAV registers, while the slots
-// reach 28. Elsewhere (glslang's --hlsl-iomap for Vulkan, which maps register N of any class to
-// SPIR-V binding N of set 0) a UAV is u<slot>, its Vulkan binding. Both backends check each
-// compiled shader's registers against its pass when the device is made (D3DReflect; the Vulkan
-// backend reads the SPIR-V, backend_vulkan/src/spirv_module.h).
+// buffer a shader only reads is an SRV t<slot>, with the slots of the resource table
+// (fluid/resources.def, as FLUID_SLOT_* in fluid/slots.h); a buffer it writes a UAV. Under
+// Direct3D 11 (FLUID_D3D11) a shader's UAVs are u0, u1, ... in the order of their slots
+// (FLUID_UAV(slot, reg)): feature level 11_0 has 8 UAV registers, while the slots reach 37.
+// Elsewhere (glslang's --hlsl-iomap for Vulkan, which maps register N of any class to SPIR-V
+// binding N of set 0) a UAV is u<slot>, its Vulkan binding. The build reads both compiles of
+// every shader into the passes' bindings (tools/shader_bindings) and stops where a register or a
+// declaration disagrees with the resource table; the Direct3D 11 backend also reflects its DXBC
+// against its pass (D3DReflect).
 #ifndef FLUID_COMMON_HLSLI
 #define FLUID_COMMON_HLSLI
 

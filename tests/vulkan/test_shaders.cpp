@@ -1,6 +1,6 @@
 // The compiled SPIR-V modules against the plan: every pass's module (from the one HLSL source of
-// shaders_hlsl/) declares what the pass binds, with its group size, as the Vulkan backend checks
-// when it loads them (backend_vulkan/src/spirv_module.h); a module run for another pass is
+// shaders_hlsl/) declares what the pass binds, with its group size, as the build reads them
+// (tools/spirv/spirv_module.h, tools/shader_bindings); a module run for another pass is
 // refused with both named; and the geometry-shader route's stages (GLSL for Vulkan, for the
 // transform-feedback capture that plain SM5 HLSL cannot say).
 #include "fluid/vulkan_backend.h"
