@@ -9,6 +9,7 @@ fluid_embed_dxbc(TARGET fluid_hlsl_dxbc FUNCTION hlsl_dxbc
                  INCLUDES ${CMAKE_SOURCE_DIR}/shaders_hlsl ${CMAKE_SOURCE_DIR}/core/include)
 
 add_library(fluid_d3d11 STATIC src/d3d11_backend.cpp src/d3d11_shaders.cpp src/d3d11_check.cpp)
+target_sources(fluid_d3d11 PRIVATE src/d3d11_resources.cpp src/d3d11_geometry.cpp)
 target_include_directories(fluid_d3d11 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_d3d11 PUBLIC fluid_core PRIVATE fluid_hlsl_dxbc d3d11 dxgi)

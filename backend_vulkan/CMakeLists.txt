@@ -15,6 +15,7 @@ target_link_libraries(fluid_volk PUBLIC Vulkan::Headers ${CMAKE_DL_LIBS})
 
 add_library(fluid_vulkan STATIC src/vulkan_backend.cpp src/vulkan_context.cpp src/spirv_module.cpp src/vk_check.cpp src/vk_instance.cpp src/height_render.cpp
             src/scene_draw.cpp src/scene_render.cpp)
+target_sources(fluid_vulkan PRIVATE src/vulkan_resources.cpp src/vulkan_pipelines.cpp src/vulkan_geometry.cpp)
 target_include_directories(fluid_vulkan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fluid_vulkan PUBLIC fluid_core Vulkan::Headers PRIVATE fluid_volk fluid_shaders_glsl fluid_shaders_hlsl

@@ -3,9 +3,6 @@
 #include "exit_codes.h"
 #include "fluid/scene.h"
 #include "validation.h"
-#if FLUID_HAVE_VULKAN
-#include "fluid/vulkan_backend.h"
-#endif
 
 #include <cstdio>
 #include <filesystem>

@@ -3,14 +3,9 @@
 // device, or a scene too large for it), 6 (a run that cannot be resumed) or 4 (anything else).
 #pragma once
 
+#include "fluid/backend.h"
 #include "fluid/checkpoint.h"
 #include "fluid/scene.h"
-#if FLUID_HAVE_VULKAN
-#include "fluid/vulkan_backend.h"
-#endif
-#if FLUID_HAVE_D3D11
-#include "fluid/d3d11_backend.h"
-#endif
 
 #include <cstdio>
 #include <exception>
@@ -31,19 +26,9 @@ int with_exit_codes(Body&& body, bool newline = false) {
   } catch (const SceneError& e) {
     std::fprintf(stderr, "%sfluidsim: invalid scene: %s\n", nl, e.what());
     return kExitInvalidScene;
-#if FLUID_HAVE_D3D11
-  } catch (const NoD3D11DeviceError& e) {
+  } catch (const DeviceError& e) {
     std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
-    return kExitNoDevice;
-#endif
-#if FLUID_HAVE_VULKAN
-  } catch (const NoVulkanDeviceError& e) {
-    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
-    return kExitNoDevice;
-  } catch (const DeviceCapacityError& e) {
-    std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
-    return kExitNoDevice;
-#endif
+    return e.unavailable() ? kExitNoDevice : kExitFailure;
   } catch (const CheckpointError& e) {
     std::fprintf(stderr, "%sfluidsim: %s\n", nl, e.what());
     return kExitCannotResume;

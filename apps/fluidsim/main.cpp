@@ -5,9 +5,6 @@
 #include "fluid/plan.h"
 #include "fluid/scene.h"
 #include "validation.h"
-#if FLUID_HAVE_VULKAN
-#include "fluid/vulkan_backend.h"
-#endif
 
 #include <CLI/CLI.hpp>
 

@@ -6,10 +6,6 @@
 #include "fluid/simulation.h"
 #if FLUID_HAVE_VULKAN
 #include "fluid/scene_render.h"
-#include "fluid/vulkan_backend.h"
-#endif
-#if FLUID_HAVE_D3D11
-#include "fluid/d3d11_backend.h"
 #endif
 
 #if defined(_WIN32)

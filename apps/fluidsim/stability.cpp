@@ -11,9 +11,6 @@
 #include "fluid/policy.h"
 #include "fluid/scene.h"
 #include "fluid/simulation.h"
-#if FLUID_HAVE_VULKAN
-#include "fluid/vulkan_backend.h"
-#endif
 
 #include <algorithm>
 #include <chrono>

@@ -21,7 +21,6 @@
 #include "fluid/scene.h"
 #include "fluid/scene_render.h"
 #include "fluid/simulation.h"
-#include "fluid/vulkan_backend.h"
 #include "input.h"
 #include "overlay.h"
 #include "swapchain.h"
@@ -75,7 +74,8 @@ int view(const Options& opt) {
   check_backend_name(so.backend);
 
   GlfwSession glfw;
-  if (!glfwVulkanSupported()) throw NoVulkanDeviceError("GLFW finds no Vulkan loader" + std::string(kNoDeviceHint));
+  if (!glfwVulkanSupported())
+    throw DeviceError("GLFW finds no Vulkan loader" + std::string(kNoDeviceHint), DeviceError::Kind::Unavailable);
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   const std::string title = "fluidview - " + scene.name;
   GLFWwindow* window = glfwCreateWindow(static_cast<int>(scene.render.width), static_cast<int>(scene.render.height),
@@ -262,12 +262,9 @@ int main(int argc, char** argv) {
   } catch (const fluid::view::NoDisplayError& e) {
     std::fprintf(stderr, "fluidview: %s\n", e.what());
     return 3;
-  } catch (const fluid::NoVulkanDeviceError& e) {
+  } catch (const fluid::DeviceError& e) {
     std::fprintf(stderr, "fluidview: %s\n", e.what());
-    return 3;
-  } catch (const fluid::DeviceCapacityError& e) {
-    std::fprintf(stderr, "fluidview: %s\n", e.what());
-    return 3;
+    return e.unavailable() ? 3 : 4;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fluidview: %s\n", e.what());
     return 4;

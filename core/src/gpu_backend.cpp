@@ -11,26 +11,45 @@
 
 namespace fluid {
 
-GpuBackend::GpuBackend(Plan plan) : plan_(std::move(plan)) {
-  for (PassDesc& pass : plan_.passes) assign_registers(pass, plan_.buffers);
-  for (PassDesc& pass : plan_.surface_passes) assign_registers(pass, plan_.buffers);
-  if (plan_.has_surface()) assign_registers(plan_.surface_geometry, plan_.buffers);
+BufferDesc MeshCapacity::held(const Plan& plan, BufferId id) const {
+  BufferDesc d = plan.buffer(id);
+  if (id == BufferId::Vertices) d.count = vertices;
+  if (id == BufferId::Indices) d.count = 3ull * triangles;
+  return d;
+}
+
+GpuBackend::GpuBackend(Plan plan)
+    : plan_(std::move(plan)), mesh_{plan_.params.surface.vertex_capacity, plan_.params.surface.triangle_capacity} {
   lowered_ = plan_.passes;
   n_step_passes_ = lowered_.size();
   lowered_.insert(lowered_.end(), plan_.surface_passes.begin(), plan_.surface_passes.end());
   for (const PassDesc& pass : lowered_) timings_.push_back({pass.name, 0.0, 0});
 }
 
+std::vector<std::byte> GpuBackend::packed(BufferId id, const State& state) const {
+  if (id == BufferId::Vertices || id == BufferId::Indices)
+    return std::vector<std::byte>(mesh_.held(plan_, id).bytes(), std::byte{0});
+  std::vector<std::byte> bytes = pack_buffer(plan_, state, id);
+  if (id == BufferId::Params) {
+    gpu::SurfaceParams sp = plan_.params.surface;
+    sp.vertex_capacity = mesh_.vertices;
+    sp.triangle_capacity = mesh_.triangles;
+    std::memcpy(bytes.data() + offsetof(gpu::SimParams, surface), &sp, sizeof sp);
+  }
+  return bytes;
+}
+
 void GpuBackend::set_state(const State& state) {
   check_state_fits(plan_, state);
-  for (const BufferDesc& d : plan_.buffers) upload(d.id, pack_buffer(plan_, state, d.id));
+  for (const BufferDesc& d : plan_.buffers) upload(d.id, packed(d.id, state));
   n_active_ = state.step.n_active;
 }
 
 State GpuBackend::get_state() {
   State s;
-  for (const BufferDesc& d : plan_.buffers)  // textures and samplers hold no state
-    if (d.is_buffer()) unpack_buffer(plan_, d.id, download(d.id), s);
+  for (const BufferDesc& d : plan_.buffers)  // textures, samplers and the mesh hold no state
+    if (d.is_buffer() && d.id != BufferId::Vertices && d.id != BufferId::Indices)
+      unpack_buffer(plan_, d.id, download(d.id), s);
   return s;
 }
 
@@ -78,21 +97,16 @@ gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
   run(begin, end);
   gpu::SurfaceCounts counts;
   std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
-  gpu::SurfaceParams& sp = plan_.params.surface;
-  if (counts.n_vertices > sp.vertex_capacity || counts.n_triangles > sp.triangle_capacity) {
+  if (counts.n_vertices > mesh_.vertices || counts.n_triangles > mesh_.triangles) {
     // Grow by a quarter beyond what is needed now, and generate again (the totals were exact).
     const auto grown = [](std::uint32_t need, std::uint32_t have) {
       return std::max(have, static_cast<std::uint32_t>(std::min<std::uint64_t>(need + need / 4u, 0x3fffffffu)));
     };
-    sp.vertex_capacity = grown(counts.n_vertices, sp.vertex_capacity);
-    sp.triangle_capacity = grown(counts.n_triangles, sp.triangle_capacity);
-    for (BufferDesc& d : plan_.buffers) {
-      if (d.id == BufferId::Vertices) d.count = sp.vertex_capacity;
-      if (d.id == BufferId::Indices) d.count = 3ull * sp.triangle_capacity;
-    }
-    resize(BufferId::Vertices, sp.vertex_capacity);
-    resize(BufferId::Indices, 3ull * sp.triangle_capacity);
-    upload(BufferId::Params, pack_buffer(plan_, State{}, BufferId::Params));
+    mesh_.vertices = grown(counts.n_vertices, mesh_.vertices);
+    mesh_.triangles = grown(counts.n_triangles, mesh_.triangles);
+    resize(BufferId::Vertices, mesh_.vertices);
+    resize(BufferId::Indices, 3ull * mesh_.triangles);
+    upload(BufferId::Params, packed(BufferId::Params, State{}));
     run(end - 1, end);
   }
   return counts;

@@ -25,16 +25,17 @@ namespace fluid {
 
 // Any failed Direct3D call (the message names the call and its HRESULT), a shader that is missing
 // or not valid DXBC (its name), or a shader whose resources disagree with its pass description.
-class D3D11Error : public std::runtime_error {
+class D3D11Error : public DeviceError {
  public:
-  using std::runtime_error::runtime_error;
+  using DeviceError::DeviceError;
 };
 
 // No Direct3D 11 device: no adapter, no d3d11.dll, the adapter index out of range, or a device
-// below feature level 11_0 (compute shaders with UAVs, the paper's hardware class).
+// below feature level 11_0 (compute shaders with UAVs, the paper's hardware class)
+// (DeviceError::unavailable).
 class NoD3D11DeviceError : public D3D11Error {
  public:
-  using D3D11Error::D3D11Error;
+  explicit NoD3D11DeviceError(const std::string& what) : D3D11Error(what, Kind::Unavailable) {}
 };
 
 struct D3D11Options {

@@ -21,22 +21,22 @@
 
 namespace fluid {
 
-class VulkanError : public std::runtime_error {
+class VulkanError : public DeviceError {
  public:
-  using std::runtime_error::runtime_error;
+  using DeviceError::DeviceError;
 };
 
-// No Vulkan loader, no instance, or no device with a compute queue.
+// No Vulkan loader, no instance, or no device with a compute queue (DeviceError::unavailable).
 class NoVulkanDeviceError : public VulkanError {
  public:
-  using VulkanError::VulkanError;
+  explicit NoVulkanDeviceError(const std::string& what) : VulkanError(what, Kind::Unavailable) {}
 };
 
 // The scene's buffers do not fit the device's limits or memory; thrown before anything is
-// allocated.
+// allocated (DeviceError::unavailable).
 class DeviceCapacityError : public VulkanError {
  public:
-  using VulkanError::VulkanError;
+  explicit DeviceCapacityError(const std::string& what) : VulkanError(what, Kind::Unavailable) {}
 };
 
 struct VulkanOptions {

@@ -13,6 +13,22 @@
 
 namespace fluid {
 
+// Every error of a GPU backend's device (VulkanError, D3D11Error and theirs derive from it), so
+// that an app catches one type and includes no backend header. unavailable(): no usable device
+// (no loader, driver or adapter, a feature missing) or a scene too large for the device there is
+// (NoVulkanDeviceError, DeviceCapacityError, NoD3D11DeviceError), for which fluidsim and fluidview
+// exit with 3; otherwise a call that failed or a shader that disagrees with its pass.
+class DeviceError : public std::runtime_error {
+ public:
+  enum class Kind { Failure, Unavailable };
+  explicit DeviceError(const std::string& what, Kind kind = Kind::Failure) : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+  bool unavailable() const { return kind_ == Kind::Unavailable; }
+
+ private:
+  Kind kind_;
+};
+
 struct PassTiming {
   std::string name;
   double total_ms = 0.0;  // summed over all runs of the pass (GPU timestamps on GPU backends)

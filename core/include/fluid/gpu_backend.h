@@ -16,6 +16,18 @@
 
 namespace fluid {
 
+// The surface mesh's buffers as a GPU backend holds them: the plan's capacities to begin with
+// (SurfaceParams::vertex_capacity, triangle_capacity), grown by run_surface when a mesh does not
+// fit. The plan stays as built; these are uploaded with its parameters and size the Vertices and
+// Indices buffers.
+struct MeshCapacity {
+  std::uint32_t vertices = 0;   // SurfaceVertex the Vertices buffer holds
+  std::uint32_t triangles = 0;  // triangles the Indices buffer holds, 3 indices each
+  // The plan's resource `id` as the device holds it: the mesh's buffers at these capacities, the
+  // others as planned.
+  BufferDesc held(const Plan& plan, BufferId id) const;
+};
+
 class GpuBackend : public Backend {
  public:
   const Plan& plan() const final { return plan_; }
@@ -32,9 +44,9 @@ class GpuBackend : public Backend {
   std::vector<std::byte> read_buffer(BufferId id) final { return download(id); }
 
  protected:
-  // Lowers the plan's passes (the registers set again by assign_registers, so that a plan edited
-  // by hand gets them too) with a timing slot each. The device is made by the derived class's
-  // constructor, which must upload the initial state (set_state(State{})) when it is ready.
+  // Lowers the plan's passes (with the registers build_plan assigned) with a timing slot each.
+  // The device is made by the derived class's constructor, which must upload the initial state
+  // (set_state(State{})) when it is ready.
   explicit GpuBackend(Plan plan);
 
   // ---- the device interface ----
@@ -52,21 +64,25 @@ class GpuBackend : public Backend {
   // them out already.
   virtual gpu::StepState step_state();
   // Buffer `id` made `count` elements long (its contents lost) and every pass's binding of it
-  // renewed; the plan's BufferDesc is updated by the caller.
+  // renewed; mesh_capacity() holds the new count already.
   virtual void resize(BufferId id, std::uint64_t count) = 0;
 
   // ---- for the device ----
-  Plan& plan_mut() { return plan_; }
+  const MeshCapacity& mesh_capacity() const { return mesh_; }
   const std::vector<PassDesc>& lowered() const { return lowered_; }
   std::size_t n_step_passes() const { return n_step_passes_; }
   std::vector<PassTiming>& timings() { return timings_; }
   std::uint32_t n_active() const { return n_active_; }
+  // The bytes set_state uploads into resource `id`: the state's, the plan's inputs, the
+  // parameters with the mesh's capacities, the mesh's buffers zeroed at their held size.
+  std::vector<std::byte> packed(BufferId id, const State& state) const;
   // The surface passes, the mesh buffers grown by a quarter beyond the need and the last pass
   // run again when the mesh did not fit; the mesh's counts. `caller` names the call in errors.
   gpu::SurfaceCounts run_surface(const char* caller);
 
  private:
-  Plan plan_;
+  const Plan plan_;
+  MeshCapacity mesh_;
   std::vector<PassDesc> lowered_;  // the step's passes, then the surface passes
   std::size_t n_step_passes_ = 0;
   std::vector<PassTiming> timings_;  // one per lowered pass; a device may add its own after them
