@@ -1,7 +1,7 @@
 # fluid_simulation: one simulation of a scene (include/fluid/simulation.h) as every app runs it -
 # the terrain baked, the plan built, a backend picked by name (backends.h) holding the initial
 # state - and the whole run with its outputs (runner.h).
-add_library(fluid_simulation STATIC src/simulation.cpp src/backends.cpp src/runner.cpp)
+add_library(fluid_simulation STATIC src/simulation.cpp src/backends.cpp src/runner.cpp src/clock.cpp)
 # (include/fluid as well: older sources still say #include "backends.h" / "runner.h")
 target_include_directories(fluid_simulation PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include/fluid>

@@ -103,13 +103,13 @@ int view(const Options& opt) {
   attach_controls(window, &controls);
 
   // The run as fluidsim starts it: seeded particles, then the emitters' due ones.
-  const auto n_seeded = static_cast<std::uint32_t>(seed_particles(scene).size());
+  const auto n_seeded = static_cast<std::uint32_t>(sim.seeded().size());
   std::optional<EmitterSchedule> emitters;
   double t = 0.0;
   std::uint64_t steps = 0;
   std::string status;
   const auto reset = [&] {
-    backend->set_state(initial_state(seed_particles(scene)));
+    backend->set_state(initial_state(sim.seeded()));
     emitters.emplace(scene, n_seeded);
     backend->emit(emitters->due(0.0));
     backend->reset_timings();

@@ -1,7 +1,6 @@
 #include "fluid/runner.h"
 
 #include "fluid/atomic_file.h"
-#include "fluid/emitters.h"
 #include "fluid/policy.h"
 #include "fluid/surface.h"
 
@@ -175,6 +174,11 @@ std::optional<std::string> find_blow_up(const Snapshot& snap, const Scene& scene
 }
 
 RunSummary run_simulation(Backend& backend, const RunConfig& config) {
+  Clock clock(backend.plan().scene, static_cast<std::uint32_t>(seed_particles(backend.plan().scene).size()));
+  return run_simulation(backend, clock, config);
+}
+
+RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& config) {
   const Plan& plan = backend.plan();
   const Scene& scene = plan.scene;
   const double end_time = config.time.value_or(scene.time.duration);
@@ -202,19 +206,15 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   summary.particles = plan.n_particles;
   summary.capacity = plan.n_particles;
 
-  // Emitters release their particles into the unused capacity, the same ones on every backend.
-  EmitterSchedule emitters(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
-
-  // A fixed step advances the clock by the scene's dt in double (the device holds it as a float),
-  // so that every backend takes the same number of steps and outputs at the same ones.
+  // With the scene's fixed time.dt the run takes fixed_step_count steps, on every backend alike.
   const std::optional<double> fixed_dt = scene.time.dt;
   const std::uint64_t fixed_steps = fixed_step_count(scene, end_time);
   const auto next_output_after = [&](double t) {
     return scene.output.every * (std::floor(t / scene.output.every + 1e-9) + 1.0);
   };
 
-  double t = 0.0, next_output = scene.output.every, dt = 0.0;
-  std::uint64_t step = 0, output_index = 0;
+  double next_output = scene.output.every;
+  std::uint64_t output_index = 0;
   bool last_was_output = true;
   double wall_before = 0.0;                                 // a resumed run's wall time before it
   std::vector<PassTiming> passes_before;                    // and its pass timings
@@ -238,12 +238,12 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     c.pressure = pressure;
     c.step = scalars;
     c.step.n_active = static_cast<std::uint32_t>(particles.size());
-    c.time = t;
-    c.steps = step;
-    c.emitted = emitters.progress();
+    c.time = clock.time();
+    c.steps = clock.steps();
+    c.emitted = clock.emitted();
     c.has_run = true;
     c.next_output = next_output;
-    c.dt = dt;
+    c.dt = clock.dt();
     c.last_was_output = scheduled;
     c.stats_rows = csv->rows();
     if (!scheduled) c.stats_rows.pop_back();
@@ -259,10 +259,16 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   // name it, then the checkpoint; a particle out of bounds stops the run after the files are
   // written (not the checkpoint), so that the outputs show the state that failed.
   // `state` is the backend's particles where they differ from the snapshot's (t = 0: the
-  // snapshot's are sorted by cell).
-  const auto output = [&](const Snapshot& snap, bool scheduled, const std::vector<Particle>* state = nullptr,
+  // snapshot's are sorted by cell). `at`: the time and dt its files name, the clock's but for a
+  // step that failed (the time before it, the step's own dt).
+  struct At {
+    double t, dt;
+  };
+  const auto now = [&] { return At{clock.time(), clock.dt()}; };
+  const auto output = [&](const Snapshot& snap, bool scheduled, At at, const std::vector<Particle>* state = nullptr,
                           bool checkpoint = true) {
-    const StatsRow row = compute_stats(snap, mass, step, t, dt, &plan.terrain, scene.domain.min.y);
+    const double t = at.t;
+    const StatsRow row = compute_stats(snap, mass, clock.steps(), t, at.dt, &plan.terrain, scene.domain.min.y);
     summary.particles = snap.particles.size();
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
     summary.nan_count = row.nan_count;
@@ -285,7 +291,7 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
       if (scene.output.surface) write_index(dir, "surface", csv->rows());
     }
     ++output_index;
-    if (const auto what = find_blow_up(snap, scene)) blow_up(step, t, *what);
+    if (const auto what = find_blow_up(snap, scene)) blow_up(clock.steps(), t, *what);
     if (files && config.checkpoints && checkpoint)
       save_checkpoint(state ? *state : snap.particles, state ? std::vector<double>{} : snap.density,
                       state ? std::vector<double>{} : snap.pressure, snap.step, scheduled);
@@ -294,8 +300,8 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
   if (resumed) {
     const Checkpoint& c = *resumed;
     backend.set_state(checkpoint_state(c, plan));
-    emitters.restore(c.emitted);
-    t = c.time, step = c.steps, next_output = c.next_output, dt = c.dt;
+    clock.restore(c.time, c.steps, c.dt, c.emitted);
+    next_output = c.next_output;
     output_index = c.output_index;
     last_was_output = c.last_was_output;
     summary.particles = c.particles.size();
@@ -305,58 +311,54 @@ RunSummary run_simulation(Backend& backend, const RunConfig& config) {
     wall_before = c.wall_time;
     passes_before = c.passes;
   } else {
-    backend.emit(emitters.due(0.0));
+    clock.emit_due(backend);
     // The output at t = 0 needs densities: run the grid and density passes once on the initial
     // state (they change nothing the step depends on) and output the sorted particles.
     backend.run_passes(0, plan.pass_index("density") + 1);
     State s = backend.get_state();
     const std::size_t live = s.step.n_active;
     s.particles.resize(live), s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
-    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, true, &s.particles);
+    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, true, now(), &s.particles);
   }
   backend.reset_timings();
 
   const double max_speed = speed_limit(scene);
   t0 = std::chrono::steady_clock::now();
   const auto more = [&] {
-    if (config.steps) return step < *config.steps;
-    return fixed_dt ? step < fixed_steps : t < end_time * (1.0 - 1e-9);
+    if (config.steps) return clock.steps() < *config.steps;
+    return fixed_dt ? clock.steps() < fixed_steps : clock.time() < end_time * (1.0 - 1e-9);
   };
   while (more()) {
-    if (step > 0) backend.emit(emitters.due(t));
-    const StepScalars s = backend.step();
-    ++step;
+    const double t = clock.time();
+    const StepScalars s = clock.step(backend);
     if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||
         s.max_speed > max_speed) {
       const Snapshot snap = backend.snapshot();
-      dt = s.dt;
-      output(snap, false, nullptr, false);  // throws naming the particle when one is out of bounds
+      output(snap, false, {t, s.dt}, nullptr, false);  // throws naming the particle when one is out of bounds
       // The maxima tripped but no particle is (e.g. a non-finite acceleration or dt): name the
       // fastest one with the step's figures.
       std::size_t fastest = 0;
       for (std::size_t i = 1; i < snap.particles.size(); ++i)
         if (glm::length(snap.particles[i].velocity) > glm::length(snap.particles[fastest].velocity)) fastest = i;
-      blow_up(step, t,
+      blow_up(clock.steps(), t,
               "the step's maximum speed is " + num(s.max_speed) + " m/s (the scene's limit " + num(max_speed) +
                   " m/s), maximum acceleration " + num(s.max_accel) + " m/s^2, dt " + num(s.dt) + " s" +
                   (snap.particles.empty() ? std::string()
                                           : "; the fastest, " + where(snap.particles[fastest]) + ", has speed " +
                                                 num(glm::length(snap.particles[fastest].velocity)) + " m/s"));
     }
-    dt = fixed_dt ? *fixed_dt : s.dt;
-    t = fixed_dt ? static_cast<double>(step) * *fixed_dt : t + dt;
     last_was_output = false;
-    if (t >= next_output * (1.0 - 1e-9)) {
-      next_output = next_output_after(t);
-      output(backend.snapshot(), true);
+    if (clock.time() >= next_output * (1.0 - 1e-9)) {
+      next_output = next_output_after(clock.time());
+      output(backend.snapshot(), true, now());
       last_was_output = true;
     }
-    if (config.progress) config.progress(step, t, end_time);
+    if (config.progress) config.progress(clock.steps(), clock.time(), end_time);
   }
-  if (!last_was_output) output(backend.snapshot(), false);
+  if (!last_was_output) output(backend.snapshot(), false, now());
   summary.wall_time = wall();
-  summary.steps = step;
-  summary.simulated_time = t;
+  summary.steps = clock.steps();
+  summary.simulated_time = clock.time();
   summary.passes = merged(passes_before, backend.pass_timings());
   if (files) write_summary_json((dir / "summary.json").string(), summary);
   return summary;

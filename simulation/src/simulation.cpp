@@ -22,7 +22,11 @@ Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
 
 Plan Simulation::plan_for(const Scene& scene, const SimulationOptions& options, HeightField terrain) {
   check_backend_name(options.backend);
-  const auto seeded = seed_particles(scene).size();
+  return plan_for(scene, options, std::move(terrain), seed_particles(scene).size());
+}
+
+Plan Simulation::plan_for(const Scene& scene, const SimulationOptions& options, HeightField terrain,
+                          std::size_t seeded) {
   const auto capacity = options.capacity.value_or(static_cast<std::uint32_t>(scene.capacity()));
   if (capacity > 0 && capacity < seeded)
     throw std::invalid_argument("capacity " + std::to_string(capacity) + " is below the scene's " +
@@ -38,36 +42,27 @@ Plan Simulation::plan_for(const Scene& scene, const SimulationOptions& options) 
 }
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options, HeightField terrain)
-    : backend_(make_backend(options.backend, plan_for(scene, options, std::move(terrain)), options.backend_options)),
-      seeded_(static_cast<std::uint32_t>(seed_particles(scene).size())) {
+    : seeded_(seed_particles(checked(scene, options))),
+      backend_(make_backend(options.backend, plan_for(scene, options, std::move(terrain), seeded_.size()),
+                            options.backend_options)) {
   reset();
 }
 
 void Simulation::reset() {
-  backend_->set_state(initial_state(seed_particles(scene())));
-  emitters_.emplace(scene(), seeded_);
-  time_ = 0.0;
-  steps_ = 0;
-  pristine_ = true;
+  backend_->set_state(initial_state(seeded_));
+  clock_.emplace(scene(), static_cast<std::uint32_t>(seeded_.size()));
   ran_ = false;
 }
 
 StepScalars Simulation::step() {
   if (ran_) throw std::logic_error("Simulation::step after run(): reset() first");
-  // As run_simulation: the particles due by now (at t = 0 those of the start), then the step.
-  backend_->emit(emitters_->due(time_));
-  const StepScalars s = backend_->step();
-  ++steps_;
-  pristine_ = false;
-  const std::optional<double> fixed_dt = scene().time.dt;
-  time_ = fixed_dt ? static_cast<double>(steps_) * *fixed_dt : time_ + s.dt;
-  return s;
+  return clock_->step(*backend_);
 }
 
 std::uint64_t Simulation::advance(double seconds) {
-  const double end = time_ + seconds;
+  const double end = time() + seconds;
   std::uint64_t n = 0;
-  while (time_ < end * (1.0 - 1e-9) || (n == 0 && seconds > 0.0)) {
+  while (time() < end * (1.0 - 1e-9) || (n == 0 && seconds > 0.0)) {
     step();
     ++n;
   }
@@ -75,13 +70,9 @@ std::uint64_t Simulation::advance(double seconds) {
 }
 
 RunSummary Simulation::run(const RunConfig& config) {
-  if (!pristine_) reset();
-  pristine_ = false;
+  reset();
   ran_ = true;
-  const RunSummary s = run_simulation(*backend_, config);
-  time_ = s.simulated_time;
-  steps_ = s.steps;
-  return s;
+  return run_simulation(*backend_, *clock_, config);
 }
 
 Checkpoint Simulation::checkpoint() {
@@ -96,9 +87,9 @@ Checkpoint Simulation::checkpoint() {
   c.density = std::move(s.density);
   c.pressure = std::move(s.pressure);
   c.step = s.step;
-  c.time = time_;
-  c.steps = steps_;
-  c.emitted = emitters_->progress();
+  c.time = clock_->time();
+  c.steps = clock_->steps();
+  c.emitted = clock_->emitted();
   return c;
 }
 
@@ -107,17 +98,14 @@ void Simulation::restore(const Checkpoint& c) { restore_from(c, "'" + c.scene_na
 void Simulation::restore_from(const Checkpoint& c, const std::string& what) {
   if (ran_) throw std::logic_error("Simulation::load_checkpoint after run(): reset() first");
   check_checkpoint(c, plan(), what);
-  EmitterSchedule emitters(scene(), seeded_);
+  Clock clock(scene(), static_cast<std::uint32_t>(seeded_.size()));
   try {
-    emitters.restore(c.emitted);
+    clock.restore(c.time, c.steps, 0.0, c.emitted);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError("checkpoint " + what + ": " + e.what());
   }
   backend_->set_state(checkpoint_state(c, plan()));
-  emitters_.emplace(std::move(emitters));
-  time_ = c.time;
-  steps_ = c.steps;
-  pristine_ = false;
+  clock_.emplace(std::move(clock));
 }
 
 }  // namespace fluid

@@ -3,6 +3,7 @@
 
 #include "fluid/backend.h"
 #include "fluid/checkpoint.h"
+#include "fluid/clock.h"
 #include "fluid/outputs.h"
 
 #include <cstdint>
@@ -54,6 +55,10 @@ std::optional<std::string> find_blow_up(const Snapshot& snapshot, const Scene& s
 // indexes particles.pvd and surface.pvd, the checkpoint, and at the end summary.json. Throws std::runtime_error when
 // the state blows up (find_blow_up, or a non-finite or non-positive dt): "the simulation blew up at step N (t = T s):
 // particle I at (x, y, z) has ..."; the outputs written so far stay, the failing state the last.
+// The emitters' schedule is the scene's from the seeded particles on (Clock).
 RunSummary run_simulation(Backend& backend, const RunConfig& config);
+// The same run on `clock`, which stands at t = 0 (or is restored from the checkpoint with
+// config.resume) and at the run's end afterwards: Simulation::run, on the Simulation's own clock.
+RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& config);
 
 }  // namespace fluid

@@ -18,16 +18,19 @@
 #include "fluid/backend.h"
 #include "fluid/backends.h"
 #include "fluid/checkpoint.h"
+#include "fluid/clock.h"
 #include "fluid/emitters.h"
 #include "fluid/outputs.h"
 #include "fluid/plan.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace fluid {
 
@@ -73,6 +76,8 @@ class Simulation {
   const Scene& scene() const { return plan().scene; }
   const Plan& plan() const { return backend_->plan(); }
   const HeightField& terrain() const { return plan().terrain; }  // empty without a terrain
+  // The scene's seeded particles (seed_particles), computed once: the initial state's.
+  const std::vector<Particle>& seeded() const { return seeded_; }
   // The Backend interface, for the few callers that need it (per-pass timings, run_passes, the
   // geometry-shader route). Setting its state behind the Simulation's back leaves time() and
   // the emitters where they were.
@@ -86,8 +91,8 @@ class Simulation {
   // Steps until time() has advanced by `seconds` (at least one step for seconds > 0); returns
   // the number of steps taken.
   std::uint64_t advance(double seconds);
-  double time() const { return time_; }           // simulated seconds since the initial state
-  std::uint64_t steps() const { return steps_; }  // steps since the initial state
+  double time() const { return clock_->time(); }           // simulated seconds since the initial state
+  std::uint64_t steps() const { return clock_->steps(); }  // steps since the initial state
 
   // The particles with their density and pressure, read back (densities are those of the last
   // step: zero before the first).
@@ -98,7 +103,7 @@ class Simulation {
 
   // Back to the initial state: the seeded particles, the emitters from the start, time 0.
   void reset();
-  // The whole run from the initial state (reset() first if it has stepped), with its outputs,
+  // The whole run from the initial state (reset() first), with its outputs,
   // as run_simulation does it (runner.h: stats.csv, PLY/OBJ/VTP snapshots, the .pvd indexes, a
   // checkpoint per output, summary.json, the blow-up check and its errors); with
   // config.resume, the run continued from the checkpoint in config.out_dir instead (runner.h).
@@ -124,14 +129,12 @@ class Simulation {
   void load_checkpoint(const std::string& path) { restore_from(read_checkpoint(path), path); }
 
  private:
+  static Plan plan_for(const Scene& scene, const SimulationOptions& options, HeightField terrain, std::size_t seeded);
   void restore_from(const Checkpoint& checkpoint, const std::string& what);
+  std::vector<Particle> seeded_;
   std::unique_ptr<Backend> backend_;
-  std::optional<EmitterSchedule> emitters_;
-  std::uint32_t seeded_ = 0;
-  double time_ = 0.0;
-  std::uint64_t steps_ = 0;
-  bool pristine_ = true;  // at the initial state
-  bool ran_ = false;      // run() has run since the last reset()
+  std::optional<Clock> clock_;  // time, steps and the emitters (clock.h), as run() leaves them too
+  bool ran_ = false;            // run() has run since the last reset()
 };
 
 }  // namespace fluid
