@@ -14,7 +14,6 @@
 // written as a PNG. Exit codes as fluidsim's: 0 done, 1 invalid scene, 3 no display or no usable
 // Vulkan device, 4 any other failure.
 #include "fluid/camera.h"
-#include "fluid/emitters.h"
 #include "fluid/image.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
@@ -102,19 +101,12 @@ int view(const Options& opt) {
   controls.show_terrain = scene.render.terrain;
   attach_controls(window, &controls);
 
-  // The run as fluidsim starts it: seeded particles, then the emitters' due ones.
-  const auto n_seeded = static_cast<std::uint32_t>(sim.seeded().size());
-  std::optional<EmitterSchedule> emitters;
-  double t = 0.0;
-  std::uint64_t steps = 0;
+  // The run as fluidsim starts it: the seeded particles, the emitters' due ones with each step
+  // (the Simulation's clock).
   std::string status;
   const auto reset = [&] {
-    backend->set_state(initial_state(sim.seeded()));
-    emitters.emplace(scene, n_seeded);
-    backend->emit(emitters->due(0.0));
+    sim.reset();
     backend->reset_timings();
-    t = 0.0;
-    steps = 0;
     status.clear();
   };
   reset();
@@ -144,25 +136,24 @@ int view(const Options& opt) {
     // kStepBudget a frame so that the window stays responsive; one step for N (step once) and
     // for --frames (a fixed count, for scripted runs).
     const bool running = (automatic || !controls.paused || controls.step_once) && status.empty();
-    const double t_frame = t;
+    const double t_frame = sim.time();
     const auto step_start = std::chrono::steady_clock::now();
     const double want = running ? std::min(0.1, std::max(frame_ms, 1.0) / 1000.0) : 0.0;
     for (bool first = true; running && status.empty(); first = false) {
       const bool one = automatic || controls.step_once;
-      if (!first && (one || t - t_frame >= want || std::chrono::steady_clock::now() - step_start >= kStepBudget)) break;
-      if (steps > 0) backend->emit(emitters->due(t));
-      const StepScalars s = backend->step();
-      ++steps;
+      if (!first &&
+          (one || sim.time() - t_frame >= want || std::chrono::steady_clock::now() - step_start >= kStepBudget))
+        break;
+      const StepScalars s = sim.step();
       if (!std::isfinite(s.dt) || s.dt <= 0.0 || !std::isfinite(s.max_speed) || s.max_speed > speed_limit) {
-        status = "stopped: the simulation blew up at step " + std::to_string(steps) + " (max speed " +
+        status = "stopped: the simulation blew up at step " + std::to_string(sim.steps()) + " (max speed " +
                  fixed(s.max_speed, 2) + " m/s); R resets";
         controls.paused = true;
       }
-      t += scene.time.dt.value_or(s.dt);
     }
     controls.step_once = false;
-    const std::uint64_t steps_this_frame = steps - steps_at_frame;
-    steps_at_frame = steps;
+    const std::uint64_t steps_this_frame = sim.steps() - steps_at_frame;
+    steps_at_frame = sim.steps();
 
     std::optional<Snapshot> snap;
     std::optional<SurfaceMesh> mesh;
@@ -186,7 +177,7 @@ int view(const Options& opt) {
     in.show_terrain = controls.show_terrain;
 
     std::vector<std::string> lines;
-    lines.push_back(scene.name + "   t = " + fixed(t, 4) + " s   step " + std::to_string(steps) + "   " +
+    lines.push_back(scene.name + "   t = " + fixed(sim.time(), 4) + " s   step " + std::to_string(sim.steps()) + "   " +
                     std::to_string(particles) + " particles   " +
                     (status.empty() ? (controls.paused && !automatic ? "paused" : "running") : status));
     lines.push_back(fixed(fps, 1) + " FPS (" + fixed(frame_ms, 0) + " ms a frame)   " +
@@ -221,7 +212,7 @@ int view(const Options& opt) {
     last = now;
     fps = frame_ms > 0.0 ? 0.8 * fps + 0.2 * 1000.0 / frame_ms : fps;
     // Simulated seconds per wall second over this frame, smoothed like the FPS.
-    if (frame_ms > 0.0) realtime = 0.8 * realtime + 0.2 * (t - t_frame) / (frame_ms / 1000.0);
+    if (frame_ms > 0.0) realtime = 0.8 * realtime + 0.2 * (sim.time() - t_frame) / (frame_ms / 1000.0);
     ++frame;
     if (opt.frames && frame >= *opt.frames) break;
   }
@@ -230,8 +221,9 @@ int view(const Options& opt) {
     if (!shot) throw std::runtime_error("no frame was drawn, so there is no screenshot (was the window minimised?)");
     write_png(opt.screenshot, *shot);
     std::printf("fluidview: %s: %llu frames, %llu steps, t = %.4f s; screenshot %ux%u written to %s\n",
-                scene.name.c_str(), static_cast<unsigned long long>(frame), static_cast<unsigned long long>(steps), t,
-                shot->width, shot->height, opt.screenshot.c_str());
+                scene.name.c_str(), static_cast<unsigned long long>(frame),
+                static_cast<unsigned long long>(sim.steps()), sim.time(), shot->width, shot->height,
+                opt.screenshot.c_str());
   }
   return 0;
 }
