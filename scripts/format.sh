@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 CLANG_FORMAT="${CLANG_FORMAT:-clang-format-14}"
 mapfile -t files < <(git ls-files -- 'core/*.h' 'core/*.cpp' 'core/*.c' 'apps/*.h' 'apps/*.cpp' 'apps/*.c' 'measure/*.h' 'measure/*.cpp' \
-                       'backend_*/*.h' 'backend_*/*.cpp' 'backend_*/*.c' 'simulation/*.h' 'simulation/*.cpp' \
+                       'backend_*/*.h' 'backend_*/*.cpp' 'backend_*/*.c' 'render_vulkan/*.h' 'render_vulkan/*.cpp' 'tools/*.h' 'tools/*.cpp' 'simulation/*.h' 'simulation/*.cpp' \
                        'tests/*.h' 'tests/*.cpp' 'tests/*.c' 'examples/*.h' 'examples/*.cpp')
 existing=()
 for f in "${files[@]}"; do [[ -f "$f" ]] && existing+=("$f"); done

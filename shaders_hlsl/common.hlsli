@@ -86,7 +86,7 @@ bool neighbour_row(int3 ci, int dy, int dz, out uint first, out uint last) {
   return neighbour_rows(ci, ci.x, dy, dz, first, last);
 }
 
-// The particles in cell order (BufferId::Sorted) are a typed buffer (plan.h, ResourceKind::Typed),
+// The particles in cell order (ResourceId::Sorted) are a typed buffer (plan.h, ResourceKind::Typed),
 // read as Buffer<float4>: particle j is the texels 2j, (position, id bits), and 2j + 1, (velocity,
 // pad), each one vector fetch. (On lavapipe a texel fetch loads the SIMD lanes at once, where a
 // structured load loads each lane's each float alone: about 6x the cost of a float4.)
@@ -102,7 +102,7 @@ Particle particle_of(Buffer<float4> sorted, uint j) {
   return p;
 }
 
-// Particle i's neighbour record (BufferId::Neighbours, typed; interop.h): a 64-bit mask for each
+// Particle i's neighbour record (ResourceId::Neighbours, typed; interop.h): a 64-bit mask for each
 // of its nine neighbour rows, two rows a R32G32B32A32_UINT texel: row r is (x, y) of texel
 // neighbour_texel(i, r) if r is even, else (z, w); bit k of the row at (dy, dz) =
 // (r % 3 - 1, r / 3 - 1) is the candidate cell_start[first] + k, first the row's first cell

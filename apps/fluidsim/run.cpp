@@ -99,9 +99,9 @@ int plan_command(const std::string& scene_path) {
     {
       const BoundarySamples& bs = plan.boundary;
       const std::uint64_t bytes =
-          plan.buffer(BufferId::Boundary).bytes() + plan.buffer(BufferId::BoundaryStart).bytes() +
-          plan.buffer(BufferId::BoundaryCount).bytes() + plan.buffer(BufferId::BoundaryNear).bytes() +
-          plan.buffer(BufferId::BoundaryPressure).bytes();
+          plan.buffer(ResourceId::Boundary).bytes() + plan.buffer(ResourceId::BoundaryStart).bytes() +
+          plan.buffer(ResourceId::BoundaryCount).bytes() + plan.buffer(ResourceId::BoundaryNear).bytes() +
+          plan.buffer(ResourceId::BoundaryPressure).bytes();
       if (!plan.scene.boundary.particles)
         std::printf("\nboundary samples: none (boundary.particles is off: collision only)\n");
       else

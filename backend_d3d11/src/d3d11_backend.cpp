@@ -234,7 +234,7 @@ void D3D11Backend::Impl::create_queries() {
 // SurfCounts -> the indirect-arguments buffer (it was written by a pass as a structured UAV).
 void D3D11Backend::Impl::copy_args() {
   const D3D11_BOX box{0, 0, 0, static_cast<UINT>(sizeof(gpu::SurfaceCounts)), 1, 1};
-  ctx->CopySubresourceRegion(args.get(), 0, 0, 0, 0, buf(BufferId::SurfCounts).buffer.get(), 0, &box);
+  ctx->CopySubresourceRegion(args.get(), 0, 0, 0, 0, buf(ResourceId::SurfCounts).buffer.get(), 0, &box);
 }
 
 void D3D11Backend::Impl::bind_cs(const Binding& b, bool bound) {
@@ -327,16 +327,16 @@ std::string D3D11Backend::device_name() const {
 
 // ---- the device interface (gpu_backend.h) ----
 
-void D3D11Backend::upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
+void D3D11Backend::upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
   impl_->upload(id, bytes, offset);
 }
 
-std::vector<std::byte> D3D11Backend::download(BufferId id, std::optional<std::uint64_t> limit) {
+std::vector<std::byte> D3D11Backend::download(ResourceId id, std::optional<std::uint64_t> limit) {
   return impl_->download(id, limit);
 }
 
 void D3D11Backend::run(std::size_t begin, std::size_t end) { impl_->run(begin, end); }
-void D3D11Backend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
+void D3D11Backend::resize(ResourceId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 
@@ -346,8 +346,9 @@ Backend::DeviceBuffers D3D11Backend::surface_on_device() {
   const gpu::SurfaceCounts counts = run_surface("surface_on_device");
   DeviceBuffers out = particles_on_device();
   out.vertices =
-      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Vertices)].srv.get());
-  out.indices = reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Indices)].srv.get());
+      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(ResourceId::Vertices)].srv.get());
+  out.indices =
+      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(ResourceId::Indices)].srv.get());
   out.vertex_count = counts.n_vertices;
   out.index_count = 3u * counts.n_triangles;
   impl_->copy_args();  // the arguments buffer (DRAWINDIRECT_ARGS) gets the generate pass's counts
@@ -359,7 +360,7 @@ Backend::DeviceBuffers D3D11Backend::surface_on_device() {
 Backend::DeviceBuffers D3D11Backend::particles_on_device() {
   DeviceBuffers out;
   out.particles =
-      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(BufferId::Particles)].srv.get());
+      reinterpret_cast<std::uint64_t>(impl_->buffers[static_cast<std::size_t>(ResourceId::Particles)].srv.get());
   out.particle_count = n_active();
   return out;
 }

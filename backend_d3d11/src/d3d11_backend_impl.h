@@ -93,7 +93,7 @@ struct D3D11Backend::Impl {
   D3D_FEATURE_LEVEL level{};
   std::string adapter_name;
 
-  std::array<Buffer, kBufferIdCount> buffers{};
+  std::array<Buffer, kResourceIdCount> buffers{};
   Com<ID3D11Buffer> args;     // copy of SurfCounts, readable as indirect arguments
   Com<ID3D11Buffer> staging;  // CPU-readable, as large as the largest readback
   std::uint64_t staging_bytes = 0;
@@ -134,9 +134,9 @@ struct D3D11Backend::Impl {
   Buffer make_buffer(const BufferDesc& d);
   Buffer make_typed(const BufferDesc& d);
 
-  Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
+  Buffer& buf(ResourceId id) { return buffers[static_cast<std::size_t>(id)]; }
   void create_buffers();
-  void resize_buffer(BufferId id, std::uint64_t count);
+  void resize_buffer(ResourceId id, std::uint64_t count);
   void ensure_staging(std::uint64_t bytes);
 
   // ---- shaders (d3d11_backend.cpp) --------------------------------------------------------------
@@ -177,9 +177,9 @@ struct D3D11Backend::Impl {
 
   // ---- transfers (d3d11_resources.cpp) ----------------------------------------------------------
 
-  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset = 0);
+  void upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset = 0);
   std::vector<std::byte> download_texture(const BufferDesc& d);
-  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit = std::nullopt);
+  std::vector<std::byte> download(ResourceId id, std::optional<std::uint64_t> limit = std::nullopt);
 
   // ---- the geometry-shader route (d3d11_geometry.cpp) -------------------------------------------
 

@@ -165,7 +165,7 @@ void D3D11Backend::Impl::create_buffers() {
 }
 
 // A buffer made larger (its contents are lost); the passes look their views up when bound.
-void D3D11Backend::Impl::resize_buffer(BufferId id, std::uint64_t count) {
+void D3D11Backend::Impl::resize_buffer(ResourceId id, std::uint64_t count) {
   BufferDesc d = plan.buffer(id);
   d.count = count;
   buf(id) = make_buffer(d);
@@ -181,7 +181,7 @@ void D3D11Backend::Impl::ensure_staging(std::uint64_t bytes) {
   staging_bytes = bytes;
 }
 
-void D3D11Backend::Impl::upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
+void D3D11Backend::Impl::upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
   if (bytes.empty()) return;  // also a sampler: nothing to upload
   Buffer& b = buf(id);
   const BufferDesc& d = plan.buffer(id);
@@ -224,7 +224,7 @@ std::vector<std::byte> D3D11Backend::Impl::download_texture(const BufferDesc& d)
   return out;
 }
 
-std::vector<std::byte> D3D11Backend::Impl::download(BufferId id, std::optional<std::uint64_t> limit) {
+std::vector<std::byte> D3D11Backend::Impl::download(ResourceId id, std::optional<std::uint64_t> limit) {
   const std::uint64_t held = mesh.held(plan, id).bytes();
   const std::uint64_t size = std::min(limit.value_or(held), held);
   std::vector<std::byte> out(size);

@@ -210,7 +210,7 @@ void VulkanBackend::Impl::record_passes(VkCommandBuffer cmd, std::size_t begin, 
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
     if (pass.domain == Domain::MarkedBricks)
-      vkCmdDispatchIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
+      vkCmdDispatchIndirect(cmd, buf(ResourceId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
     else vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
     if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
     compute_barrier(
@@ -221,7 +221,7 @@ void VulkanBackend::Impl::record_passes(VkCommandBuffer cmd, std::size_t begin, 
   }
   // The step scalars to host-visible memory, so that step() can return dt without a transfer.
   VkBufferCopy region{0, 0, sizeof(gpu::StepState)};
-  vkCmdCopyBuffer(cmd, buf(BufferId::Step).buffer, step_out.buffer, 1, &region);
+  vkCmdCopyBuffer(cmd, buf(ResourceId::Step).buffer, step_out.buffer, 1, &region);
   compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                   VK_ACCESS_HOST_READ_BIT);
 }
@@ -267,7 +267,8 @@ void VulkanBackend::Impl::collect_timings(std::size_t begin, std::size_t end) {
 
 VulkanBackend::VulkanBackend(Plan plan, const VulkanOptions& options)
     : GpuBackend(std::move(plan)),
-      impl_(std::make_unique<Impl>(GpuBackend::plan(), mesh_capacity(), lowered(), timings(), n_step_passes(), options)) {
+      impl_(
+          std::make_unique<Impl>(GpuBackend::plan(), mesh_capacity(), lowered(), timings(), n_step_passes(), options)) {
   set_state(State{});
 }
 VulkanBackend::~VulkanBackend() = default;
@@ -283,11 +284,11 @@ std::string VulkanBackend::device_name() const {
 
 // ---- the device interface (gpu_backend.h) ----
 
-void VulkanBackend::upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
+void VulkanBackend::upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) {
   impl_->upload(id, bytes, offset);
 }
 
-std::vector<std::byte> VulkanBackend::download(BufferId id, std::optional<std::uint64_t> limit) {
+std::vector<std::byte> VulkanBackend::download(ResourceId id, std::optional<std::uint64_t> limit) {
   return impl_->download(id, limit);
 }
 
@@ -307,7 +308,7 @@ gpu::StepState VulkanBackend::step_state() {
   return st;
 }
 
-void VulkanBackend::resize(BufferId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
+void VulkanBackend::resize(ResourceId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
 SurfaceMesh VulkanBackend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }
 bool VulkanBackend::has_geometry_shader_route() const { return impl_->gs_supported; }
@@ -320,18 +321,18 @@ const std::shared_ptr<VulkanContext>& VulkanBackend::context() const { return im
 Backend::DeviceBuffers VulkanBackend::surface_on_device() {
   const gpu::SurfaceCounts counts = run_surface("surface_on_device");
   DeviceBuffers out = particles_on_device();
-  out.vertices = impl_->handle(BufferId::Vertices);
-  out.indices = impl_->handle(BufferId::Indices);
+  out.vertices = impl_->handle(ResourceId::Vertices);
+  out.indices = impl_->handle(ResourceId::Indices);
   out.vertex_count = counts.n_vertices;
   out.index_count = 3u * counts.n_triangles;
-  out.draw_args = impl_->handle(BufferId::SurfCounts);
+  out.draw_args = impl_->handle(ResourceId::SurfCounts);
   out.draw_args_offset = offsetof(gpu::SurfaceCounts, draw_indexed);
   return out;
 }
 
 Backend::DeviceBuffers VulkanBackend::particles_on_device() {
   DeviceBuffers out;
-  out.particles = impl_->handle(BufferId::Particles);
+  out.particles = impl_->handle(ResourceId::Particles);
   out.particle_count = n_active();
   return out;
 }

@@ -79,10 +79,10 @@ struct VulkanBackend::Impl {
   VkQueryPool queries = VK_NULL_HANDLE;
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
 
-  std::array<Buffer, kBufferIdCount> buffers{};      // the plan's buffers
-  std::array<Texture, kBufferIdCount> textures{};    // its textures
-  std::array<VkSampler, kBufferIdCount> samplers{};  // its samplers
-  Buffer staging;                                    // host-visible, as large as the largest buffer or texture
+  std::array<Buffer, kResourceIdCount> buffers{};      // the plan's buffers
+  std::array<Texture, kResourceIdCount> textures{};    // its textures
+  std::array<VkSampler, kResourceIdCount> samplers{};  // its samplers
+  Buffer staging;                                      // host-visible, as large as the largest buffer or texture
   Buffer step_out;  // host-visible copy of the step scalars, written at the end of each step
   std::vector<VkShaderModule> modules;
   // The step's passes, then the surface passes (if any): pipelines and timings are indexed alike.
@@ -127,8 +127,8 @@ struct VulkanBackend::Impl {
   void create_buffers();
   static VkBufferUsageFlags usage_of(const BufferDesc& d);
 
-  Buffer& buf(BufferId id) { return buffers[static_cast<std::size_t>(id)]; }
-  void resize_buffer(BufferId id, std::uint64_t count);
+  Buffer& buf(ResourceId id) { return buffers[static_cast<std::size_t>(id)]; }
+  void resize_buffer(ResourceId id, std::uint64_t count);
 
   // ---- pipelines (vulkan_pipelines.cpp) ---------------------------------------------------------
 
@@ -189,16 +189,16 @@ struct VulkanBackend::Impl {
 
   // ---- transfers (vulkan_resources.cpp) ---------------------------------------------------------
 
-  void upload(BufferId id, const std::vector<std::byte>& bytes, VkDeviceSize offset = 0);
-  std::vector<std::byte> download(BufferId id, std::optional<VkDeviceSize> bytes = std::nullopt);
+  void upload(ResourceId id, const std::vector<std::byte>& bytes, VkDeviceSize offset = 0);
+  std::vector<std::byte> download(ResourceId id, std::optional<VkDeviceSize> bytes = std::nullopt);
   static void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
                             VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
                             VkAccessFlags dst_access);
-  VkBufferImageCopy texture_region(BufferId id) const;
-  void upload_texture(BufferId id, const std::vector<std::byte>& bytes);
-  void download_texture(BufferId id);
+  VkBufferImageCopy texture_region(ResourceId id) const;
+  void upload_texture(ResourceId id, const std::vector<std::byte>& bytes);
+  void download_texture(ResourceId id);
 
-  std::uint64_t handle(BufferId id) { return reinterpret_cast<std::uint64_t>(buf(id).buffer); }
+  std::uint64_t handle(ResourceId id) { return reinterpret_cast<std::uint64_t>(buf(id).buffer); }
 };
 
 }  // namespace fluid

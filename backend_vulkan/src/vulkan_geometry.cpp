@@ -201,7 +201,7 @@ SurfaceMesh VulkanBackend::Impl::surface_geometry_shader() {
       vkCmdBindTransformFeedbackBuffersEXT(cmd, 0, 1, &xfb.buffer, &zero, &size);
       vkCmdBeginQueryIndexedEXT(cmd, xfb_query, 0, 0, 0);
       vkCmdBeginTransformFeedbackEXT(cmd, 0, 0, nullptr, nullptr);
-      vkCmdDrawIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
+      vkCmdDrawIndirect(cmd, buf(ResourceId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
                         sizeof(VkDrawIndirectCommand));
       vkCmdEndTransformFeedbackEXT(cmd, 0, 0, nullptr, nullptr);
       vkCmdEndQueryIndexedEXT(cmd, xfb_query, 0, 0);
@@ -288,7 +288,7 @@ Image VulkanBackend::Impl::draw_surface_geometry_shader(const glm::dmat4& view_p
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     const glm::mat4 m(view_proj);
     vkCmdPushConstants(cmd, gs.layout, VK_SHADER_STAGE_GEOMETRY_BIT, 0, sizeof m, &m);
-    vkCmdDrawIndirect(cmd, buf(BufferId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
+    vkCmdDrawIndirect(cmd, buf(ResourceId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, draw), 1,
                       sizeof(VkDrawIndirectCommand));
     vkCmdEndRenderPass(cmd);
     VkBufferImageCopy region{};

@@ -145,10 +145,10 @@ void VulkanBackend::Impl::create_buffers() {
 
 VkBufferUsageFlags VulkanBackend::Impl::usage_of(const BufferDesc& d) {
   // The particles and the surface mesh are also drawn from where they are (surface_on_device).
-  const VkBufferUsageFlags drawn = d.id == BufferId::Particles || d.id == BufferId::Vertices
+  const VkBufferUsageFlags drawn = d.id == ResourceId::Particles || d.id == ResourceId::Vertices
                                        ? VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-                                   : d.id == BufferId::Indices ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
-                                                               : 0;
+                                   : d.id == ResourceId::Indices ? VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+                                                                 : 0;
   const VkBufferUsageFlags kind =
       d.kind == ResourceKind::Uniform ? VkBufferUsageFlags{VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT}
       : d.kind == ResourceKind::Typed
@@ -160,7 +160,7 @@ VkBufferUsageFlags VulkanBackend::Impl::usage_of(const BufferDesc& d) {
 
 // A buffer made larger (its contents are lost), and every descriptor that named it rewritten.
 // Only for buffers that the prerecorded step does not use.
-void VulkanBackend::Impl::resize_buffer(BufferId id, std::uint64_t count) {
+void VulkanBackend::Impl::resize_buffer(ResourceId id, std::uint64_t count) {
   BufferDesc d = plan.buffer(id);
   VK_CHECK(vkDeviceWaitIdle(device));
   destroy(buf(id));
@@ -175,7 +175,7 @@ void VulkanBackend::Impl::resize_buffer(BufferId id, std::uint64_t count) {
       if (b.buffer == id) write_descriptor(pipelines[i].set, b);
 }
 
-void VulkanBackend::Impl::upload(BufferId id, const std::vector<std::byte>& bytes, VkDeviceSize offset) {
+void VulkanBackend::Impl::upload(ResourceId id, const std::vector<std::byte>& bytes, VkDeviceSize offset) {
   if (bytes.empty()) return;  // also a sampler: nothing to upload
   if (plan.buffer(id).kind == ResourceKind::Texture2D) {
     upload_texture(id, bytes);
@@ -193,7 +193,7 @@ void VulkanBackend::Impl::upload(BufferId id, const std::vector<std::byte>& byte
   });
 }
 
-std::vector<std::byte> VulkanBackend::Impl::download(BufferId id, std::optional<VkDeviceSize> bytes) {
+std::vector<std::byte> VulkanBackend::Impl::download(ResourceId id, std::optional<VkDeviceSize> bytes) {
   const VkDeviceSize held = mesh.held(plan, id).bytes();
   const VkDeviceSize size = std::min<VkDeviceSize>(bytes.value_or(held), held);
   std::vector<std::byte> out(size);
@@ -225,7 +225,7 @@ void VulkanBackend::Impl::image_barrier(VkCommandBuffer cmd, VkImage image, VkIm
 }
 
 // The whole texture, rows tightly packed in the staging buffer (texel (x, y) at x + width y).
-VkBufferImageCopy VulkanBackend::Impl::texture_region(BufferId id) const {
+VkBufferImageCopy VulkanBackend::Impl::texture_region(ResourceId id) const {
   const BufferDesc& d = plan.buffer(id);
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -235,7 +235,7 @@ VkBufferImageCopy VulkanBackend::Impl::texture_region(BufferId id) const {
 
 // The texels from the staging buffer; the image's old contents are discarded (UNDEFINED), and
 // it is left SHADER_READ_ONLY_OPTIMAL for the passes.
-void VulkanBackend::Impl::upload_texture(BufferId id, const std::vector<std::byte>& bytes) {
+void VulkanBackend::Impl::upload_texture(ResourceId id, const std::vector<std::byte>& bytes) {
   if (bytes.size() != plan.buffer(id).bytes())
     throw std::logic_error("upload of " + std::to_string(bytes.size()) + " bytes into texture " + plan.buffer(id).name +
                            " of " + std::to_string(plan.buffer(id).bytes()));
@@ -254,7 +254,7 @@ void VulkanBackend::Impl::upload_texture(BufferId id, const std::vector<std::byt
 }
 
 // The texels into the staging buffer (read_buffer of a texture: the bytes that were uploaded).
-void VulkanBackend::Impl::download_texture(BufferId id) {
+void VulkanBackend::Impl::download_texture(ResourceId id) {
   const VkImage image = textures[static_cast<std::size_t>(id)].image;
   run_once([&](VkCommandBuffer cmd) {
     image_barrier(cmd, image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,

@@ -268,23 +268,23 @@ TEST_CASE("the plan gives every pass Direct3D 11 registers within feature level 
   PassDesc wide = plan.passes[0];
   wide.name = "too_wide";
   wide.bindings.clear();
-  for (std::uint32_t k = 0; k < 9; ++k) wide.bindings.push_back({k + 1, BufferId::Density, Access::ReadWrite});
+  for (std::uint32_t k = 0; k < 9; ++k) wide.bindings.push_back({k + 1, ResourceId::Density, Access::ReadWrite});
   CHECK_THROWS_WITH(assign_registers(wide, plan.buffers),
                     Catch::Contains("too_wide") && Catch::Contains("more than 8") && Catch::Contains("u0-u7"));
   PassDesc far = plan.passes[0];
   far.name = "far_read";
-  far.bindings = {{200, BufferId::Density, Access::Read}};
+  far.bindings = {{200, ResourceId::Density, Access::Read}};
   CHECK_THROWS_WITH(assign_registers(far, plan.buffers), Catch::Contains("far_read") && Catch::Contains("t0-t127"));
   // A typed view (Buffer<T> / RWBuffer<T>) only of a typed buffer, in texels its elements hold:
   // density (4-byte elements) cannot be viewed as float4s, rank is no typed buffer.
   PassDesc view = plan.passes[0];
   view.name = "bad_view";
-  view.bindings = {{1, BufferId::Density, Access::Read, 0, TexelFormat::R32G32B32A32Float}};
+  view.bindings = {{1, ResourceId::Density, Access::Read, 0, TexelFormat::R32G32B32A32Float}};
   CHECK_THROWS_WITH(assign_registers(view, plan.buffers),
                     Catch::Contains("bad_view") && Catch::Contains("density") && Catch::Contains("R32G32B32A32_FLOAT"));
-  view.bindings = {{1, BufferId::Rank, Access::Read, 0, TexelFormat::R32Float}};
+  view.bindings = {{1, ResourceId::Rank, Access::Read, 0, TexelFormat::R32Float}};
   CHECK_THROWS_WITH(assign_registers(view, plan.buffers), Catch::Contains("rank"));
-  view.bindings = {{1, BufferId::Sorted, Access::ReadWrite, 0, TexelFormat::R32Float}};
+  view.bindings = {{1, ResourceId::Sorted, Access::ReadWrite, 0, TexelFormat::R32Float}};
   CHECK_NOTHROW(assign_registers(view, plan.buffers));  // grid_order's view of the particles
 }
 
@@ -312,5 +312,5 @@ TEST_CASE("the CPU reference keeps nothing on a device: no device buffers, no ra
   CHECK_FALSE(b.has_raw_buffers());
   CHECK_THROWS_WITH(b.surface_on_device(), Catch::Contains("'cpu'") && Catch::Contains("surface"));
   CHECK_THROWS_WITH(b.particles_on_device(), Catch::Contains("'cpu'") && Catch::Contains("particles"));
-  CHECK_THROWS_WITH(b.read_buffer(BufferId::Particles), Catch::Contains("'cpu'") && Catch::Contains("read"));
+  CHECK_THROWS_WITH(b.read_buffer(ResourceId::Particles), Catch::Contains("'cpu'") && Catch::Contains("read"));
 }

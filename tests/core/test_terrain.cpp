@@ -551,7 +551,7 @@ TEST_CASE("every terrain source parses", "[terrain][scene]") {
 TEST_CASE("the plan holds the terrain's maps as 2D textures read through one point sampler", "[terrain][plan]") {
   using fluid::Access;
   using fluid::BufferDesc;
-  using fluid::BufferId;
+  using fluid::ResourceId;
   using fluid::ResourceKind;
   using fluid::TexelFormat;
   Scene scene = fluid::test::rough_ground_scene();
@@ -559,14 +559,14 @@ TEST_CASE("the plan holds the terrain's maps as 2D textures read through one poi
   const fluid::Plan plan = fluid::build_plan(scene, 64);
   REQUIRE(plan.terrain.nx == 48);
   REQUIRE(plan.terrain.nz == 20);
-  const BufferDesc& heights = plan.buffer(BufferId::Heights);
+  const BufferDesc& heights = plan.buffer(ResourceId::Heights);
   CHECK(heights.kind == ResourceKind::Texture2D);
   CHECK(heights.width == 48);
   CHECK(heights.height == 20);
   CHECK(heights.format == TexelFormat::R32Float);
   CHECK(heights.element_size == 4);
   CHECK(heights.bytes() == 48u * 20u * 4u);
-  const BufferDesc& normals = plan.buffer(BufferId::Normals);
+  const BufferDesc& normals = plan.buffer(ResourceId::Normals);
   CHECK(normals.kind == ResourceKind::Texture2D);
   CHECK(normals.width == 48);
   CHECK(normals.height == 20);
@@ -574,7 +574,7 @@ TEST_CASE("the plan holds the terrain's maps as 2D textures read through one poi
   CHECK(normals.bytes() == 48u * 20u * 16u);
   CHECK(std::string(fluid::format_name(heights.format)) == "R32_FLOAT");
   CHECK(std::string(fluid::format_name(normals.format)) == "R32G32B32A32_FLOAT");
-  const BufferDesc& sampler = plan.buffer(BufferId::TerrainSampler);
+  const BufferDesc& sampler = plan.buffer(ResourceId::TerrainSampler);
   CHECK(sampler.kind == ResourceKind::Sampler);
   CHECK(sampler.bytes() == 0);
   CHECK_FALSE(heights.is_buffer());
@@ -590,7 +590,7 @@ TEST_CASE("the plan holds the terrain's maps as 2D textures read through one poi
   std::size_t readers = 0;
   for (const fluid::PassDesc& pass : plan.passes) {
     INFO("pass " << pass.name);
-    std::map<BufferId, std::uint32_t> sampled;
+    std::map<ResourceId, std::uint32_t> sampled;
     for (const fluid::Binding& b : pass.bindings) {
       const ResourceKind kind = plan.buffer(b.buffer).kind;
       CHECK((b.access == Access::Sampled) == (kind == ResourceKind::Texture2D || kind == ResourceKind::Sampler));
@@ -598,9 +598,9 @@ TEST_CASE("the plan holds the terrain's maps as 2D textures read through one poi
     }
     if (sampled.empty()) continue;
     ++readers;
-    CHECK(sampled == std::map<BufferId, std::uint32_t>{{BufferId::Heights, FLUID_SLOT_HEIGHTS},
-                                                       {BufferId::Normals, FLUID_SLOT_NORMALS},
-                                                       {BufferId::TerrainSampler, FLUID_SLOT_TERRAIN_SAMPLER}});
+    CHECK(sampled == std::map<ResourceId, std::uint32_t>{{ResourceId::Heights, FLUID_SLOT_HEIGHTS},
+                                                         {ResourceId::Normals, FLUID_SLOT_NORMALS},
+                                                         {ResourceId::TerrainSampler, FLUID_SLOT_TERRAIN_SAMPLER}});
   }
   CHECK(readers == 1);  // terrain_collision (density and forces see the ground as boundary samples)
   CHECK(FLUID_SLOT_HEIGHTS == 12);
@@ -610,7 +610,7 @@ TEST_CASE("the plan holds the terrain's maps as 2D textures read through one poi
   // Without a terrain: neither texture nor the sampler, and no pass samples anything.
   const fluid::Plan plain = fluid::build_plan(fluid::test::small_dam_break(), 64);
   for (const BufferDesc& b : plain.buffers) CHECK(b.is_buffer());
-  for (BufferId id : {BufferId::Heights, BufferId::Normals, BufferId::TerrainSampler})
+  for (ResourceId id : {ResourceId::Heights, ResourceId::Normals, ResourceId::TerrainSampler})
     CHECK_THROWS_AS(plain.buffer(id), std::logic_error);
   for (const fluid::PassDesc& pass : plain.passes)
     for (const fluid::Binding& b : pass.bindings) CHECK(b.access != Access::Sampled);

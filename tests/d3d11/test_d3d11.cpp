@@ -217,8 +217,8 @@ TEST_CASE("D3D11 surface grows its mesh buffers when the mesh does not fit", "[d
   plan.params.surface.vertex_capacity = 16;
   plan.params.surface.triangle_capacity = 16;
   for (BufferDesc& b : plan.buffers) {
-    if (b.id == BufferId::Vertices) b.count = 16;
-    if (b.id == BufferId::Indices) b.count = 48;
+    if (b.id == ResourceId::Vertices) b.count = 16;
+    if (b.id == ResourceId::Indices) b.count = 48;
   }
   CHECK(check_against_reference(scene, initial_state(ps), &plan).triangles.size() > 1000);
 }

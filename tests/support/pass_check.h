@@ -314,7 +314,7 @@ template <class Gpu>
 void check_tiny_map(Gpu& gpu, const TinyMapRun& run) {
   std::vector<float> heights(run.map.height.size());
   std::vector<gpu::float4> normals(run.map.normal.size());
-  const auto hb = gpu.read_buffer(BufferId::Heights), nb = gpu.read_buffer(BufferId::Normals);
+  const auto hb = gpu.read_buffer(ResourceId::Heights), nb = gpu.read_buffer(ResourceId::Normals);
   REQUIRE(hb.size() == heights.size() * sizeof(float));
   REQUIRE(nb.size() == normals.size() * sizeof(gpu::float4));
   std::memcpy(heights.data(), hb.data(), hb.size());

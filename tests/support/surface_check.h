@@ -82,8 +82,8 @@ SurfaceMesh check_surface_against_reference(GpuBackend& dev, const Scene& scene,
   std::vector<double> phi = surface_field(scene, g, live);
   std::vector<std::uint32_t> slot(plan.bricks());
   std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
-  std::memcpy(slot.data(), dev.read_buffer(BufferId::BrickSlot).data(), slot.size() * 4);
-  std::memcpy(field.data(), dev.read_buffer(BufferId::Field).data(), field.size() * 4);
+  std::memcpy(slot.data(), dev.read_buffer(ResourceId::BrickSlot).data(), slot.size() * 4);
+  std::memcpy(field.data(), dev.read_buffer(ResourceId::Field).data(), field.size() * 4);
   double worst = 0.0;
   std::size_t lost = 0, marked = 0, ambiguous = 0;
   for (std::size_t k = 0; k <= g.dims.z; ++k)

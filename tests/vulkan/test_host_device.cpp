@@ -126,7 +126,7 @@ TEST_CASE("the simulation on a host's own Vulkan device gives the same bits and 
     CHECK(b.particle_count == seeded.size());
     // The indexed-draw arguments on the device, for an indirect draw (interop.h, SurfaceCounts).
     REQUIRE(b.draw_args != 0);
-    const std::vector<std::byte> raw = vk.read_buffer(BufferId::SurfCounts);
+    const std::vector<std::byte> raw = vk.read_buffer(ResourceId::SurfCounts);
     REQUIRE(raw.size() >= b.draw_args_offset + 5 * sizeof(std::uint32_t));
     std::uint32_t args[5];
     std::memcpy(args, raw.data() + b.draw_args_offset, sizeof(args));

@@ -126,20 +126,20 @@ TEST_CASE("a module run for another pass is refused, naming the pass, the shader
   // A binding the plan makes read-only that the module writes.
   other = density;
   for (Binding& b : other.bindings)
-    if (b.buffer == BufferId::Density) b.access = Access::Read;
+    if (b.buffer == ResourceId::Density) b.access = Access::Read;
   CHECK_THAT(vk::module_mismatch(other, plan.buffers, inspect_spirv(hlsl_spirv(density.shader))),
              Catch::Contains("the module binds"));
   // A typed buffer (plan.h, ResourceKind::Typed) viewed in another format than the module's: the
   // density pass reads the particles as float4 texels, the plan's view here is R32_FLOAT.
   other = density;
   for (Binding& b : other.bindings)
-    if (b.buffer == BufferId::Sorted) b.format = TexelFormat::R32Float;
+    if (b.buffer == ResourceId::Sorted) b.format = TexelFormat::R32Float;
   CHECK_THAT(vk::module_mismatch(other, plan.buffers, inspect_spirv(hlsl_spirv(density.shader))),
              Catch::Contains("typed buffers") && Catch::Contains("R32G32B32A32_FLOAT") && Catch::Contains("R32_FLOAT"));
   // And a typed buffer the plan binds as a structured one.
   std::vector<BufferDesc> structured = plan.buffers;
   for (BufferDesc& d : structured)
-    if (d.id == BufferId::Sorted) d.kind = ResourceKind::Storage, d.format = TexelFormat::None;
+    if (d.id == ResourceId::Sorted) d.kind = ResourceKind::Storage, d.format = TexelFormat::None;
   CHECK_THAT(vk::module_mismatch(density, structured, inspect_spirv(hlsl_spirv(density.shader))),
              Catch::Contains("typed buffers"));
   // Words that are not SPIR-V.

@@ -129,8 +129,8 @@ TEST_CASE("GPU surface grows its mesh buffers when the mesh does not fit", "[sur
   plan.params.surface.vertex_capacity = 16;
   plan.params.surface.triangle_capacity = 16;
   for (BufferDesc& b : plan.buffers) {
-    if (b.id == BufferId::Vertices) b.count = 16;
-    if (b.id == BufferId::Indices) b.count = 48;
+    if (b.id == ResourceId::Vertices) b.count = 16;
+    if (b.id == ResourceId::Indices) b.count = 48;
   }
   const SurfaceMesh m = check_against_reference(scene, initial_state(ps), &plan);
   CHECK(m.triangles.size() > 1000);
@@ -142,14 +142,14 @@ TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vul
   scene.output.surface = false;
   const Plan without = build_plan(scene, n);
   CHECK(!without.has_surface());
-  CHECK_THROWS_AS(without.buffer(BufferId::Field), std::logic_error);
+  CHECK_THROWS_AS(without.buffer(ResourceId::Field), std::logic_error);
   auto vk = test::validated_vulkan(without);
   CHECK_THROWS_WITH(vk->extract_surface(), Catch::Contains("no surface passes"));
   scene.output.surface = true;
   const Plan with = build_plan(scene, n);
   REQUIRE(with.has_surface());
   CHECK(with.surface_passes.back().name == "surface_generate");
-  CHECK(with.buffer(BufferId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
+  CHECK(with.buffer(ResourceId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
   // A surface grid beyond 2^27 corners is a scene error naming the field, before any device.
   Scene huge = scene;
   huge.domain.max = {8.0, 8.0, 8.0};
@@ -187,7 +187,7 @@ TEST_CASE("the surface passes' work follows the liquid, not the domain", "[surfa
   const SurfaceMesh m = vk->extract_surface();
   CHECK(!m.triangles.empty());
   gpu::SurfaceCounts counts;
-  std::memcpy(&counts, vk->read_buffer(BufferId::SurfCounts).data(), sizeof counts);
+  std::memcpy(&counts, vk->read_buffer(ResourceId::SurfCounts).data(), sizeof counts);
   // The ball and h around it span 2 (r + h) / cell = 17 cells, at most 6 bricks a side (with the
   // cube margin), 216 of the box's 24^3 = 13824 (91 measured).
   INFO("marked bricks " << counts.dispatch.w << " of " << plan.bricks());

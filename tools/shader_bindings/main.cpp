@@ -109,13 +109,14 @@ Reflected reflect(const std::string& stem, const std::string& vk_path, const std
                                   : m.samplers.count(slot)  ? ResourceKind::Sampler
                                   : typed                   ? ResourceKind::Typed
                                                             : ResourceKind::Storage;
-    Binding b{slot, BufferId::Params, access};
+    Binding b{slot, ResourceId::Params, access};
     if (typed) b.format = m.texel_buffers.at(slot);
     if (roles.count(slot)) {
       if (declared != ResourceKind::Storage && declared != ResourceKind::Typed)
-        fail(slot, std::string("a role slot of the prefix sums holds buffers, the shader declares ") + kind_words(declared));
+        fail(slot,
+             std::string("a role slot of the prefix sums holds buffers, the shader declares ") + kind_words(declared));
     } else {
-      BufferId id = BufferId::Params;
+      ResourceId id = ResourceId::Params;
       try {
         id = resource_at_slot(slot);
       } catch (const std::logic_error&) {
@@ -160,7 +161,8 @@ Reflected reflect(const std::string& stem, const std::string& vk_path, const std
   std::uint32_t next = 0;
   for (const Binding& b : r.bindings)
     if (b.access == Access::ReadWrite && b.reg != next++)
-      fail(b.slot, "Direct3D 11 UAV register u" + std::to_string(b.reg) + ": a shader's read-write buffers are u0, u1, ... in the order of their slots, this one u" +
+      fail(b.slot, "Direct3D 11 UAV register u" + std::to_string(b.reg) +
+                       ": a shader's read-write buffers are u0, u1, ... in the order of their slots, this one u" +
                        std::to_string(next - 1) + " (FLUID_UAV(slot, reg), common.hlsli)");
   return r;
 }

@@ -40,8 +40,8 @@ SpirvModule inspect_spirv(std::span<const std::uint32_t> code) {
   std::set<std::uint32_t> block, non_writable;                                       // struct type ids
   std::set<std::uint32_t> floats, uints, images_2d, samplers, used;           // type ids; ids used as pointers in code
   std::map<std::uint32_t, std::pair<std::uint32_t, TexelFormat>> texel_type;  // buffer image type -> Sampled, format
-  std::map<std::uint32_t, std::string> name_of;  // id -> OpName
-  std::vector<std::uint32_t> variables;           // in declaration order
+  std::map<std::uint32_t, std::string> name_of;                               // id -> OpName
+  std::vector<std::uint32_t> variables;                                       // in declaration order
   bool in_code = false;
   for (std::size_t i = 5; i < code.size();) {
     const std::uint32_t n = code[i] >> 16, op = code[i] & 0xffffu;

@@ -30,9 +30,9 @@ struct SpirvModule {
   // the one in `bindings`): a Vulkan pipeline checks only what its shader uses, Direct3D's
   // compilers reject two resources at one register.
   std::set<std::uint32_t> unused_aliases;
-  std::vector<std::uint32_t> order;                // the slots in the order the module declares their variables
-  std::map<std::uint32_t, std::string> names;      // slot -> its variable's name (OpName), where the module names it
-  std::map<std::string, std::uint32_t> slot_of;    // every named variable's slot (aliases too), to match a second compile
+  std::vector<std::uint32_t> order;              // the slots in the order the module declares their variables
+  std::map<std::uint32_t, std::string> names;    // slot -> its variable's name (OpName), where the module names it
+  std::map<std::string, std::uint32_t> slot_of;  // every named variable's slot (aliases too), to match a second compile
 };
 
 // Reads a module; throws std::runtime_error for words that are not SPIR-V.

@@ -102,10 +102,10 @@ class D3D11Backend final : public GpuBackend {
 
  protected:
   // The device interface (gpu_backend.h).
-  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
-  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit) override;
+  void upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
+  std::vector<std::byte> download(ResourceId id, std::optional<std::uint64_t> limit) override;
   void run(std::size_t begin, std::size_t end) override;
-  void resize(BufferId id, std::uint64_t count) override;
+  void resize(ResourceId id, std::uint64_t count) override;
 
  private:
   struct Impl;

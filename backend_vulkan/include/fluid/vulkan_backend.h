@@ -88,12 +88,12 @@ class VulkanBackend final : public GpuBackend {
 
  protected:
   // The device interface (gpu_backend.h).
-  void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
-  std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit) override;
+  void upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
+  std::vector<std::byte> download(ResourceId id, std::optional<std::uint64_t> limit) override;
   void run(std::size_t begin, std::size_t end) override;
   void run_step() override;
   gpu::StepState step_state() override;
-  void resize(BufferId id, std::uint64_t count) override;
+  void resize(ResourceId id, std::uint64_t count) override;
 
  private:
   struct Impl;

@@ -126,7 +126,7 @@ class Backend {
   // optional capability of the GPU backends (has_raw_buffers()); elsewhere it throws
   // std::logic_error naming the backend.
   virtual bool has_raw_buffers() const { return false; }
-  virtual std::vector<std::byte> read_buffer(BufferId id) {
+  virtual std::vector<std::byte> read_buffer(ResourceId id) {
     (void)id;
     throw std::logic_error("backend '" + name() + "' has no device buffers to read");
   }

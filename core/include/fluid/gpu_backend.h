@@ -2,7 +2,7 @@
 // one list (the step's, then the surface's), the state's upload and readback, emission into the
 // free particle slots, the step and its scalars, the surface with its grow-and-run-again when the
 // mesh does not fit its buffers, and the per-pass timings. A GPU API (backend_vulkan/,
-// backend_d3d11/) implements the narrow device interface below: buffers by BufferId, a run of
+// backend_d3d11/) implements the narrow device interface below: buffers by ResourceId, a run of
 // lowered passes, a resize; it knows nothing of the method. No graphics-API types here.
 #pragma once
 
@@ -25,7 +25,7 @@ struct MeshCapacity {
   std::uint32_t triangles = 0;  // triangles the Indices buffer holds, 3 indices each
   // The plan's resource `id` as the device holds it: the mesh's buffers at these capacities, the
   // others as planned.
-  BufferDesc held(const Plan& plan, BufferId id) const;
+  BufferDesc held(const Plan& plan, ResourceId id) const;
 };
 
 class GpuBackend : public Backend {
@@ -41,7 +41,7 @@ class GpuBackend : public Backend {
   std::vector<PassTiming> pass_timings() const final { return timings_; }
   void reset_timings() final;
   bool has_raw_buffers() const final { return true; }
-  std::vector<std::byte> read_buffer(BufferId id) final { return download(id); }
+  std::vector<std::byte> read_buffer(ResourceId id) final { return download(id); }
 
  protected:
   // Lowers the plan's passes (with the registers build_plan assigned) with a timing slot each.
@@ -52,9 +52,9 @@ class GpuBackend : public Backend {
   // ---- the device interface ----
   // Copies `bytes` into the resource at byte `offset` (a texture: all its texels, offset 0; a
   // parameter block: from its start; a sampler: nothing), visible to every later pass and readback.
-  virtual void upload(BufferId id, const std::vector<std::byte>& bytes, std::uint64_t offset = 0) = 0;
+  virtual void upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset = 0) = 0;
   // The resource's first `limit` bytes (all by default; a texture: its texels, rows packed).
-  virtual std::vector<std::byte> download(BufferId id, std::optional<std::uint64_t> limit = std::nullopt) = 0;
+  virtual std::vector<std::byte> download(ResourceId id, std::optional<std::uint64_t> limit = std::nullopt) = 0;
   // Runs lowered passes [begin, end) in order, each seeing the writes of the ones before, waits
   // for them, and adds each pass's GPU time to timings()[i].
   virtual void run(std::size_t begin, std::size_t end) = 0;
@@ -65,7 +65,7 @@ class GpuBackend : public Backend {
   virtual gpu::StepState step_state();
   // Buffer `id` made `count` elements long (its contents lost) and every pass's binding of it
   // renewed; mesh_capacity() holds the new count already.
-  virtual void resize(BufferId id, std::uint64_t count) = 0;
+  virtual void resize(ResourceId id, std::uint64_t count) = 0;
 
   // ---- for the device ----
   const MeshCapacity& mesh_capacity() const { return mesh_; }
@@ -75,7 +75,7 @@ class GpuBackend : public Backend {
   std::uint32_t n_active() const { return n_active_; }
   // The bytes set_state uploads into resource `id`: the state's, the plan's inputs, the
   // parameters with the mesh's capacities, the mesh's buffers zeroed at their held size.
-  std::vector<std::byte> packed(BufferId id, const State& state) const;
+  std::vector<std::byte> packed(ResourceId id, const State& state) const;
   // The surface passes, the mesh buffers grown by a quarter beyond the need and the last pass
   // run again when the mesh did not fit; the mesh's counts. `caller` names the call in errors.
   gpu::SurfaceCounts run_surface(const char* caller);

@@ -63,7 +63,8 @@ struct uint4 {
 // HLSL register is its slot minus FLUID_SAMPLER_SLOT_BASE; glslang adds the base back
 // (--shift-sampler-binding, cmake/FluidShaders.cmake), so that the SPIR-V binding is the slot.
 #define FLUID_SAMPLER_SLOT_BASE 29
-#define FLUID_SAMPLER_TERRAIN 0  // the terrain sampler's HLSL register: s0 = FLUID_SLOT_TERRAIN_SAMPLER - FLUID_SAMPLER_SLOT_BASE
+#define FLUID_SAMPLER_TERRAIN \
+  0  // the terrain sampler's HLSL register: s0 = FLUID_SLOT_TERRAIN_SAMPLER - FLUID_SAMPLER_SLOT_BASE
 
 // The density pass records each particle's neighbours (j != i, |x_i - x_j|^2 < h^2) for the
 // passes after it, which then visit those instead of the 27 cells' candidates (about 33 at rest

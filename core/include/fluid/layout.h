@@ -12,9 +12,9 @@
 namespace fluid {
 
 // The bytes of one buffer of the plan for a state (zeros where the state's array is empty).
-std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, BufferId id);
+std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, ResourceId id);
 // Overwrite the state's array for one buffer from the device bytes.
-void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& bytes, State& state);
+void unpack_buffer(const Plan& plan, ResourceId id, const std::vector<std::byte>& bytes, State& state);
 
 // set_state's check, for every GPU backend: std::invalid_argument when the state holds more
 // particles than the plan's capacity, or more live ones than it holds.

@@ -75,7 +75,7 @@ std::uint32_t texel_bytes(TexelFormat f);  // 4, 16, 4, 16, 0
 
 struct Binding {
   std::uint32_t slot;  // SPIR-V binding (set 0), interop.h's FLUID_SLOT_*
-  BufferId buffer;
+  ResourceId buffer;
   Access access;
   // The HLSL register index under Direct3D 11 (set by build_plan, assign_registers): a pass's
   // read-write buffers are its UAVs u0, u1, ... in the order of its bindings (feature level 11_0
@@ -98,7 +98,7 @@ inline constexpr std::uint32_t kMaxSamplerRegisters = 16;  // D3D11_COMMONSHADER
 // binds there: the prefix sums' values, prefix and block totals.
 struct RoleBinding {
   std::uint32_t slot;
-  BufferId buffer;
+  ResourceId buffer;
 };
 
 // A pass is what its shader cannot say: its name, shader, group size, what it is dispatched
@@ -114,7 +114,6 @@ struct PassDesc {
   std::string method;             // what the pass computes, citing docs/method.md
   std::vector<RoleBinding> roles = {};
 };
-
 
 // What a resource is on the device, so that a backend creates it without knowing what it holds:
 //   Storage    a storage buffer (SSBO; StructuredBuffer / RWStructuredBuffer)
@@ -134,7 +133,7 @@ enum class ResourceKind : std::uint32_t { Storage, Uniform, Texture2D, Sampler, 
 const char* resource_kind_name(ResourceKind k);  // "buffer", "uniform", "texture 2D", "sampler", "typed buffer"
 
 struct BufferDesc {
-  BufferId id;
+  ResourceId id;
   std::string name;
   std::uint32_t element_size;  // bytes (a texture: of a texel; a sampler: 0)
   std::uint64_t count;         // elements (a texture: width x height texels; a sampler: 1)
@@ -152,7 +151,7 @@ struct BufferDesc {
 
 // One line of the resource table (fluid/resources.def).
 struct ResourceSpec {
-  BufferId id;
+  ResourceId id;
   const char* name;
   std::uint32_t slot;  // kNoSlot: bound only by role
   ResourceKind kind;
@@ -163,10 +162,10 @@ struct ResourceSpec {
   HostArray host;
   bool checkpoint;
 };
-const ResourceSpec& resource_spec(BufferId id);
-std::span<const ResourceSpec> resource_table();  // in the table's order, which is BufferId's
+const ResourceSpec& resource_spec(ResourceId id);
+std::span<const ResourceSpec> resource_table();  // in the table's order, which is ResourceId's
 // The resource at a slot; throws std::logic_error for a role slot or a slot of none.
-BufferId resource_at_slot(std::uint32_t slot);
+ResourceId resource_at_slot(std::uint32_t slot);
 
 // The uniform grid of the neighbour search: cubic cells of h (make_grid) covering the domain and
 // a layer of cells outside each of its faces, where the walls' boundary samples lie.
@@ -209,7 +208,7 @@ struct Plan {
   std::uint32_t bricks() const { return brick_dims.x * brick_dims.y * brick_dims.z; }
   std::uint32_t brick_scan_blocks() const { return (bricks() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK; }
 
-  const BufferDesc& buffer(BufferId id) const;
+  const BufferDesc& buffer(ResourceId id) const;
   std::uint64_t threads(Domain d) const;                  // elements of a dispatch domain
   std::uint32_t groups(const PassDesc& p) const;          // for MarkedBricks: the most there can be
   std::size_t pass_index(const std::string& name) const;  // throws if absent
@@ -225,7 +224,7 @@ struct Plan {
 std::uint64_t resource_count(const Plan& plan, ResourceCount c);
 
 // Whether the buffer has one element (the neighbour masks: FLUID_NEIGHBOUR_TEXELS) per particle.
-bool is_per_particle(BufferId id);
+bool is_per_particle(ResourceId id);
 
 Grid make_grid(const Scene& scene);
 // Builds the plan for a scene with n_particles (the seeded count, or a capacity). The terrain's

@@ -8,11 +8,11 @@
 namespace fluid {
 
 // Every device resource a plan can hold, from the resource table (fluid/resources.def).
-enum class BufferId : std::uint32_t {
+enum class ResourceId : std::uint32_t {
 #define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) id,
 #include "fluid/resources.def"
 };
-inline constexpr std::size_t kBufferIdCount = 0
+inline constexpr std::size_t kResourceIdCount = 0
 #define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) +1
 #include "fluid/resources.def"
     ;

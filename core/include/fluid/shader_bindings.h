@@ -19,7 +19,7 @@ struct ShaderBinding {
 };
 
 struct ShaderInterface {
-  std::uint32_t group_size;  // local size x of a compute shader; 0 for the other stages
+  std::uint32_t group_size;                 // local size x of a compute shader; 0 for the other stages
   std::span<const ShaderBinding> bindings;  // in the order the shader declares them
 };
 

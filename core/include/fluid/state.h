@@ -53,16 +53,16 @@ inline constexpr std::size_t device_element_size(const HostVector<std::uint32_t>
 inline constexpr std::size_t device_element_size(const HostVector<double>&) { return 4; }
 inline constexpr std::size_t device_element_size(const HostVector<glm::dvec3>&) { return 16; }
 
-// Calls f(BufferId, states.array...) for each of the State's arrays, in the table's order, with
+// Calls f(ResourceId, states.array...) for each of the State's arrays, in the table's order, with
 // that array of every state given (State or const State): one state to read or fill its arrays,
 // two to compare them.
 template <class F, class... S>
 void for_each_array(F&& f, S&... states) {
 #define FLUID_VISIT_None(id, name)
-#define FLUID_VISIT_Particles(id, name) f(BufferId::id, states.name...);
-#define FLUID_VISIT_U32(id, name) f(BufferId::id, states.name...);
-#define FLUID_VISIT_F64(id, name) f(BufferId::id, states.name...);
-#define FLUID_VISIT_Vec3(id, name) f(BufferId::id, states.name...);
+#define FLUID_VISIT_Particles(id, name) f(ResourceId::id, states.name...);
+#define FLUID_VISIT_U32(id, name) f(ResourceId::id, states.name...);
+#define FLUID_VISIT_F64(id, name) f(ResourceId::id, states.name...);
+#define FLUID_VISIT_Vec3(id, name) f(ResourceId::id, states.name...);
 #define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
   FLUID_VISIT_##host(id, name)
 #include "fluid/resources.def"
@@ -72,6 +72,5 @@ void for_each_array(F&& f, S&... states) {
 #undef FLUID_VISIT_F64
 #undef FLUID_VISIT_Vec3
 }
-
 
 }  // namespace fluid

@@ -11,10 +11,10 @@
 
 namespace fluid {
 
-BufferDesc MeshCapacity::held(const Plan& plan, BufferId id) const {
+BufferDesc MeshCapacity::held(const Plan& plan, ResourceId id) const {
   BufferDesc d = plan.buffer(id);
-  if (id == BufferId::Vertices) d.count = vertices;
-  if (id == BufferId::Indices) d.count = 3ull * triangles;
+  if (id == ResourceId::Vertices) d.count = vertices;
+  if (id == ResourceId::Indices) d.count = 3ull * triangles;
   return d;
 }
 
@@ -26,11 +26,11 @@ GpuBackend::GpuBackend(Plan plan)
   for (const PassDesc& pass : lowered_) timings_.push_back({pass.name, 0.0, 0});
 }
 
-std::vector<std::byte> GpuBackend::packed(BufferId id, const State& state) const {
-  if (id == BufferId::Vertices || id == BufferId::Indices)
+std::vector<std::byte> GpuBackend::packed(ResourceId id, const State& state) const {
+  if (id == ResourceId::Vertices || id == ResourceId::Indices)
     return std::vector<std::byte>(mesh_.held(plan_, id).bytes(), std::byte{0});
   std::vector<std::byte> bytes = pack_buffer(plan_, state, id);
-  if (id == BufferId::Params) {
+  if (id == ResourceId::Params) {
     gpu::SurfaceParams sp = plan_.params.surface;
     sp.vertex_capacity = mesh_.vertices;
     sp.triangle_capacity = mesh_.triangles;
@@ -48,14 +48,14 @@ void GpuBackend::set_state(const State& state) {
 State GpuBackend::get_state() {
   State s;
   for (const BufferDesc& d : plan_.buffers)  // textures, samplers and the mesh hold no state
-    if (d.is_buffer() && d.id != BufferId::Vertices && d.id != BufferId::Indices)
+    if (d.is_buffer() && d.id != ResourceId::Vertices && d.id != ResourceId::Indices)
       unpack_buffer(plan_, d.id, download(d.id), s);
   return s;
 }
 
 Snapshot GpuBackend::snapshot() {
   State s;
-  for (BufferId id : {BufferId::Particles, BufferId::Density, BufferId::Pressure, BufferId::Step})
+  for (ResourceId id : {ResourceId::Particles, ResourceId::Density, ResourceId::Pressure, ResourceId::Step})
     unpack_buffer(plan_, id, download(id), s);
   const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
   s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
@@ -64,11 +64,12 @@ Snapshot GpuBackend::snapshot() {
 
 void GpuBackend::emit(const std::vector<Particle>& fresh) {
   if (fresh.empty()) return;
-  upload(BufferId::Particles, pack_emitted(plan_, fresh, n_active_), std::uint64_t{n_active_} * sizeof(gpu::Particle));
+  upload(ResourceId::Particles, pack_emitted(plan_, fresh, n_active_),
+         std::uint64_t{n_active_} * sizeof(gpu::Particle));
   const std::uint32_t after = n_active_ + static_cast<std::uint32_t>(fresh.size());
   std::vector<std::byte> count(sizeof after);
   std::memcpy(count.data(), &after, sizeof after);
-  upload(BufferId::Step, count, offsetof(gpu::StepState, n_active));
+  upload(ResourceId::Step, count, offsetof(gpu::StepState, n_active));
   n_active_ = after;
 }
 
@@ -79,7 +80,7 @@ void GpuBackend::run_passes(std::size_t begin, std::size_t end) {
 
 gpu::StepState GpuBackend::step_state() {
   gpu::StepState st;
-  std::memcpy(&st, download(BufferId::Step).data(), sizeof st);
+  std::memcpy(&st, download(ResourceId::Step).data(), sizeof st);
   return st;
 }
 
@@ -96,7 +97,7 @@ gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
   const std::size_t begin = n_step_passes_, end = lowered_.size();
   run(begin, end);
   gpu::SurfaceCounts counts;
-  std::memcpy(&counts, download(BufferId::SurfCounts).data(), sizeof counts);
+  std::memcpy(&counts, download(ResourceId::SurfCounts).data(), sizeof counts);
   if (counts.n_vertices > mesh_.vertices || counts.n_triangles > mesh_.triangles) {
     // Grow by a quarter beyond what is needed now, and generate again (the totals were exact).
     const auto grown = [](std::uint32_t need, std::uint32_t have) {
@@ -104,9 +105,9 @@ gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
     };
     mesh_.vertices = grown(counts.n_vertices, mesh_.vertices);
     mesh_.triangles = grown(counts.n_triangles, mesh_.triangles);
-    resize(BufferId::Vertices, mesh_.vertices);
-    resize(BufferId::Indices, 3ull * mesh_.triangles);
-    upload(BufferId::Params, packed(BufferId::Params, State{}));
+    resize(ResourceId::Vertices, mesh_.vertices);
+    resize(ResourceId::Indices, 3ull * mesh_.triangles);
+    upload(ResourceId::Params, packed(ResourceId::Params, State{}));
     run(end - 1, end);
   }
   return counts;
@@ -114,8 +115,8 @@ gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
 
 SurfaceMesh GpuBackend::extract_surface() {
   const gpu::SurfaceCounts counts = run_surface("extract_surface");
-  const auto vbytes = download(BufferId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
-  const auto ibytes = download(BufferId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
+  const auto vbytes = download(ResourceId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
+  const auto ibytes = download(ResourceId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
   return unpack_surface(vbytes, ibytes);
 }
 

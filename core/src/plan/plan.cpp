@@ -61,7 +61,7 @@ gpu::SimParams make_params(const Scene& scene, const Grid& grid, std::uint32_t n
 }
 
 // The prefix sum's role slots (scan.hlsli): its values, their exclusive prefix, the block totals.
-std::vector<RoleBinding> scan_roles(BufferId in, BufferId out, BufferId sums) {
+std::vector<RoleBinding> scan_roles(ResourceId in, ResourceId out, ResourceId sums) {
   return {{FLUID_SLOT_SCAN_IN, in}, {FLUID_SLOT_SCAN_OUT, out}, {FLUID_SLOT_SCAN_BLOCK_SUMS, sums}};
 }
 
@@ -91,7 +91,7 @@ void add_surface(Plan& plan) {
   sp.vertex_capacity = initial_vertex_capacity(plan.n_particles);
   sp.triangle_capacity = initial_triangle_capacity(plan.n_particles);
 
-  using B = BufferId;
+  using B = ResourceId;
   // The grid passes again, on the positions as they are now (the step's grid is from before its
   // integration), so that the field pass can gather its neighbours.
   for (const PassDesc& p : plan.passes) {
@@ -99,16 +99,15 @@ void add_surface(Plan& plan) {
     plan.surface_passes.back().name = "surface_" + p.name;
     if (p.name == "grid_order") break;
   }
-  const auto scan = [&](const std::string& name, BufferId in, BufferId out, const std::string& what) {
+  const auto scan = [&](const std::string& name, ResourceId in, ResourceId out, const std::string& what) {
     constexpr std::uint32_t S = FLUID_SCAN_BLOCK;
-    plan.surface_passes.push_back(
-        {name + "_local",
-         ShaderId::SurfaceScanLocal,
-         S,
-         Domain::BrickScanBlocks,
-         {},
-         "exclusive prefix sum of the " + what + " within blocks of bricks",
-         scan_roles(in, out, B::ScanSums)});
+    plan.surface_passes.push_back({name + "_local",
+                                   ShaderId::SurfaceScanLocal,
+                                   S,
+                                   Domain::BrickScanBlocks,
+                                   {},
+                                   "exclusive prefix sum of the " + what + " within blocks of bricks",
+                                   scan_roles(in, out, B::ScanSums)});
     plan.surface_passes.push_back({name + "_blocks",
                                    ShaderId::SurfaceScanBlocks,
                                    S,
@@ -163,7 +162,6 @@ void add_surface(Plan& plan) {
   // clang-format on
 }
 
-
 // Every resource of the table that the plan's parts need, in the table's order. The terrain's
 // maps are 2D textures of nx x nz texels, texel (i, k) = [i + nx k], read through the one point
 // sampler: the shaders fetch the texels (a gather of the four heights, the four normals at their
@@ -178,7 +176,7 @@ void add_resources(Plan& plan, bool tension) {
     if (!needed) continue;
     BufferDesc d{r.id, r.name, r.element_size, resource_count(plan, r.count), r.kind};
     d.format = r.format;
-    d.indirect = r.id == BufferId::SurfCounts;  // the indirect dispatch and draw arguments
+    d.indirect = r.id == ResourceId::SurfCounts;  // the indirect dispatch and draw arguments
     if (r.kind == ResourceKind::Texture2D) d.width = plan.terrain.nx, d.height = plan.terrain.nz;
     plan.buffers.push_back(d);
   }
@@ -236,7 +234,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   plan.params.n_boundary = static_cast<std::uint32_t>(plan.boundary.positions.size());
   const bool paper = scene.fluid.pressure_force == PressureForce::Paper;
 
-  using B = BufferId;
+  using B = ResourceId;
 
   constexpr std::uint32_t P = FLUID_GROUP_PARTICLES, C = FLUID_GROUP_CELLS, S = FLUID_SCAN_BLOCK;
   using D = Domain;
@@ -343,8 +341,9 @@ void bind_pass(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
          std::to_string(shader.group_size));
   pass.bindings.clear();
   for (const ShaderBinding& s : shader.bindings) {
-    BufferId id{};
-    const auto role = std::find_if(pass.roles.begin(), pass.roles.end(), [&](const RoleBinding& r) { return r.slot == s.slot; });
+    ResourceId id{};
+    const auto role =
+        std::find_if(pass.roles.begin(), pass.roles.end(), [&](const RoleBinding& r) { return r.slot == s.slot; });
     if (role != pass.roles.end()) {
       id = role->buffer;
     } else {
@@ -357,7 +356,8 @@ void bind_pass(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
     if (std::none_of(buffers.begin(), buffers.end(), [&](const BufferDesc& d) { return d.id == id; }))
       fail(std::string("binds resource '") + resource_spec(id).name + "', which this plan does not hold");
     // (a role's shader declares the format of its view, which is its buffer's own or another)
-    pass.bindings.push_back({s.slot, id, s.access, s.reg, s.format == resource_spec(id).format ? TexelFormat::None : s.format});
+    pass.bindings.push_back(
+        {s.slot, id, s.access, s.reg, s.format == resource_spec(id).format ? TexelFormat::None : s.format});
   }
   assign_registers(pass, buffers);
 }
@@ -409,7 +409,7 @@ void assign_registers(PassDesc& pass, const std::vector<BufferDesc>& buffers) {
   }
 }
 
-const BufferDesc& Plan::buffer(BufferId id) const {
+const BufferDesc& Plan::buffer(ResourceId id) const {
   for (const auto& b : buffers)
     if (b.id == id) return b;
   throw std::logic_error("plan has no such buffer");
@@ -443,7 +443,7 @@ std::size_t Plan::pass_index(const std::string& name) const {
   throw std::logic_error("plan has no pass named " + name);
 }
 
-bool is_per_particle(BufferId id) {
+bool is_per_particle(ResourceId id) {
   const ResourceCount c = resource_spec(id).count;
   return c == ResourceCount::Particles || c == ResourceCount::ParticleRecords;
 }

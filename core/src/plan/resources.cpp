@@ -54,12 +54,20 @@ const char* resource_kind_name(ResourceKind k) {
 
 namespace {
 constexpr ResourceSpec kResources[] = {
-#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint)               \
-  {BufferId::id,          #name,                  slot, ResourceKind::kind, TexelFormat::format, element, \
-   ResourceCount::count, ResourcePart::part, HostArray::host, checkpoint != 0},
+#define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
+  {ResourceId::id,                                                                           \
+   #name,                                                                                    \
+   slot,                                                                                     \
+   ResourceKind::kind,                                                                       \
+   TexelFormat::format,                                                                      \
+   element,                                                                                  \
+   ResourceCount::count,                                                                     \
+   ResourcePart::part,                                                                       \
+   HostArray::host,                                                                          \
+   checkpoint != 0},
 #include "fluid/resources.def"
 };
-static_assert(std::size(kResources) == kBufferIdCount);
+static_assert(std::size(kResources) == kResourceIdCount);
 constexpr bool table_in_enum_order() {
   for (std::size_t i = 0; i < std::size(kResources); ++i)
     if (static_cast<std::size_t>(kResources[i].id) != i) return false;
@@ -68,10 +76,10 @@ constexpr bool table_in_enum_order() {
 static_assert(table_in_enum_order());
 }  // namespace
 
-const ResourceSpec& resource_spec(BufferId id) { return kResources[static_cast<std::size_t>(id)]; }
+const ResourceSpec& resource_spec(ResourceId id) { return kResources[static_cast<std::size_t>(id)]; }
 std::span<const ResourceSpec> resource_table() { return kResources; }
 
-BufferId resource_at_slot(std::uint32_t slot) {
+ResourceId resource_at_slot(std::uint32_t slot) {
   for (const ResourceSpec& r : kResources)
     if (r.slot == slot) return r.id;
   throw std::logic_error("no resource of the table (resources.def) is at slot " + std::to_string(slot));

@@ -69,7 +69,9 @@ void pack_array(std::vector<std::byte>& out, const std::vector<double>& v) {
   pack<float>(out, v, [](double x) { return static_cast<float>(x); });
 }
 void pack_array(std::vector<std::byte>& out, const std::vector<glm::dvec3>& v) { pack<gpu::float4>(out, v, to_gpu4); }
-void unpack_array(const std::vector<std::byte>& in, std::vector<Particle>& v) { unpack<gpu::Particle>(in, v, from_gpu); }
+void unpack_array(const std::vector<std::byte>& in, std::vector<Particle>& v) {
+  unpack<gpu::Particle>(in, v, from_gpu);
+}
 void unpack_array(const std::vector<std::byte>& in, std::vector<std::uint32_t>& v) {
   unpack<std::uint32_t>(in, v, [](std::uint32_t x) { return x; });
 }
@@ -82,11 +84,11 @@ void unpack_array(const std::vector<std::byte>& in, std::vector<glm::dvec3>& v) 
 
 }  // namespace
 
-std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id) {
+std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, ResourceId id) {
   std::vector<std::byte> out(plan.buffer(id).bytes(), std::byte{0});
   switch (id) {
-    case BufferId::Params: std::memcpy(out.data(), &plan.params, sizeof(plan.params)); break;
-    case BufferId::Step: {
+    case ResourceId::Params: std::memcpy(out.data(), &plan.params, sizeof(plan.params)); break;
+    case ResourceId::Step: {
       const gpu::StepState st{std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_speed)),
                               std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_accel)),
                               static_cast<float>(s.step.dt), s.step.n_active};
@@ -94,8 +96,8 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
       break;
     }
     // The terrain's maps: the textures' texels, rows of nx (texel (i, k) = [i + nx k]).
-    case BufferId::Heights: std::memcpy(out.data(), plan.terrain.height.data(), out.size()); break;
-    case BufferId::Normals:
+    case ResourceId::Heights: std::memcpy(out.data(), plan.terrain.height.data(), out.size()); break;
+    case ResourceId::Normals:
       for (std::size_t i = 0; i < plan.terrain.normal.size(); ++i) {
         const glm::vec3& n = plan.terrain.normal[i];
         const gpu::float4 f{n.x, n.y, n.z, 0.0f};
@@ -103,22 +105,22 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
       }
       break;
     // The boundary samples, sorted by cell, and their cells' ranges.
-    case BufferId::Boundary:
+    case ResourceId::Boundary:
       for (std::size_t i = 0; i < plan.boundary.positions.size(); ++i) {
         const gpu::float4 f = to_gpu4(plan.boundary.positions[i]);
         std::memcpy(out.data() + i * sizeof f, &f, sizeof f);
       }
       break;
-    case BufferId::BoundaryStart:
+    case ResourceId::BoundaryStart:
       std::memcpy(out.data(), plan.boundary.cell_start.data(), plan.boundary.cell_start.size() * 4);
       break;
-    case BufferId::BoundaryCount:
+    case ResourceId::BoundaryCount:
       std::memcpy(out.data(), plan.boundary.cell_count.data(), plan.boundary.cell_count.size() * 4);
       break;
-    case BufferId::BoundaryNear:
+    case ResourceId::BoundaryNear:
       std::memcpy(out.data(), plan.boundary.cell_near.data(), plan.boundary.cell_near.size() * 4);
       break;
-    case BufferId::McTables: {
+    case ResourceId::McTables: {
       gpu::McTables t{};
       for (int c = 0; c < 256; ++c)
         for (int e = 0; e < 16; ++e) t.tri_table[16 * c + e] = mc::kTriTable[c][e];
@@ -129,7 +131,7 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
       // The State's arrays (resources.def's host); the surface passes' working buffers hold no
       // state: they start zeroed.
       for_each_array(
-          [&](BufferId a, const auto& v) {
+          [&](ResourceId a, const auto& v) {
             if (a == id) pack_array(out, v);
           },
           s);
@@ -138,19 +140,19 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, BufferId id
   return out;
 }
 
-void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& in, State& s) {
+void unpack_buffer(const Plan& plan, ResourceId id, const std::vector<std::byte>& in, State& s) {
   if (in.size() != plan.buffer(id).bytes())
     throw std::invalid_argument("unpack_buffer: " + plan.buffer(id).name + " has the wrong size");
   switch (id) {
-    case BufferId::Params:
-    case BufferId::Heights:
-    case BufferId::Normals:
-    case BufferId::TerrainSampler:
-    case BufferId::Boundary:
-    case BufferId::BoundaryStart:
-    case BufferId::BoundaryCount:
-    case BufferId::BoundaryNear: break;  // inputs of the plan, not state
-    case BufferId::Step: {
+    case ResourceId::Params:
+    case ResourceId::Heights:
+    case ResourceId::Normals:
+    case ResourceId::TerrainSampler:
+    case ResourceId::Boundary:
+    case ResourceId::BoundaryStart:
+    case ResourceId::BoundaryCount:
+    case ResourceId::BoundaryNear: break;  // inputs of the plan, not state
+    case ResourceId::Step: {
       gpu::StepState st;
       std::memcpy(&st, in.data(), sizeof(st));
       s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt, st.n_active};
@@ -158,7 +160,7 @@ void unpack_buffer(const Plan& plan, BufferId id, const std::vector<std::byte>& 
     }
     default:
       for_each_array(
-          [&](BufferId a, auto& v) {
+          [&](ResourceId a, auto& v) {
             if (a == id) unpack_array(in, v);
           },
           s);
@@ -219,7 +221,7 @@ std::vector<std::byte> pack_emitted(const Plan& plan, const std::vector<Particle
                             std::to_string(plan.n_particles) + " (" + std::to_string(n_active) + " live)");
   State s;
   s.particles = fresh;
-  std::vector<std::byte> bytes = pack_buffer(plan, s, BufferId::Particles);
+  std::vector<std::byte> bytes = pack_buffer(plan, s, ResourceId::Particles);
   bytes.resize(fresh.size() * sizeof(gpu::Particle));
   return bytes;
 }

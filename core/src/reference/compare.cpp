@@ -110,26 +110,26 @@ std::vector<FieldDiff> diff_pass_outputs(const PassDesc& pass, const State& ref,
   for (const Binding& b : pass.bindings) {
     if (b.access != Access::ReadWrite) continue;
     switch (b.buffer) {
-      case BufferId::Rank: {
+      case ResourceId::Rank: {
         // Any permutation within a cell is a valid rank: count the cells where it is not one.
         FieldDiff d{"rank (invalid cells)", 0.0, 0.0, invalid_rank_cells(got), got.cell_count.size()};
         out.push_back(d);
         break;
       }
-      case BufferId::Step:
+      case ResourceId::Step:
         out.push_back(diff_scalars("step.max_speed", {ref.step.max_speed}, {got.step.max_speed}));
         out.push_back(diff_scalars("step.max_accel", {ref.step.max_accel}, {got.step.max_accel}));
         out.push_back(diff_scalars("step.dt", {ref.step.dt}, {got.step.dt}));
         break;
       // The neighbour record is decoded and held to brute force (tests/vulkan/test_grid.cpp): its
       // bits name candidates by their place in the cell order, not values to compare.
-      case BufferId::Neighbours:
-      case BufferId::NeighbourCount: break;
+      case ResourceId::Neighbours:
+      case ResourceId::NeighbourCount: break;
       default:
         // Every other array of the State (resources.def's host); inputs and the surface passes'
         // buffers have none (the surface is compared as a mesh: compare.h).
         for_each_array(
-            [&](BufferId id, const auto& r, const auto& g) {
+            [&](ResourceId id, const auto& r, const auto& g) {
               if (id == b.buffer) diff_array(resource_spec(id).name, r, g, out);
             },
             ref, got);

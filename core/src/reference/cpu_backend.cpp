@@ -63,8 +63,8 @@ void CpuBackend::set_state(const State& s) {
   state_.particles.resize(n);  // unused slots wait for emitters
   // Every other array to its resource's elements in this plan (the neighbour record: its uints).
   for_each_array(
-      [&](BufferId id, auto& v) {
-        if (id == BufferId::Particles) return;
+      [&](ResourceId id, auto& v) {
+        if (id == ResourceId::Particles) return;
         const ResourceSpec& r = resource_spec(id);
         fit(v, resource_count(plan_, r.count) * r.element_size / device_element_size(v), r.name);
       },
