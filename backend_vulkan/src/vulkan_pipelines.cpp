@@ -2,6 +2,7 @@
 // pass, and the check that every embedded module is the one its pass's bindings were read from.
 #include "vulkan_backend_impl.h"
 #include "fluid/shader_bindings.h"
+#include "fluid/vulkan_helpers.h"
 
 namespace fluid {
 
@@ -82,14 +83,8 @@ void VulkanBackend::Impl::check_modules() const {
 }
 
 VkShaderModule VulkanBackend::Impl::module_for(ShaderId id) {
-  const auto code = spirv_of(id);
-  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  ci.codeSize = code.size_bytes();
-  ci.pCode = code.data();
-  VkShaderModule m;
-  VK_CHECK(vkCreateShaderModule(device, &ci, alloc, &m));
-  modules.push_back(m);
-  return m;
+  modules.push_back(vk::create_shader_module(vk::device_of(*context), spirv_of(id)));
+  return modules.back();
 }
 
 void VulkanBackend::Impl::create_pipelines() {
