@@ -94,7 +94,7 @@ struct uint4 {
 #define FLUID_FLAG_PAPER_PRESSURE \
   16u  // density by poly6 and eq. (11); else the cubic spline and the conservative force (scene.h)
 
-// The collision search of METHOD.md §2: at most this many linear-search steps per particle, and
+// The collision search of docs/method.md §2: at most this many linear-search steps per particle, and
 // at most this many bisection halvings (the step and the tolerance they bound are policy.h's).
 #define FLUID_TERRAIN_MAX_STEPS 4096u
 #define FLUID_TERRAIN_MAX_BISECTIONS 24u

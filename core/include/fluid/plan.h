@@ -121,13 +121,13 @@ struct PassDesc {
 //              buffer read, a storage texel buffer written), an element a whole number of
 //              texels (a Particle: two float4). The hot loops read it so: on lavapipe a texel
 //              fetch gathers the SIMD lanes in one vector load, where a storage-buffer load
-//              loads each lane's each float alone (docs/results.md, issue 14)
+//              loads each lane's each float alone (docs/results.md, "What lavapipe's costs are")
 //   Uniform    a parameter block (UBO; cbuffer)
 //   Texture2D  width x height texels of `format`, one mip level, only sampled (texel (x, y) at
 //              byte (x + width y) element_size of its contents, rows tightly packed)
 //   Sampler    point (nearest) filtering, clamp-to-edge addressing on every axis, LOD 0 only,
 //              normalised coordinates: the one sampler state the shaders need (they blend the
-//              texels they fetch in their own arithmetic; see terrain.glsl)
+//              texels they fetch in their own arithmetic; see shaders_hlsl/terrain.hlsli)
 enum class ResourceKind : std::uint32_t { Storage, Uniform, Texture2D, Sampler, Typed };
 
 const char* resource_kind_name(ResourceKind k);  // "buffer", "uniform", "texture 2D", "sampler", "typed buffer"

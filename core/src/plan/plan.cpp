@@ -65,7 +65,7 @@ std::vector<RoleBinding> scan_roles(ResourceId in, ResourceId out, ResourceId su
   return {{FLUID_SLOT_SCAN_IN, in}, {FLUID_SLOT_SCAN_OUT, out}, {FLUID_SLOT_SCAN_BLOCK_SUMS, sums}};
 }
 
-// The surface extraction (METHOD.md §3) as passes over bricks of FLUID_BRICK^3 corners of the
+// The surface extraction (docs/method.md §3) as passes over bricks of FLUID_BRICK^3 corners of the
 // surface grid. A corner's field is non-zero only within h of a particle, so only the bricks
 // holding such corners (or the lowest corner of a cube with such a corner) are "marked"; the
 // work after marking follows the liquid: one group per marked brick, one thread per corner.
@@ -241,7 +241,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   const std::vector<RoleBinding> cell_scan = scan_roles(B::CellCount, B::CellStart, B::BlockSums);
   // clang-format off
   plan.passes = {
-    // Uniform grid of cell size >= h by counting sort (METHOD.md §1: neighbours within h lie in
+    // Uniform grid of cell size >= h by counting sort (docs/method.md §1: neighbours within h lie in
     // the 27 surrounding cells).
     {"grid_clear", ShaderId::GridClear, C, D::Cells,
      {},
@@ -264,7 +264,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
     {"grid_order", ShaderId::GridOrder, C, D::Cells,
      {},  // loaded and stored in place
      "each cell's particles by id (insertion sort, a thread per cell): the same order, and the same sums, run after run"},
-    // SPH (METHOD.md §1).
+    // SPH (docs/method.md §1).
     {"density", ShaderId::Density, P, D::ParticleQuads,
      {},
      std::string(paper ? "rho_i = sum_j m W_poly6 + sum_b m W_poly6 (boundary samples); p_i = k (rho_i - rho_0), eq. (12)"
@@ -284,7 +284,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
      "semi-implicit Euler: v += a dt, x += v dt"},
     {"wall_collision", ShaderId::WallCollision, P, D::Particles,
      {},
-     "reflection off the domain walls with coefficient c (METHOD.md §2)"},
+     "reflection off the domain walls with coefficient c (docs/method.md §2)"},
   };
   // With boundary samples, their pressure between density and forces.
   if (scene.boundary.particles && !plan.boundary.empty()) {
@@ -320,7 +320,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
     plan.passes.push_back(
         {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,
          {},
-         "linear search along A -> B, bisection to the crossing C, reflection with c (METHOD.md §2)"});
+         "linear search along A -> B, bisection to the crossing C, reflection with c (docs/method.md §2)"});
   }
   // clang-format on
   if (options.surface.value_or(scene.output.surface)) add_surface(plan);
