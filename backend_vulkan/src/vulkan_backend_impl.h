@@ -36,11 +36,7 @@ struct VulkanBackend::Impl {
 
   // A ResourceKind::Texture2D: an optimally tiled image, only sampled (and copied to and from), in
   // VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL between transfers.
-  struct Texture {
-    VkImage image = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
-    VkImageView view = VK_NULL_HANDLE;
-  };
+  using Texture = vk::ImageResource;  // the shared layer's image, memory and view
 
   struct Pipeline {
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;

@@ -102,12 +102,7 @@ void VulkanBackend::Impl::make_texture(Texture& img, const BufferDesc& d) {
              VK_IMAGE_ASPECT_COLOR_BIT);
 }
 
-void VulkanBackend::Impl::destroy(Texture& img) {
-  if (img.view) vkDestroyImageView(device, img.view, alloc);
-  if (img.image) vkDestroyImage(device, img.image, alloc);
-  if (img.memory) vkFreeMemory(device, img.memory, alloc);
-  img = {};
-}
+void VulkanBackend::Impl::destroy(Texture& img) { img.destroy(vk::device_of(*context)); }
 
 // ResourceKind::Sampler: point filtering, clamp-to-edge, LOD 0 only, normalised coordinates.
 VkSampler VulkanBackend::Impl::make_sampler() {
