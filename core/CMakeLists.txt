@@ -38,7 +38,7 @@ target_include_directories(fluid_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
 # Every shader's bindings, generated from the compiled shaders (shaders_hlsl/CMakeLists.txt), or
 # in a cross build the build machine's (FLUID_SHADER_BINDINGS_SOURCE).
 target_sources(fluid_core PRIVATE ${FLUID_SHADER_BINDINGS_SOURCE})
-if(TARGET fluid_shader_bindings_table OR NOT FLUID_SHADER_BINDINGS_GIVEN)
+if(NOT FLUID_SHADER_BINDINGS_GIVEN)  # made by shaders_hlsl/CMakeLists.txt, later in the configure
   set_source_files_properties(${FLUID_SHADER_BINDINGS_SOURCE} PROPERTIES GENERATED TRUE)
 endif()
 # The core's private headers, by folder: "io/little_endian.h", "reference/mc_tables.h".

@@ -59,6 +59,11 @@ gpu::float4 to_gpu4(const glm::dvec3& v) {
   return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z), 0.0f};
 }
 
+static_assert(device_element_size(HostVector<Particle>{}) == sizeof(gpu::Particle) &&
+              device_element_size(HostVector<std::uint32_t>{}) == sizeof(std::uint32_t) &&
+              device_element_size(HostVector<double>{}) == sizeof(float) &&
+              device_element_size(HostVector<glm::dvec3>{}) == sizeof(gpu::float4));  // state.h's, as packed here
+
 // A host array's device elements (resources.def's host): Particle <-> gpu::Particle, uint32 as
 // is, double <-> float, dvec3 <-> float4 (w 0).
 void pack_array(std::vector<std::byte>& out, const std::vector<Particle>& v) { pack<gpu::Particle>(out, v, to_gpu); }
