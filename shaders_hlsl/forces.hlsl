@@ -11,8 +11,11 @@
 // With FLUID_TENSION, surface tension and adhesion (Akinci et al. 2013), per unit mass:
 //   -gamma sum_j K_ij (m C(r) r / |r| + n_i - n_j), K_ij = 2 rho_0 / (rho_i + rho_j), and
 //   -beta sum_b m A(r) r / |r| (kernels.h, cohesion / adhesion; n from particle_normals.hlsl).
-// Compiled four times (shaders.def): forces, and with FLUID_INVISCID (mu = 0: no viscosity term
-// between particles) and / or FLUID_TENSION forces_inviscid, forces_tension, forces_tension_inviscid.
+// Compiled eight times (shaders.def): forces, and with FLUID_INVISCID (mu = 0: no viscosity term
+// between particles) and / or FLUID_TENSION forces_inviscid, forces_tension, forces_tension_inviscid;
+// each also with FLUID_DFSPH (forces_dfsph, ...): the DFSPH solver's non-pressure forces, on the
+// velocities after its divergence solve (dfsph_velocity), without the pressure terms and the
+// artificial viscosity (the solves do their work), the boundary's friction at rho_b = rho_0.
 #include "common.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
@@ -23,7 +26,13 @@ RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 1);
 Buffer<float4> boundary : FLUID_SRV(FLUID_SLOT_BOUNDARY);
 Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
+#ifdef FLUID_DFSPH
+Buffer<float4> dfsph_velocity : FLUID_SRV(FLUID_SLOT_DFSPH_VELOCITY);
+float3 velocity_at(uint j) { return dfsph_velocity[j].xyz; }
+#else
 StructuredBuffer<float> boundary_pressure : FLUID_SRV(FLUID_SLOT_BOUNDARY_PRESSURE);
+float3 velocity_at(uint j) { return velocity_of(sorted, j); }
+#endif
 #ifdef FLUID_TENSION
 StructuredBuffer<float4> particle_normal : FLUID_SRV(FLUID_SLOT_PARTICLE_NORMAL);
 
@@ -65,17 +74,20 @@ void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 
   if (r2 >= P.h2) return;
   float len = sqrt(r2);
   float q = len * P.inv_h;
-  float rho_j = density[j], p_j = pressure_of(rho_j);  // (the density pass's p_j, bit for bit)
+  float rho_j = density[j];
+  float3 vj = velocity_at(j);
+#ifndef FLUID_DFSPH
+  float p_j = pressure_of(rho_j);  // (the density pass's p_j, bit for bit)
   // -grad W = grad_w r, for the pressure term and the artificial viscosity alike.
   float grad_w = len > 0.0 ? pressure_grad(q, s.paper) / len : 0.0;
   if (len > 0.0) fp += pressure_coefficient(s, rho_j, p_j) * grad_w * r;
-  float3 vj = velocity_of(sorted, j);
   float vr = dot(s.v - vj, r);
   if (P.artificial_viscosity > 0.0 && vr < 0.0 && len > 0.0) {
     float hs = 0.5 * P.h, mu_ij = hs * vr / (r2 + 0.01 * hs * hs);
     float pi_ij = -P.artificial_viscosity * P.sound_speed * mu_ij / (0.5 * (s.rho + rho_j));
     fv += (s.rho * P.mass * pi_ij * grad_w) * r;
   }
+#endif
 #ifndef FLUID_INVISCID  // the variant for mu = 0 leaves the viscosity term out
   if (P.viscosity > 0.0) fv += (P.viscosity * P.mass / rho_j * P.visc_scaled * (1.0 - q)) * (vj - s.v);
 #endif
@@ -94,9 +106,13 @@ void boundary_pair(Self s, uint b, inout float3 fb, inout float3 ft) {
   if (r2 >= P.h2) return;
   float len = sqrt(r2);
   float q = len * P.inv_h;
+#ifdef FLUID_DFSPH
+  float rho_b = P.rest_density;
+#else
   float p_b = boundary_pressure[b];
   float rho_b = P.rest_density + p_b / P.stiffness;
   if (len > 0.0) fb += pressure_coefficient(s, rho_b, p_b) * (pressure_grad(q, s.paper) / len) * r;
+#endif
   if (P.boundary_viscosity > 0.0) fb -= (P.boundary_viscosity * P.mass / rho_b * P.visc_scaled * (1.0 - q)) * s.v;
 #ifdef FLUID_TENSION
   if (P.tension.y > 0.0 && len > 0.0) ft -= (P.tension.y * P.mass * P.tension.w * adhesion_a(q) / len) * r;
@@ -110,7 +126,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
   if (i < step_state[0].n_active) {
     Self s;
     s.x = position_of(sorted, i);
-    s.v = velocity_of(sorted, i);
+    s.v = velocity_at(i);
     s.rho = density[i];
     s.p = pressure_of(s.rho);
     s.paper = paper_pressure();

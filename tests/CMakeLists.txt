@@ -32,7 +32,7 @@ endif()
 # CPU-only tests: scenes, outputs, kernels, the reference.
 add_executable(fluid_tests_core core/test_scene.cpp core/test_outputs.cpp core/test_kernels.cpp core/test_cpu.cpp
                core/test_boundary.cpp core/test_terrain.cpp core/test_terrain_fields.cpp core/test_surface.cpp
-               core/test_picture.cpp)
+               core/test_picture.cpp core/test_dfsph.cpp)
 target_link_libraries(fluid_tests_core PRIVATE fluid_core fluid_test_support nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(fluid_tests_core PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_core)

@@ -47,7 +47,9 @@ RunOutputs read_run(const std::string& dir) {
     if (line.empty()) continue;
     std::vector<double> row;
     std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) row.push_back(std::stod(c));
+    // (dt_bound names the step's bound: held as 0, not compared)
+    for (std::string c; std::getline(ss, c, ',');)
+      row.push_back(row.size() < r.columns.size() && r.columns[row.size()] == "dt_bound" ? 0.0 : std::stod(c));
     if (row.size() != r.columns.size())
       throw std::runtime_error("cannot compare: " + csv.string() + " has a row of " + std::to_string(row.size()) +
                                " fields, its header " + std::to_string(r.columns.size()));

@@ -227,7 +227,8 @@ void D3D11Backend::Impl::create_queries() {
   D3D11_QUERY_DESC qd{D3D11_QUERY_TIMESTAMP_DISJOINT, 0};
   check(device->CreateQuery(&qd, disjoint.put()), "ID3D11Device::CreateQuery (timestamp disjoint)");
   qd.Query = D3D11_QUERY_TIMESTAMP;
-  stamps.resize(2 * (lowered.size() + 1));
+  step_sequence = plan.step_sequence();
+  stamps.resize(2 * (lowered.size() + 1) + 2 * step_sequence.size());
   for (auto& q : stamps) check(device->CreateQuery(&qd, q.put()), "ID3D11Device::CreateQuery (timestamp)");
 }
 
@@ -257,9 +258,19 @@ void D3D11Backend::Impl::bind_cs(const Binding& b, bool bound) {
 void D3D11Backend::Impl::dispatch(std::size_t i) {
   const PassDesc& pass = lowered[i];
   if (pass.domain == Domain::MarkedBricks) copy_args();  // before SurfCounts may be bound
+  const bool solve =
+      pass.domain == Domain::SolveParticles || pass.domain == Domain::SolveCheck || pass.domain == Domain::SolveCells;
+  if (solve) {
+    const D3D11_BOX box{0, 0, 0, static_cast<UINT>(sizeof(gpu::SolveState)), 1, 1};
+    ctx->CopySubresourceRegion(solve_args.get(), 0, 0, 0, 0, buf(ResourceId::Solve).buffer.get(), 0, &box);
+  }
   ctx->CSSetShader(shaders[i].get(), nullptr, 0);
   for (const Binding& b : pass.bindings) bind_cs(b, true);
   if (pass.domain == Domain::MarkedBricks) ctx->DispatchIndirect(args.get(), offsetof(gpu::SurfaceCounts, dispatch));
+  else if (solve)
+    ctx->DispatchIndirect(solve_args.get(), pass.domain == Domain::SolveCheck   ? offsetof(gpu::SolveState, check)
+                                            : pass.domain == Domain::SolveCells ? offsetof(gpu::SolveState, cells)
+                                                                                : offsetof(gpu::SolveState, dispatch));
   else ctx->Dispatch(plan.groups(pass), 1, 1);
   // Unbound at once: the next pass may bind any of these buffers the other way.
   for (const Binding& b : pass.bindings) bind_cs(b, false);
@@ -277,6 +288,29 @@ void D3D11Backend::Impl::run(std::size_t begin, std::size_t end) {
   }
   ctx->End(disjoint.get());
   collect_timings(begin, end);
+}
+
+// The step's passes in Plan::step_sequence's order, each dispatch between two timestamps of its
+// own (after the lowered passes' and the geometry draw's); a pass's run counted once a step.
+void D3D11Backend::Impl::run_step() {
+  const std::size_t base = 2 * (lowered.size() + 1);
+  ctx->Begin(disjoint.get());
+  for (std::size_t k = 0; k < step_sequence.size(); ++k) {
+    ctx->End(stamps[base + 2 * k].get());
+    dispatch(step_sequence[k]);
+    ctx->End(stamps[base + 2 * k + 1].get());
+  }
+  ctx->End(disjoint.get());
+  const auto dj = wait_for<D3D11_QUERY_DATA_TIMESTAMP_DISJOINT>(disjoint.get(), "timestamp disjoint");
+  if (dj.Disjoint || dj.Frequency == 0) return;
+  std::vector<bool> seen(n_step_passes, false);
+  for (std::size_t k = 0; k < step_sequence.size(); ++k) {
+    const auto a = wait_for<UINT64>(stamps[base + 2 * k].get(), "timestamp");
+    const auto b = wait_for<UINT64>(stamps[base + 2 * k + 1].get(), "timestamp");
+    PassTiming& t = timings[step_sequence[k]];
+    t.total_ms += static_cast<double>(b - a) * 1e3 / static_cast<double>(dj.Frequency);
+    if (!seen[step_sequence[k]]) t.runs += 1, seen[step_sequence[k]] = true;
+  }
 }
 
 // The timestamps of queries [2 begin, 2 end) added to timings[t0 + ...]; a disjoint interval
@@ -336,6 +370,7 @@ std::vector<std::byte> D3D11Backend::download(ResourceId id, std::optional<std::
 }
 
 void D3D11Backend::run(std::size_t begin, std::size_t end) { impl_->run(begin, end); }
+void D3D11Backend::run_step() { impl_->run_step(); }
 void D3D11Backend::resize(ResourceId id, std::uint64_t count) { impl_->resize_buffer(id, count); }
 
 SurfaceMesh D3D11Backend::surface_geometry_shader() { return impl_->surface_geometry_shader(); }

@@ -94,14 +94,17 @@ struct D3D11Backend::Impl {
   std::string adapter_name;
 
   std::array<Buffer, kResourceIdCount> buffers{};
-  Com<ID3D11Buffer> args;     // copy of SurfCounts, readable as indirect arguments
-  Com<ID3D11Buffer> staging;  // CPU-readable, as large as the largest readback
+  Com<ID3D11Buffer> args;        // copy of SurfCounts, readable as indirect arguments
+  Com<ID3D11Buffer> solve_args;  // copy of Solve (a DFSPH solve's loop), likewise
+  Com<ID3D11Buffer> staging;     // CPU-readable, as large as the largest readback
   std::uint64_t staging_bytes = 0;
 
   std::vector<Com<ID3D11ComputeShader>> shaders;  // one per lowered pass
 
   Com<ID3D11Query> disjoint;
-  std::vector<Com<ID3D11Query>> stamps;  // 2 per lowered pass, then 2 for the geometry-shader draw
+  // 2 per lowered pass, 2 for the geometry-shader draw, then 2 a dispatch of the step (step_sequence)
+  std::vector<Com<ID3D11Query>> stamps;
+  std::vector<std::size_t> step_sequence;  // Plan::step_sequence
 
   // The geometry-shader route (Plan::surface_geometry).
   Com<ID3D11VertexShader> points_vs;
@@ -156,6 +159,7 @@ struct D3D11Backend::Impl {
   void bind_cs(const Binding& b, bool bound);
   void dispatch(std::size_t i);
   void run(std::size_t begin, std::size_t end);
+  void run_step();  // the step's passes with each DFSPH solve's iterations unrolled
 
   // Waits for a query's answer (GetData returns S_FALSE until the GPU has reached it).
   template <class T>

@@ -159,7 +159,9 @@ void D3D11Backend::Impl::create_buffers() {
       bd.ByteWidth = static_cast<UINT>(buf(d.id).bytes);
       bd.Usage = D3D11_USAGE_DEFAULT;
       bd.MiscFlags = D3D11_RESOURCE_MISC_DRAWINDIRECT_ARGS;
-      check(device->CreateBuffer(&bd, nullptr, args.put()), call("ID3D11Device::CreateBuffer", d.name + " arguments"));
+      Com<ID3D11Buffer>& target = d.id == ResourceId::Solve ? solve_args : args;
+      check(device->CreateBuffer(&bd, nullptr, target.put()),
+            call("ID3D11Device::CreateBuffer", d.name + " arguments"));
     }
   }
 }

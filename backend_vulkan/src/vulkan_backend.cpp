@@ -177,14 +177,25 @@ void VulkanBackend::Impl::create_device() {
   ai.commandPool = pool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
-  VK_CHECK(vkAllocateCommandBuffers(device, &ai, &step_cmd));
+  segments.resize(plan.loops.size() + 1);
+  continuations.resize(plan.loops.size());
+  for (StepSegment& seg : segments) VK_CHECK(vkAllocateCommandBuffers(device, &ai, &seg.cmd));
+  for (StepSegment& seg : continuations) VK_CHECK(vkAllocateCommandBuffers(device, &ai, &seg.cmd));
+  loop_iterations.assign(plan.loops.size(), std::min(plan.scene.fluid.max_iterations, kFirstIterations));
+  recent_most.assign(plan.loops.size(), 0);
   VK_CHECK(vkAllocateCommandBuffers(device, &ai, &once_cmd));
   VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(device, &fci, alloc, &fence));
+  // The most dispatches the segments can hold: every loop at max_iterations, and the continuations.
+  std::size_t most = plan.step_sequence().size();
+  for (const PassLoop& loop : plan.loops) most += (loop.end - loop.begin) * kContinuation;
   if (timestamp_bits > 0) {
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qci.queryCount = static_cast<std::uint32_t>(2 * (lowered.size() + 1));
+    // Pairs for the lowered passes run one by one (2 i), the geometry route's (the last of
+    // those), then one pair a dispatch of the recorded step's segments (step_query_base).
+    step_query_base = static_cast<std::uint32_t>(2 * (lowered.size() + 1));
+    qci.queryCount = step_query_base + static_cast<std::uint32_t>(2 * most);
     VK_CHECK(vkCreateQueryPool(device, &qci, alloc, &queries));
   }
 }
@@ -197,40 +208,143 @@ void VulkanBackend::Impl::compute_barrier(VkCommandBuffer cmd, VkPipelineStageFl
   vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, nullptr, 0, nullptr);
 }
 
-// Passes [begin, end) of `lowered` (the step's are [0, n_step_passes)).
+// Lowered pass i between timestamps q and q + 1, then a barrier before whatever follows.
+void VulkanBackend::Impl::record_dispatch(VkCommandBuffer cmd, std::size_t i, std::uint32_t q) {
+  const auto& pass = lowered[i];
+  const auto& p = pipelines[i];
+  if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
+  if (pass.domain == Domain::MarkedBricks)
+    vkCmdDispatchIndirect(cmd, buf(ResourceId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
+  else if (pass.domain == Domain::SolveParticles)
+    vkCmdDispatchIndirect(cmd, buf(ResourceId::Solve).buffer, offsetof(gpu::SolveState, dispatch));
+  else if (pass.domain == Domain::SolveCheck)
+    vkCmdDispatchIndirect(cmd, buf(ResourceId::Solve).buffer, offsetof(gpu::SolveState, check));
+  else if (pass.domain == Domain::SolveCells)
+    vkCmdDispatchIndirect(cmd, buf(ResourceId::Solve).buffer, offsetof(gpu::SolveState, cells));
+  else vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
+  if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
+  compute_barrier(
+      cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+          VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+}
+
+// Passes [begin, end) of `lowered` (the step's are [0, n_step_passes)), each once.
 void VulkanBackend::Impl::record_passes(VkCommandBuffer cmd, std::size_t begin, std::size_t end) {
   if (queries)
     vkCmdResetQueryPool(cmd, queries, static_cast<std::uint32_t>(2 * begin),
                         static_cast<std::uint32_t>(2 * (end - begin)));
-  for (std::size_t i = begin; i < end; ++i) {
-    const auto& pass = lowered[i];
-    const auto& p = pipelines[i];
-    const auto q = static_cast<std::uint32_t>(2 * i);
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
-    if (pass.domain == Domain::MarkedBricks)
-      vkCmdDispatchIndirect(cmd, buf(ResourceId::SurfCounts).buffer, offsetof(gpu::SurfaceCounts, dispatch));
-    else vkCmdDispatch(cmd, plan.groups(pass), 1, 1);
-    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, q + 1);
-    compute_barrier(
-        cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
-            VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
-  }
-  // The step scalars to host-visible memory, so that step() can return dt without a transfer.
+  for (std::size_t i = begin; i < end; ++i) record_dispatch(cmd, i, static_cast<std::uint32_t>(2 * i));
+  copy_step_out(cmd);
+}
+
+void VulkanBackend::Impl::copy_step_out(VkCommandBuffer cmd) {
+  // The step scalars to host-visible memory, so that step() can return dt without a transfer;
+  // with DFSPH the solve's state after them (run_step reads it after a solve's segment).
   VkBufferCopy region{0, 0, sizeof(gpu::StepState)};
   vkCmdCopyBuffer(cmd, buf(ResourceId::Step).buffer, step_out.buffer, 1, &region);
+  if (plan.has_dfsph()) {
+    VkBufferCopy solve{0, sizeof(gpu::StepState), sizeof(gpu::SolveState)};
+    vkCmdCopyBuffer(cmd, buf(ResourceId::Solve).buffer, step_out.buffer, 1, &solve);
+  }
   compute_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                   VK_ACCESS_HOST_READ_BIT);
 }
 
+// The step as recorded segments (vulkan_backend_impl.h, StepSegment): without a DFSPH solve one,
+// its passes in order; with them, one up to the end of each solve's first `iterations[l]`
+// iterations, and one for the rest. After a solve's segment the host reads the solve's state
+// (copied out with the step's scalars) and, while the device's check has not stopped it,
+// submits `kContinuation` more iterations. The device decides when a solve ends, as with all of
+// its max_iterations recorded (the CPU reference's and Direct3D 11's step): the same results,
+// without the empty dispatches that cost lavapipe about 0.1 ms each.
 void VulkanBackend::Impl::record_step() {
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  VK_CHECK(vkBeginCommandBuffer(step_cmd, &bi));
-  record_passes(step_cmd, 0, n_step_passes);
-  VK_CHECK(vkEndCommandBuffer(step_cmd));
+  const auto record = [&](StepSegment& seg, std::uint32_t& query) {
+    seg.query_base = query;
+    query += static_cast<std::uint32_t>(2 * seg.sequence.size());
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    VK_CHECK(vkResetCommandBuffer(seg.cmd, 0));
+    VK_CHECK(vkBeginCommandBuffer(seg.cmd, &bi));
+    if (queries && !seg.sequence.empty())
+      vkCmdResetQueryPool(seg.cmd, queries, seg.query_base, static_cast<std::uint32_t>(2 * seg.sequence.size()));
+    for (std::size_t k = 0; k < seg.sequence.size(); ++k)
+      record_dispatch(seg.cmd, seg.sequence[k], seg.query_base + static_cast<std::uint32_t>(2 * k));
+    copy_step_out(seg.cmd);
+    VK_CHECK(vkEndCommandBuffer(seg.cmd));
+  };
+  std::uint32_t query = step_query_base;
+  std::size_t next = 0;  // the first pass not yet in a segment
+  for (std::size_t l = 0; l <= plan.loops.size(); ++l) {
+    StepSegment& seg = segments[l];
+    seg.sequence.clear();
+    const std::size_t end = l < plan.loops.size() ? plan.loops[l].begin : n_step_passes;
+    for (; next < end; ++next) seg.sequence.push_back(next);
+    if (l < plan.loops.size()) {
+      const PassLoop& loop = plan.loops[l];
+      for (std::uint32_t k = 0; k < loop_iterations[l]; ++k)
+        for (std::size_t j = loop.begin; j < loop.end; ++j) seg.sequence.push_back(j);
+      next = loop.end;
+    }
+    record(seg, query);
+  }
+  for (std::size_t l = 0; l < plan.loops.size(); ++l) {
+    StepSegment& seg = continuations[l];
+    seg.sequence.clear();
+    for (std::uint32_t k = 0; k < kContinuation; ++k)
+      for (std::size_t j = plan.loops[l].begin; j < plan.loops[l].end; ++j) seg.sequence.push_back(j);
+    record(seg, query);
+  }
+}
+
+// A segment's timestamps: each dispatch's time to its pass; a pass's run counted once a step (seen).
+void VulkanBackend::Impl::collect_segment_timings(const StepSegment& seg, std::vector<bool>& seen) {
+  if (!queries || seg.sequence.empty()) return;
+  const auto count = static_cast<std::uint32_t>(2 * seg.sequence.size());
+  std::vector<std::uint64_t> ts(count);
+  VK_CHECK(vkGetQueryPoolResults(device, queries, seg.query_base, count, ts.size() * sizeof(std::uint64_t), ts.data(),
+                                 sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  const std::uint64_t mask = timestamp_bits >= 64 ? ~0ull : ((1ull << timestamp_bits) - 1);
+  for (std::size_t k = 0; k < seg.sequence.size(); ++k) {
+    const std::size_t i = seg.sequence[k];
+    const std::uint64_t ticks = ((ts[2 * k + 1] & mask) - (ts[2 * k] & mask)) & mask;
+    timings[i].total_ms += static_cast<double>(ticks) * props.limits.timestampPeriod * 1e-6;
+    if (!seen[i]) timings[i].runs += 1, seen[i] = true;
+  }
+}
+
+void VulkanBackend::Impl::run_step() {
+  std::vector<bool> seen(n_step_passes, false);
+  bool rerecord = false;
+  for (std::size_t l = 0; l < segments.size(); ++l) {
+    submit_and_wait(segments[l].cmd);
+    collect_segment_timings(segments[l], seen);
+    if (l >= plan.loops.size()) continue;
+    gpu::SolveState solve;
+    std::memcpy(&solve, static_cast<const std::byte*>(step_out.mapped) + sizeof(gpu::StepState), sizeof solve);
+    // The device's check stops the solve at max_iterations at the latest, so that this ends.
+    for (std::uint32_t guard = 0; solve.dispatch.x != 0 && guard <= plan.scene.fluid.max_iterations; ++guard) {
+      submit_and_wait(continuations[l].cmd);
+      collect_segment_timings(continuations[l], seen);
+      std::memcpy(&solve, static_cast<const std::byte*>(step_out.mapped) + sizeof(gpu::StepState), sizeof solve);
+    }
+    // The recorded iterations follow the solve: one more than it took when it ran past them; down
+    // to one more than the most of the last kAdaptSteps steps when that is fewer.
+    std::uint32_t& rec = loop_iterations[l];
+    const std::uint32_t want = std::min(plan.scene.fluid.max_iterations, solve.iteration + 1);
+    recent_most[l] = std::max(recent_most[l], want);
+    if (want > rec) rec = want, rerecord = true;
+  }
+  if (++steps_since_adapt == kAdaptSteps) {
+    for (std::size_t l = 0; l < plan.loops.size(); ++l) {
+      if (recent_most[l] < loop_iterations[l]) loop_iterations[l] = recent_most[l], rerecord = true;
+      recent_most[l] = 0;
+    }
+    steps_since_adapt = 0;
+  }
+  if (rerecord) record_step();
 }
 
 void VulkanBackend::Impl::submit_and_wait(VkCommandBuffer cmd) {
@@ -298,8 +412,7 @@ void VulkanBackend::run(std::size_t begin, std::size_t end) {
 }
 
 void VulkanBackend::run_step() {  // the recorded step, which also copies its scalars out
-  impl_->submit_and_wait(impl_->step_cmd);
-  impl_->collect_timings(0, impl_->n_step_passes);
+  impl_->run_step();
 }
 
 gpu::StepState VulkanBackend::step_state() {

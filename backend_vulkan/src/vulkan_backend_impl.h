@@ -69,10 +69,22 @@ struct VulkanBackend::Impl {
   const VkAllocationCallbacks* alloc = nullptr;  // the context's (a host's device: its allocator)
   VkQueue queue = VK_NULL_HANDLE;
   VkCommandPool pool = VK_NULL_HANDLE;
-  VkCommandBuffer step_cmd = VK_NULL_HANDLE;
+  // The step, recorded (record_step) and resubmitted: a segment up to the end of each DFSPH
+  // solve's first loop_iterations[l] iterations, then the rest; a continuation of kContinuation
+  // more iterations per solve, submitted while its check has not stopped it (run_step).
+  struct StepSegment {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    std::vector<std::size_t> sequence;  // lowered passes, in the order recorded
+    std::uint32_t query_base = 0;       // its first timestamp
+  };
+  std::vector<StepSegment> segments, continuations;
+  std::vector<std::uint32_t> loop_iterations, recent_most;
+  std::uint32_t steps_since_adapt = 0;
+  static constexpr std::uint32_t kFirstIterations = 3, kContinuation = 2, kAdaptSteps = 64;
   VkCommandBuffer once_cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
   VkQueryPool queries = VK_NULL_HANDLE;
+  std::uint32_t step_query_base = 0;  // the segments' first timestamp
   VkDescriptorPool descriptor_pool = VK_NULL_HANDLE;
 
   std::array<Buffer, kResourceIdCount> buffers{};      // the plan's buffers
@@ -166,6 +178,10 @@ struct VulkanBackend::Impl {
   static void compute_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,
                               VkPipelineStageFlags dst, VkAccessFlags dst_access);
   void record_passes(VkCommandBuffer cmd, std::size_t begin, std::size_t end);
+  void record_dispatch(VkCommandBuffer cmd, std::size_t i, std::uint32_t query);
+  void copy_step_out(VkCommandBuffer cmd);
+  void collect_segment_timings(const StepSegment& seg, std::vector<bool>& seen);
+  void run_step();
   void record_step();
   void submit_and_wait(VkCommandBuffer cmd);
 

@@ -135,7 +135,7 @@ void VulkanBackend::Impl::create_buffers() {
     largest = std::max<VkDeviceSize>(largest, d.bytes());
   }
   staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-  step_out = make_buffer(sizeof(gpu::StepState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  step_out = make_buffer(sizeof(gpu::StepState) + sizeof(gpu::SolveState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
 }
 
 VkBufferUsageFlags VulkanBackend::Impl::usage_of(const BufferDesc& d) {

@@ -268,7 +268,8 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   const auto output = [&](const Snapshot& snap, bool scheduled, At at, const std::vector<Particle>* state = nullptr,
                           bool checkpoint = true) {
     const double t = at.t;
-    const StatsRow row = compute_stats(snap, mass, clock.steps(), t, at.dt, &plan.terrain, scene.domain.min.y);
+    const StatsRow row =
+        compute_stats(snap, mass, clock.steps(), t, at.dt, &plan.terrain, scene.domain.min.y, scene.fluid.rest_density);
     summary.particles = snap.particles.size();
     summary.max_speed = std::max(summary.max_speed, row.max_speed);
     summary.nan_count = row.nan_count;

@@ -11,7 +11,7 @@ Run by tests/apps/resume_runs.cmake on the folders of runs killed with SIGKILL (
     the closing tags; with python3-vtk9 installed, vtkXMLPolyDataReader also reads it;
   - particles.pvd / surface.pvd: parse, name only existing files, and their times are
     stats.csv's rows' (the index is written after its files, before stats.csv's row);
-  - stats.csv: the header, then complete rows of 13 fields;
+  - stats.csv: the header, then complete rows of 18 fields (the last the step's binding bound);
   - checkpoint.bin: its magic and the payload's size as its header says; summary.json parses.
 Prints what it checked; exits 1 naming the first file that is not complete.
 """
@@ -127,13 +127,17 @@ def read_stats(path):
     if not data.endswith("\n"):
         fail(path, "the last row is not complete")
     lines = data.splitlines()
-    if lines[0] != "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations":
+    if lines[0] != ("step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,"
+                    "penetrations,density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound"):
         fail(path, "not stats.csv's header")
     rows = [l.split(",") for l in lines[1:]]
+    bounds = {"-", "fixed", "cfl", "force", "viscous", "tension", "max"}
     for i, r in enumerate(rows):
-        if len(r) != 13:
+        if len(r) != 18:
             fail(path, f"row {i} has {len(r)} fields")
-        [float(x) for x in r]
+        [float(x) for x in r[:17]]
+        if r[17] not in bounds:
+            fail(path, f"row {i}: dt_bound {r[17]!r} is none of {sorted(bounds)}")
     return rows
 
 

@@ -159,6 +159,11 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   row.max = {2.0, 3.0, 4.0};
   row.min_clearance = 0.015;
   row.penetrations = 2;
+  row.density_error_mean = 4e-4;
+  row.density_error_max = 0.0125;
+  row.iterations_divergence = 1;
+  row.iterations_density = 3;
+  row.dt_bound = FLUID_DT_CFL;
   {
     fluid::StatsCsv csv(path.string());
     csv.write(row);
@@ -170,18 +175,24 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   std::string header, line, extra;
   REQUIRE(std::getline(in, header));
   CHECK(header ==
-        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations");
+        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
+        "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound");
   REQUIRE(std::getline(in, line));
   CHECK_FALSE(std::getline(in, extra));
 
   std::vector<std::string> cols;
   std::stringstream ss(line);
   for (std::string c; std::getline(ss, c, ',');) cols.push_back(c);
-  REQUIRE(cols.size() == 13);
+  REQUIRE(cols.size() == 18);
   CHECK(cols[0] == "123");
   const double expect[11] = {row.time, row.dt, 12.5, 3.25, -1.0, 0.0, 1e-7, 2.0, 3.0, 4.0, 0.015};
   for (int i = 0; i < 11; ++i) CHECK(std::strtod(cols[static_cast<std::size_t>(i) + 1].c_str(), nullptr) == expect[i]);
   CHECK(cols[12] == "2");
+  CHECK(std::strtod(cols[13].c_str(), nullptr) == 4e-4);
+  CHECK(std::strtod(cols[14].c_str(), nullptr) == 0.0125);
+  CHECK(cols[15] == "1");
+  CHECK(cols[16] == "3");
+  CHECK(cols[17] == "cfl");
 
   CHECK_THROWS(fluid::StatsCsv((dir.path / "no_dir" / "stats.csv").string()));
 }

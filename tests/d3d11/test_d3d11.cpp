@@ -101,6 +101,37 @@ TEST_CASE("every pass on D3D11 matches the CPU reference without viscosity", "[d
   compare_every_pass("small dam break without viscosity after 100 steps", scene, plan, input);
 }
 
+TEST_CASE("DFSPH: every pass on D3D11 matches the CPU reference, the solves' loops included",
+          "[d3d11][passes][dfsph]") {
+  // As test_vulkan.cpp's: 40 DFSPH steps in, every pass once (the indirect dispatches of the
+  // solves' loops from the reference's solve state).
+  const Scene scene = small_dam_break_dfsph();
+  const State input = cpu_state_after(scene, 40);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+  REQUIRE(plan.loops.size() == 2);
+  compare_every_pass("DFSPH small dam break after 40 steps, every pass once", scene, plan, input);
+}
+
+TEST_CASE("DFSPH: 60 steps on D3D11 follow the CPU reference's", "[d3d11][run][dfsph]") {
+  const Scene scene = small_dam_break_dfsph();
+  const auto seeded = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seeded.size()));
+  CpuBackend cpu(plan);
+  auto dx = make_d3d11(plan);
+  cpu.set_state(initial_state(seeded));
+  dx->set_state(initial_state(seeded));
+  for (int step = 1; step <= 60; ++step) {
+    const StepScalars a = cpu.step(), b = dx->step();
+    REQUIRE(b.dt == Approx(a.dt).epsilon(0.02));
+    CHECK(b.iterations_density >= scene.fluid.min_iterations);
+  }
+  const ParticleSummary a = summarise_particles(cpu.snapshot().particles, scene.particle_mass());
+  const ParticleSummary b = summarise_particles(dx->snapshot().particles, scene.particle_mass());
+  REQUIRE(a.kinetic > 0.0);
+  CHECK(std::abs(a.kinetic - b.kinetic) <= 0.01 * a.kinetic);
+  CHECK(glm::length(a.com - b.com) <= 1e-3);
+}
+
 TEST_CASE("the terrain's textures on D3D11 are sampled as the reference samples its maps, on tiny maps",
           "[d3d11][terrain]") {
   for (const glm::uvec2 size : tiny_map_sizes()) {

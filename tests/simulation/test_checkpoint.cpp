@@ -151,9 +151,9 @@ TEST_CASE("a checkpoint file holds every field and refuses what is not one", "[c
   write(flipped);
   CHECK_THROWS_WITH(read_checkpoint(path), Contains("its checksum does not match"));
   std::string other_version = bytes;
-  other_version[8] = 2;
+  other_version[8] = 1;
   write(other_version);
-  CHECK_THROWS_WITH(read_checkpoint(path), Contains("has version 2; this build reads 1"));
+  CHECK_THROWS_WITH(read_checkpoint(path), Contains("has version 1; this build reads 2"));
   write("ply\nformat binary_little_endian 1.0\n");
   CHECK_THROWS_AS(read_checkpoint(path), CheckpointError);
   CHECK_THROWS_WITH(read_checkpoint(path), Contains("is not a fluid checkpoint"));
@@ -373,7 +373,8 @@ TEST_CASE("a file is written whole under its name or not at all", "[checkpoint][
   r.step = 2;
   csv.write(r);
   CHECK(read_all(dir.path / "stats.csv") ==
-        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n" +
+        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
+        "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound\n" +
             stats_line(csv.rows()[0]) + stats_line(csv.rows()[1]));
   CHECK(csv.rows().size() == 2);
 }

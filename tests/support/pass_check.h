@@ -77,9 +77,28 @@ inline std::uint64_t below_terrain(const HeightField& f, const std::vector<Parti
 //    can be reflected on one backend and not on the other; such particles are checked apart.
 // The terrain collision's are test_collision.cpp's.
 inline const std::map<std::string, double> kTolerance = {
-    {"sorted.position", 1e-7},    {"sorted.velocity", 1e-7}, {"particles.position", 1e-6},
-    {"particles.velocity", 1e-6}, {"accel", 1e-4},           {"particle_normal", 1e-5},
-    {"step.max_speed", 1e-6},     {"step.max_accel", 1e-4},  {"step.dt", 1e-5},
+    {"sorted.position", 1e-7},
+    {"sorted.velocity", 1e-7},
+    {"particles.position", 1e-6},
+    {"particles.velocity", 1e-6},
+    {"accel", 1e-4},
+    {"particle_normal", 1e-5},
+    {"step.max_speed", 1e-6},
+    {"step.max_accel", 1e-4},
+    {"step.dt", 1e-5},
+    // DFSPH (dfsph_*.hlsl): sums like the forces' (the factor's of squares, so closer), the
+    // solves' sources and residuals of sums of differences that partly cancel.
+    {"dfsph_factor", 1e-5},
+    {"dfsph_source", 1e-4},
+    {"dfsph_kappa", 1e-4},
+    {"dfsph_accel", 1e-4},
+    {"dfsph_velocity", 1e-6},
+    {"dfsph_warm", 1e-4},
+    {"dfsph_partials", 1e-4},
+    {"solve.error", 1e-4},
+    {"step.error_divergence", 1e-4},
+    {"step.error_density", 1e-4},
+    {"dfsph_boundary_kappa", 1e-4},
 };
 
 struct Figure {
@@ -161,6 +180,21 @@ inline void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pas
       ++moved;
     }
     if (moved > 0) got.cell_of = ref.cell_of, got.cell_count = ref.cell_count, got.rank = ref.rank;
+  }
+  if (pass.shader == ShaderId::DfsphDensityInit || pass.shader == ShaderId::DfsphFactor) {
+    // The warm start is a branch on the source (rho* > rho_0, a compression > 0): a particle
+    // within float rounding (1e-5) of it may start warm on one backend and cold on the other.
+    const bool density = pass.shader == ShaderId::DfsphDensityInit;
+    std::size_t flipped = 0;
+    for (std::size_t i = 0; i < ref.dfsph_kappa.size() && i < ref.step.n_active; ++i) {
+      if ((ref.dfsph_kappa[i] == 0.0) == (got.dfsph_kappa[i] == 0.0)) continue;
+      const double s = ref.dfsph_source[i] - (density ? 1.0 : 0.0);
+      INFO("particle " << i << " starts warm on one backend only, its source " << s << " from the threshold");
+      CHECK(std::abs(s) <= 1e-5);
+      got.dfsph_kappa[i] = ref.dfsph_kappa[i];
+      ++flipped;
+    }
+    CHECK(flipped <= ref.step.n_active / 100 + 1);
   }
   double terrain_tol_x = 0.0, terrain_tol_v = 0.0;
   if (pass.shader == ShaderId::TerrainCollision) {

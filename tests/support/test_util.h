@@ -31,6 +31,18 @@ inline Scene small_dam_break() {
   return s;
 }
 
+// small_dam_break on the DFSPH solver (scene.h, Solver::Dfsph), adaptive step (the solver's
+// CFL on |v|), SPlisHSPlasH's CFL factor 0.5.
+inline Scene small_dam_break_dfsph() {
+  Scene s = small_dam_break();
+  s.name = "small_dam_break_dfsph";
+  s.fluid.solver = Solver::Dfsph;
+  s.time.dt.reset();
+  s.time.cfl = 0.5;
+  validate_scene(s);
+  return s;
+}
+
 // A unit box with h = 0.1 and cells of exactly 0.1, for hand-placed particles.
 inline Scene unit_box_scene() {
   Scene s;

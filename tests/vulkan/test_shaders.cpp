@@ -22,8 +22,8 @@ using fluid::vk::inspect_spirv;
 namespace {
 
 // The plan (of the two) whose resource a binding names: the terrain's maps are only in the first.
-const BufferDesc& plan_of(const Plan& terrain, const Plan& plain, const Binding& b) {
-  for (const Plan* p : {&terrain, &plain})
+const BufferDesc& plan_of(const Plan& terrain, const Plan& plain, const Binding& b, const Plan* third = nullptr) {
+  for (const Plan* p : {&terrain, &plain, third ? third : &plain})
     for (const BufferDesc& d : p->buffers)
       if (d.id == b.buffer) return d;
   FAIL("no plan has the resource of slot " << b.slot);
@@ -50,7 +50,16 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   passes.insert(passes.end(), plain.passes.begin(), plain.passes.end());
   Scene tense_inviscid = tense, plain_dam = small_dam_break();
   tense_inviscid.fluid.viscosity = 0.0;
-  for (const Scene& sc : {inviscid_terrain, inviscid_plain, tense_inviscid, plain_dam}) {
+  // DFSPH's passes, with and without surface tension and viscosity.
+  Scene dfsph = small_dam_break_dfsph(), dfsph_tense = dfsph, dfsph_inviscid = dfsph, dfsph_tense_inviscid = dfsph;
+  dfsph_tense.fluid.surface_tension = dfsph_tense_inviscid.fluid.surface_tension = 0.5;
+  dfsph_inviscid.fluid.viscosity = dfsph_tense_inviscid.fluid.viscosity = 0.0;
+  const Plan dfsph_plan = build_plan(dfsph, 64);
+  std::vector<BufferDesc> all_buffers = terrain.buffers;  // the terrain plan's and DFSPH's own
+  for (const BufferDesc& d : dfsph_plan.buffers)
+    if (resource_spec(d.id).part == ResourcePart::Dfsph) all_buffers.push_back(d);
+  for (const Scene& sc : {inviscid_terrain, inviscid_plain, tense_inviscid, plain_dam, dfsph, dfsph_tense,
+                          dfsph_inviscid, dfsph_tense_inviscid}) {
     const Plan p = build_plan(sc, 64);
     passes.insert(passes.end(), p.passes.begin(), p.passes.end());
   }
@@ -67,21 +76,21 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
     CHECK(h.bindings == declared_bindings(pass, h));
     std::set<std::uint32_t> textures, samplers;
     for (const Binding& b : pass.bindings) {
-      if (plan_of(terrain, plain, b).kind == ResourceKind::Texture2D) textures.insert(b.slot);
-      if (plan_of(terrain, plain, b).kind == ResourceKind::Sampler) samplers.insert(b.slot);
+      if (plan_of(terrain, plain, b, &dfsph_plan).kind == ResourceKind::Texture2D) textures.insert(b.slot);
+      if (plan_of(terrain, plain, b, &dfsph_plan).kind == ResourceKind::Sampler) samplers.insert(b.slot);
     }
     CHECK(h.images == textures);
     CHECK(h.samplers == samplers);
     // Typed buffers are read and written through texel views of the plan's format for the binding.
     std::map<std::uint32_t, TexelFormat> typed;
     for (const Binding& b : pass.bindings)
-      if (plan_of(terrain, plain, b).kind == ResourceKind::Typed)
-        typed[b.slot] = view_format(b, plan_of(terrain, plain, b));
+      if (plan_of(terrain, plain, b, &dfsph_plan).kind == ResourceKind::Typed)
+        typed[b.slot] = view_format(b, plan_of(terrain, plain, b, &dfsph_plan));
     CHECK(h.texel_buffers == typed);
     // No slot is declared twice (Direct3D's compiler rejects two resources at one register).
     CHECK(h.unused_aliases.empty());
     // The backend's own check at load time agrees.
-    CHECK(vk::module_mismatch(pass, terrain.buffers, h) == "");
+    CHECK(vk::module_mismatch(pass, all_buffers, h) == "");
     seen.insert(pass.shader);
   }
   // The geometry-shader route: points in, up to 15 vertices (5 triangles) out, the plan's

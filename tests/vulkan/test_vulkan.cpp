@@ -83,6 +83,65 @@ TEST_CASE("surface tension with adhesion and the boundary's friction on Vulkan m
   compare_every_pass(scene, 200);
 }
 
+TEST_CASE("DFSPH: every pass on Vulkan matches the CPU reference, the solves' loops included",
+          "[vulkan][passes][dfsph]") {
+  // 40 DFSPH steps (0.05 s: the column has started to collapse; both solves iterate). Every
+  // pass once, the loops' bodies too, from the state the reference left (its solve's dispatch
+  // included, so that the loop's passes run).
+  for (const bool tension : {false, true}) {
+    DYNAMIC_SECTION((tension ? "with surface tension, adhesion and friction" : "plain")) {
+      Scene scene = small_dam_break_dfsph();
+      if (tension) scene.fluid.surface_tension = 0.5, scene.boundary.adhesion = 0.5, scene.boundary.viscosity = 0.2;
+      const State input = cpu_state_after(scene, 40);
+      const Plan plan = build_plan(scene, static_cast<std::uint32_t>(input.particles.size()));
+      REQUIRE(plan.loops.size() == 2);
+      CHECK(plan.passes[plan.pass_index("forces")].shader ==
+            (tension ? ShaderId::ForcesDfsphTension : ShaderId::ForcesDfsph));
+      report_figures(
+          std::string("DFSPH small dam break after 40 steps, every pass once") + (tension ? ", tension" : ""),
+          compare_every_pass(scene, plan, input));
+    }
+  }
+}
+
+TEST_CASE("DFSPH: a run on Vulkan follows the CPU reference's, step for step", "[vulkan][run][dfsph]") {
+  // The device's checks end each solve; Vulkan submits the recorded iterations in segments and
+  // more while a solve goes on (vulkan_backend.cpp): the same iterations as the reference's
+  // unrolled loops, the same dt, and the liquid within float rounding's drift.
+  const Scene scene = small_dam_break_dfsph();
+  const auto seeded = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seeded.size()));
+  CpuBackend cpu(plan);
+  auto vk = validated_vulkan(plan);
+  cpu.set_state(initial_state(seeded));
+  vk->set_state(initial_state(seeded));
+  std::uint32_t most = 0, sum_a = 0, sum_b = 0;
+  for (int step = 1; step <= 120; ++step) {
+    const StepScalars a = cpu.step(), b = vk->step();
+    INFO("step " << step << ": dt " << a.dt << " / " << b.dt << ", iterations " << a.iterations_divergence << "+"
+                 << a.iterations_density << " / " << b.iterations_divergence << "+" << b.iterations_density);
+    // (the CFL step follows the fastest particle, whose float and double paths drift apart)
+    REQUIRE(b.dt == Approx(a.dt).epsilon(0.02));
+    REQUIRE(a.iterations_density >= scene.fluid.min_iterations);
+    REQUIRE(b.iterations_density >= scene.fluid.min_iterations);
+    CHECK(b.error_density <= scene.fluid.density_error * 1.0001);
+    // An error within rounding of the tolerance may stop one backend an iteration before the other.
+    sum_a += a.iterations_density + a.iterations_divergence, sum_b += b.iterations_density + b.iterations_divergence;
+    most = std::max(most, b.iterations_density);
+  }
+  INFO("iterations in all: " << sum_a << " (cpu), " << sum_b << " (vulkan)");
+  CHECK(std::abs(static_cast<double>(sum_a) - sum_b) <= 0.1 * sum_a);
+  const ParticleSummary a = summarise_particles(cpu.snapshot().particles, scene.particle_mass());
+  const ParticleSummary b = summarise_particles(vk->snapshot().particles, scene.particle_mass());
+  INFO("kinetic energy " << a.kinetic << " (cpu) vs " << b.kinetic << " (vulkan), most density iterations " << most);
+  REQUIRE(a.kinetic > 0.0);
+  CHECK(std::abs(a.kinetic - b.kinetic) <= 0.01 * a.kinetic);
+  CHECK(glm::length(a.com - b.com) <= 1e-3);
+  const auto t = vk->pass_timings();
+  CHECK(t[plan.pass_index("density_update")].runs == 120);  // counted once a step, whatever the iterations
+  require_no_validation_messages(*vk);
+}
+
 TEST_CASE("without viscosity the plan leaves the term out, and Vulkan still matches the CPU", "[vulkan][passes]") {
   Scene scene = small_dam_break();
   const auto n = static_cast<std::uint32_t>(seed_particles(scene).size());

@@ -105,6 +105,7 @@ class D3D11Backend final : public GpuBackend {
   void upload(ResourceId id, const std::vector<std::byte>& bytes, std::uint64_t offset) override;
   std::vector<std::byte> download(ResourceId id, std::optional<std::uint64_t> limit) override;
   void run(std::size_t begin, std::size_t end) override;
+  void run_step() override;
   void resize(ResourceId id, std::uint64_t count) override;
 
  private:

@@ -31,7 +31,7 @@
 namespace fluid {
 
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";  // in a run's output folder
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 // A checkpoint that cannot be read, or does not belong to the simulation it is loaded into; the
 // message names the file and what is wrong.

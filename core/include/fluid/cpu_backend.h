@@ -46,6 +46,21 @@ class CpuBackend final : public Backend {
   void integrate();
   void wall_collision();
   void terrain_collision();
+  // DFSPH (dfsph_*.hlsl)
+  void dfsph_factor();
+  // 0 / 3: the density / divergence solve's accelerations, 1: the divergence solve's end, 2: the integration
+  void dfsph_accel(int variant);
+  void dfsph_update(bool divergence);
+  void dfsph_check(bool divergence);
+  void dfsph_density_init();
+  void dfsph_boundary(bool divergence);
+  double divergence_dt() const;
+  gpu::SolveState solve() const;             // the running DFSPH solve's loop (State::solve)
+  void set_solve(const gpu::SolveState& s);  // the last step's dt, or dt_max before the first (dfsph.hlsli)
+  // f(j) for each liquid neighbour j != i of sorted[i] (within h), g(b) for each boundary sample
+  // within h (the shaders' for_pairs, dfsph_pairs.hlsli)
+  template <class F, class G>
+  void for_pairs(std::uint32_t i, F&& f, G&& g) const;
 
   template <class F>
   void for_cells(const glm::dvec3& x, F&& f) const;  // the (up to) 27 cells around x
@@ -56,6 +71,7 @@ class CpuBackend final : public Backend {
 
   Plan plan_;
   State state_;
+
   std::vector<PassTiming> timings_;
 };
 

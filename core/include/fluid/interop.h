@@ -93,6 +93,19 @@ struct uint4 {
 #define FLUID_FLAG_TERRAIN 8u         // a height map is bound (FLUID_SLOT_HEIGHTS / NORMALS / TERRAIN_SAMPLER)
 #define FLUID_FLAG_PAPER_PRESSURE \
   16u  // density by poly6 and eq. (11); else the cubic spline and the conservative force (scene.h)
+#define FLUID_FLAG_DFSPH 32u  // the divergence-free solver (scene.h, Solver::Dfsph): dt by the CFL on |v| alone
+
+// DFSPH (docs/method.md, "DFSPH"): a particle with fewer neighbours (liquid and boundary samples
+// within h) than this has a deficient kernel support, and the divergence solve leaves its error
+// out (SPlisHSPlasH's threshold for 3D); kappa sums below this magnitude are taken as zero.
+#define FLUID_DFSPH_MIN_NEIGHBOURS 20u
+// The step's binding bound (StepState::dt_bound).
+#define FLUID_DT_FIXED 0u
+#define FLUID_DT_CFL 1u
+#define FLUID_DT_FORCE 2u
+#define FLUID_DT_VISCOUS 3u
+#define FLUID_DT_TENSION 4u
+#define FLUID_DT_MAX 5u
 
 // The collision search of docs/method.md §2: at most this many linear-search steps per particle, and
 // at most this many bisection halvings (the step and the tolerance they bound are policy.h's).
@@ -154,6 +167,16 @@ struct SimParams {
   float boundary_viscosity;    // mu_b of the boundary's friction (scene.h, BoundaryParams)
   uint n_boundary;             // boundary samples (FLUID_SLOT_BOUNDARY)
   float artificial_viscosity;  // alpha of Monaghan's artificial viscosity (scene.h, FluidParams)
+  // DFSPH (FLUID_FLAG_DFSPH): the solves' tolerances (fractions of rho_0: the mean density error;
+  // the mean density change over a step) and their iteration limits.
+  float density_error;
+  float divergence_error;
+  uint min_iterations;
+  uint max_iterations;
+  float volume;      // m / rho_0, each particle's and boundary sample's volume V
+  float dt_tension;  // DFSPH with gamma > 0: the surface-tension bound on dt (policy.h), s
+  float spacing;     // the particle spacing l (the DFSPH CFL's length)
+  uint pad_dfsph;
   // Surface tension and adhesion (Akinci et al. 2013; kernels.h, cohesion / adhesion): x gamma,
   // y beta, z 32 / (pi h^3) (C = z c(q)), w 0.007 / h^3 (A = w a(q)).
   float4 tension;
@@ -169,6 +192,29 @@ struct StepState {
   uint max_accel_bits;  // max |a|, likewise
   float dt;             // the step's dt, written by the time-step pass
   uint n_active;        // particles [0, n_active) are live; the rest of the capacity waits for emitters
+  // DFSPH: the iterations each solve took this step and its last error estimate (the mean
+  // divergence error over the step, the mean density error, fractions of rho_0).
+  uint iterations_divergence;
+  uint iterations_density;
+  float error_divergence;
+  float error_density;
+  uint dt_bound;  // FLUID_DT_*: the bound that set dt
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+// A DFSPH solve's loop on the device: the indirect dispatch arguments of its next iteration's
+// passes (x = 0 once it has converged: the rest of the recorded iterations dispatch nothing) and
+// the iterations it has run.
+struct SolveState {
+  uint4 dispatch;  // xyz: groups of FLUID_GROUP_PARTICLES (x: 0 when converged); w unused
+  uint4 check;     // xyz: the check's one group (x: 0 when converged); w unused
+  uint4 cells;     // xyz: groups of FLUID_GROUP_CELLS over the grid's cells (x: 0 when converged); w unused
+  uint iteration;  // iterations run so far
+  float error;     // the error estimate after the last of them (StepState::error_*)
+  uint pad1;
+  uint pad2;
 };
 
 struct Particle {
@@ -210,12 +256,13 @@ struct SurfaceVertex {
 };
 
 #if defined(__cplusplus)
-static_assert(sizeof(SimParams) == 336);
+static_assert(sizeof(SimParams) == 368);
 static_assert(sizeof(SurfaceParams) == 80);
 static_assert(sizeof(McTables) == 4096 * 4);
 static_assert(sizeof(SurfaceCounts) == 80);
 static_assert(sizeof(SurfaceVertex) == 32);
-static_assert(sizeof(StepState) == 16);
+static_assert(sizeof(StepState) == 48);
+static_assert(sizeof(SolveState) == 64);
 static_assert(sizeof(Particle) == 32);
 static_assert(FLUID_SLOT_TERRAIN_SAMPLER == FLUID_SAMPLER_SLOT_BASE + FLUID_SAMPLER_TERRAIN);
 }  // namespace fluid::gpu

@@ -16,6 +16,9 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& state, Resourc
 // Overwrite the state's array for one buffer from the device bytes.
 void unpack_buffer(const Plan& plan, ResourceId id, const std::vector<std::byte>& bytes, State& state);
 
+// The host's scalars of the device's StepState.
+StepScalars step_scalars(const gpu::StepState& st);
+
 // set_state's check, for every GPU backend: std::invalid_argument when the state holds more
 // particles than the plan's capacity, or more live ones than it holds.
 void check_state_fits(const Plan& plan, const State& state);

@@ -15,7 +15,8 @@
 namespace fluid {
 
 // One row of stats.csv: step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,
-// min_clearance,penetrations
+// min_clearance,penetrations,density_error_mean,density_error_max,iterations_divergence,
+// iterations_density,dt_bound
 struct StatsRow {
   std::uint64_t step = 0;
   double time = 0.0;
@@ -25,14 +26,20 @@ struct StatsRow {
   glm::dvec3 min{0.0}, max{0.0};   // bounding box of the particles
   double min_clearance = 0.0;      // smallest height of a particle above the terrain (or the floor), m
   std::uint64_t penetrations = 0;  // particles below it
-  std::uint64_t nan_count = 0;     // particles with a non-finite position or velocity (not a column)
+  // The compression of the snapshot's densities (the last step's density pass): the mean over the
+  // liquid of max(rho / rho_0 - 1, 0) (a particle short of neighbours at the surface counts 0, as
+  // in the DFSPH solve's own error) and the largest rho / rho_0 - 1.
+  double density_error_mean = 0.0, density_error_max = 0.0;
+  // The last step's: each DFSPH solve's iterations (0 with WCSPH) and the bound that set its dt.
+  std::uint32_t iterations_divergence = 0, iterations_density = 0, dt_bound = 0;
+  std::uint64_t nan_count = 0;  // particles with a non-finite position or velocity (not a column)
 };
 
 // Statistics of a snapshot; non-finite particles are counted and left out of the other figures.
 // Clearance is measured above the terrain's height map, or above the plane y = floor_y when
 // `terrain` is null or empty.
 StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,
-                       const HeightField* terrain = nullptr, double floor_y = 0.0);
+                       const HeightField* terrain = nullptr, double floor_y = 0.0, double rest_density = 1000.0);
 
 // stats.csv, kept whole: every write() rewrites the file through write_file_atomically
 // (atomic_file.h), so a reader, or a run killed at any moment, sees the header and complete rows

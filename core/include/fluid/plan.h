@@ -63,7 +63,21 @@ enum class Domain : std::uint32_t {
   Bricks,
   BrickScanBlocks,
   MarkedBricks,
-  MarkedCorners
+  MarkedCorners,
+  // An indirect dispatch of SolveState::dispatch groups of the particles (the live ones, or none
+  // once the DFSPH solve it belongs to has converged), known only on the device.
+  SolveParticles,
+  // An indirect dispatch of SolveState::check: the solve's check, one group, or none once converged.
+  SolveCheck,
+  // An indirect dispatch of SolveState::cells: groups over the grid's cells, or none once converged.
+  SolveCells
+};
+
+// Passes [begin, end) of the step, recorded `count` times in a row: a DFSPH solve's iterations,
+// each ending in the pass that decides whether the next ones dispatch anything (SolveParticles).
+struct PassLoop {
+  std::size_t begin = 0, end = 0;
+  std::uint32_t count = 0;
 };
 
 // A texture's or a typed buffer's texel format: 32-bit channels, so that texels hold the host's
@@ -191,7 +205,8 @@ struct Plan {
   HeightField terrain;              // empty without a terrain
   BoundarySamples boundary;         // the box's and the terrain's boundary samples (boundary.h)
   std::vector<BufferDesc> buffers;  // every device resource: buffers, textures, samplers
-  std::vector<PassDesc> passes;     // one time step, in order
+  std::vector<PassDesc> passes;     // one time step, in order, each loop's body once
+  std::vector<PassLoop> loops;      // the step's repeated runs of passes, in order, disjoint
   // The surface extraction, run on demand (per output or frame), empty when the scene needs no
   // surface: the grid passes on the current positions, then marking, compaction, field,
   // classification, prefix sums and generation over the bricks near the liquid.
@@ -212,7 +227,10 @@ struct Plan {
   std::uint64_t threads(Domain d) const;                  // elements of a dispatch domain
   std::uint32_t groups(const PassDesc& p) const;          // for MarkedBricks: the most there can be
   std::size_t pass_index(const std::string& name) const;  // throws if absent
-  std::uint64_t device_bytes() const;                     // buffers and textures (a texture as its texels' bytes)
+  // One step's passes in the order they run, each loop's body `count` times (Backend::step).
+  std::vector<std::size_t> step_sequence() const;
+  bool has_dfsph() const { return scene.fluid.solver == Solver::Dfsph; }
+  std::uint64_t device_bytes() const;  // buffers and textures (a texture as its texels' bytes)
   // The bytes of device memory each particle of the capacity takes in the buffers that have one
   // element (or FLUID_NEIGHBOUR_TEXELS) per particle: the state, its sorted copy, the grid's
   // per-particle cell and rank, density, pressure, acceleration, the neighbour record, normals.

@@ -59,7 +59,8 @@ double min_density_ratio(const Scene& scene);  // kMinDensityRatio m W_poly6(0) 
 
 // Particles on the lattice of each block, ids in order, each block settled under gravity (its
 // layers closer by the hydrostatic compression of eq. 12, policy.cpp) when its largest
-// compression |g| H / k is at most kMaxSeedCompression; a softer block starts on the plain lattice.
+// compression |g| H / k is at most kMaxSeedCompression; a softer block, or any with the DFSPH
+// solver (incompressible), starts on the plain lattice.
 inline constexpr double kMaxSeedCompression = 0.05;
 std::vector<Particle> seed_particles(const Scene& scene);
 
@@ -70,6 +71,11 @@ std::vector<Particle> seed_particles(const Scene& scene);
 inline constexpr double kTerrainStepTexels = 0.5;
 inline constexpr double kTerrainToleranceTexels = 1e-3;
 inline constexpr double kTerrainEpsTexels = 1e-4;
+
+// DFSPH with surface tension gamma > 0: the step's bound cfl sqrt(l / a_gamma), l the particle
+// spacing and a_gamma = gamma m 32 / (pi h^3) the cohesion's acceleration scale (policy.cpp);
+// 0 otherwise (no bound). WCSPH's force bound on |a|max holds its surface tension.
+double tension_dt_bound(const Scene& scene);
 
 // The uniform block's physics for a scene: the method's flags (adaptive step, clamped pressure,
 // the boundary samples, the pressure force), the kernels' scaled constants, mass, stiffness,

@@ -57,6 +57,9 @@ struct BoundaryParams {
   double adhesion = 0.0;
 };
 
+enum class Solver { Wcsph, Dfsph };
+const char* solver_name(Solver s);  // "wcsph", "dfsph"
+
 struct FluidParams {
   double rest_density = 1000.0;  // rho_0, kg/m^3
   double stiffness = 1000.0;     // k of eq. (12), p = k (rho - rho_0), m^2/s^2
@@ -77,6 +80,19 @@ struct FluidParams {
   // pressure (not the gradient of an energy) pumps up at low viscosity; 0 leaves it out
   // (docs/method.md, "Artificial viscosity").
   double artificial_viscosity = 0.02;
+  // The pressure solver (docs/method.md, "DFSPH"): Wcsph, the state equation of eq. (12) with the
+  // explicit step; Dfsph, Bender and Koschier's (2015, 2017) divergence-free SPH, whose two
+  // Jacobi solves keep the velocity field divergence-free and the density at rho_0, stiffness
+  // unused. With Dfsph the step's bound is the CFL on the velocity alone.
+  Solver solver = Solver::Wcsph;
+  // The constant-density solve stops when the mean of max(rho* / rho_0 - 1, 0) over the liquid
+  // is at most this (0.05%: SPlisHSPlasH's examples' maxError), after at least min_iterations;
+  // the divergence solve when the mean density change over a step is at most divergence_error
+  // (0.1%, SPlisHSPlasH's maxErrorV), after at least one. Both stop at max_iterations.
+  double density_error = 5e-4;
+  double divergence_error = 1e-3;
+  std::uint32_t min_iterations = 2;
+  std::uint32_t max_iterations = 100;
 };
 
 struct TimeParams {

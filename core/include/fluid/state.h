@@ -24,7 +24,14 @@ struct StepScalars {
   double max_accel = 0.0;      // max |a| computed by the forces pass
   double dt = 0.0;             // dt chosen by the time-step pass
   std::uint32_t n_active = 0;  // live particles; the arrays hold the plan's capacity
+  // DFSPH (zero with WCSPH): each solve's iterations this step and its last error estimate
+  // (fractions of rho_0: the mean density change over the step, the mean density error).
+  std::uint32_t iterations_divergence = 0, iterations_density = 0;
+  double error_divergence = 0.0, error_density = 0.0;
+  std::uint32_t dt_bound = 0;  // FLUID_DT_* (interop.h): the bound that set dt
 };
+// The name of a FLUID_DT_* bound: "fixed", "cfl", "force", "viscous", "tension", "max".
+const char* dt_bound_name(std::uint32_t bound);
 
 // The host array of a HostArray kind (resources.def's host): what the State holds for it.
 template <class T>

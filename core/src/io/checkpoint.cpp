@@ -95,6 +95,8 @@ void put_row(Writer& w, const StatsRow& r) {
   w.vec3(r.min), w.vec3(r.max);
   w.f64(r.min_clearance);
   w.u64(r.penetrations), w.u64(r.nan_count);
+  w.f64(r.density_error_mean), w.f64(r.density_error_max);
+  w.u32(r.iterations_divergence), w.u32(r.iterations_density), w.u32(r.dt_bound), w.u32(0);
 }
 
 StatsRow get_row(Reader& r) {
@@ -104,6 +106,9 @@ StatsRow get_row(Reader& r) {
   s.min = r.vec3(), s.max = r.vec3();
   s.min_clearance = r.f64();
   s.penetrations = r.u64(), s.nan_count = r.u64();
+  s.density_error_mean = r.f64(), s.density_error_max = r.f64();
+  s.iterations_divergence = r.u32(), s.iterations_density = r.u32(), s.dt_bound = r.u32();
+  r.u32();
   return s;
 }
 
@@ -111,7 +116,7 @@ StatsRow get_row(Reader& r) {
 // A new field of these structs belongs here too: the sizes below catch one added on the build
 // machines' ABI (x86-64 libstdc++), where they are known.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
-static_assert(sizeof(Box) == 48 && sizeof(FluidParams) == 64 && sizeof(TimeParams) == 32 &&
+static_assert(sizeof(Box) == 48 && sizeof(FluidParams) == 96 && sizeof(TimeParams) == 32 &&
                   sizeof(BoundaryParams) == 24 && sizeof(OutputParams) == 16 && sizeof(SurfaceParams) == 8 &&
                   sizeof(Emitter) == 88,
               "a scene field was added: add it to scene_fingerprint (checkpoint.cpp) and update these sizes");
@@ -130,9 +135,10 @@ std::uint64_t scene_fingerprint(const Plan& plan) {
   w.vec3(s.gravity);
   const FluidParams& f = s.fluid;
   for (double v : {f.rest_density, f.stiffness, f.viscosity, f.spacing, f.smoothing_ratio, f.surface_tension,
-                   f.artificial_viscosity})
+                   f.artificial_viscosity, f.density_error, f.divergence_error})
     w.f64(v);
   w.u8(f.clamp_negative_pressure), w.u8(static_cast<std::uint8_t>(f.pressure_force));
+  w.u8(static_cast<std::uint8_t>(f.solver)), w.u32(f.min_iterations), w.u32(f.max_iterations);
   w.u64(s.blocks.size());
   for (const Box& b : s.blocks) put_box(w, b);
   w.f64(s.time.duration), w.u8(s.time.dt.has_value()), w.f64(s.time.dt.value_or(0.0)), w.f64(s.time.cfl);
@@ -224,7 +230,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.max_speed = r.f64(), c.nan_count = r.u64(), c.wall_time = r.f64();
   c.passes.resize(r.count(24));
   for (PassTiming& p : c.passes) p.name = r.str(), p.total_ms = r.f64(), p.runs = r.u64();
-  c.stats_rows.resize(r.count(8 * 14));
+  c.stats_rows.resize(r.count(8 * 16 + 4 * 4));
   for (StatsRow& row : c.stats_rows) row = get_row(r);
   if (!r.done()) r.fail("bytes are left after its last field");
   return c;

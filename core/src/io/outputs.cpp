@@ -50,7 +50,7 @@ bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v
 }  // namespace
 
 StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,
-                       const HeightField* terrain, double floor_y) {
+                       const HeightField* terrain, double floor_y, double rest_density) {
   const bool map = terrain && !terrain->empty();
   double min_clearance = INFINITY;
   StatsRow r;
@@ -86,11 +86,24 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
   r.min = lo;
   r.max = hi;
   r.min_clearance = any ? min_clearance : 0.0;
+  double compression = 0.0, worst = -INFINITY;
+  std::size_t counted = 0;
+  for (double rho : s.density) {
+    if (!std::isfinite(rho)) continue;
+    const double e = rho / rest_density - 1.0;
+    compression += std::max(e, 0.0), worst = std::max(worst, e), ++counted;
+  }
+  r.density_error_mean = counted ? compression / static_cast<double>(counted) : 0.0;
+  r.density_error_max = counted ? worst : 0.0;
+  r.iterations_divergence = s.step.iterations_divergence;
+  r.iterations_density = s.step.iterations_density;
+  r.dt_bound = s.step.dt_bound;
   return r;
 }
 
 const char* const kStatsHeader =
-    "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations\n";
+    "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
+    "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound\n";
 
 std::string stats_line(const StatsRow& row) {
   std::string line;
@@ -102,6 +115,16 @@ std::string stats_line(const StatsRow& row) {
   }
   line += ',';
   append_number(line, row.penetrations);
+  for (double v : {row.density_error_mean, row.density_error_max}) {
+    line += ',';
+    append_number(line, v);
+  }
+  for (std::uint32_t v : {row.iterations_divergence, row.iterations_density}) {
+    line += ',';
+    append_number(line, std::uint64_t{v});
+  }
+  line += ',';
+  line += row.step == 0 ? "-" : dt_bound_name(row.dt_bound);
   line += '\n';
   return line;
 }

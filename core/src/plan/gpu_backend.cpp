@@ -87,7 +87,7 @@ gpu::StepState GpuBackend::step_state() {
 StepScalars GpuBackend::step() {
   run_step();
   const gpu::StepState st = step_state();
-  return {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt};
+  return step_scalars(st);
 }
 
 gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {

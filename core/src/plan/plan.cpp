@@ -162,6 +162,81 @@ void add_surface(Plan& plan) {
   // clang-format on
 }
 
+// DFSPH (docs/method.md, "DFSPH"; Bender and Koschier 2015, 2017): the WCSPH step's passes from
+// the density pass to the integration give way to the factor and the divergence solve, the
+// non-pressure forces on its velocities, the step's dt, and the density solve, whose last pass
+// integrates. Each solve is a loop of max_iterations recorded iterations (accelerations, Jacobi
+// update, check); the check turns the rest into empty indirect dispatches once it has converged.
+void add_dfsph(Plan& plan) {
+  using D = Domain;
+  constexpr std::uint32_t P = FLUID_GROUP_PARTICLES;
+  const std::uint32_t n_iter = plan.scene.fluid.max_iterations;
+  std::vector<PassDesc>& ps = plan.passes;
+  ps.erase(std::remove_if(ps.begin(), ps.end(),
+                          [](const PassDesc& p) { return p.name == "boundary_pressure" || p.name == "integrate"; }),
+           ps.end());
+  PassDesc& forces = ps[plan.pass_index("forces")];
+  const bool tension = forces.shader == ShaderId::ForcesTension || forces.shader == ShaderId::ForcesTensionInviscid;
+  const bool inviscid = forces.shader == ShaderId::ForcesInviscid || forces.shader == ShaderId::ForcesTensionInviscid;
+  forces.shader = tension ? (inviscid ? ShaderId::ForcesDfsphTensionInviscid : ShaderId::ForcesDfsphTension)
+                          : (inviscid ? ShaderId::ForcesDfsphInviscid : ShaderId::ForcesDfsph);
+  forces.method =
+      std::string("non-pressure forces on the divergence-free velocities: viscosity eq. (14) with lap W_visc, ") +
+      "the boundary's friction mu_b" + (tension ? ", surface tension and adhesion (Akinci et al. 2013)" : "") +
+      (inviscid ? "; no viscosity term (mu = 0)" : "") + "; a = f / rho + g";
+  const bool walls = plan.scene.boundary.particles && !plan.boundary.empty();
+  const auto solve = [&](const std::string& which, ShaderId boundary, ShaderId accel, ShaderId update, ShaderId check,
+                         const std::string& what) {
+    const std::size_t begin = ps.size();
+    const std::string boundary_what =
+        "kappa_b = max((sum_j kappa_j W + g . sum_j rho_j / rho_0 (x_b - x_j) W) / sum_j W, 0) (Adami et al. 2012 "
+        "eq. 27 for kappa = p / rho_0" +
+        std::string(which == "divergence" ? ", without g" : "") + ")";
+    // clang-format off
+    if (walls)
+      ps.push_back({which + "_boundary", boundary, FLUID_GROUP_CELLS, D::SolveCells, {},
+                    "at each boundary sample " + boundary_what});
+    ps.push_back({which + "_accel", accel, P, D::SolveParticles, {},
+                  "a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib"});
+    ps.push_back({which + "_update", update, P, D::SolveParticles, {},
+                  "Jacobi: kappa_i = max(kappa_i - (s_i - (A kappa)_i) alpha_i / (2 dt^e), 0), " + what +
+                  "; the residual per group"});
+    ps.push_back({which + "_check", check, P, D::SolveCheck, {},
+                  "the mean residual; no more iterations once at most the tolerance (and the least done)"});
+    // clang-format on
+    plan.loops.push_back({begin, ps.size(), n_iter});
+    // The samples' kappa of the last iteration's update, for the solve's end.
+    if (walls)
+      ps.push_back({which + "_boundary_end",
+                    boundary,
+                    FLUID_GROUP_CELLS,
+                    D::Cells,
+                    {},
+                    "the solve's last kappas at the boundary samples"});
+  };
+  std::vector<PassDesc> tail(ps.begin() + static_cast<std::ptrdiff_t>(plan.pass_index("forces")), ps.end());
+  ps.erase(ps.begin() + static_cast<std::ptrdiff_t>(plan.pass_index("forces")), ps.end());
+  // clang-format off
+  ps.push_back({"dfsph_factor", ShaderId::DfsphFactor, P, D::Particles, {},
+                "alpha_i = 1 / (|sum V grad W|^2 + sum_j |V grad W_ij|^2); the divergence solve's source "
+                "s_i = max(D rho_i / Dt, 0) / rho_0 and warm start"});
+  solve("divergence", ShaderId::DfsphDivergenceBoundary, ShaderId::DfsphDivergenceAccel, ShaderId::DfsphDivergenceUpdate, ShaderId::DfsphDivergenceCheck,
+        "e = 1, s_i = -D rho_i / Dt / rho_0");
+  ps.push_back({"divergence_apply", ShaderId::DfsphDivergenceApply, P, D::Particles, {},
+                "v_i += dt a_i of the divergence solve's kappas; their warm start"});
+  ps.push_back(tail[0]);  // forces
+  ps.push_back(tail[1]);  // timestep
+  ps.push_back({"density_init", ShaderId::DfsphDensityInit, P, D::Particles, {},
+                "v*_i = v_i + dt a_i; rho*_i / rho_0 = rho_i / rho_0 + dt V sum (v*_i - v*_j) . grad W; warm start"});
+  solve("density", ShaderId::DfsphBoundary, ShaderId::DfsphAccel, ShaderId::DfsphDensityUpdate, ShaderId::DfsphDensityCheck, "e = 2, s_i = 1 - rho*_i / rho_0");
+  ps.push_back({"dfsph_integrate", ShaderId::DfsphIntegrate, P, D::Particles, {},
+                "v_i = v*_i + dt a_i of the density solve's kappas, x_i += dt v_i; their warm start"});
+  // clang-format on
+  ps.insert(ps.end(), tail.begin() + 2, tail.end());  // wall_collision
+  PassDesc& ts = ps[plan.pass_index("timestep")];
+  ts.method = "dt = time.dt, or min of the CFL on |v| (cfl 0.4 l / (|v| + dt |a|)), viscous, surface-tension bounds";
+}
+
 // Every resource of the table that the plan's parts need, in the table's order. The terrain's
 // maps are 2D textures of nx x nz texels, texel (i, k) = [i + nx k], read through the one point
 // sampler: the shaders fetch the texels (a gather of the four heights, the four normals at their
@@ -170,13 +245,14 @@ void add_surface(Plan& plan) {
 // double-precision reference).
 void add_resources(Plan& plan, bool tension) {
   for (const ResourceSpec& r : resource_table()) {
-    const bool needed = r.part == ResourcePart::Step || (r.part == ResourcePart::Terrain && !plan.terrain.empty()) ||
-                        (r.part == ResourcePart::Tension && tension) ||
-                        (r.part == ResourcePart::Surface && plan.has_surface());
+    bool needed = r.part == ResourcePart::Step || (r.part == ResourcePart::Terrain && !plan.terrain.empty()) ||
+                  (r.part == ResourcePart::Tension && tension) ||
+                  (r.part == ResourcePart::Surface && plan.has_surface());
+    if (r.part == ResourcePart::Dfsph && plan.has_dfsph()) needed = true;
     if (!needed) continue;
     BufferDesc d{r.id, r.name, r.element_size, resource_count(plan, r.count), r.kind};
     d.format = r.format;
-    d.indirect = r.id == ResourceId::SurfCounts;  // the indirect dispatch and draw arguments
+    d.indirect = r.id == ResourceId::SurfCounts || r.id == ResourceId::Solve;  // indirect arguments
     if (r.kind == ResourceKind::Texture2D) d.width = plan.terrain.nx, d.height = plan.terrain.nz;
     plan.buffers.push_back(d);
   }
@@ -200,6 +276,7 @@ std::uint64_t resource_count(const Plan& plan, ResourceCount c) {
     case ResourceCount::Corners: return std::uint64_t{plan.bricks()} * FLUID_GROUP_BRICK;
     case ResourceCount::MeshVertices: return plan.params.surface.vertex_capacity;
     case ResourceCount::MeshIndices: return 3ull * plan.params.surface.triangle_capacity;
+    case ResourceCount::ParticleGroups: return (n + FLUID_GROUP_PARTICLES - 1) / FLUID_GROUP_PARTICLES;
   }
   throw std::logic_error("resource_count: unknown count");
 }
@@ -316,6 +393,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       p.method += "; no viscosity term (mu = 0)";
     }
   }
+  if (plan.has_dfsph()) add_dfsph(plan);
   if (has_terrain) {
     plan.passes.push_back(
         {"terrain_collision", ShaderId::TerrainCollision, P, D::Particles,
@@ -426,14 +504,30 @@ std::uint64_t Plan::threads(Domain d) const {
     case Domain::BrickScanBlocks: return static_cast<std::uint64_t>(brick_scan_blocks()) * FLUID_SCAN_BLOCK;
     case Domain::MarkedBricks:
     case Domain::MarkedCorners: return static_cast<std::uint64_t>(bricks()) * FLUID_GROUP_BRICK;
+    case Domain::SolveParticles: return n_particles;
+    case Domain::SolveCheck: return FLUID_GROUP_PARTICLES;
+    case Domain::SolveCells: return grid.cells();
   }
   return 0;
 }
 
 std::uint32_t Plan::groups(const PassDesc& p) const {
-  if (p.domain == Domain::Single) return 1;
+  if (p.domain == Domain::Single || p.domain == Domain::SolveCheck) return 1;
   if (p.domain == Domain::MarkedBricks) return bricks();  // at most: a group per marked brick, whatever its size
   return static_cast<std::uint32_t>((threads(p.domain) + p.group_size - 1) / p.group_size);
+}
+
+std::vector<std::size_t> Plan::step_sequence() const {
+  std::vector<std::size_t> seq;
+  std::size_t i = 0;
+  for (const PassLoop& loop : loops) {
+    for (; i < loop.begin; ++i) seq.push_back(i);
+    for (std::uint32_t k = 0; k < loop.count; ++k)
+      for (std::size_t j = loop.begin; j < loop.end; ++j) seq.push_back(j);
+    i = loop.end;
+  }
+  for (; i < passes.size(); ++i) seq.push_back(i);
+  return seq;
 }
 
 std::size_t Plan::pass_index(const std::string& name) const {

@@ -93,7 +93,9 @@ std::vector<Particle> seed_particles(const Scene& scene) {
     // The settling below is first order in |g| H / k; beyond kMaxSeedCompression it is not the
     // column's equilibrium (at |g| H / k >= 1 it would even reverse the layers), so a block that
     // soft starts on the plain lattice and falls into its compression.
-    const bool settle = g > 0.0 && g * height / scene.fluid.stiffness <= kMaxSeedCompression;
+    // (A DFSPH liquid is incompressible: its rest state is the plain lattice.)
+    const bool settle =
+        scene.fluid.solver == Solver::Wcsph && g > 0.0 && g * height / scene.fluid.stiffness <= kMaxSeedCompression;
     for (std::uint32_t k = 0; k < nz; ++k)
       for (std::uint32_t j = 0; j < ny; ++j)
         for (std::uint32_t i = 0; i < nx; ++i) {
@@ -122,7 +124,8 @@ void set_physics_params(gpu::SimParams& p, const Scene& scene) {
   p.flags = (scene.time.dt ? 0u : FLUID_FLAG_ADAPTIVE_DT) |
             (scene.fluid.clamp_negative_pressure ? FLUID_FLAG_CLAMP_PRESSURE : 0u) |
             (scene.boundary.particles ? FLUID_FLAG_BOUNDARY : 0u) |
-            (scene.fluid.pressure_force == PressureForce::Paper ? FLUID_FLAG_PAPER_PRESSURE : 0u);
+            (scene.fluid.pressure_force == PressureForce::Paper ? FLUID_FLAG_PAPER_PRESSURE : 0u) |
+            (scene.fluid.solver == Solver::Dfsph ? FLUID_FLAG_DFSPH : 0u);
   p.h = static_cast<float>(h);
   p.h2 = static_cast<float>(h * h);
   p.mass = static_cast<float>(scene.particle_mass());
@@ -145,6 +148,24 @@ void set_physics_params(gpu::SimParams& p, const Scene& scene) {
   p.dt_fixed = static_cast<float>(scene.time.dt.value_or(0.0));
   p.dt_max = static_cast<float>(kDtMax);
   p.visc_lambda = static_cast<float>(kViscLambda);
+  p.density_error = static_cast<float>(scene.fluid.density_error);
+  p.divergence_error = static_cast<float>(scene.fluid.divergence_error);
+  p.min_iterations = scene.fluid.min_iterations;
+  p.max_iterations = scene.fluid.max_iterations;
+  p.volume = static_cast<float>(scene.particle_mass() / scene.fluid.rest_density);
+  p.spacing = static_cast<float>(scene.fluid.spacing);
+  p.dt_tension = static_cast<float>(tension_dt_bound(scene));
+}
+
+double tension_dt_bound(const Scene& scene) {
+  const double gamma = scene.fluid.surface_tension;
+  if (scene.fluid.solver != Solver::Dfsph || !(gamma > 0.0)) return 0.0;
+  const double h = scene.h();
+  // The cohesion's acceleration scale gamma m 32 / (pi h^3) (Akinci et al. 2013's C at its
+  // peak, per unit mass, times 64: the sum over a particle's neighbours), and the force bound's
+  // form on the particle diameter: dt <= cfl sqrt(l / a).
+  const double a = gamma * scene.particle_mass() * 32.0 / (std::numbers::pi * h * h * h);
+  return scene.time.cfl * std::sqrt(scene.fluid.spacing / a);
 }
 
 void set_terrain_params(gpu::SimParams& p, const HeightField& t) {

@@ -89,6 +89,32 @@ void unpack_array(const std::vector<std::byte>& in, std::vector<glm::dvec3>& v) 
 
 }  // namespace
 
+const char* dt_bound_name(std::uint32_t bound) {
+  switch (bound) {
+    case FLUID_DT_FIXED: return "fixed";
+    case FLUID_DT_CFL: return "cfl";
+    case FLUID_DT_FORCE: return "force";
+    case FLUID_DT_VISCOUS: return "viscous";
+    case FLUID_DT_TENSION: return "tension";
+    case FLUID_DT_MAX: return "max";
+  }
+  return "?";
+}
+
+StepScalars step_scalars(const gpu::StepState& st) {
+  StepScalars s;
+  s.max_speed = std::bit_cast<float>(st.max_speed_bits);
+  s.max_accel = std::bit_cast<float>(st.max_accel_bits);
+  s.dt = st.dt;
+  s.n_active = st.n_active;
+  s.iterations_divergence = st.iterations_divergence;
+  s.iterations_density = st.iterations_density;
+  s.error_divergence = st.error_divergence;
+  s.error_density = st.error_density;
+  s.dt_bound = st.dt_bound;
+  return s;
+}
+
 std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, ResourceId id) {
   std::vector<std::byte> out(plan.buffer(id).bytes(), std::byte{0});
   switch (id) {
@@ -96,7 +122,16 @@ std::vector<std::byte> pack_buffer(const Plan& plan, const State& s, ResourceId 
     case ResourceId::Step: {
       const gpu::StepState st{std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_speed)),
                               std::bit_cast<std::uint32_t>(static_cast<float>(s.step.max_accel)),
-                              static_cast<float>(s.step.dt), s.step.n_active};
+                              static_cast<float>(s.step.dt),
+                              s.step.n_active,
+                              s.step.iterations_divergence,
+                              s.step.iterations_density,
+                              static_cast<float>(s.step.error_divergence),
+                              static_cast<float>(s.step.error_density),
+                              s.step.dt_bound,
+                              0u,
+                              0u,
+                              0u};
       std::memcpy(out.data(), &st, sizeof(st));
       break;
     }
@@ -160,7 +195,7 @@ void unpack_buffer(const Plan& plan, ResourceId id, const std::vector<std::byte>
     case ResourceId::Step: {
       gpu::StepState st;
       std::memcpy(&st, in.data(), sizeof(st));
-      s.step = {std::bit_cast<float>(st.max_speed_bits), std::bit_cast<float>(st.max_accel_bits), st.dt, st.n_active};
+      s.step = step_scalars(st);
       break;
     }
     default:

@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <stdexcept>
 
@@ -120,7 +121,22 @@ std::vector<FieldDiff> diff_pass_outputs(const PassDesc& pass, const State& ref,
         out.push_back(diff_scalars("step.max_speed", {ref.step.max_speed}, {got.step.max_speed}));
         out.push_back(diff_scalars("step.max_accel", {ref.step.max_accel}, {got.step.max_accel}));
         out.push_back(diff_scalars("step.dt", {ref.step.dt}, {got.step.dt}));
+        out.push_back(diff_uints("step.iterations",
+                                 {ref.step.iterations_divergence, ref.step.iterations_density, ref.step.dt_bound},
+                                 {got.step.iterations_divergence, got.step.iterations_density, got.step.dt_bound}));
+        out.push_back(diff_scalars("step.error_divergence", {ref.step.error_divergence}, {got.step.error_divergence}));
+        out.push_back(diff_scalars("step.error_density", {ref.step.error_density}, {got.step.error_density}));
         break;
+      case ResourceId::Solve: {
+        // A DFSPH solve's loop: its counts and dispatches exact, its error estimate a float.
+        gpu::SolveState r{}, g{};
+        if (ref.solve.size() * 4 == sizeof r) std::memcpy(&r, ref.solve.data(), sizeof r);
+        if (got.solve.size() * 4 == sizeof g) std::memcpy(&g, got.solve.data(), sizeof g);
+        out.push_back(diff_uints("solve.counts", {r.dispatch.x, r.check.x, r.cells.x, r.iteration},
+                                 {g.dispatch.x, g.check.x, g.cells.x, g.iteration}));
+        out.push_back(diff_scalars("solve.error", {r.error}, {g.error}));
+        break;
+      }
       // The neighbour record is decoded and held to brute force (tests/vulkan/test_grid.cpp): its
       // bits name candidates by their place in the cell order, not values to compare.
       case ResourceId::Neighbours:

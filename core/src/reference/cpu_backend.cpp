@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #if defined(_OPENMP)
 #include <omp.h>
@@ -114,12 +115,28 @@ void CpuBackend::run_passes(std::size_t begin, std::size_t end) {
 }
 
 StepScalars CpuBackend::step() {
-  run_passes(0, plan_.passes.size());
+  for (std::size_t i : plan_.step_sequence()) run_passes(i, i + 1);
   return state_.step;
 }
 
 void CpuBackend::run_pass(const PassDesc& pass) {
+  // An indirect dispatch of a solve that has converged dispatches nothing (dfsph_check.hlsl).
+  if (pass.domain == Domain::SolveParticles && solve().dispatch.x == 0) return;
+  if (pass.domain == Domain::SolveCheck && solve().check.x == 0) return;
+  if (pass.domain == Domain::SolveCells && solve().cells.x == 0) return;
   switch (pass.shader) {
+    case ShaderId::DfsphFactor: return dfsph_factor();
+    case ShaderId::DfsphAccel: return dfsph_accel(0);
+    case ShaderId::DfsphDivergenceAccel: return dfsph_accel(3);
+    case ShaderId::DfsphDivergenceApply: return dfsph_accel(1);
+    case ShaderId::DfsphIntegrate: return dfsph_accel(2);
+    case ShaderId::DfsphDivergenceUpdate: return dfsph_update(true);
+    case ShaderId::DfsphDensityUpdate: return dfsph_update(false);
+    case ShaderId::DfsphDivergenceCheck: return dfsph_check(true);
+    case ShaderId::DfsphDensityCheck: return dfsph_check(false);
+    case ShaderId::DfsphDensityInit: return dfsph_density_init();
+    case ShaderId::DfsphBoundary: return dfsph_boundary(false);
+    case ShaderId::DfsphDivergenceBoundary: return dfsph_boundary(true);
     case ShaderId::GridClear: return grid_clear();
     case ShaderId::GridCount: return grid_count();
     case ShaderId::ScanLocal: return scan_local();
@@ -133,7 +150,11 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::Forces:
     case ShaderId::ForcesInviscid:
     case ShaderId::ForcesTension:
-    case ShaderId::ForcesTensionInviscid: return forces();
+    case ShaderId::ForcesTensionInviscid:
+    case ShaderId::ForcesDfsph:
+    case ShaderId::ForcesDfsphInviscid:
+    case ShaderId::ForcesDfsphTension:
+    case ShaderId::ForcesDfsphTensionInviscid: return forces();
     case ShaderId::Timestep: return timestep();
     case ShaderId::Integrate: return integrate();
     case ShaderId::WallCollision: return wall_collision();
@@ -387,12 +408,15 @@ void CpuBackend::forces() {
   const double gamma = sc.fluid.surface_tension, beta = sc.boundary.adhesion;
   const double alpha = sc.fluid.artificial_viscosity, cs = std::sqrt(k), hs = 0.5 * h;
   const bool paper = sc.fluid.pressure_force == PressureForce::Paper;
+  const bool dfsph = plan_.has_dfsph();  // no pressure terms, the divergence solve's velocities
   const kernels::DensityKernel kernel = sc.density_kernel();
   const auto n = static_cast<std::int64_t>(state_.step.n_active);
+  const auto velocity = [&](std::size_t j) { return dfsph ? state_.dfsph_velocity[j] : state_.sorted[j].velocity; };
   double max_speed = 0.0, max_accel = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed, max_accel)
   for (std::int64_t i = 0; i < n; ++i) {
-    const Particle& pi = state_.sorted[i];
+    Particle pi = state_.sorted[i];
+    pi.velocity = velocity(static_cast<std::size_t>(i));
     const double rho_i = state_.density[i], p_i = state_.pressure[i];
     glm::dvec3 fp(0.0), fv(0.0), ft(0.0);  // ft: surface tension and adhesion, per unit mass
     // The pressure term of one pair, a neighbour or a boundary sample j at (rho_j, p_j), with
@@ -407,11 +431,11 @@ void CpuBackend::forces() {
       const double len = glm::length(r);
       if (len >= h) return;
       const double rho_j = state_.density[j];
-      const glm::dvec3 grad = kernels::pressure_grad(kernel, r, h);
-      fp += pressure_pair(grad, rho_j, state_.pressure[j]);
-      if (mu > 0.0) fv += mu * m * (state_.sorted[j].velocity - pi.velocity) / rho_j * kernels::visc_lap(len, h);
-      const double vr = glm::dot(pi.velocity - state_.sorted[j].velocity, r);
-      if (alpha > 0.0 && vr < 0.0) {
+      const glm::dvec3 grad = kernels::pressure_grad(kernel, r, h), vj = velocity(j);
+      if (!dfsph) fp += pressure_pair(grad, rho_j, state_.pressure[j]);
+      if (mu > 0.0) fv += mu * m * (vj - pi.velocity) / rho_j * kernels::visc_lap(len, h);
+      const double vr = glm::dot(pi.velocity - vj, r);
+      if (!dfsph && alpha > 0.0 && vr < 0.0) {
         const double mu_ij = hs * vr / (len * len + 0.01 * hs * hs);
         const double pi_ij = -alpha * cs * mu_ij / (0.5 * (rho_i + rho_j));
         fv -= rho_i * m * pi_ij * grad;
@@ -428,8 +452,8 @@ void CpuBackend::forces() {
       const glm::dvec3 r = pi.position - plan_.boundary.positions[b];
       const double len = glm::length(r);
       if (len >= h) return;
-      const double p_b = state_.boundary_pressure[b], rho_b = rho0 + p_b / k;
-      fb += pressure_pair(kernels::pressure_grad(kernel, r, h), rho_b, p_b);
+      const double p_b = dfsph ? 0.0 : state_.boundary_pressure[b], rho_b = rho0 + p_b / k;
+      if (!dfsph) fb += pressure_pair(kernels::pressure_grad(kernel, r, h), rho_b, p_b);
       if (mu_b > 0.0) fb -= mu_b * m * pi.velocity / rho_b * kernels::visc_lap(len, h);
       if (beta > 0.0 && len > 0.0) ft -= beta * m * kernels::adhesion(len, h) * (r / len);  // eq. 7, Psi_b = m
     });
@@ -445,18 +469,35 @@ void CpuBackend::forces() {
 }
 
 // dt = time.dt, or min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), lambda_v h^2 rho_0 / mu, dt_max)
+// DFSPH: dt = min(cfl 0.4 l / (|v|max + dt' |a|max), the viscous bound, the tension bound, dt_max),
+// dt' the last step's dt (dt_max before the first). The binding bound goes to dt_bound.
 void CpuBackend::timestep() {
   const Scene& sc = plan_.scene;
+  StepScalars& st = state_.step;
   if (sc.time.dt) {
-    state_.step.dt = *sc.time.dt;
+    st.dt = *sc.time.dt;
+    st.dt_bound = FLUID_DT_FIXED;
     return;
   }
   const double h = sc.h(), lambda = sc.time.cfl;
-  double dt = std::min(kDtMax, lambda * h / (std::sqrt(sc.fluid.stiffness) + state_.step.max_speed));
-  if (state_.step.max_accel > 0.0) dt = std::min(dt, lambda * std::sqrt(h / state_.step.max_accel));
+  double dt = kDtMax;
+  std::uint32_t bound = FLUID_DT_MAX;
+  const auto bound_by = [&](double b, std::uint32_t which) {
+    if (b < dt) dt = b, bound = which;
+  };
+  if (plan_.has_dfsph()) {
+    const double speed = st.max_speed + divergence_dt() * st.max_accel;
+    if (speed > 0.0) bound_by(lambda * 0.4 * sc.fluid.spacing / speed, FLUID_DT_CFL);
+    const double tension = tension_dt_bound(sc);
+    if (tension > 0.0) bound_by(tension, FLUID_DT_TENSION);
+  } else {
+    bound_by(lambda * h / (std::sqrt(sc.fluid.stiffness) + st.max_speed), FLUID_DT_CFL);
+    if (st.max_accel > 0.0) bound_by(lambda * std::sqrt(h / st.max_accel), FLUID_DT_FORCE);
+  }
   const double mu = std::max(sc.fluid.viscosity, sc.boundary.viscosity);  // the liquid's, the boundary's friction
-  if (mu > 0.0) dt = std::min(dt, kViscLambda * h * h * sc.fluid.rest_density / mu);
-  state_.step.dt = dt;
+  if (mu > 0.0) bound_by(kViscLambda * h * h * sc.fluid.rest_density / mu, FLUID_DT_VISCOUS);
+  st.dt = dt;
+  st.dt_bound = bound;
 }
 
 // Semi-implicit (symplectic) Euler: v += a dt, then x += v dt; the result keeps the cell order.
@@ -505,6 +546,218 @@ void CpuBackend::terrain_collision() {
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::int64_t i = 0; i < n; ++i)
     collide_with_terrain(plan_.terrain, k, state_.sorted[i].position, state_.particles[i]);
+}
+
+// ---- DFSPH (docs/method.md, "DFSPH"; dfsph_*.hlsl) ------------------------------------------------
+
+gpu::SolveState CpuBackend::solve() const {
+  gpu::SolveState s{};
+  if (state_.solve.size() * 4 == sizeof s) std::memcpy(&s, state_.solve.data(), sizeof s);
+  return s;
+}
+void CpuBackend::set_solve(const gpu::SolveState& s) { std::memcpy(state_.solve.data(), &s, sizeof s); }
+
+double CpuBackend::divergence_dt() const { return state_.step.dt > 0.0 ? state_.step.dt : kDtMax; }
+
+template <class F, class G>
+void CpuBackend::for_pairs(std::uint32_t i, F&& f, G&& g) const {
+  const double h2 = plan_.scene.h() * plan_.scene.h();
+  const glm::dvec3 xi = state_.sorted[i].position;
+  for_neighbours(xi, [&](std::uint32_t j) {
+    const glm::dvec3 r = xi - state_.sorted[j].position;
+    if (j != i && glm::dot(r, r) < h2) f(j, r);
+  });
+  if (!plan_.scene.boundary.particles) return;
+  for_boundary(xi, [&](std::uint32_t b) {
+    const glm::dvec3 r = xi - plan_.boundary.positions[b];
+    if (glm::dot(r, r) < h2) g(b, r);
+  });
+}
+
+namespace {
+glm::dvec3 grad_w(const glm::dvec3& r, double h) { return kernels::cubic_grad(r, h); }
+std::uint32_t live_groups(std::uint32_t n) { return (n + FLUID_GROUP_PARTICLES - 1) / FLUID_GROUP_PARTICLES; }
+gpu::SolveState started_solve(std::uint32_t n, std::uint32_t cells) {
+  const std::uint32_t cell_groups = n > 0 ? (cells + FLUID_GROUP_CELLS - 1) / FLUID_GROUP_CELLS : 0u;
+  return {{live_groups(n), 1u, 1u, 0u}, {n > 0 ? 1u : 0u, 1u, 1u, 0u}, {cell_groups, 1u, 1u, 0u}, 0u, 0.0f, 0u, 0u};
+}
+}  // namespace
+
+// alpha_i, the divergence solve's source s_i = max(div_i, 0) (0 with fewer than
+// FLUID_DFSPH_MIN_NEIGHBOURS neighbours) and its warm start kappa_i = 0.5 min(warm_i.x, 0.5) / dt.
+void CpuBackend::dfsph_factor() {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density, dt = divergence_dt();
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
+  set_solve(started_solve(state_.step.n_active, plan_.grid.cells()));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const glm::dvec3 vi = state_.sorted[i].velocity;
+    glm::dvec3 grad(0.0);
+    double grad2 = 0.0, div = 0.0;
+    std::uint32_t near = state_.neighbour_count[i] & ~FLUID_NEIGHBOURS_UNLISTED;
+    for_pairs(
+        static_cast<std::uint32_t>(i),
+        [&](std::uint32_t j, const glm::dvec3& r) {
+          const glm::dvec3 g = V * grad_w(r, h);
+          grad += g;
+          grad2 += glm::dot(g, g);
+          div += glm::dot(vi - state_.sorted[j].velocity, g);
+        },
+        [&](std::uint32_t, const glm::dvec3& r) {
+          ++near;
+          const glm::dvec3 g = V * grad_w(r, h);
+          grad += g;
+          div += glm::dot(vi, g);
+        });
+    const double sum = glm::dot(grad, grad) + grad2;
+    state_.dfsph_factor[i] = sum > 1e-5 ? 1.0 / sum : 0.0;
+    const double s = near < FLUID_DFSPH_MIN_NEIGHBOURS ? 0.0 : std::max(div, 0.0);
+    state_.dfsph_source[i] = s;
+    const std::uint32_t id = state_.sorted[i].id;
+    state_.dfsph_kappa[i] = s > 0.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id], 0.5) / dt : 0.0;
+  }
+}
+
+// a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib (kappa_b:
+// dfsph_boundary); variant 0: the density solve's, 3: the divergence solve's, 1: the
+// divergence solve's end (v_i + dt a_i, warm_i.x = kappa_i dt), 2: the integration (v_i = v*_i +
+// dt a_i, x_i += dt v_i, warm_i.y = kappa_i dt^2).
+void CpuBackend::dfsph_accel(int variant) {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density;
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
+  const double dt_div = divergence_dt(), dt = state_.step.dt;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double ki = state_.dfsph_kappa[i];
+    glm::dvec3 a(0.0);
+    for_pairs(
+        static_cast<std::uint32_t>(i),
+        [&](std::uint32_t j, const glm::dvec3& r) { a -= V * (ki + state_.dfsph_kappa[j]) * grad_w(r, h); },
+        [&](std::uint32_t b, const glm::dvec3& r) { a -= V * (ki + state_.dfsph_boundary_kappa[b]) * grad_w(r, h); });
+    const std::uint32_t id = state_.sorted[i].id;
+    if (variant == 1) {
+      state_.dfsph_velocity[i] = state_.sorted[i].velocity + dt_div * a;
+      state_.dfsph_warm[2 * id] = ki * dt_div;
+    } else if (variant == 2) {
+      Particle p = state_.sorted[i];
+      p.velocity = state_.dfsph_velocity[i] + dt * (state_.accel[i] + a);
+      p.position += dt * p.velocity;
+      state_.particles[i] = p;
+      state_.dfsph_warm[2 * id + 1] = ki * (dt * dt);
+    } else {
+      state_.dfsph_accel[i] = a;
+    }
+  }
+}
+
+// One Jacobi update: (A kappa)_i = dt^e V (sum_j (a_i - a_j) . grad W_ij + sum_b a_i . grad W_ib),
+// kappa_i = max(kappa_i - 0.5 (s_i - (A kappa)_i) alpha_i / dt^e, 0); each group's sum of
+// -min(s_i - (A kappa)_i, 0) (the divergence solve's 0 for a deficient particle) into the partials.
+void CpuBackend::dfsph_update(bool divergence) {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density;
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
+  const double dt_e = divergence ? divergence_dt() : state_.step.dt * state_.step.dt;
+  std::vector<double> error(static_cast<std::size_t>(n), 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const glm::dvec3 ai = state_.dfsph_accel[i];
+    double ap = 0.0;
+    std::uint32_t near = state_.neighbour_count[i] & ~FLUID_NEIGHBOURS_UNLISTED;
+    for_pairs(
+        static_cast<std::uint32_t>(i),
+        [&](std::uint32_t j, const glm::dvec3& r) { ap += glm::dot(ai - state_.dfsph_accel[j], grad_w(r, h)); },
+        [&](std::uint32_t, const glm::dvec3& r) {
+          ++near;
+          ap += glm::dot(ai, grad_w(r, h));
+        });
+    ap *= dt_e * V;
+    const double s = divergence ? -state_.dfsph_source[i] : 1.0 - state_.dfsph_source[i];
+    double residual = std::min(s - ap, 0.0);
+    if (divergence && near < FLUID_DFSPH_MIN_NEIGHBOURS) residual = 0.0;
+    state_.dfsph_kappa[i] = std::max(state_.dfsph_kappa[i] - 0.5 * (s - ap) * state_.dfsph_factor[i] / dt_e, 0.0);
+    error[static_cast<std::size_t>(i)] = -residual;
+  }
+  for (std::size_t g = 0; g < live_groups(state_.step.n_active); ++g) {
+    double sum = 0.0;
+    for (std::size_t i = g * FLUID_GROUP_PARTICLES; i < std::min(error.size(), (g + 1) * FLUID_GROUP_PARTICLES); ++i)
+      sum += error[i];
+    state_.dfsph_partials[g] = sum;
+  }
+}
+
+// The mean error over the live particles (the divergence solve's over its dt), and whether the
+// solve goes on (dfsph_check.hlsl).
+void CpuBackend::dfsph_check(bool divergence) {
+  const FluidParams& f = plan_.scene.fluid;
+  StepScalars& st = state_.step;
+  gpu::SolveState solve_ = solve();
+  {
+    double total = 0.0;
+    for (std::size_t g = 0; g < live_groups(st.n_active); ++g) total += state_.dfsph_partials[g];
+    double error = total / std::max<std::uint32_t>(st.n_active, 1);
+    if (divergence) error *= divergence_dt();
+    const double tolerance = divergence ? f.divergence_error : f.density_error;
+    const std::uint32_t least = divergence ? 1u : f.min_iterations;
+    solve_.iteration += 1;
+    solve_.error = static_cast<float>(error);
+    // (compared in float, as the shader does, so that both stop after the same iteration)
+    if ((static_cast<float>(error) <= static_cast<float>(tolerance) && solve_.iteration >= least) ||
+        solve_.iteration >= f.max_iterations)
+      solve_.dispatch.x = 0, solve_.check.x = 0, solve_.cells.x = 0;
+  }
+  set_solve(solve_);
+  (divergence ? st.iterations_divergence : st.iterations_density) = solve_.iteration;
+  (divergence ? st.error_divergence : st.error_density) = solve_.error;
+}
+
+// Each boundary sample's kappa from the liquid within h (dfsph_boundary.hlsl): kappa_b =
+// max((sum_j kappa_j W + g . sum_j rho_j / rho_0 (x_b - x_j) W) / sum_j W, 0), the divergence
+// solve's without g; 0 with no liquid near.
+void CpuBackend::dfsph_boundary(bool divergence) {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h();
+  const auto nb = static_cast<std::int64_t>(plan_.boundary.positions.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t b = 0; b < nb; ++b) {
+    const glm::dvec3 xb = plan_.boundary.positions[b];
+    double sw = 0.0, sk = 0.0, sg = 0.0;
+    for_neighbours(xb, [&](std::uint32_t j) {
+      const glm::dvec3 r = xb - state_.sorted[j].position;
+      const double w = kernels::density_kernel(kernels::DensityKernel::Cubic, glm::dot(r, r), h);
+      sw += w;
+      sk += state_.dfsph_kappa[j] * w;
+      if (!divergence) sg += state_.density[j] / sc.fluid.rest_density * glm::dot(sc.gravity, r) * w;
+    });
+    state_.dfsph_boundary_kappa[b] = std::max(sw > 0.0 ? (sk + sg) / sw : 0.0, 0.0);
+  }
+}
+
+// v*_i = v_i + dt a_i, rho*_i / rho_0 = rho_i / rho_0 + dt V sum (v*_i - v*_j) . grad W (+ the
+// boundary's v*_i . grad W), the warm start kappa_i = 0.5 min(warm_i.y, 0.00025) / dt^2 where
+// rho*_i > rho_0.
+void CpuBackend::dfsph_density_init() {
+  const Scene& sc = plan_.scene;
+  const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density, dt = state_.step.dt;
+  const auto n = static_cast<std::int64_t>(state_.step.n_active);
+  set_solve(started_solve(state_.step.n_active, plan_.grid.cells()));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const glm::dvec3 vi = state_.dfsph_velocity[i] + dt * state_.accel[i];
+    double div = 0.0;
+    for_pairs(
+        static_cast<std::uint32_t>(i),
+        [&](std::uint32_t j, const glm::dvec3& r) {
+          div += glm::dot(vi - (state_.dfsph_velocity[j] + dt * state_.accel[j]), grad_w(r, h));
+        },
+        [&](std::uint32_t, const glm::dvec3& r) { div += glm::dot(vi, grad_w(r, h)); });
+    const double adv = state_.density[i] / sc.fluid.rest_density + dt * V * div;
+    state_.dfsph_source[i] = adv;
+    const std::uint32_t id = state_.sorted[i].id;
+    state_.dfsph_kappa[i] = adv > 1.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id + 1], 0.00025) / (dt * dt) : 0.0;
+  }
 }
 
 }  // namespace fluid

@@ -426,7 +426,8 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     const json& f = require_object(c, require(c, root, "", "fluid", "an object"), "fluid");
     check_keys(c, f, "fluid",
                {"rest_density", "stiffness", "viscosity", "spacing", "smoothing_ratio", "clamp_negative_pressure",
-                "pressure_force", "surface_tension", "artificial_viscosity"});
+                "pressure_force", "surface_tension", "artificial_viscosity", "solver", "density_error",
+                "divergence_error", "min_iterations", "max_iterations"});
     opt_number(c, f, "fluid", "rest_density", s.fluid.rest_density);
     opt_number(c, f, "fluid", "stiffness", s.fluid.stiffness);
     opt_number(c, f, "fluid", "viscosity", s.fluid.viscosity);
@@ -435,6 +436,28 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_bool(c, f, "fluid", "clamp_negative_pressure", s.fluid.clamp_negative_pressure);
     opt_number(c, f, "fluid", "surface_tension", s.fluid.surface_tension);
     opt_number(c, f, "fluid", "artificial_viscosity", s.fluid.artificial_viscosity);
+    opt_number(c, f, "fluid", "density_error", s.fluid.density_error);
+    opt_number(c, f, "fluid", "divergence_error", s.fluid.divergence_error);
+    {
+      double n = s.fluid.min_iterations;
+      opt_number(c, f, "fluid", "min_iterations", n);
+      if (!(n >= 0 && n <= 1000 && n == std::floor(n)))
+        c.fail("fluid.min_iterations",
+               "value " + got(f["min_iterations"]) + " is out of range; allowed: a whole number in [0, 1000]");
+      s.fluid.min_iterations = static_cast<std::uint32_t>(n);
+      n = s.fluid.max_iterations;
+      opt_number(c, f, "fluid", "max_iterations", n);
+      if (!(n >= 1 && n <= 1000 && n == std::floor(n)))
+        c.fail("fluid.max_iterations",
+               "value " + got(f["max_iterations"]) + " is out of range; allowed: a whole number in [1, 1000]");
+      s.fluid.max_iterations = static_cast<std::uint32_t>(n);
+    }
+    if (const json* v = find(f, "solver")) {
+      const std::string name = v->is_string() ? v->get<std::string>() : "";
+      if (name == solver_name(Solver::Wcsph)) s.fluid.solver = Solver::Wcsph;
+      else if (name == solver_name(Solver::Dfsph)) s.fluid.solver = Solver::Dfsph;
+      else c.fail("fluid.solver", "expected \"wcsph\" or \"dfsph\", got " + got(*v));
+    }
     if (const json* v = find(f, "pressure_force")) {
       const std::string name = v->is_string() ? v->get<std::string>() : "";
       if (name == pressure_force_name(PressureForce::Conservative))
@@ -510,6 +533,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
 }  // namespace
 
+const char* solver_name(Solver s) { return s == Solver::Dfsph ? "dfsph" : "wcsph"; }
 const char* pressure_force_name(PressureForce f) { return f == PressureForce::Paper ? "paper" : "conservative"; }
 
 Scene parse_scene(const std::string& json_text, const std::string& source) {

@@ -66,6 +66,17 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
   in_range(f.artificial_viscosity, "fluid.artificial_viscosity",
            f.artificial_viscosity >= 0 && f.artificial_viscosity <= 1, "[0, 1] (0: none)");
   in_range(f.spacing, "fluid.spacing", f.spacing > 0, "> 0 (m)");
+  in_range(f.density_error, "fluid.density_error", f.density_error >= 1e-6 && f.density_error <= 0.1,
+           "[1e-6, 0.1] (a fraction of rho_0: 5e-4 is 0.05%)");
+  in_range(f.divergence_error, "fluid.divergence_error", f.divergence_error >= 1e-6 && f.divergence_error <= 0.1,
+           "[1e-6, 0.1] (a fraction of rho_0 per step)");
+  if (f.min_iterations > f.max_iterations)
+    c.fail("fluid.min_iterations", "value " + std::to_string(f.min_iterations) + " exceeds fluid.max_iterations = " +
+                                       std::to_string(f.max_iterations) + "; allowed: at most max_iterations");
+  if (f.solver == Solver::Dfsph && f.pressure_force == PressureForce::Paper)
+    c.fail("fluid.pressure_force",
+           "\"paper\" is the state equation's force of eq. (11); with fluid.solver \"dfsph\" "
+           "allowed: \"conservative\" (the cubic spline the solves use)");
   in_range(
       f.smoothing_ratio, "fluid.smoothing_ratio",
       f.smoothing_ratio >= SceneLimits::min_smoothing_ratio && f.smoothing_ratio <= SceneLimits::max_smoothing_ratio,
