@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,6 +24,7 @@ std::optional<ValidationKind> validation_kind_from_name(const std::string& name)
   if (name.rfind("hydrostatic", 0) == 0) return ValidationKind::Hydrostatic;
   if (name.rfind("dam_break", 0) == 0) return ValidationKind::DamBreakFront;
   if (name.rfind("still_tank", 0) == 0) return ValidationKind::StillTank;
+  if (name.rfind("sloshing", 0) == 0) return ValidationKind::Sloshing;
   return std::nullopt;
 }
 
@@ -194,6 +196,142 @@ double wall_column_height(const std::vector<Particle>& ps, const Scene& scene, d
     if (p.position.x - scene.domain.min.x <= band) y.push_back(p.position.y);
   if (y.empty()) return 0.0;
   return quantile(std::move(y), 0.99) + 0.5 * scene.fluid.spacing - scene.domain.min.y;
+}
+
+double sloshing_period(double g, double L, double H) {
+  const double k = std::numbers::pi / L;
+  return 2.0 * std::numbers::pi / std::sqrt(g * k * std::tanh(k * H));
+}
+
+double PeriodEstimate::value(double t) const {
+  const double s = t - t0;
+  return c + std::exp(-lambda * s) * (a * std::cos(omega * s) + b * std::sin(omega * s));
+}
+
+namespace {
+
+// For a fixed w and lambda, the least-squares c, a, b of y = c + e^{-lambda s} (a cos ws + b sin ws),
+// s = t - t0; returns the sum of squared residuals.
+double fit_damped_sine(const std::vector<double>& t, const std::vector<double>& y, PeriodEstimate& e) {
+  double m[3][4] = {};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double s = t[i] - e.t0, d = std::exp(-e.lambda * s);
+    const double phi[3] = {1.0, d * std::cos(e.omega * s), d * std::sin(e.omega * s)};
+    for (int r = 0; r < 3; ++r) {
+      for (int q = 0; q < 3; ++q) m[r][q] += phi[r] * phi[q];
+      m[r][3] += phi[r] * y[i];
+    }
+  }
+  // Gaussian elimination with partial pivoting on the 3 x 3 normal equations.
+  for (int col = 0; col < 3; ++col) {
+    int piv = col;
+    for (int r = col + 1; r < 3; ++r)
+      if (std::abs(m[r][col]) > std::abs(m[piv][col])) piv = r;
+    for (int q = 0; q < 4; ++q) std::swap(m[col][q], m[piv][q]);
+    if (m[col][col] == 0.0) return std::numeric_limits<double>::infinity();
+    for (int r = col + 1; r < 3; ++r) {
+      const double f = m[r][col] / m[col][col];
+      for (int q = col; q < 4; ++q) m[r][q] -= f * m[col][q];
+    }
+  }
+  double x[3];
+  for (int r = 2; r >= 0; --r) {
+    double v = m[r][3];
+    for (int q = r + 1; q < 3; ++q) v -= m[r][q] * x[q];
+    x[r] = v / m[r][r];
+  }
+  e.c = x[0], e.a = x[1], e.b = x[2];
+  double ssr = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double r = y[i] - e.value(t[i]);
+    ssr += r * r;
+  }
+  return ssr;
+}
+
+// The minimum of f over [lo, hi] by golden-section search (f unimodal there).
+template <class F>
+double golden_min(F f, double lo, double hi, int iterations = 80) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo), f1 = f(x1), f2 = f(x2);
+  for (int i = 0; i < iterations; ++i) {
+    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = f(x1);
+    else lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = f(x2);
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+PeriodEstimate measure_period(const std::vector<double>& t, const std::vector<double>& y, double mean) {
+  PeriodEstimate e;
+  const std::size_t n = std::min(t.size(), y.size());
+  if (n < 4) return e;
+  const std::vector<double> ts(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(n)),
+      ys(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(n));
+  // Crossings of the mean, each counted once the signal has reached 20% of its largest excursion
+  // on the far side (the last crossing before that sample).
+  double peak = 0.0;
+  for (double v : ys) peak = std::max(peak, std::abs(v - mean));
+  const double threshold = 0.2 * peak;
+  std::vector<double> cross;
+  int side = 0;
+  double last = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = ys[i] - mean;
+    if (i > 0) {
+      const double d0 = ys[i - 1] - mean;
+      if ((d0 < 0.0) != (d < 0.0)) last = ts[i - 1] + (ts[i] - ts[i - 1]) * d0 / (d0 - d);
+    }
+    if (peak > 0.0 && std::abs(d) >= threshold) {
+      const int s = d > 0.0 ? 1 : -1;
+      if (side != 0 && s != side && !std::isnan(last)) cross.push_back(last);
+      side = s;
+    }
+  }
+  e.crossings = cross.size();
+  if (cross.size() >= 2) e.crossings_span = cross.back() - cross.front();
+  if (cross.size() >= 3) e.period_crossings = 2.0 * e.crossings_span / static_cast<double>(cross.size() - 1);
+  // The fit, from the crossings' period, or without one from the best undamped sinusoid on a
+  // scan from half a period over the record to the sampling's Nyquist period.
+  e.t0 = ts.front();
+  const double span = ts.back() - ts.front();
+  if (!(span > 0.0)) return e;
+  const auto ssr = [&](double w, double lam) {
+    PeriodEstimate f = e;
+    f.omega = w, f.lambda = lam;
+    return fit_damped_sine(ts, ys, f);
+  };
+  double w = 0.0;
+  if (std::isfinite(e.period_crossings) && e.period_crossings > 0.0) {
+    w = 2.0 * std::numbers::pi / e.period_crossings;
+  } else {
+    const double w_lo = std::numbers::pi / span, w_hi = std::numbers::pi * static_cast<double>(n - 1) / span;
+    double best = std::numeric_limits<double>::infinity();
+    constexpr int kScan = 4000;
+    for (int i = 0; i <= kScan; ++i) {
+      const double wi = w_lo + (w_hi - w_lo) * i / kScan, s = ssr(wi, 0.0);
+      if (s < best) best = s, w = wi;
+    }
+  }
+  // Alternating golden-section searches: w within 10% of the start (the main lobe of the residual
+  // is about 2 pi / span wide), lambda within |lambda| < w / 4.
+  double lam = 0.0;
+  const double w_start = w;
+  for (int round = 0; round < 12; ++round) {
+    w = golden_min([&](double x) { return ssr(x, lam); }, 0.9 * w_start, 1.1 * w_start);
+    lam = golden_min([&](double x) { return ssr(w, x); }, -0.25 * w_start, 0.25 * w_start);
+  }
+  e.omega = w, e.lambda = lam;
+  const double res = fit_damped_sine(ts, ys, e);
+  double ym = 0.0, tot = 0.0;
+  for (double v : ys) ym += v;
+  ym /= static_cast<double>(n);
+  for (double v : ys) tot += (v - ym) * (v - ym);
+  e.r2 = tot > 0.0 ? 1.0 - res / tot : 0.0;
+  e.amplitude = std::hypot(e.a, e.b);
+  e.period_fit = 2.0 * std::numbers::pi / w;
+  return e;
 }
 
 namespace {
@@ -640,6 +778,116 @@ ValidationReport still_tank(const Scene& scene, const ValidationOptions& o) {
   return rep;
 }
 
+// The liquid's height at the side wall x = domain.max.x, as wall_column_height at x = domain.min.x.
+double far_wall_column_height(const std::vector<Particle>& ps, const Scene& scene, double band) {
+  std::vector<double> y;
+  for (const auto& p : ps)
+    if (scene.domain.max.x - p.position.x <= band) y.push_back(p.position.y);
+  if (y.empty()) return 0.0;
+  return quantile(std::move(y), 0.99) + 0.5 * scene.fluid.spacing - scene.domain.min.y;
+}
+
+ValidationReport sloshing(const Scene& scene, const ValidationOptions& o) {
+  if (scene.terrain.present()) throw std::invalid_argument("sloshing validation: the tank is the box, no terrain");
+  if (!scene.emitters.empty()) throw std::invalid_argument("sloshing validation: the scene needs no emitters");
+  const double g = glm::length(scene.gravity);
+  if (!(g > 0.0) || std::abs(scene.gravity.x) > 1e-9 * g || std::abs(scene.gravity.z) > 1e-9 * g ||
+      scene.gravity.y > 0.0)
+    throw std::invalid_argument("sloshing validation: gravity must point along -y");
+  const double rho0 = scene.fluid.rest_density, h = scene.h();
+  const double end = o.time.value_or(scene.time.duration);
+  const double L = scene.domain.max.x - scene.domain.min.x, W = scene.domain.max.z - scene.domain.min.z;
+  const auto seeded = seed_particles(scene);
+  // The still depth: the liquid's volume at rest density over the tank's floor.
+  const double H = static_cast<double>(seeded.size()) * scene.particle_mass() / (rho0 * L * W);
+  const double k = std::numbers::pi / L, period_theory = sloshing_period(g, L, H);
+  const double x_mid = 0.5 * (scene.domain.min.x + scene.domain.max.x);
+  std::vector<double> ts, xs, hl, hr;
+  std::uint64_t step = 0;
+  const RunResult r = run_scene(scene, o.backend, o.backend_options, end, [&](const Snapshot& s) {
+    ts.push_back(std::min(static_cast<double>(step++) * scene.output.every, end));
+    xs.push_back(centre_of_mass(s.particles).x - x_mid);
+    hl.push_back(wall_column_height(s.particles, scene, 2.0 * h));
+    hr.push_back(far_wall_column_height(s.particles, scene, 2.0 * h));
+  });
+  // The centre of mass's x about the tank's middle: the whole liquid's first moment, so every
+  // particle's noise averages out, and the first mode's share of it is large (an even mode moves
+  // it not at all, an odd mode n = 3, 5, ... by 1/n^2 of what the same surface amplitude of the
+  // first does). The wall heights are quantised by the particles at the surface; their period is
+  // a cross-check.
+  const PeriodEstimate com = measure_period(ts, xs, 0.0);
+  const PeriodEstimate wall = measure_period(ts, hl, H);
+  const double err = (com.period_fit - period_theory) / period_theory;
+  // A first-mode surface eta = a cos(k x) moves the centre of mass by -2 a L / (pi^2 H).
+  const double wave_amplitude = com.amplitude * std::numbers::pi * std::numbers::pi * H / (2.0 * L);
+  const double span = ts.empty() ? 0.0 : ts.back() - ts.front();
+  ValidationReport rep;
+  rep.title = "Sloshing tank, first mode: " + scene.name;
+  rep.csv_header = {"t_s", "com_x_m", "com_x_fit_m", "wall_height_min_x_m", "wall_height_max_x_m"};
+  for (std::size_t i = 0; i < ts.size(); ++i) rep.csv_rows.push_back({ts[i], xs[i], com.value(ts[i]), hl[i], hr[i]});
+  rep.figures = {{"period", com.period_fit},
+                 {"period_theory", period_theory},
+                 {"period_error", err},
+                 {"period_error_pct", 100.0 * err},
+                 {"periods_fitted", span / com.period_fit},
+                 {"period_crossings", com.period_crossings},
+                 {"crossings", static_cast<double>(com.crossings)},
+                 {"periods_crossings", com.crossings_span / com.period_crossings},
+                 {"period_crossings_error", (com.period_crossings - period_theory) / period_theory},
+                 {"fit_r2", com.r2},
+                 {"damping", com.lambda},
+                 {"com_amplitude", com.amplitude},
+                 {"wave_amplitude", wave_amplitude},
+                 {"ka", k * wave_amplitude},
+                 {"length", L},
+                 {"depth", H},
+                 {"kH", k * H},
+                 {"period_wall", wall.period_fit},
+                 {"period_wall_crossings", wall.period_crossings}};
+  std::ostringstream md;
+  md << "A tank L = " << fmt("%.4g", L) << " m long (x) and " << fmt("%.4g", W)
+     << " m wide (z), still depth H = " << fmt("%.4f", H)
+     << " m (the seeded liquid's volume at rest density over the floor; kH = " << fmt("%.3f", k * H) << "); "
+     << seeded.size() << " particles, spacing " << scene.fluid.spacing << " m, " << r.summary.steps
+     << " steps to t = " << fmt("%.3f", r.summary.simulated_time) << " s on " << r.summary.backend
+     << ", an output every " << scene.output.every << " s.\n\n"
+     << "Theory: the first mode of linear potential flow in a rectangular tank (Faltinsen & Timokha 2009, "
+        "\"Sloshing\"), omega^2 = g k tanh(k H), k = pi / L: T = "
+     << fmt("%.5f", period_theory) << " s.\n\n"
+     << "Measured on the centre of mass's x about the tank's middle: the first moment of the whole liquid, so "
+        "the particles' noise averages out, and the first mode dominates it (an even mode does not move it, an odd "
+        "mode n by 1/n^2 of the first's share for the same surface amplitude). Its period is the least-squares fit "
+        "of a damped sinusoid c + e^{-lambda t} (a cos wt + b sin wt) over every output (T = 2 pi / w), and, as a "
+        "check, twice the mean spacing of its crossings of the middle (linear interpolation between outputs). "
+        "The liquid's height at the wall x = min (the 99th percentile of y within 2h of it, plus half a spacing) "
+        "is fitted the same way as a second check; it is quantised by the surface's particles.\n\n"
+     << "| figure | value |\n|---|---:|\n"
+     << "| period, fit of the centre of mass's x | **" << fmt("%.5f", com.period_fit) << " s** (R^2 "
+     << fmt("%.4f", com.r2) << ", " << fmt("%.2f", span / com.period_fit) << " periods, " << ts.size()
+     << " outputs) |\n"
+     << "| theory, linear potential flow | " << fmt("%.5f", period_theory) << " s |\n"
+     << "| error | **" << fmt("%+.3f", 100.0 * err) << " %** |\n"
+     << "| period from the crossings | " << fmt("%.5f", com.period_crossings) << " s (" << com.crossings
+     << " crossings, " << fmt("%.2f", com.crossings_span / com.period_crossings) << " periods; error "
+     << fmt("%+.3f", 100.0 * (com.period_crossings - period_theory) / period_theory) << " %) |\n"
+     << "| period from the wall height: fit / crossings | " << fmt("%.5f", wall.period_fit) << " / "
+     << fmt("%.5f", wall.period_crossings) << " s |\n"
+     << "| damping lambda of the fit | " << fmt("%.4f", com.lambda) << " 1/s |\n"
+     << "| amplitude: centre of mass / the first mode's surface a = A pi^2 H / (2L) / ka | "
+     << fmt("%.4g", com.amplitude) << " m / " << fmt("%.4g", wave_amplitude) << " m / "
+     << fmt("%.4f", k * wave_amplitude) << " |\n";
+  rep.markdown = md.str();
+  rep.gnuplot =
+      "set multiplot layout 2,1\nset xlabel 't (s)'\nset ylabel 'centre of mass x - L/2 (m)'\nset key top right\n"
+      "plot 'validation.csv' using 1:2 with points pt 7 ps 0.4 title 'SPH', '' using 1:3 with lines lw 2 title "
+      "'damped sinusoid fit, T = " +
+      fmt("%.4f", com.period_fit) + " s (theory " + fmt("%.4f", period_theory) +
+      " s)'\nset ylabel 'height at the walls (m)'\n"
+      "plot 'validation.csv' using 1:4 with lines lw 2 title 'x = min', '' using 1:5 with lines lw 2 title 'x = max'\n"
+      "unset multiplot\n";
+  return rep;
+}
+
 }  // namespace
 
 ValidationReport run_validation(const Scene& scene, ValidationKind kind, const ValidationOptions& o) {
@@ -647,6 +895,7 @@ ValidationReport run_validation(const Scene& scene, ValidationKind kind, const V
     case ValidationKind::Hydrostatic: return hydrostatic(scene, o);
     case ValidationKind::DamBreakFront: return dam_break_front(scene, o);
     case ValidationKind::StillTank: return still_tank(scene, o);
+    case ValidationKind::Sloshing: return sloshing(scene, o);
   }
   throw std::invalid_argument("unknown validation kind");
 }

@@ -1,5 +1,6 @@
 // validations.h - physical validation against analytic solutions (fluidsim validate): the
-// hydrostatic column, the dam break's surge front, the still tank. Definitions in
+// hydrostatic column, the dam break's surge front, the still tank, the sloshing tank's first
+// mode. Definitions in
 // docs/results.md, "Physical validation".
 #pragma once
 
@@ -16,8 +17,8 @@
 
 namespace fluid {
 
-enum class ValidationKind { Hydrostatic, DamBreakFront, StillTank };
-// From the scene's name: "hydrostatic*", "dam_break_front*" / "dam_break*", "still_tank*".
+enum class ValidationKind { Hydrostatic, DamBreakFront, StillTank, Sloshing };
+// From the scene's name: "hydrostatic*", "dam_break_front*" / "dam_break*", "still_tank*", "sloshing*".
 std::optional<ValidationKind> validation_kind_from_name(const std::string& name);
 
 struct ValidationReport {
@@ -97,5 +98,30 @@ FrontComparison compare_front(const std::vector<double>& T_run, const std::vecto
 // The liquid's height at the back wall x = domain.min.x: the 99th percentile of y among the
 // particles within `band` of it, plus half a spacing, above domain.min.y; 0 when none is there.
 double wall_column_height(const std::vector<Particle>& ps, const Scene& scene, double band);
+
+// The first sloshing mode of a rectangular tank, linear potential theory (Faltinsen & Timokha 2009,
+// "Sloshing", the natural frequencies of a rectangular tank): omega^2 = g k tanh(k H), k = pi / L,
+// L the tank's length, H the still depth. Returns the period 2 pi / omega, s.
+double sloshing_period(double g, double L, double H);
+
+// The period of an oscillation sampled at times t (ascending) as values y, measured two ways:
+// - the crossings of `mean` (linear interpolation between samples; a crossing counts once the
+//   signal has gone beyond 20% of its largest excursion on the far side, so that noise near the
+//   mean does not add crossings): period = 2 (t_last - t_first) / (crossings - 1);
+// - a least-squares fit of a damped sinusoid y = c + e^{-lambda (t - t_0)} (a cos w (t - t_0) +
+//   b sin w (t - t_0)) over every sample (c, a, b linear; w and lambda searched), started from
+//   the crossings' period: period = 2 pi / w.
+struct PeriodEstimate {
+  double period_fit = std::numeric_limits<double>::quiet_NaN();
+  double period_crossings = std::numeric_limits<double>::quiet_NaN();  // NaN with fewer than 3 crossings
+  std::size_t crossings = 0;
+  double crossings_span = 0.0;  // t_last - t_first of the crossings, s
+  // The fit: y = c + e^{-lambda (t - t0)} (a cos w (t - t0) + b sin w (t - t0)).
+  double c = 0.0, a = 0.0, b = 0.0, omega = 0.0, lambda = 0.0, t0 = 0.0;
+  double r2 = 0.0;               // of the fit
+  double amplitude = 0.0;        // sqrt(a^2 + b^2), the fit's amplitude at t0
+  double value(double t) const;  // the fitted curve at t
+};
+PeriodEstimate measure_period(const std::vector<double>& t, const std::vector<double>& y, double mean);
 
 }  // namespace fluid

@@ -39,7 +39,7 @@ int validate_command(const std::string& scene_path, const std::string& kind_name
       kind = validation_kind_from_name(scene.name);
       if (!kind)
         throw std::invalid_argument("cannot tell the validation from the scene's name '" + scene.name +
-                                    "': pass --kind hydrostatic, dam_break or still_tank");
+                                    "': pass --kind hydrostatic, dam_break, still_tank or sloshing");
     } else {
       kind = validation_kind_from_name(kind_name);
       if (!kind) throw std::invalid_argument("unknown --kind " + kind_name);

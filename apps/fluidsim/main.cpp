@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
   fluid::ValidationOptions val;
   auto* validate = app.add_subcommand("validate", "run a validation scene and write validation.md, .csv and .png");
   validate->add_option("scene", val_scene, "scene file (JSON), e.g. scenes/validation/hydrostatic.json")->required();
-  validate->add_option("--kind", val_kind, "hydrostatic, dam_break or still_tank (default: from the scene's name)");
+  validate->add_option("--kind", val_kind,
+                       "hydrostatic, dam_break, still_tank or sloshing (default: from the scene's name)");
   validate->add_option("--backend", val.backend, "backend (default cpu)")->check(CLI::IsMember(fluid::backend_names()));
   validate->add_option("--time", val.time, "simulated seconds (default: the scene's time.duration)")
       ->check(CLI::PositiveNumber);

@@ -87,6 +87,8 @@ TEST_CASE("validation scenes: the analysis from the name; the terrain scenes loa
   CHECK(validation_kind_from_name("hydrostatic_slope20") == ValidationKind::Hydrostatic);
   CHECK(validation_kind_from_name("dam_break_front") == ValidationKind::DamBreakFront);
   CHECK(validation_kind_from_name("still_tank") == ValidationKind::StillTank);
+  CHECK(validation_kind_from_name("sloshing") == ValidationKind::Sloshing);
+  CHECK(validation_kind_from_name("sloshing_tank") == ValidationKind::Sloshing);
   CHECK_FALSE(validation_kind_from_name("waterfall").has_value());
   for (const char* name : {"hydrostatic_flat_terrain.json", "hydrostatic_slope20.json"}) {
     const Scene scene = load(name);
@@ -350,6 +352,62 @@ TEST_CASE("still tank: liquid at rest stays at rest with the conservative pressu
   undamped.fluid.pressure_force = PressureForce::Paper;
   const ValidationReport paper = run_validation(undamped, ValidationKind::StillTank, o);
   CHECK(paper.figure("ke_end") > 5.0 * loud.figure("ke_end"));
+}
+
+TEST_CASE("sloshing: the first mode's period from theory, and measured on synthetic signals", "[validation]") {
+  // omega^2 = g k tanh(k H), k = pi / L: deep water T = sqrt(4 pi L / g), shallow T = 2 L / sqrt(g H).
+  CHECK(sloshing_period(9.81, 1.0, 100.0) == Approx(std::sqrt(4.0 * std::numbers::pi / 9.81)).epsilon(1e-12));
+  CHECK(sloshing_period(9.81, 1.0, 1e-4) == Approx(2.0 / std::sqrt(9.81 * 1e-4)).epsilon(1e-6));
+  CHECK(sloshing_period(9.81, 1.0, 0.5) == Approx(1.181816).epsilon(1e-6));
+  // A damped sinusoid about an offset, a twentieth of its amplitude at 1.81 times its frequency
+  // (the third mode's ratio in the scene's tank, kH = pi / 2), noise, sampled as the scene's
+  // outputs: the fit within 0.2% of the true period, its damping and offset too; the crossings
+  // within 1%.
+  const double T = 1.1817, w = 2.0 * std::numbers::pi / T, lam = 0.2, c = 0.003, A = 0.016;
+  std::vector<double> t, y;
+  std::uint32_t seed = 12345;
+  const auto noise = [&seed] {  // uniform in [-1, 1], a fixed linear congruential sequence
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<double>(seed >> 8) / static_cast<double>(1u << 23) - 1.0;
+  };
+  for (int i = 0; i <= 300; ++i) {
+    const double ti = 0.01 * i;
+    t.push_back(ti);
+    y.push_back(c + A * std::exp(-lam * ti) * std::cos(w * ti + 2.0) +
+                A / 20.0 * std::exp(-lam * ti) * std::cos(1.81 * w * ti) + 2e-4 * noise());
+  }
+  const PeriodEstimate e = measure_period(t, y, c);
+  CHECK(e.period_fit == Approx(T).epsilon(2e-3));
+  CHECK(e.period_crossings == Approx(T).epsilon(1e-2));
+  CHECK(e.crossings == 5);
+  CHECK(e.lambda == Approx(lam).margin(0.02));
+  CHECK(e.c == Approx(c).margin(2e-4));
+  CHECK(e.r2 > 0.9);
+  CHECK(e.value(1.234) == Approx(e.c + std::exp(-e.lambda * 1.234) *
+                                           (e.a * std::cos(e.omega * 1.234) + e.b * std::sin(e.omega * 1.234))));
+  // A pure sinusoid: exact to the fit's tolerance; crossings at the samples' interpolation.
+  std::vector<double> pure;
+  for (double ti : t) pure.push_back(std::sin(w * ti + 0.3));
+  const PeriodEstimate p = measure_period(t, pure, 0.0);
+  CHECK(p.period_fit == Approx(T).epsilon(1e-6));
+  CHECK(p.lambda == Approx(0.0).margin(1e-6));
+  CHECK(p.amplitude == Approx(1.0).epsilon(1e-6));
+  CHECK(p.period_crossings == Approx(T).epsilon(1e-3));
+  // Noise that flips the sign near the mean adds no crossing: spikes of +-0.05 right after each
+  // crossing of a unit sinusoid (inside the 20% band) leave the count and the period.
+  std::vector<double> spiky = pure;
+  for (std::size_t i = 1; i + 1 < spiky.size(); ++i)
+    if ((pure[i - 1] < 0.0) != (pure[i] < 0.0)) spiky[i + 1] = pure[i] < 0.0 ? 0.05 : -0.05;
+  const PeriodEstimate q = measure_period(t, spiky, 0.0);
+  CHECK(q.crossings == p.crossings);
+  CHECK(q.period_crossings == Approx(T).epsilon(0.02));
+  // Without a start from the crossings (under 3: less than a period of record), the fit scans.
+  std::vector<double> ts(t.begin(), t.begin() + 100), ys(pure.begin(), pure.begin() + 100);
+  const PeriodEstimate s = measure_period(ts, ys, 0.0);
+  CHECK(std::isnan(s.period_crossings));
+  CHECK(s.period_fit == Approx(T).epsilon(1e-4));
+  // Too few samples: nothing measured.
+  CHECK(std::isnan(measure_period({0.0, 0.1, 0.2}, {0.0, 1.0, 0.0}, 0.0).period_fit));
 }
 
 TEST_CASE("accuracy sweep: finite metrics, zero error for the reference's own configuration", "[validation]") {
