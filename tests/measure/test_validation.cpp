@@ -410,6 +410,26 @@ TEST_CASE("sloshing: the first mode's period from theory, and measured on synthe
   CHECK(std::isnan(measure_period({0.0, 0.1, 0.2}, {0.0, 1.0, 0.0}, 0.0).period_fit));
 }
 
+TEST_CASE("sloshing validation: a coarse tank's first mode near linear theory's period", "[validation]") {
+  // tests/data/sloshing_coarse.json: the bundled tank (L = 1 m, H = 0.5 m) at spacing 0.04 m,
+  // 1,248 particles, released from a step of one spacing, 2.5 s on the CPU reference (about 7 s).
+  // Measured: 1.1850 s against 1.1818 s (+0.27%), 4 crossings, R^2 0.9975. The bundled scene at
+  // 0.02 m reads 4.9% short (docs/results.md, "Physical validation"): this bounds the estimator
+  // on a real run and catches a change of the physics' period, not the 1% target.
+  const Scene scene = load_scene(std::string(FLUID_SOURCE_DIR) + "/tests/data/sloshing_coarse.json");
+  REQUIRE(validation_kind_from_name(scene.name) == ValidationKind::Sloshing);
+  const ValidationReport rep = run_validation(scene, ValidationKind::Sloshing, {});
+  CHECK(rep.figure("period_theory") == Approx(sloshing_period(9.81, 1.0, rep.figure("depth"))));
+  CHECK(rep.figure("depth") == Approx(0.4992).epsilon(1e-3));
+  CHECK(std::abs(rep.figure("period_error")) < 0.02);
+  CHECK(std::abs(rep.figure("period_crossings_error")) < 0.02);
+  CHECK(rep.figure("crossings") >= 4);
+  CHECK(rep.figure("fit_r2") > 0.99);
+  CHECK(rep.figure("damping") > 0.0);
+  CHECK(rep.figure("ka") < 0.2);
+  CHECK(rep.csv_rows.size() == 251);
+}
+
 TEST_CASE("accuracy sweep: finite metrics, zero error for the reference's own configuration", "[validation]") {
   const Scene scene = load("accuracy_dam_break.json");
   AccuracyOptions o;
