@@ -109,8 +109,9 @@ double sloshing_period(double g, double L, double H);
 //   signal has gone beyond 20% of its largest excursion on the far side, so that noise near the
 //   mean does not add crossings): period = 2 (t_last - t_first) / (crossings - 1);
 // - a least-squares fit of a damped sinusoid y = c + e^{-lambda (t - t_0)} (a cos w (t - t_0) +
-//   b sin w (t - t_0)) over every sample (c, a, b linear; w and lambda searched), started from
-//   the crossings' period: period = 2 pi / w.
+//   b sin w (t - t_0)) over every sample, t_0 the first (c, a, b linear; w searched within 10%
+//   of the crossings' period, or without one of the best undamped sinusoid on a scan, and
+//   |lambda| < w / 4): period = 2 pi / w. Fewer than 4 samples: nothing measured (NaN).
 struct PeriodEstimate {
   double period_fit = std::numeric_limits<double>::quiet_NaN();
   double period_crossings = std::numeric_limits<double>::quiet_NaN();  // NaN with fewer than 3 crossings
