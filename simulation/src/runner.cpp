@@ -205,6 +205,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   summary.device = backend.device_name();
   summary.particles = plan.n_particles;
   summary.capacity = plan.n_particles;
+  if (plan.has_dfsph()) summary.iterations.emplace();
 
   // With the scene's fixed time.dt the run takes fixed_step_count steps, on every backend alike.
   const std::optional<double> fixed_dt = scene.time.dt;
@@ -332,6 +333,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   while (more()) {
     const double t = clock.time();
     const StepScalars s = clock.step(backend);
+    if (summary.iterations) summary.iterations->add(s);
     if (!std::isfinite(s.max_speed) || !std::isfinite(s.max_accel) || !std::isfinite(s.dt) || s.dt <= 0.0 ||
         s.max_speed > max_speed) {
       const Snapshot snap = backend.snapshot();

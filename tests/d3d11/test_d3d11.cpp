@@ -324,7 +324,7 @@ TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
   SECTION("a shader whose element size disagrees with the buffer") {
     D3D11Options o;
     o.shaders = {{"grid_clear", stand_in("wrong_stride.hlsl")}};
-    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("stride of 4 bytes") && Catch::Contains("16 bytes"));
+    CHECK_THROWS_WITH(make_d3d11(plan, o), Catch::Contains("stride of 4 bytes") && Catch::Contains("48 bytes"));
   }
   SECTION("a group size other than the pass's") {
     D3D11Options o;

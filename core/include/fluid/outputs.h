@@ -82,6 +82,14 @@ struct RunSummary {
   // A resumed run (RunConfig::resume): the step of the checkpoint it went on from (summary.json's
   // "resumed_from_step"; steps, simulated_time, wall_time and pass_ms are the whole run's).
   std::optional<std::uint64_t> resumed_from_step;
+  // DFSPH: each solve's iterations a step over the steps this process ran (summary.json's
+  // "iterations": {"divergence": {"mean", "max"}, "density": {...}}; absent with WCSPH).
+  struct Iterations {
+    std::uint64_t steps = 0, divergence_sum = 0, density_sum = 0;
+    std::uint32_t divergence_max = 0, density_max = 0;
+    void add(const StepScalars& s);
+  };
+  std::optional<Iterations> iterations;
 };
 
 void write_summary_json(const std::string& path, const RunSummary& s);

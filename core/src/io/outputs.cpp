@@ -250,6 +250,13 @@ Snapshot read_ply(const std::string& path) {
   return s;
 }
 
+void RunSummary::Iterations::add(const StepScalars& s) {
+  ++steps;
+  divergence_sum += s.iterations_divergence, density_sum += s.iterations_density;
+  divergence_max = std::max(divergence_max, s.iterations_divergence);
+  density_max = std::max(density_max, s.iterations_density);
+}
+
 void write_summary_json(const std::string& path, const RunSummary& s) {
   nlohmann::ordered_json j;
   j["scene"] = s.scene;
@@ -269,6 +276,12 @@ void write_summary_json(const std::string& path, const RunSummary& s) {
   j["nan_count"] = s.nan_count;
   j["capacity"] = s.capacity;
   if (s.resumed_from_step) j["resumed_from_step"] = *s.resumed_from_step;
+  if (s.iterations && s.iterations->steps > 0) {
+    const auto n = static_cast<double>(s.iterations->steps);
+    j["iterations"] = {
+        {"divergence", {{"mean", s.iterations->divergence_sum / n}, {"max", s.iterations->divergence_max}}},
+        {"density", {{"mean", s.iterations->density_sum / n}, {"max", s.iterations->density_max}}}};
+  }
   const std::string text = j.dump(2) + "\n";
   write_file_atomically(path, text);
 }

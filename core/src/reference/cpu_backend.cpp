@@ -114,8 +114,15 @@ void CpuBackend::run_passes(std::size_t begin, std::size_t end) {
   }
 }
 
+// One step: the passes in the plan's order, each DFSPH solve's iterations unrolled (the ones
+// after its convergence dispatch nothing); a pass's time summed over its runs, counted once a step.
 StepScalars CpuBackend::step() {
-  for (std::size_t i : plan_.step_sequence()) run_passes(i, i + 1);
+  for (std::size_t i : plan_.step_sequence()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run_pass(plan_.passes[i]);
+    timings_[i].total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  for (std::size_t i = 0; i < plan_.passes.size(); ++i) timings_[i].runs += 1;
   return state_.step;
 }
 
