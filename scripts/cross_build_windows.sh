@@ -10,7 +10,7 @@
 #   1. the build-time compile must stop at a broken shader, naming it and the compiler's message;
 #   2. the whole of fluid_tests_d3d11.exe (every test case: every pass against the CPU reference,
 #      runs, the surface, the geometry route, emission, buffer growth, the errors) must pass;
-#   3. fluidsim.exe --backend d3d11 runs a small scene, and `fluidsim compare` holds its outputs
+#   3. fluidsim.exe --backend d3d11 runs a small scene (WCSPH, then DFSPH), and `fluidsim compare` holds its outputs
 #      against the same run on cpu and, where build/ has it, vulkan (build/apps/fluidsim, the
 #      Linux build of scripts/build.sh).
 # Logs: build-mingw/wine-logs/.
@@ -98,24 +98,29 @@ grep -Eq "^All tests passed \([0-9]+ assertions in [0-9]+ test cases\)" "$logs/t
   { echo "wine: fluid_tests_d3d11.exe did not report every test case passed" >&2; exit 1; }
 
 # ---- 3. fluidsim on d3d11 against cpu and vulkan --------------------------------------------------
-scene=scenes/validation/backend_compare.json
-steps=200
-out=build-mingw/wine-out
-rm -rf "$out"
-rc=0
-run_wine 600 "$logs/fluidsim" build-mingw/apps/fluidsim.exe run "$scene" --backend d3d11 --steps $steps --out "$out/d3d11" || rc=$?
-cat "$logs/fluidsim.txt"
-[ $rc -eq 0 ] || { echo "wine: fluidsim.exe --backend d3d11 failed (exit $rc)" >&2; exit 1; }
+# The WCSPH scene, then its DFSPH copy (the solves' loops on D3D11's indirect dispatches).
 linux=build/apps/fluidsim
 if [ ! -x "$linux" ]; then
   echo "wine: $linux is missing: run scripts/build.sh first for the comparison with cpu and vulkan" >&2
   exit 1
 fi
-"$linux" run "$scene" --backend cpu --steps $steps --out "$out/cpu"
-"$linux" compare "$scene" "$out/cpu" "$out/d3d11"
-if "$linux" run "$scene" --backend vulkan --steps $steps --out "$out/vulkan"; then
-  "$linux" compare "$scene" "$out/vulkan" "$out/d3d11"
-else
-  echo "wine: no Vulkan device here; d3d11 compared with cpu only"
-fi
+out=build-mingw/wine-out
+rm -rf "$out"
+for run in backend_compare:200 backend_compare_dfsph:100; do
+  name=${run%%:*}
+  steps=${run##*:}
+  scene=scenes/validation/$name.json
+  rc=0
+  run_wine 600 "$logs/fluidsim_$name" build-mingw/apps/fluidsim.exe run "$scene" --backend d3d11 --steps $steps \
+    --out "$out/$name/d3d11" || rc=$?
+  cat "$logs/fluidsim_$name.txt"
+  [ $rc -eq 0 ] || { echo "wine: fluidsim.exe --backend d3d11 failed on $name (exit $rc)" >&2; exit 1; }
+  "$linux" run "$scene" --backend cpu --steps $steps --out "$out/$name/cpu"
+  "$linux" compare "$scene" "$out/$name/cpu" "$out/$name/d3d11"
+  if "$linux" run "$scene" --backend vulkan --steps $steps --out "$out/$name/vulkan"; then
+    "$linux" compare "$scene" "$out/$name/vulkan" "$out/$name/d3d11"
+  else
+    echo "wine: no Vulkan device here; d3d11 compared with cpu only"
+  fi
+done
 echo "wine: passed"
