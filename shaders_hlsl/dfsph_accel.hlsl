@@ -11,7 +11,8 @@
 //                           dfsph_velocity, warm_i.x = kappa_i dt (dt: the divergence solve's)
 //   dfsph_integrate         (FLUID_DFSPH_INTEGRATE) the density solve's end and the step's
 //                           integration: v_i = v_i + dt (a_i^nonpressure + a_i), x_i += dt v_i into
-//                           particles[i], warm_i.y = kappa_i dt^2
+//                           particles[i], warm_i.y = kappa_i dt^2, and p_i = rho_0 kappa_i (the
+//                           snapshot's pressure: the density pass's state equation is not DFSPH's)
 #include "dfsph.hlsli"
 Buffer<float> dfsph_kappa : FLUID_SRV(FLUID_SLOT_DFSPH_KAPPA);
 StructuredBuffer<float> dfsph_boundary_kappa : FLUID_SRV(FLUID_SLOT_DFSPH_BOUNDARY_KAPPA);
@@ -21,9 +22,10 @@ RWBuffer<float4> dfsph_velocity : FLUID_UAV(FLUID_SLOT_DFSPH_VELOCITY, 0);
 RWStructuredBuffer<float2> dfsph_warm : FLUID_UAV(FLUID_SLOT_DFSPH_WARM, 1);
 #elif defined(FLUID_DFSPH_INTEGRATE)
 RWStructuredBuffer<Particle> particles : FLUID_UAV(FLUID_SLOT_PARTICLES, 0);
+RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE, 1);
 StructuredBuffer<float4> accel : FLUID_SRV(FLUID_SLOT_ACCEL);
 Buffer<float4> dfsph_velocity : FLUID_SRV(FLUID_SLOT_DFSPH_VELOCITY);
-RWStructuredBuffer<float2> dfsph_warm : FLUID_UAV(FLUID_SLOT_DFSPH_WARM, 1);
+RWStructuredBuffer<float2> dfsph_warm : FLUID_UAV(FLUID_SLOT_DFSPH_WARM, 2);
 #else
 RWBuffer<float4> dfsph_accel : FLUID_UAV(FLUID_SLOT_DFSPH_ACCEL, 0);
 #endif
@@ -61,6 +63,7 @@ void main(uint3 id : SV_DispatchThreadID) {
   q.position += dt * q.velocity;
   particles[i] = q;
   dfsph_warm[q.id].y = p.kappa * (dt * dt);
+  pressure[i] = P.rest_density * p.kappa;  // the density solve's pressure, p = rho_0 kappa
 #else
   dfsph_accel[i] = float4(p.a, 0.0);
 #endif

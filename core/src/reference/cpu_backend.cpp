@@ -653,6 +653,7 @@ void CpuBackend::dfsph_accel(int variant) {
       p.position += dt * p.velocity;
       state_.particles[i] = p;
       state_.dfsph_warm[2 * id + 1] = ki * (dt * dt);
+      state_.pressure[i] = sc.fluid.rest_density * ki;  // the density solve's pressure (dfsph_accel.hlsl)
     } else {
       state_.dfsph_accel[i] = a;
     }
