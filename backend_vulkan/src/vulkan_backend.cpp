@@ -2,8 +2,9 @@
 //
 // Resources come from the plan's resource list (buffers; the terrain's maps as sampled images
 // and their sampler), pipelines and descriptor sets from its pass list; nothing here knows the
-// method. The step's command buffer is recorded once and resubmitted:
-// per pass, a timestamp, the dispatch, a timestamp, and one compute-to-compute memory barrier.
+// method. The step's command buffers are recorded once (again when a DFSPH solve's recorded
+// iterations change, record_step) and resubmitted: per pass, a timestamp, the dispatch, a
+// timestamp, and one compute-to-compute memory barrier.
 #include "vulkan_backend_impl.h"
 
 #include <algorithm>
