@@ -75,7 +75,9 @@ int plan_command(const std::string& scene_path) {
       std::printf("terrain: %ux%u texels of %.4g x %.4g m\n", plan.terrain.nx, plan.terrain.nz, plan.terrain.texel().x,
                   plan.terrain.texel().y);
     const auto print_pass = [&](const PassDesc& p) {
-      const bool indirect = p.domain == Domain::MarkedBricks || p.domain == Domain::MarkedCorners;
+      const bool indirect = p.domain == Domain::MarkedBricks || p.domain == Domain::MarkedCorners ||
+                            p.domain == Domain::SolveParticles || p.domain == Domain::SolveCheck ||
+                            p.domain == Domain::SolveCells;
       if (p.domain == Domain::MarkedCorners)
         std::printf("  %-22s shader %-20s <=%6llu points         binds", p.name.c_str(), shader_stem(p.shader),
                     static_cast<unsigned long long>(plan.threads(p.domain)));
@@ -114,7 +116,17 @@ int plan_command(const std::string& scene_path) {
             static_cast<double>(bytes) / plan.n_particles);
     }
     std::printf("\npasses (one step; each binding as buffer:access/Direct3D 11 register):\n");
-    for (const PassDesc& p : plan.passes) print_pass(p);
+    for (std::size_t i = 0; i < plan.passes.size(); ++i) {
+      // A DFSPH solve's iterations: its passes recorded up to max_iterations times, dispatched
+      // (indirectly, "<=") until the solve's check on the device ends them.
+      for (const PassLoop& loop : plan.loops)
+        if (loop.begin == i)
+          std::printf("  -- up to %u iterations of the %zu passes below, until the check ends them --\n", loop.count,
+                      loop.end - loop.begin);
+      print_pass(plan.passes[i]);
+      for (const PassLoop& loop : plan.loops)
+        if (loop.end == i + 1) std::printf("  -- end of the iterations --\n");
+    }
     if (plan.has_surface()) {
       std::printf(
           "\nsurface passes (per output; grid %ux%ux%u cells of %.4g m, %u bricks of %d^3 corners; "
