@@ -1,7 +1,7 @@
 // DFSPH's pressure acceleration of the solve's kappas (docs/method.md, "DFSPH"; SPlisHSPlasH's
 // computePressureAccel, Akinci et al. 2012's boundary):
 //   a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib
-// with each boundary sample's kappa_b interpolated from the liquid around it (dfsph_boundary.hlsl;
+// with each boundary sample's kappa_b interpolated from the liquid around it (boundary_pressure.hlsl, its DFSPH variants;
 // docs/method.md, "DFSPH", has the boundaries measured: Akinci et al. 2012's kappa_i alone leaves
 // a seeded tank stirring, a kappa_b mirrored per pair pumps energy in along the walls)
 // Compiled four times (shaders.def):

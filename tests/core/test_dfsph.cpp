@@ -145,7 +145,7 @@ TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU referenc
   // viscosity, 0.6 s at the step's cap (5 ms). Every step's density solve ends within its
   // tolerance before max_iterations, and the liquid stays near rest with nothing to damp it (no
   // artificial viscosity: DFSPH has none). Measured: 1.1e-3 of the potential energy at 0.6 s
-  // with the samples' interpolated kappa (dfsph_boundary.hlsl), 8.5e-3 with Akinci et al.'s
+  // with the samples' interpolated kappa (boundary_pressure.hlsl for DFSPH), 8.5e-3 with Akinci et al.'s
   // kappa_i alone, and growing without bound with kappa mirrored per pair (docs/method.md).
   Scene s = parse(tank_json());
   s.fluid.viscosity = 1e-3;

@@ -721,7 +721,7 @@ void CpuBackend::dfsph_check(bool divergence) {
   (divergence ? st.error_divergence : st.error_density) = solve_.error;
 }
 
-// Each boundary sample's kappa from the liquid within h (dfsph_boundary.hlsl): kappa_b =
+// Each boundary sample's kappa from the liquid within h (boundary_pressure.hlsl for DFSPH): kappa_b =
 // max((sum_j kappa_j W + g . sum_j rho_j / rho_0 (x_b - x_j) W) / sum_j W, 0), the divergence
 // solve's without g; 0 with no liquid near.
 void CpuBackend::dfsph_boundary(bool divergence) {
