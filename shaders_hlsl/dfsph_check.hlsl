@@ -12,8 +12,7 @@ StructuredBuffer<float> dfsph_partials : FLUID_SRV(FLUID_SLOT_DFSPH_PARTIALS);
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 0);
 RWStructuredBuffer<SolveState> solve : FLUID_UAV(FLUID_SLOT_SOLVE, 1);
 
-groupshared float s_sum[FLUID_GROUP_PARTICLES];
-groupshared float s_row_sum[8];
+#include "group_sum.hlsli"
 
 [numthreads(FLUID_GROUP_PARTICLES, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID) {
@@ -22,38 +21,26 @@ void main(uint3 lid3 : SV_GroupThreadID) {
   uint groups = (n + kGroupParticles - 1u) / kGroupParticles;
   float sum = 0.0;
   for (uint g = lid; g < groups; g += kGroupParticles) sum += dfsph_partials[g];
-  s_sum[lid] = sum;
-  GroupMemoryBarrierWithGroupSync();
-  const uint row = kGroupParticles / 8u;
-  if (lid < 8u) {
-    float r = 0.0;
-    for (uint k = row * lid; k < row * (lid + 1u); ++k) r += s_sum[k];
-    s_row_sum[lid] = r;
-  }
-  GroupMemoryBarrierWithGroupSync();
+  const float total = group_sum(lid, sum);
   if (lid != 0u) return;
   SolveState s = solve[0];
-  {
-    float total = 0.0;
-    for (uint r = 0u; r < 8u; ++r) total += s_row_sum[r];
-    float error = total / float(max(n, 1u));
+  float error = total / float(max(n, 1u));
 #if defined(FLUID_DFSPH_DIVERGENCE)
-    error *= step_state[0].dt > 0.0 ? step_state[0].dt : P.dt_max;
-    float tolerance = P.divergence_error;
-    uint least = 1u;
+  error *= step_state[0].dt > 0.0 ? step_state[0].dt : P.dt_max;
+  float tolerance = P.divergence_error;
+  uint least = 1u;
 #else
-    float tolerance = P.density_error;
-    uint least = P.min_iterations;
+  float tolerance = P.density_error;
+  uint least = P.min_iterations;
 #endif
-    s.iteration += 1u;
-    s.error = error;
-    if ((error <= tolerance && s.iteration >= least) || s.iteration >= P.max_iterations) {
-      s.dispatch.x = 0u;
-      s.check.x = 0u;
-      s.cells.x = 0u;
-    }
-    solve[0] = s;
+  s.iteration += 1u;
+  s.error = error;
+  if ((error <= tolerance && s.iteration >= least) || s.iteration >= P.max_iterations) {
+    s.dispatch.x = 0u;
+    s.check.x = 0u;
+    s.cells.x = 0u;
   }
+  solve[0] = s;
 #if defined(FLUID_DFSPH_DIVERGENCE)
   step_state[0].iterations_divergence = s.iteration;
   step_state[0].error_divergence = s.error;

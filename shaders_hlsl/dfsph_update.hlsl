@@ -15,8 +15,7 @@ RWBuffer<float> dfsph_kappa : FLUID_UAV(FLUID_SLOT_DFSPH_KAPPA, 0);
 RWStructuredBuffer<float> dfsph_partials : FLUID_UAV(FLUID_SLOT_DFSPH_PARTIALS, 1);
 StructuredBuffer<StepState> step_state : FLUID_SRV(FLUID_SLOT_STEP);
 
-groupshared float s_error[FLUID_GROUP_PARTICLES];
-groupshared float s_row_error[8];
+#include "group_sum.hlsli"
 
 struct Pairs {
   float3 x, a;
@@ -58,19 +57,6 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID, uint3 g
     dfsph_kappa[i] = max(dfsph_kappa[i] - 0.5 * (s - ap) * dfsph_factor[i] / dt_e, 0.0);
     error = -residual;
   }
-  // The group's sum in rows of FLUID_GROUP_PARTICLES / 8, then the rows (a fixed order).
-  s_error[lid] = error;
-  GroupMemoryBarrierWithGroupSync();
-  const uint row = kGroupParticles / 8u;
-  if (lid < 8u) {
-    float sum = 0.0;
-    for (uint k = row * lid; k < row * (lid + 1u); ++k) sum += s_error[k];
-    s_row_error[lid] = sum;
-  }
-  GroupMemoryBarrierWithGroupSync();
-  if (lid == 0u) {
-    float sum = 0.0;
-    for (uint r = 0u; r < 8u; ++r) sum += s_row_error[r];
-    dfsph_partials[gid.x] = sum;
-  }
+  const float sum = group_sum(lid, error);  // a fixed order
+  if (lid == 0u) dfsph_partials[gid.x] = sum;
 }

@@ -701,24 +701,22 @@ void CpuBackend::dfsph_update(bool divergence) {
 void CpuBackend::dfsph_check(bool divergence) {
   const FluidParams& f = plan_.scene.fluid;
   StepScalars& st = state_.step;
-  gpu::SolveState solve_ = solve();
-  {
-    double total = 0.0;
-    for (std::size_t g = 0; g < live_groups(st.n_active); ++g) total += state_.dfsph_partials[g];
-    double error = total / std::max<std::uint32_t>(st.n_active, 1);
-    if (divergence) error *= divergence_dt();
-    const double tolerance = divergence ? f.divergence_error : f.density_error;
-    const std::uint32_t least = divergence ? 1u : f.min_iterations;
-    solve_.iteration += 1;
-    solve_.error = static_cast<float>(error);
-    // (compared in float, as the shader does, so that both stop after the same iteration)
-    if ((static_cast<float>(error) <= static_cast<float>(tolerance) && solve_.iteration >= least) ||
-        solve_.iteration >= f.max_iterations)
-      solve_.dispatch.x = 0, solve_.check.x = 0, solve_.cells.x = 0;
-  }
-  set_solve(solve_);
-  (divergence ? st.iterations_divergence : st.iterations_density) = solve_.iteration;
-  (divergence ? st.error_divergence : st.error_density) = solve_.error;
+  gpu::SolveState s = solve();
+  double total = 0.0;
+  for (std::size_t g = 0; g < live_groups(st.n_active); ++g) total += state_.dfsph_partials[g];
+  double error = total / std::max<std::uint32_t>(st.n_active, 1);
+  if (divergence) error *= divergence_dt();
+  const double tolerance = divergence ? f.divergence_error : f.density_error;
+  const std::uint32_t least = divergence ? 1u : f.min_iterations;
+  s.iteration += 1;
+  s.error = static_cast<float>(error);
+  // (compared in float, as the shader does, so that both stop after the same iteration)
+  if ((static_cast<float>(error) <= static_cast<float>(tolerance) && s.iteration >= least) ||
+      s.iteration >= f.max_iterations)
+    s.dispatch.x = 0, s.check.x = 0, s.cells.x = 0;
+  set_solve(s);
+  (divergence ? st.iterations_divergence : st.iterations_density) = s.iteration;
+  (divergence ? st.error_divergence : st.error_density) = s.error;
 }
 
 // Each boundary sample's kappa from the liquid within h (boundary_pressure.hlsl for DFSPH): kappa_b =
