@@ -3,7 +3,9 @@
 //   WCSPH  cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), the viscous bound, dt_max
 //   DFSPH  cfl 0.4 l / (|v|max + dt' |a|max) (the CFL on the particle diameter l, SPlisHSPlasH's
 //          form, with the speed the step's non-pressure forces can reach, dt' the last step's dt
-//          or dt_max), the viscous bound, the surface-tension bound, dt_max
+//          or dt_max), sqrt(eta l / |a|max) (the force bound: the step's non-pressure forces
+//          compress a particle's neighbourhood by about |a| dt^2 / l, at most the density solve's
+//          tolerance eta), the viscous bound, the surface-tension bound, dt_max
 #include "common.hlsli"
 RWStructuredBuffer<StepState> step_state : FLUID_UAV(FLUID_SLOT_STEP, 0);
 
@@ -25,6 +27,13 @@ void main() {
       if (cfl < dt) {
         dt = cfl;
         bound = FLUID_DT_CFL;
+      }
+    }
+    if (amax > 0.0) {
+      float force = sqrt(P.density_error * P.spacing / amax);
+      if (force < dt) {
+        dt = force;
+        bound = FLUID_DT_FORCE;
       }
     }
     if (P.dt_tension > 0.0 && P.dt_tension < dt) {

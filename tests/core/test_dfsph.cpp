@@ -142,11 +142,12 @@ TEST_CASE("DFSPH: a WCSPH plan holds none of its passes and buffers; a DFSPH pla
 
 TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU reference", "[cpu][dfsph][physics]") {
   // 0.3 x 0.2 x 0.2 m of water at rest in a box (1500 particles on the plain lattice), water's
-  // viscosity, 0.6 s at the step's cap (5 ms). Every step's density solve ends within its
+  // viscosity, 0.6 s at the force bound (1.01 ms). Every step's density solve ends within its
   // tolerance before max_iterations, and the liquid stays near rest with nothing to damp it (no
-  // artificial viscosity: DFSPH has none). Measured: 1.1e-3 of the potential energy at 0.6 s
-  // with the samples' interpolated kappa (boundary_pressure.hlsl for DFSPH), 8.5e-3 with Akinci et al.'s
-  // kappa_i alone, and growing without bound with kappa mirrored per pair (docs/method.md).
+  // artificial viscosity: DFSPH has none). Measured: 7.7e-4 of the potential energy at 0.6 s
+  // with the samples' interpolated kappa (boundary_pressure.hlsl for DFSPH); at 5 ms steps, 1.1e-3
+  // with it, 8.5e-3 with Akinci et al.'s kappa_i alone, and growing without bound with kappa
+  // mirrored per pair (docs/method.md).
   Scene s = parse(tank_json());
   s.fluid.viscosity = 1e-3;
   const auto seeded = seed_particles(s);
@@ -178,4 +179,51 @@ TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU referenc
   CHECK(ke_early < 2e-3 * pe);
   CHECK(ke < 2e-3 * pe);
   CHECK(worst < 0.01);
+}
+
+TEST_CASE(
+    "DFSPH: each step's dt is the least of its bounds and names it: the force bound from rest, the CFL once the liquid "
+    "runs",
+    "[cpu][dfsph]") {
+  // A 0.15 m column collapsing in a 0.4 m box (CPU reference), at a density tolerance eta of 0.2%.
+  // From rest |a| = g and the force bound sqrt(eta l / |a|) binds (the CFL's speed, dt' g, is
+  // small); once the front runs faster than 0.2 sqrt(l g / eta), 1.4 m/s, the CFL on |v| does. Every step's dt is the
+  // least of the bounds, computed here from the step's own |v|max and |a|max, and dt_bound names it.
+  Scene s = parse(json::parse(R"({
+    "domain": {"min": [0, 0, 0], "max": [0.4, 0.2, 0.1]},
+    "fluid": {"spacing": 0.01, "solver": "dfsph", "viscosity": 0.001, "density_error": 0.002},
+    "blocks": [{"min": [0, 0, 0], "max": [0.1, 0.15, 0.1]}],
+    "time": {"duration": 1, "cfl": 0.5}
+  })"));
+  const auto seeded = seed_particles(s);
+  const Plan plan = build_plan(s, static_cast<std::uint32_t>(seeded.size()));
+  CpuBackend cpu(plan);
+  cpu.set_state(initial_state(seeded));
+  const double l = s.fluid.spacing, eta = s.fluid.density_error;
+  const double mu = s.fluid.viscosity, viscous = kViscLambda * s.h() * s.h() * s.fluid.rest_density / mu;
+  double last = kDtMax, t = 0.0;
+  bool force_bound = false, cfl_bound = false;
+  while (t < 0.15) {
+    const StepScalars st = cpu.step();
+    t += st.dt;
+    const double cfl = s.time.cfl * 0.4 * l / (st.max_speed + last * st.max_accel);
+    const double force = std::sqrt(eta * l / st.max_accel);
+    INFO("t = " << t << ": dt " << st.dt << " (" << dt_bound_name(st.dt_bound) << "), cfl " << cfl << ", force "
+                << force << ", |v| " << st.max_speed << ", |a| " << st.max_accel);
+    const double least = std::min({cfl, force, viscous, kDtMax});
+    REQUIRE(st.dt == Approx(least).epsilon(1e-12));
+    if (st.dt_bound == FLUID_DT_FORCE) {
+      REQUIRE(st.dt == Approx(force).epsilon(1e-12));
+      force_bound = true;
+    }
+    if (st.dt_bound == FLUID_DT_CFL) {
+      REQUIRE(st.dt == Approx(cfl).epsilon(1e-12));
+      cfl_bound = true;
+    }
+    REQUIRE((st.dt_bound == FLUID_DT_FORCE || st.dt_bound == FLUID_DT_CFL));
+    if (t < 0.01) CHECK(st.dt_bound == FLUID_DT_FORCE);  // from rest: |a| = g
+    last = st.dt;
+  }
+  CHECK(force_bound);
+  CHECK(cfl_bound);
 }

@@ -476,8 +476,9 @@ void CpuBackend::forces() {
 }
 
 // dt = time.dt, or min(cfl h / (c_s + |v|max), cfl sqrt(h / |a|max), lambda_v h^2 rho_0 / mu, dt_max)
-// DFSPH: dt = min(cfl 0.4 l / (|v|max + dt' |a|max), the viscous bound, the tension bound, dt_max),
-// dt' the last step's dt (dt_max before the first). The binding bound goes to dt_bound.
+// DFSPH: dt = min(cfl 0.4 l / (|v|max + dt' |a|max), sqrt(eta l / |a|max), the viscous bound, the
+// tension bound, dt_max), dt' the last step's dt (dt_max before the first), eta the density tolerance. The binding
+// bound goes to dt_bound.
 void CpuBackend::timestep() {
   const Scene& sc = plan_.scene;
   StepScalars& st = state_.step;
@@ -495,6 +496,8 @@ void CpuBackend::timestep() {
   if (plan_.has_dfsph()) {
     const double speed = st.max_speed + divergence_dt() * st.max_accel;
     if (speed > 0.0) bound_by(lambda * 0.4 * sc.fluid.spacing / speed, FLUID_DT_CFL);
+    if (st.max_accel > 0.0)
+      bound_by(std::sqrt(sc.fluid.density_error * sc.fluid.spacing / st.max_accel), FLUID_DT_FORCE);
     const double tension = tension_dt_bound(sc);
     if (tension > 0.0) bound_by(tension, FLUID_DT_TENSION);
   } else {
