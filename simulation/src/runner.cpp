@@ -224,11 +224,12 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     return wall_before + (t0 ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *t0).count() : 0.0);
   };
 
-  // The checkpoint after an output: `particles` the backend's state (its order), density and
-  // pressure theirs (empty at t = 0). An output off the schedule (the run's end between two) is
+  // The checkpoint after an output: `particles` the backend's state (its order), density,
+  // pressure and DFSPH's warm starts theirs (empty at t = 0). An output off the schedule (the run's end between two) is
   // not counted as done: a resumed run writes it again, with its number, if it ends there.
   const auto save_checkpoint = [&](const std::vector<Particle>& particles, const std::vector<double>& density,
-                                   const std::vector<double>& pressure, const StepScalars& scalars, bool scheduled) {
+                                   const std::vector<double>& pressure, const std::vector<double>& warm,
+                                   const StepScalars& scalars, bool scheduled) {
     Checkpoint c;
     c.scene_name = scene.name;
     c.scene_hash = scene_fingerprint(plan);
@@ -237,6 +238,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     c.particles = particles;
     c.density = density;
     c.pressure = pressure;
+    c.dfsph_warm = warm;
     c.step = scalars;
     c.step.n_active = static_cast<std::uint32_t>(particles.size());
     c.time = clock.time();
@@ -296,7 +298,8 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     if (const auto what = find_blow_up(snap, scene)) blow_up(clock.steps(), t, *what);
     if (files && config.checkpoints && checkpoint)
       save_checkpoint(state ? *state : snap.particles, state ? std::vector<double>{} : snap.density,
-                      state ? std::vector<double>{} : snap.pressure, snap.step, scheduled);
+                      state ? std::vector<double>{} : snap.pressure, state ? std::vector<double>{} : snap.dfsph_warm,
+                      snap.step, scheduled);
   };
 
   if (resumed) {
@@ -320,7 +323,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     State s = backend.get_state();
     const std::size_t live = s.step.n_active;
     s.particles.resize(live), s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
-    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, true, now(), &s.particles);
+    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step, {}}, true, now(), &s.particles);
   }
   backend.reset_timings();
 

@@ -86,6 +86,7 @@ Checkpoint Simulation::checkpoint() {
   c.particles = std::move(s.particles);
   c.density = std::move(s.density);
   c.pressure = std::move(s.pressure);
+  c.dfsph_warm = std::move(s.dfsph_warm);
   c.step = s.step;
   c.time = clock_->time();
   c.steps = clock_->steps();

@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -24,10 +25,12 @@ namespace fs = std::filesystem;
 namespace {
 
 // A small dam break with an emitter that starts mid-run, an adaptive step and outputs every
-// few steps: 128 seeded particles and 14 emitted.
-Scene emitting_scene() {
+// few steps: 128 seeded particles and 14 emitted. On either solver (DFSPH at its CFL factor 0.5).
+Scene emitting_scene(Solver solver = Solver::Wcsph) {
   Scene sc = load_scene(FLUID_SOURCE_DIR "/scenes/dam_break.json");
   sc.name = "emitting";
+  sc.fluid.solver = solver;
+  if (solver == Solver::Dfsph) sc.time.cfl = 0.5;
   sc.domain = {{0.0, 0.0, 0.0}, {0.4, 0.3, 0.1}};
   sc.fluid.spacing = 0.02;
   sc.blocks = {{{0.0, 0.0, 0.0}, {0.08, 0.16, 0.08}}};
@@ -86,6 +89,7 @@ TEST_CASE("a checkpoint file holds every field and refuses what is not one", "[c
   c.particles = {{{1.0 / 3.0, -2.0, 1e-300}, 4, {0.1, 0.2, -0.3}}, {{5.0, 6.0, 7.0}, 9, {8.0, 9.0, 10.0}}};
   c.density = {1000.5, 999.25};
   c.pressure = {1.5, 0.0};
+  c.dfsph_warm = {0.25, 1e-7, 0.0, 3e-9};
   c.step = {3.5, 4.5, 1e-4, 2};
   c.time = 0.1 + 0.2;
   c.steps = 1234;
@@ -116,6 +120,7 @@ TEST_CASE("a checkpoint file holds every field and refuses what is not one", "[c
   CHECK(r.particles[1].id == 9);
   CHECK(r.density == c.density);
   CHECK(r.pressure == c.pressure);
+  CHECK(r.dfsph_warm == c.dfsph_warm);
   CHECK(r.step.max_speed == 3.5);
   CHECK(r.step.max_accel == 4.5);
   CHECK(r.step.dt == 1e-4);
@@ -153,15 +158,19 @@ TEST_CASE("a checkpoint file holds every field and refuses what is not one", "[c
   std::string other_version = bytes;
   other_version[8] = 1;
   write(other_version);
-  CHECK_THROWS_WITH(read_checkpoint(path), Contains("has version 1; this build reads 2"));
+  CHECK_THROWS_WITH(read_checkpoint(path),
+                    Contains("has version 1; this build reads " + std::to_string(kCheckpointVersion)));
   write("ply\nformat binary_little_endian 1.0\n");
   CHECK_THROWS_AS(read_checkpoint(path), CheckpointError);
   CHECK_THROWS_WITH(read_checkpoint(path), Contains("is not a fluid checkpoint"));
 }
 
 TEST_CASE("Simulation continues from a checkpoint bit for bit, emitters included", "[checkpoint][simulation]") {
+  // On both solvers: DFSPH's solves start from the warm starts the checkpoint holds.
+  const Solver solver = GENERATE(Solver::Wcsph, Solver::Dfsph);
+  INFO((solver == Solver::Dfsph ? "DFSPH" : "WCSPH"));
   test::TempDir dir;
-  const Scene sc = emitting_scene();
+  const Scene sc = emitting_scene(solver);
   REQUIRE_FALSE(sc.time.dt.has_value());  // an adaptive step
   Simulation a(sc);
   a.advance(0.01);  // the emitter has started
@@ -188,6 +197,27 @@ TEST_CASE("Simulation continues from a checkpoint bit for bit, emitters included
   const Checkpoint again = c.checkpoint();
   CHECK(again.steps == steps_saved);
   CHECK(again.particles.size() == read_checkpoint(path).particles.size());
+  CHECK(again.dfsph_warm == read_checkpoint(path).dfsph_warm);
+  if (solver == Solver::Wcsph) {
+    CHECK(again.dfsph_warm.empty());
+    return;
+  }
+  // DFSPH's warm starts: two a live particle, some of them set; without them the same
+  // checkpoint goes on to other bits (its solves start from zero).
+  Checkpoint cold = read_checkpoint(path);
+  REQUIRE(cold.dfsph_warm.size() == 2 * cold.particles.size());
+  CHECK(std::any_of(cold.dfsph_warm.begin(), cold.dfsph_warm.end(), [](double w) { return w > 0.0; }));
+  cold.dfsph_warm.clear();
+  Simulation d(sc);
+  d.restore(cold);
+  d.advance(0.02);
+  const Snapshot sd = d.snapshot();
+  bool differs = sd.particles.size() != sa.particles.size();
+  for (std::size_t i = 0; !differs && i < sd.particles.size(); ++i)
+    differs = sd.particles[i].position != sa.particles[i].position;
+  CHECK(differs);
+  // A WCSPH scene refuses DFSPH's warm starts (another fingerprint first: the solver differs).
+  CHECK_THROWS_WITH(Simulation(emitting_scene()).restore(read_checkpoint(path)), Contains("another version"));
 }
 
 TEST_CASE("a checkpoint of another scene or capacity is refused, the simulation left as it was",
@@ -223,8 +253,10 @@ TEST_CASE("a checkpoint of another scene or capacity is refused, the simulation 
 }
 
 TEST_CASE("a run stopped at a step limit and resumed writes the uninterrupted run's bytes", "[checkpoint][runner]") {
+  const Solver solver = GENERATE(Solver::Wcsph, Solver::Dfsph);
+  INFO((solver == Solver::Dfsph ? "DFSPH" : "WCSPH"));
   test::TempDir dir;
-  const Scene sc = emitting_scene();
+  const Scene sc = emitting_scene(solver);
   RunConfig whole;
   whole.out_dir = (dir.path / "whole").string();
   const RunSummary w = Simulation(sc).run(whole);

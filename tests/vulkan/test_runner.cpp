@@ -7,7 +7,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -142,7 +144,7 @@ TEST_CASE("the blow-up check names the particle and the quantity", "[runner]") {
   cpu.set_state(initial_state(particles));
   cpu.run_passes(0, cpu.plan().pass_index("density") + 1);
   State st = cpu.get_state();
-  Snapshot snap{st.sorted, st.density, st.pressure, st.step};
+  Snapshot snap{st.sorted, st.density, st.pressure, st.step, {}};
   snap.particles.resize(st.step.n_active), snap.density.resize(st.step.n_active);
   REQUIRE_FALSE(find_blow_up(snap, scene).has_value());  // the seeded block is sane
 
@@ -175,4 +177,51 @@ TEST_CASE("the blow-up check names the particle and the quantity", "[runner]") {
   // A lone particle's own share is inside the range: a splash is not a blow-up.
   s.density[7] = 2.0 * min_density_ratio(scene) * scene.fluid.rest_density;
   CHECK_FALSE(find_blow_up(s, scene).has_value());
+}
+
+TEST_CASE("DFSPH on Vulkan: a run stopped between outputs and resumed writes the uninterrupted run's bytes",
+          "[runner][vulkan][dfsph]") {
+  // The checkpoint holds the solves' warm starts (dfsph_warm, by particle id) and the last dt:
+  // the resumed solves start where the uninterrupted run's did, on the device's floats.
+  Scene scene = small_dam_break_dfsph();
+  scene.time.duration = 0.03;
+  scene.output.every = 0.01;
+  scene.output.particles = true;
+  const auto particles = seed_particles(scene);
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(particles.size()));
+  const auto dir = std::filesystem::temp_directory_path() / "fluid_runner_dfsph_resume";
+  std::filesystem::remove_all(dir);
+  const auto run = [&](const std::string& name, std::optional<std::uint64_t> steps, bool resume) {
+    auto b = make_backend("vulkan", plan, {true, -1});
+    if (!resume) b->set_state(initial_state(particles));
+    RunConfig config;
+    config.out_dir = (dir / name).string();
+    config.steps = steps;
+    config.resume = resume;
+    return run_simulation(*b, config);
+  };
+  const RunSummary whole = run("whole", std::nullopt, false);
+  REQUIRE(whole.steps > 20);
+  run("part", whole.steps / 2 + 1, false);
+  const RunSummary rest = run("part", std::nullopt, true);
+  CHECK(rest.steps == whole.steps);
+  const auto files = [](const std::filesystem::path& d) {
+    std::map<std::string, std::string> out;
+    for (const auto& e : std::filesystem::directory_iterator(d)) {
+      const std::string name = e.path().filename().string();
+      if (name == "summary.json" || name == "checkpoint.bin") continue;
+      std::ifstream in(e.path(), std::ios::binary);
+      out[name] = std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    return out;
+  };
+  const auto a = files(dir / "whole"), b = files(dir / "part");
+  CHECK(a.size() == b.size());
+  CHECK(a.count("particles_00003.ply") == 1);
+  for (const auto& [name, bytes] : a) {
+    INFO(name);
+    REQUIRE(b.count(name) == 1);
+    CHECK(b.at(name) == bytes);
+  }
+  std::filesystem::remove_all(dir);
 }

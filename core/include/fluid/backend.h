@@ -44,6 +44,7 @@ struct Snapshot {
   std::vector<double> density;
   std::vector<double> pressure;
   StepScalars step;
+  std::vector<double> dfsph_warm;  // DFSPH's warm starts of the live particles by id, two each (empty without)
 };
 
 class Backend {

@@ -31,7 +31,7 @@
 namespace fluid {
 
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";  // in a run's output folder
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 // A checkpoint that cannot be read, or does not belong to the simulation it is loaded into; the
 // message names the file and what is wrong.
@@ -49,8 +49,9 @@ struct Checkpoint {
   std::uint32_t capacity = 0;    // the plan's particle slots
 
   // The backend's state: the live particles in its order, and each array that the resource
-  // table marks for the checkpoint (resources.def: the last density pass's density and pressure),
-  // of particles[i] (empty before the first step: zero).
+  // table marks for the checkpoint (resources.def: the last density pass's density and pressure,
+  // of particles[i]; DFSPH's warm starts, two a particle by its id), empty before the first step
+  // (zero) and, for dfsph_warm, without DFSPH.
   std::vector<Particle> particles;
 #define FLUID_CHECKPOINT_ARRAY_0(name)
 #define FLUID_CHECKPOINT_ARRAY_1(name) std::vector<double> name;
@@ -81,14 +82,15 @@ struct Checkpoint {
   std::vector<StatsRow> stats_rows;  // stats.csv's rows so far, one per output 0 .. output_index - 1
 };
 
-// Calls f(name, checkpoint's array, state's array) for each array the checkpoint holds (C:
-// Checkpoint or const Checkpoint; S: State or const State), in the table's order.
+// Calls f(name, checkpoint's array, state's array, values a particle) for each array the
+// checkpoint holds (C: Checkpoint or const Checkpoint; S: State or const State), in the table's
+// order: a float's value a particle (density, pressure) or two (dfsph_warm's float2).
 template <class C, class S, class F>
 void for_each_checkpoint_array(C& c, S& s, F&& f) {
-#define FLUID_CHECKPOINT_ARRAY_0(name)
-#define FLUID_CHECKPOINT_ARRAY_1(name) f(#name, c.name, s.name);
+#define FLUID_CHECKPOINT_ARRAY_0(name, element)
+#define FLUID_CHECKPOINT_ARRAY_1(name, element) f(#name, c.name, s.name, std::size_t{element} / 4);
 #define FLUID_RESOURCE(id, name, slot, kind, format, element, count, part, host, checkpoint) \
-  FLUID_CHECKPOINT_ARRAY_##checkpoint(name)
+  FLUID_CHECKPOINT_ARRAY_##checkpoint(name, element)
 #include "fluid/resources.def"
 #undef FLUID_CHECKPOINT_ARRAY_0
 #undef FLUID_CHECKPOINT_ARRAY_1

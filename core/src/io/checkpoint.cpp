@@ -166,7 +166,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u64(c.particles.size());
   for (const Particle& p : c.particles) w.vec3(p.position), w.vec3(p.velocity), w.u32(p.id);
   const State none;
-  for_each_checkpoint_array(c, none, [&](const char*, const std::vector<double>& a, const auto&) { w.f64s(a); });
+  for_each_checkpoint_array(c, none,
+                            [&](const char*, const std::vector<double>& a, const auto&, std::size_t) { w.f64s(a); });
   w.f64(c.step.max_speed), w.f64(c.step.max_accel), w.f64(c.step.dt), w.u32(c.step.n_active);
   w.f64(c.time), w.u64(c.steps);
   w.u64(c.emitted.size());
@@ -220,7 +221,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.particles.resize(r.count(52));
   for (Particle& p : c.particles) p.position = r.vec3(), p.velocity = r.vec3(), p.id = r.u32();
   const State none;
-  for_each_checkpoint_array(c, none, [&](const char*, std::vector<double>& a, const auto&) { a = r.f64s(); });
+  for_each_checkpoint_array(c, none,
+                            [&](const char*, std::vector<double>& a, const auto&, std::size_t) { a = r.f64s(); });
   c.step.max_speed = r.f64(), c.step.max_accel = r.f64(), c.step.dt = r.f64(), c.step.n_active = r.u32();
   c.time = r.f64(), c.steps = r.u64();
   c.emitted.resize(r.count(8));
@@ -252,11 +254,14 @@ void check_checkpoint(const Checkpoint& c, const Plan& plan, const std::string& 
     throw CheckpointError("checkpoint " + what + " is inconsistent: " + std::to_string(n) + " particles, n_active " +
                           std::to_string(c.step.n_active));
   const State none;
-  for_each_checkpoint_array(c, none, [&](const char* name, const std::vector<double>& a, const auto&) {
-    if (!a.empty() && a.size() != n)
+  for_each_checkpoint_array(c, none, [&](const char* name, const std::vector<double>& a, const auto&, std::size_t per) {
+    if (!a.empty() && a.size() != n * per)
       throw CheckpointError("checkpoint " + what + " is inconsistent: " + std::to_string(n) + " particles, " +
-                            std::to_string(a.size()) + " of its " + name);
+                            std::to_string(a.size()) + " values of its " + name + " (" + std::to_string(per) +
+                            " a particle)");
   });
+  if (!c.dfsph_warm.empty() && !plan.has_dfsph())
+    throw CheckpointError("checkpoint " + what + " holds DFSPH's warm starts; the scene's solver is WCSPH");
   if (c.emitted.size() != s.emitters.size())
     throw CheckpointError("checkpoint " + what + " has the progress of " + std::to_string(c.emitted.size()) +
                           " emitters; the scene has " + std::to_string(s.emitters.size()));
@@ -269,9 +274,10 @@ State checkpoint_state(const Checkpoint& c, const Plan& plan) {
   State s = initial_state(c.particles);
   s.step = c.step;
   s.step.n_active = static_cast<std::uint32_t>(c.particles.size());
-  for_each_checkpoint_array(c, s, [&](const char*, const std::vector<double>& from, std::vector<double>& to) {
-    if (!from.empty()) (to = from).resize(plan.n_particles, 0.0);
-  });
+  for_each_checkpoint_array(
+      c, s, [&](const char*, const std::vector<double>& from, std::vector<double>& to, std::size_t per) {
+        if (!from.empty()) (to = from).resize(std::size_t{plan.n_particles} * per, 0.0);
+      });
   return s;
 }
 

@@ -77,7 +77,9 @@ Snapshot CpuBackend::snapshot() {
   return {{state_.particles.begin(), state_.particles.begin() + live},
           {state_.density.begin(), state_.density.begin() + live},
           {state_.pressure.begin(), state_.pressure.begin() + live},
-          state_.step};
+          state_.step,
+          plan_.has_dfsph() ? std::vector<double>(state_.dfsph_warm.begin(), state_.dfsph_warm.begin() + 2 * live)
+                            : std::vector<double>{}};
 }
 
 SurfaceMesh CpuBackend::extract_surface() {
