@@ -15,7 +15,9 @@
 // between particles) and / or FLUID_TENSION forces_inviscid, forces_tension, forces_tension_inviscid;
 // each also with FLUID_DFSPH (forces_dfsph, ...): the DFSPH solver's non-pressure forces, on the
 // velocities after its divergence solve (dfsph_velocity), without the pressure terms and the
-// artificial viscosity (the solves do their work), the boundary's friction at rho_b = rho_0.
+// artificial viscosity (the solves do their work), the boundary's friction at rho_b = rho_0, and
+// XSPH's velocity smoothing (P.xsph / dt') sum_j (m / rho_j) (v_j - v_i) W_cubic, dt' the last
+// step's dt (dt_max before the first), as an acceleration.
 #include "common.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
@@ -57,6 +59,7 @@ groupshared float s_row_accel[8];
 struct Self {
   float3 x, v, n;  // n: the surface tension's normal (FLUID_TENSION)
   float rho, p;
+  float xsph;  // DFSPH: rho_i P.xsph / dt' (0: none)
   bool paper;
 };
 
@@ -67,8 +70,8 @@ float pressure_coefficient(Self s, float rho_j, float p_j) {
                  : P.mass * s.rho * (s.p / (s.rho * s.rho) + p_j / (rho_j * rho_j));
 }
 
-// Liquid particle j's share (j != i): pressure fp, viscosities fv, surface tension ft.
-void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 ft) {
+// Liquid particle j's share (j != i): pressure fp, viscosities fv, surface tension ft, XSPH fx.
+void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 ft, inout float3 fx) {
   float3 r = s.x - position_of(sorted, j);
   float r2 = dot(r, r);
   if (r2 >= P.h2) return;
@@ -87,6 +90,9 @@ void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 
     float pi_ij = -P.artificial_viscosity * P.sound_speed * mu_ij / (0.5 * (s.rho + rho_j));
     fv += (s.rho * P.mass * pi_ij * grad_w) * r;
   }
+#endif
+#ifdef FLUID_DFSPH
+  if (s.xsph > 0.0) fx += (s.xsph * P.mass / rho_j * P.cubic_scaled * density_w(r2 * P.inv_h * P.inv_h, false)) * (vj - s.v);
 #endif
 #ifndef FLUID_INVISCID  // the variant for mu = 0 leaves the viscosity term out
   if (P.viscosity > 0.0) fv += (P.viscosity * P.mass / rho_j * P.visc_scaled * (1.0 - q)) * (vj - s.v);
@@ -130,6 +136,8 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     s.rho = density[i];
     s.p = pressure_of(s.rho);
     s.paper = paper_pressure();
+    float dt_last = step_state[0].dt > 0.0 ? step_state[0].dt : P.dt_max;
+    s.xsph = P.xsph > 0.0 ? s.rho * P.xsph / dt_last : 0.0;
 #ifdef FLUID_TENSION
     s.n = particle_normal[i].xyz;
 #else
@@ -140,6 +148,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;
     float3 fp = float3(0.0, 0.0, 0.0), fv = float3(0.0, 0.0, 0.0), fb = float3(0.0, 0.0, 0.0);
     float3 ft = float3(0.0, 0.0, 0.0);  // surface tension and adhesion, per unit mass
+    float3 fx = float3(0.0, 0.0, 0.0);  // DFSPH: XSPH's smoothing
     int3 ci = cell_coord(xi);
     // The liquid: the density pass's record (common.hlsli), or, for a particle with a row of more
     // candidates than a mask holds, the cells' candidates in the same order (the same sums, bit
@@ -149,7 +158,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
       NeighbourWalk walk = start_neighbours(i, ci);
       uint j;
       for (uint k = 0u; k < count && next_neighbour(neighbours, cell_start, walk, j); ++k)
-        liquid_pair(s, j, fp, fv, ft);
+        liquid_pair(s, j, fp, fv, ft, fx);
     } else {
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy) {
@@ -157,7 +166,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
           if (!neighbour_row(ci, dy, dz, c0, c1)) continue;
           uint start = cell_start[c0], end = cell_start[c1] + cell_count[c1];
           for (uint j = start; j < end; ++j)
-            if (j != i) liquid_pair(s, j, fp, fv, ft);
+            if (j != i) liquid_pair(s, j, fp, fv, ft, fx);
         }
     }
     // The boundary samples, from the cells (none within a cell of most of the liquid).
@@ -170,7 +179,10 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
           for (uint b = bstart; b < bend; ++b) boundary_pair(s, b, fb, ft);
         }
     float3 a = (fp + fv + fb) / rho_i + ft + P.gravity.xyz;
-    accel[i] = float4(a, 0.0);
+    // XSPH blends a particle's velocity with its neighbours' (by about xsph a step, whatever dt):
+    // it raises no speed and needs no bound on dt, so |a|max leaves it out (as an acceleration it
+    // grows as 1 / dt, and the force bound would chase it down).
+    accel[i] = float4(a + fx / rho_i, 0.0);
     speed = length(vi);
     amag = length(a);
     // max() may drop a NaN: a non-finite value counts as infinite, so that it reaches dt.

@@ -47,6 +47,8 @@ TEST_CASE("DFSPH: the solver's fields parse with their defaults and are checked 
   CHECK(s.fluid.divergence_error == 1e-3);
   CHECK(s.fluid.min_iterations == 2);
   CHECK(s.fluid.max_iterations == 100);
+  CHECK(s.fluid.xsph == 0.01);
+  CHECK(build_plan(s, 1).params.xsph == Approx(0.01));
   json j = tank_json();
   j["fluid"]["density_error"] = 1e-4;
   j["fluid"]["max_iterations"] = 50;
@@ -64,6 +66,7 @@ TEST_CASE("DFSPH: the solver's fields parse with their defaults and are checked 
   fails("max_iterations", 0, "[1, 1000]");
   fails("max_iterations", 2.5, "whole number");
   fails("min_iterations", -1, "[0, 1000]");
+  fails("xsph", 0.6, "[0, 0.5]");
   json both = tank_json();
   both["fluid"]["min_iterations"] = 20;
   both["fluid"]["max_iterations"] = 10;
@@ -74,6 +77,9 @@ TEST_CASE("DFSPH: the solver's fields parse with their defaults and are checked 
   json wcsph = tank_json();
   wcsph["fluid"].erase("solver");
   CHECK(parse(wcsph).fluid.solver == Solver::Wcsph);
+  CHECK(build_plan(parse(wcsph), 1).params.xsph == 0.0f);  // WCSPH leaves XSPH out
+  wcsph["fluid"]["xsph"] = 0.01;
+  REQUIRE_THROWS_WITH(parse(wcsph), Contains("fluid.xsph") && Contains("artificial_viscosity"));
 }
 
 TEST_CASE("DFSPH: a WCSPH plan holds none of its passes and buffers; a DFSPH plan loops its solves", "[plan][dfsph]") {
@@ -142,12 +148,13 @@ TEST_CASE("DFSPH: a WCSPH plan holds none of its passes and buffers; a DFSPH pla
 
 TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU reference", "[cpu][dfsph][physics]") {
   // 0.3 x 0.2 x 0.2 m of water at rest in a box (1500 particles on the plain lattice), water's
-  // viscosity, 0.6 s at the force bound (1.01 ms). Every step's density solve ends within its
-  // tolerance before max_iterations, and the liquid stays near rest with nothing to damp it (no
-  // artificial viscosity: DFSPH has none). Measured: 7.7e-4 of the potential energy at 0.6 s
-  // with the samples' interpolated kappa (boundary_pressure.hlsl for DFSPH); at 5 ms steps, 1.1e-3
-  // with it, 8.5e-3 with Akinci et al.'s kappa_i alone, and growing without bound with kappa
-  // mirrored per pair (docs/method.md).
+  // viscosity, 2 s at the force bound (1.01 ms). Every step's density solve ends within its
+  // tolerance before max_iterations, and the liquid comes to rest: the issue's target, kinetic
+  // energy after 2 s below 1e-4 of the potential energy, with XSPH's smoothing (fluid.xsph 0.01;
+  // no artificial viscosity: DFSPH has none). Without XSPH the particles' disorder keeps 7.7e-4
+  // at 0.6 s; at 5 ms steps the boundaries of docs/method.md gave 1.1e-3 (the samples'
+  // interpolated kappa, boundary_pressure.hlsl for DFSPH), 8.5e-3 (Akinci et al.'s kappa_i
+  // alone) and growth without bound (kappa mirrored per pair).
   Scene s = parse(tank_json());
   s.fluid.viscosity = 1e-3;
   const auto seeded = seed_particles(s);
@@ -162,7 +169,7 @@ TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU referenc
     return ke;
   };
   double t = 0.0, ke_early = 0.0;
-  while (t < 0.6) {
+  while (t < 2.0) {
     const StepScalars st = cpu.step();
     t += st.dt;
     INFO("t = " << t << ": density error " << st.error_density << " after " << st.iterations_density
@@ -174,10 +181,10 @@ TEST_CASE("DFSPH: a still tank holds rho_0 and comes to rest on the CPU referenc
   const double ke = kinetic();
   double worst = 0.0;
   for (double rho : cpu.snapshot().density) worst = std::max(worst, rho / s.fluid.rest_density - 1.0);
-  INFO("kinetic energy " << ke_early << " J at 0.2 s, " << ke << " J at 0.6 s, of a potential energy " << pe
+  INFO("kinetic energy " << ke_early << " J at 0.2 s, " << ke << " J at 2 s, of a potential energy " << pe
                          << " J; worst compression " << worst);
   CHECK(ke_early < 2e-3 * pe);
-  CHECK(ke < 2e-3 * pe);
+  CHECK(ke < 1e-4 * pe);
   CHECK(worst < 0.01);
 }
 

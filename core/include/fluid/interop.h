@@ -176,7 +176,7 @@ struct SimParams {
   float volume;      // m / rho_0, each particle's and boundary sample's volume V
   float dt_tension;  // DFSPH with gamma > 0: the surface-tension bound on dt (policy.h), s
   float spacing;     // the particle spacing l (the DFSPH CFL's length)
-  uint pad_dfsph;
+  float xsph;        // DFSPH's XSPH coefficient (fluid.xsph; 0: none, and with WCSPH)
   // Surface tension and adhesion (Akinci et al. 2013; kernels.h, cohesion / adhesion): x gamma,
   // y beta, z 32 / (pi h^3) (C = z c(q)), w 0.007 / h^3 (A = w a(q)).
   float4 tension;

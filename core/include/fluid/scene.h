@@ -93,6 +93,11 @@ struct FluidParams {
   double divergence_error = 1e-3;
   std::uint32_t min_iterations = 2;
   std::uint32_t max_iterations = 100;
+  // DFSPH's XSPH velocity smoothing (docs/method.md, "DFSPH"; SPlisHSPlasH's Viscosity_XSPH):
+  // a_i += (xsph / dt') sum_j (m / rho_j) (v_j - v_i) W_ij over the liquid, dt' the last step's
+  // dt; 0.01 as SPlisHSPlasH's examples. It damps the particles' disorder, which nothing else
+  // damps in DFSPH (no artificial viscosity). WCSPH leaves it out.
+  double xsph = 0.01;
 };
 
 struct TimeParams {

@@ -116,7 +116,7 @@ StatsRow get_row(Reader& r) {
 // A new field of these structs belongs here too: the sizes below catch one added on the build
 // machines' ABI (x86-64 libstdc++), where they are known.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
-static_assert(sizeof(Box) == 48 && sizeof(FluidParams) == 96 && sizeof(TimeParams) == 32 &&
+static_assert(sizeof(Box) == 48 && sizeof(FluidParams) == 104 && sizeof(TimeParams) == 32 &&
                   sizeof(BoundaryParams) == 24 && sizeof(OutputParams) == 16 && sizeof(SurfaceParams) == 8 &&
                   sizeof(Emitter) == 88,
               "a scene field was added: add it to scene_fingerprint (checkpoint.cpp) and update these sizes");
@@ -135,7 +135,7 @@ std::uint64_t scene_fingerprint(const Plan& plan) {
   w.vec3(s.gravity);
   const FluidParams& f = s.fluid;
   for (double v : {f.rest_density, f.stiffness, f.viscosity, f.spacing, f.smoothing_ratio, f.surface_tension,
-                   f.artificial_viscosity, f.density_error, f.divergence_error})
+                   f.artificial_viscosity, f.density_error, f.divergence_error, f.xsph})
     w.f64(v);
   w.u8(f.clamp_negative_pressure), w.u8(static_cast<std::uint8_t>(f.pressure_force));
   w.u8(static_cast<std::uint8_t>(f.solver)), w.u32(f.min_iterations), w.u32(f.max_iterations);

@@ -149,6 +149,7 @@ void set_physics_params(gpu::SimParams& p, const Scene& scene) {
   p.dt_max = static_cast<float>(kDtMax);
   p.visc_lambda = static_cast<float>(kViscLambda);
   p.density_error = static_cast<float>(scene.fluid.density_error);
+  p.xsph = scene.fluid.solver == Solver::Dfsph ? static_cast<float>(scene.fluid.xsph) : 0.0f;
   p.divergence_error = static_cast<float>(scene.fluid.divergence_error);
   p.min_iterations = scene.fluid.min_iterations;
   p.max_iterations = scene.fluid.max_iterations;

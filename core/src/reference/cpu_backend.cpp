@@ -410,6 +410,9 @@ void CpuBackend::particle_normals() {
 // -gamma sum_j K_ij (m C(r) r / |r| + n_i - n_j), K_ij = 2 rho_0 / (rho_i + rho_j), and
 // -beta sum_b m A(r) r / |r|
 // a_i = (f_i^p + f_i^v) / rho_i + g
+// DFSPH: no pressure terms and no artificial viscosity, the divergence solve's velocities, rho_b =
+// rho_0, and XSPH's smoothing (c / dt') sum_j m (v_j - v_i) / rho_j W_cubic added to a_i but not to
+// |a|max (c = fluid.xsph, dt' the last step's dt; forces.hlsl says why).
 void CpuBackend::forces() {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity, mu_b = sc.boundary.viscosity;
@@ -421,6 +424,7 @@ void CpuBackend::forces() {
   const kernels::DensityKernel kernel = sc.density_kernel();
   const auto n = static_cast<std::int64_t>(state_.step.n_active);
   const auto velocity = [&](std::size_t j) { return dfsph ? state_.dfsph_velocity[j] : state_.sorted[j].velocity; };
+  const double xsph = dfsph ? sc.fluid.xsph / divergence_dt() : 0.0;  // c / dt'
   double max_speed = 0.0, max_accel = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed, max_accel)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -428,6 +432,7 @@ void CpuBackend::forces() {
     pi.velocity = velocity(static_cast<std::size_t>(i));
     const double rho_i = state_.density[i], p_i = state_.pressure[i];
     glm::dvec3 fp(0.0), fv(0.0), ft(0.0);  // ft: surface tension and adhesion, per unit mass
+    glm::dvec3 fx(0.0);                    // DFSPH: XSPH's smoothing (not in |a|max: forces.hlsl)
     // The pressure term of one pair, a neighbour or a boundary sample j at (rho_j, p_j), with
     // grad = grad W(r), the pressure force's kernel.
     const auto pressure_pair = [&](const glm::dvec3& grad, double rho_j, double p_j) -> glm::dvec3 {
@@ -442,6 +447,7 @@ void CpuBackend::forces() {
       const double rho_j = state_.density[j];
       const glm::dvec3 grad = kernels::pressure_grad(kernel, r, h), vj = velocity(j);
       if (!dfsph) fp += pressure_pair(grad, rho_j, state_.pressure[j]);
+      if (xsph > 0.0) fx += rho_i * xsph * m * (vj - pi.velocity) / rho_j * kernels::cubic(len, h);
       if (mu > 0.0) fv += mu * m * (vj - pi.velocity) / rho_j * kernels::visc_lap(len, h);
       const double vr = glm::dot(pi.velocity - vj, r);
       if (!dfsph && alpha > 0.0 && vr < 0.0) {
@@ -467,7 +473,7 @@ void CpuBackend::forces() {
       if (beta > 0.0 && len > 0.0) ft -= beta * m * kernels::adhesion(len, h) * (r / len);  // eq. 7, Psi_b = m
     });
     const glm::dvec3 a = (fp + fv + fb) / rho_i + ft + sc.gravity;
-    state_.accel[i] = a;
+    state_.accel[i] = a + fx / rho_i;
     // std::max would drop a NaN: a non-finite value counts as infinite, so that it reaches dt.
     const double speed = glm::length(pi.velocity), amag = glm::length(a);
     max_speed = std::max(max_speed, std::isfinite(speed) ? speed : INFINITY);

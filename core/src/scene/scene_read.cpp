@@ -427,7 +427,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     check_keys(c, f, "fluid",
                {"rest_density", "stiffness", "viscosity", "spacing", "smoothing_ratio", "clamp_negative_pressure",
                 "pressure_force", "surface_tension", "artificial_viscosity", "solver", "density_error",
-                "divergence_error", "min_iterations", "max_iterations"});
+                "divergence_error", "min_iterations", "max_iterations", "xsph"});
     opt_number(c, f, "fluid", "rest_density", s.fluid.rest_density);
     opt_number(c, f, "fluid", "stiffness", s.fluid.stiffness);
     opt_number(c, f, "fluid", "viscosity", s.fluid.viscosity);
@@ -438,6 +438,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     opt_number(c, f, "fluid", "artificial_viscosity", s.fluid.artificial_viscosity);
     opt_number(c, f, "fluid", "density_error", s.fluid.density_error);
     opt_number(c, f, "fluid", "divergence_error", s.fluid.divergence_error);
+    opt_number(c, f, "fluid", "xsph", s.fluid.xsph);
     {
       double n = s.fluid.min_iterations;
       opt_number(c, f, "fluid", "min_iterations", n);
@@ -458,6 +459,10 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
       else if (name == solver_name(Solver::Dfsph)) s.fluid.solver = Solver::Dfsph;
       else c.fail("fluid.solver", "expected \"wcsph\" or \"dfsph\", got " + got(*v));
     }
+    if (find(f, "xsph") && s.fluid.solver != Solver::Dfsph)
+      c.fail("fluid.xsph",
+             "is the DFSPH solver's velocity smoothing; with fluid.solver \"wcsph\" allowed: no "
+             "xsph (WCSPH damps with fluid.artificial_viscosity)");
     if (const json* v = find(f, "pressure_force")) {
       const std::string name = v->is_string() ? v->get<std::string>() : "";
       if (name == pressure_force_name(PressureForce::Conservative))

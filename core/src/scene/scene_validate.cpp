@@ -70,6 +70,7 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
            "[1e-6, 0.1] (a fraction of rho_0: 5e-4 is 0.05%)");
   in_range(f.divergence_error, "fluid.divergence_error", f.divergence_error >= 1e-6 && f.divergence_error <= 0.1,
            "[1e-6, 0.1] (a fraction of rho_0 per step)");
+  in_range(f.xsph, "fluid.xsph", f.xsph >= 0 && f.xsph <= 0.5, "[0, 0.5] (DFSPH's XSPH coefficient; 0: none)");
   if (f.min_iterations > f.max_iterations)
     c.fail("fluid.min_iterations", "value " + std::to_string(f.min_iterations) + " exceeds fluid.max_iterations = " +
                                        std::to_string(f.max_iterations) + "; allowed: at most max_iterations");
