@@ -120,6 +120,14 @@ add_test(NAME "app: fluidsim stability maps a small scene on the CPU"
          COMMAND ${EXPECT} 0 "blow_up stability: 3 of 4 runs stable \\(2 k x 2 factors\\) on cpu.*${stability_files}"
                  $<TARGET_FILE:fluidsim> stability ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu
                  --k-values 100,1e4 --factors 0.5,50 --max-steps 100 --out ${CMAKE_BINARY_DIR}/test-out/stability)
+add_test(NAME "app: fluidsim stability maps a DFSPH scene over density tolerance and CFL factor"
+         COMMAND ${EXPECT} 0 "stability_dfsph stability: 4 of 4 runs stable \\(2 density tolerances x 2 CFL factors\\) on cpu.*${stability_files}"
+                 $<TARGET_FILE:fluidsim> stability ${CMAKE_CURRENT_SOURCE_DIR}/data/stability_dfsph.json --backend cpu
+                 --density-errors 5e-4,1e-2 --cfl-values 0.5,1 --time 0.05 --out ${CMAKE_BINARY_DIR}/test-out/stability_dfsph)
+add_test(NAME "app: fluidsim stability refuses WCSPH's axes for a DFSPH scene"
+         COMMAND ${EXPECT} 1 "a DFSPH scene has no stiffness and an adaptive step: map it over --density-errors and --cfl-values"
+                 $<TARGET_FILE:fluidsim> stability ${CMAKE_CURRENT_SOURCE_DIR}/data/stability_dfsph.json --backend cpu
+                 --k-values 100 --out ${CMAKE_BINARY_DIR}/test-out/stability_dfsph_refused)
 add_test(NAME "app: fluidsim rejects an unknown backend"
          COMMAND ${EXPECT} 105 "backend" $<TARGET_FILE:fluidsim> run ${CMAKE_SOURCE_DIR}/scenes/dam_break.json
                  --backend d3d12)

@@ -1,6 +1,7 @@
 // fluidsim - the command-line simulator.
 //   fluidsim run SCENE [--backend cpu|vulkan] [--steps N | --time T] [--out DIR | --resume DIR] [--render]
-//   fluidsim stability SCENE [--backend B] [--k-values ...] [--factors ...] [--time T] [--out DIR]
+//   fluidsim stability SCENE [--backend B] [--k-values ... --factors ... | --density-errors ... --cfl-values ...]
+//                            [--time T] [--out DIR]
 #include "fluid/backends.h"
 #include "fluid/plan.h"
 #include "fluid/scene.h"
@@ -20,8 +21,9 @@ int run_command(const std::string& scene_path, const std::string& backend, std::
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
                 bool warp, const std::string& shader_dir, const std::string& resume_dir);
 int stability_command(const std::string& scene_path, const std::string& backend, std::vector<double> ks,
-                      std::vector<double> factors, std::optional<double> time, std::uint64_t max_steps,
-                      const std::string& out_dir, bool validation, int device);
+                      std::vector<double> factors, std::vector<double> etas, std::vector<double> cfls,
+                      std::optional<double> time, std::uint64_t max_steps, const std::string& out_dir, bool validation,
+                      int device);
 int accuracy_command(const std::string& scene_path, const AccuracyOptions& options, const std::string& out_dir);
 int validate_command(const std::string& scene_path, const std::string& kind, const ValidationOptions& options,
                      const std::string& out_dir);
@@ -85,10 +87,12 @@ int main(int argc, char** argv) {
   plan->add_option("scene", plan_scene, "scene file (JSON)")->required();
 
   std::string stab_scene, stab_out, stab_backend = backend;
-  std::vector<double> stab_ks, stab_factors;
+  std::vector<double> stab_ks, stab_factors, stab_etas, stab_cfls;
   std::optional<double> stab_time;
   std::uint64_t stab_max_steps = 2000;
-  auto* stab = app.add_subcommand("stability", "map stability over stiffness k x step factor: CSV, Markdown, PNG");
+  auto* stab = app.add_subcommand(
+      "stability",
+      "map stability over stiffness k x step factor (DFSPH: density tolerance x CFL factor): CSV, Markdown, PNG");
   stab->add_option("scene", stab_scene, "scene file (JSON)")->required();
   stab->add_option("--backend", stab_backend, "cpu, vulkan or d3d11 (those built in)")
       ->check(CLI::IsMember(fluid::backend_names()));
@@ -99,6 +103,13 @@ int main(int argc, char** argv) {
                    "step factors f, dt = f x the adaptive bound at t = 0 (default 0.1,0.25,0.5,1,1.5,2)")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
+  stab->add_option("--density-errors", stab_etas,
+                   "DFSPH: density tolerances eta, comma-separated (default 1e-4,5e-4,2e-3,1e-2)")
+      ->delimiter(',')
+      ->check(CLI::Range(1e-6, 0.1));
+  stab->add_option("--cfl-values", stab_cfls, "DFSPH: CFL factors lambda, comma-separated (default 0.25,0.5,0.75,1)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.001, 1.0));
   stab->add_option("--time", stab_time, "simulated seconds per run (default: min(time.duration, 0.1))")
       ->check(CLI::PositiveNumber);
   stab->add_option("--max-steps", stab_max_steps, "at most this many steps per run (default 2000)")
@@ -158,8 +169,8 @@ int main(int argc, char** argv) {
   }
   if (*validate) return fluid::validate_command(val_scene, val_kind, val, val_out);
   if (*stab)
-    return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_time, stab_max_steps,
-                                    stab_out, validation, device);
+    return fluid::stability_command(stab_scene, stab_backend, stab_ks, stab_factors, stab_etas, stab_cfls, stab_time,
+                                    stab_max_steps, stab_out, validation, device);
   if (*run)
     return fluid::run_command(scene, backend, steps, time, out, validation, device, render, warp, shader_dir,
                               resume_dir);

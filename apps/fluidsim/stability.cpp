@@ -1,9 +1,12 @@
-// The `stability` command: a map of a scene's stability over stiffness k x step factor.
+// The `stability` command: a map of a scene's stability over two of its settings.
 //   fluidsim stability SCENE [--backend B] [--k-values 1,10,...] [--factors 0.1,...] [--time T]
 //                            [--max-steps N] [--out DIR]
-// For each k and each factor f the scene runs with fluid.stiffness = k and a fixed
-// time.dt = f x dt_bound (policy.h: the adaptive step's bound at t = 0 for that k) for T simulated
-// seconds or at most N steps; a run is stable when the runner's blow-up check never trips.
+//   (DFSPH)                  [--density-errors 1e-4,...] [--cfl-values 0.25,...] ...
+// WCSPH: for each k and each factor f the scene runs with fluid.stiffness = k and a fixed
+// time.dt = f x dt_bound (policy.h: the adaptive step's bound at t = 0 for that k). DFSPH (its
+// step has no stiffness): for each density tolerance eta and each CFL factor lambda the scene
+// runs with fluid.density_error = eta and time.cfl = lambda on its adaptive step. Each run lasts T
+// simulated seconds or at most N steps; it is stable when the runner's blow-up check never trips.
 // Writes stability.csv, stability.md and, with gnuplot installed, stability.png.
 #include "exit_codes.h"
 #include "fluid/atomic_file.h"
@@ -34,8 +37,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The map's two settings: WCSPH's stiffness k and step factor f, or DFSPH's density tolerance
+// eta and CFL factor lambda (Cell::k and Cell::factor hold them).
+struct Axes {
+  bool dfsph = false;
+  const char* x_name;  // the CSV's and the table's
+  const char* y_name;
+  const char* x_label;  // the picture's
+  const char* y_label;
+};
+constexpr Axes kWcsphAxes{false, "stiffness", "factor", "stiffness k (m^2/s^2)", "step factor f (dt = f x dt bound)"};
+constexpr Axes kDfsphAxes{true, "density_error", "cfl", "density tolerance eta (fluid.density_error)",
+                          "CFL factor lambda (time.cfl)"};
+
 struct Cell {
-  double k = 0.0, factor = 0.0, dt = 0.0, bound = 0.0;
+  double k = 0.0, factor = 0.0, dt = 0.0, bound = 0.0;  // DFSPH: eta, lambda, the mean dt, dt at rest
   std::string term;
   std::uint64_t steps = 0, planned_steps = 0;
   bool capped = false;
@@ -45,7 +61,9 @@ struct Cell {
   double compression = 0.0;    // max (rho - rho_0) / rho_0 over the outputs
   double max_speed = 0.0;
   double wall = 0.0;
-  std::string reason;  // the blow-up message
+  std::string reason;                // the blow-up message
+  double iterations = 0.0;           // DFSPH: the density solve's mean iterations a step
+  std::uint32_t iterations_max = 0;  // and its most
 };
 
 std::string g(double v, int digits = 4) {
@@ -88,14 +106,14 @@ bool have_gnuplot() {
 
 // The map as a picture: one box per (k, factor), k on a log axis; stable boxes coloured by the
 // maximum compression (log scale), unstable ones dark red with an X.
-bool write_png(const fs::path& path, const std::vector<Cell>& cells, const std::vector<double>& ks,
+bool write_png(const fs::path& path, const Axes& axes, const std::vector<Cell>& cells, const std::vector<double>& ks,
                const std::vector<double>& factors, const std::string& title) {
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,560 font 'sans,10'\n";
   const std::string tmp = path.string() + ".tmp";
   gp << "set output '" << tmp << "'\n";
   gp << "set title '" << title << "' noenhanced\n";
-  gp << "set xlabel 'stiffness k (m^2/s^2)'\nset ylabel 'step factor f (dt = f x dt bound)'\n";
+  gp << "set xlabel '" << axes.x_label << "'\nset ylabel '" << axes.y_label << "'\n";
   gp << "set xtics (";
   for (std::size_t i = 0; i < ks.size(); ++i) gp << (i ? ", " : "") << "'" << g(ks[i]) << "' " << std::log10(ks[i]);
   gp << ")\nset ytics (";
@@ -152,10 +170,24 @@ bool write_png(const fs::path& path, const std::vector<Cell>& cells, const std::
 }  // namespace
 
 int stability_command(const std::string& scene_path, const std::string& backend_name, std::vector<double> ks,
-                      std::vector<double> factors, std::optional<double> time, std::uint64_t max_steps,
-                      const std::string& out_arg, bool validation, int device) {
+                      std::vector<double> factors, std::vector<double> etas, std::vector<double> cfls,
+                      std::optional<double> time, std::uint64_t max_steps, const std::string& out_arg, bool validation,
+                      int device) {
   return with_exit_codes([&] {
     const Scene base = load_scene(scene_path);
+    const Axes& axes = base.fluid.solver == Solver::Dfsph ? kDfsphAxes : kWcsphAxes;
+    if (axes.dfsph && (!ks.empty() || !factors.empty()))
+      throw SceneError(scene_path +
+                       ": a DFSPH scene has no stiffness and an adaptive step: map it over "
+                       "--density-errors and --cfl-values, not --k-values and --factors");
+    if (!axes.dfsph && (!etas.empty() || !cfls.empty()))
+      throw SceneError(scene_path +
+                       ": --density-errors and --cfl-values map a DFSPH scene (fluid.solver \"dfsph\"); "
+                       "this one is WCSPH: map it over --k-values and --factors");
+    if (axes.dfsph) {
+      ks = etas.empty() ? std::vector<double>{1e-4, 5e-4, 2e-3, 1e-2} : etas;
+      factors = cfls.empty() ? std::vector<double>{0.25, 0.5, 0.75, 1.0} : cfls;
+    }
     if (ks.empty()) ks = {1.0, 10.0, 100.0, 1e3, 1e4, 1e5, 1e6, 1e7};
     if (factors.empty()) factors = {0.1, 0.25, 0.5, 1.0, 1.5, 2.0};
     std::sort(ks.begin(), ks.end());
@@ -180,10 +212,22 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         Cell c;
         c.k = k, c.factor = f;
         Scene sc = base;
-        sc.fluid.stiffness = k;
-        const DtBound b = dt_bounds(sc);
-        c.bound = b.dt(), c.term = b.term(), c.dt = f * c.bound;
-        sc.time.dt = c.dt;
+        if (axes.dfsph) {
+          // The adaptive step from rest: its force bound sqrt(eta l / |g|) (method.md, "DFSPH"),
+          // the CFL's at most; the run's mean dt is reported after it.
+          sc.fluid.density_error = k;
+          sc.time.cfl = f;
+          sc.time.dt.reset();
+          const double g = glm::length(sc.gravity);
+          c.bound = g > 0.0 ? std::min(kDtMax, std::sqrt(k * sc.fluid.spacing / g)) : kDtMax;
+          c.term = g > 0.0 && c.bound < kDtMax ? "force (sqrt(eta l / |g|), at rest)" : "kDtMax";
+          c.dt = c.bound;
+        } else {
+          sc.fluid.stiffness = k;
+          const DtBound b = dt_bounds(sc);
+          c.bound = b.dt(), c.term = b.term(), c.dt = f * c.bound;
+          sc.time.dt = c.dt;
+        }
         sc.time.duration = run_time;
         c.planned_steps = static_cast<std::uint64_t>(std::max(1.0, std::ceil(run_time / c.dt - 1e-9)));
         c.capped = c.planned_steps > max_steps;
@@ -195,7 +239,8 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         Simulation sim(sc, so, terrain);
         device_name = sim.backend().device_name();
         RunConfig config;
-        config.steps = steps;
+        // WCSPH: the planned steps; DFSPH: to the run's time (its dt adapts), at most max_steps.
+        if (!axes.dfsph || c.capped) config.steps = steps;
         config.progress = [&](std::uint64_t s, double, double) { c.steps = s; };
         const double rho0 = sc.fluid.rest_density;
         config.frame = [&](std::uint64_t, const Snapshot& snap, const SurfaceMesh*) {
@@ -214,6 +259,11 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         try {
           const RunSummary s = sim.run(config);
           c.steps = s.steps, c.simulated = s.simulated_time;
+          if (s.iterations && s.iterations->steps > 0) {
+            c.iterations = static_cast<double>(s.iterations->density_sum) / static_cast<double>(s.iterations->steps);
+            c.iterations_max = s.iterations->density_max;
+          }
+          if (axes.dfsph && c.steps > 0) c.dt = c.simulated / static_cast<double>(c.steps);
         } catch (const std::runtime_error& e) {
           const std::string what = e.what();
           if (what.find("blew up at step") == std::string::npos) throw;  // a device error, not a result
@@ -221,35 +271,48 @@ int stability_command(const std::string& scene_path, const std::string& backend_
           c.reason = first_line_of_blow_up(what);
           // The failing step (the progress callback has not seen it): "... blew up at step N".
           c.steps = std::strtoull(what.c_str() + what.find("blew up at step") + 15, nullptr, 10);
-          c.simulated = static_cast<double>(c.steps) * c.dt;
+          const auto at = what.find("(t = ");
+          c.simulated = axes.dfsph && at != std::string::npos ? std::strtod(what.c_str() + at + 5, nullptr)
+                                                              : static_cast<double>(c.steps) * c.dt;
         }
         c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::fprintf(
-            stderr,
-            "k = %-8s f = %-5s dt = %-10s %-8s %5llu steps  max |rho-rho0|/rho0 %-8s max speed %-8s m/s  %.1f s\n",
-            g(k).c_str(), g(f).c_str(), g(c.dt).c_str(), c.stable ? "stable" : "BLOW-UP",
-            static_cast<unsigned long long>(c.steps), g(c.density_error, 3).c_str(), g(c.max_speed, 3).c_str(), c.wall);
+        std::fprintf(stderr,
+                     "%s = %-8s %s = %-5s dt = %-10s %-8s %5llu steps  max |rho-rho0|/rho0 %-8s max speed %-8s m/s  "
+                     "%.1f s\n",
+                     axes.dfsph ? "eta" : "k", g(k).c_str(), axes.dfsph ? "cfl" : "f", g(f).c_str(), g(c.dt).c_str(),
+                     c.stable ? "stable" : "BLOW-UP", static_cast<unsigned long long>(c.steps),
+                     g(c.density_error, 3).c_str(), g(c.max_speed, 3).c_str(), c.wall);
         cells.push_back(std::move(c));
       }
     const double wall_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
 
     std::ostringstream csv;
-    csv << "stiffness,factor,dt_bound,bound_term,dt,planned_steps,max_steps,capped,steps,simulated_time,stable,"
-           "max_density_error,max_compression,max_speed,wall_time_s,blow_up\n";
-    for (const Cell& c : cells)
+    csv << axes.x_name << ',' << axes.y_name
+        << ",dt_bound,bound_term,dt,planned_steps,max_steps,capped,steps,simulated_time,stable,"
+           "max_density_error,max_compression,max_speed,wall_time_s,blow_up"
+        << (axes.dfsph ? ",density_iterations_mean,density_iterations_max" : "") << '\n';
+    for (const Cell& c : cells) {
       csv << g(c.k, 6) << ',' << g(c.factor) << ',' << g(c.bound, 6) << ',' << csv_quote(c.term) << ',' << g(c.dt, 6)
           << ',' << c.planned_steps << ',' << max_steps << ',' << (c.capped ? 1 : 0) << ',' << c.steps << ','
           << g(c.simulated, 6) << ',' << (c.stable ? 1 : 0) << ',' << g(c.density_error, 5) << ','
-          << g(c.compression, 5) << ',' << g(c.max_speed, 5) << ',' << g(c.wall, 4) << ',' << csv_quote(c.reason)
-          << '\n';
+          << g(c.compression, 5) << ',' << g(c.max_speed, 5) << ',' << g(c.wall, 4) << ',' << csv_quote(c.reason);
+      if (axes.dfsph) csv << ',' << g(c.iterations, 4) << ',' << c.iterations_max;
+      csv << '\n';
+    }
     write_atomically(out_dir / "stability.csv", csv.str());
 
     std::ostringstream md;
     md << "# Stability map of " << base.name << "\n\n"
        << "Backend " << backend_name << " on " << device_name << "; " << particles << " particles; each run "
-       << g(run_time) << " s simulated at a fixed dt = f x dt_bound(k), or at most " << max_steps
-       << " steps (capped runs marked *). A cell: stable or BLOW-UP (step), max (rho - rho_0) / rho_0, max speed. "
-       << "All " << cells.size() << " runs took " << g(wall_all, 3) << " s.\n\n| k \\ f | dt_bound |";
+       << g(run_time) << " s simulated "
+       << (axes.dfsph ? "on the DFSPH solver's adaptive step at fluid.density_error = eta and time.cfl = lambda"
+                      : "at a fixed dt = f x dt_bound(k)")
+       << ", or at most " << max_steps << " steps (capped runs marked *). A cell: stable or BLOW-UP (step), "
+       << (axes.dfsph ? "max (rho - rho_0) / rho_0, max speed, the mean dt and the density solve's mean / most "
+                        "iterations a step"
+                      : "max (rho - rho_0) / rho_0, max speed")
+       << ". All " << cells.size() << " runs took " << g(wall_all, 3) << " s.\n\n| "
+       << (axes.dfsph ? "eta \\ lambda | dt at rest |" : "k \\ f | dt_bound |");
     for (double f : factors) md << ' ' << g(f) << " |";
     md << "\n|---|---:|";
     for (std::size_t j = 0; j < factors.size(); ++j) md << "---|";
@@ -260,9 +323,11 @@ int stability_command(const std::string& scene_path, const std::string& backend_
       for (const Cell& c : cells) {
         if (c.k != k) continue;
         if (first) md << ' ' << g(c.bound, 3) << " s (" << c.term.substr(0, c.term.find(' ')) << ") |", first = false;
-        if (c.stable)
-          md << " ok" << (c.capped ? "*" : "") << ' ' << pct(c.compression) << ", " << g(c.max_speed, 3) << " m/s |";
-        else md << " **BLOW-UP** (step " << c.steps << ") |";
+        if (!c.stable) md << " **BLOW-UP** (step " << c.steps << ") |";
+        else if (axes.dfsph)
+          md << " ok" << (c.capped ? "*" : "") << ' ' << pct(c.compression) << ", " << g(c.max_speed, 3) << " m/s, "
+             << g(c.dt * 1e3, 3) << " ms, " << g(c.iterations, 3) << " / " << c.iterations_max << " |";
+        else md << " ok" << (c.capped ? "*" : "") << ' ' << pct(c.compression) << ", " << g(c.max_speed, 3) << " m/s |";
       }
       md << '\n';
     }
@@ -273,17 +338,18 @@ int stability_command(const std::string& scene_path, const std::string& backend_
     bool png = false;
     if (!have_gnuplot())
       std::fprintf(stderr, "fluidsim: gnuplot not found: stability.png skipped (Debian package gnuplot-nox)\n");
-    else if (!(png = write_png(out_dir / "stability.png", cells, ks, factors,
+    else if (!(png = write_png(out_dir / "stability.png", axes, cells, ks, factors,
                                "stability of " + base.name + " (" + backend_name + ", " + g(run_time) + " s or " +
                                    std::to_string(max_steps) + " steps)")))
       std::fprintf(stderr, "fluidsim: gnuplot failed: stability.png skipped\n");
     std::size_t stable = 0;
     for (const Cell& c : cells) stable += c.stable;
     std::printf(
-        "%s stability: %zu of %zu runs stable (%zu k x %zu factors) on %s in %.1f s; %s/stability.csv, "
+        "%s stability: %zu of %zu runs stable (%zu %s x %zu %s) on %s in %.1f s; %s/stability.csv, "
         "stability.md%s\n",
-        base.name.c_str(), stable, cells.size(), ks.size(), factors.size(), backend_name.c_str(), wall_all,
-        out_dir.string().c_str(), png ? ", stability.png" : " (no picture)");
+        base.name.c_str(), stable, cells.size(), ks.size(), axes.dfsph ? "density tolerances" : "k", factors.size(),
+        axes.dfsph ? "CFL factors" : "factors", backend_name.c_str(), wall_all, out_dir.string().c_str(),
+        png ? ", stability.png" : " (no picture)");
     return 0;
   });
 }
