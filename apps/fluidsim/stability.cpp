@@ -113,7 +113,7 @@ bool write_png(const fs::path& path, const Axes& axes, const std::vector<Cell>& 
   const std::string tmp = path.string() + ".tmp";
   gp << "set output '" << tmp << "'\n";
   gp << "set title '" << title << "' noenhanced\n";
-  gp << "set xlabel '" << axes.x_label << "'\nset ylabel '" << axes.y_label << "'\n";
+  gp << "set xlabel '" << axes.x_label << "' noenhanced\nset ylabel '" << axes.y_label << "' noenhanced\n";
   gp << "set xtics (";
   for (std::size_t i = 0; i < ks.size(); ++i) gp << (i ? ", " : "") << "'" << g(ks[i]) << "' " << std::log10(ks[i]);
   gp << ")\nset ytics (";

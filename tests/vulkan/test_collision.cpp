@@ -125,8 +125,11 @@ std::uint64_t below(const HeightField& f, const std::vector<Particle>& ps, doubl
 }  // namespace
 
 TEST_CASE("no particle ends below extreme terrain on the CPU reference", "[collision]") {
-  for (const Extreme& e : extreme_terrains()) {
-    SECTION(e.name) {
+  // On both solvers (DFSPH at its CFL factor 0.5, its step's own bounds).
+  const Solver solver = GENERATE(Solver::Wcsph, Solver::Dfsph);
+  for (Extreme e : extreme_terrains()) {
+    if (solver == Solver::Dfsph) e.scene.fluid.solver = Solver::Dfsph, e.scene.time.cfl = 0.5;
+    DYNAMIC_SECTION(e.name << (solver == Solver::Dfsph ? " (DFSPH)" : "")) {
       const auto ps = seeded(e);
       const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
       REQUIRE(plan.passes.back().name == "terrain_collision");

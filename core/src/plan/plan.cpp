@@ -183,7 +183,9 @@ void add_dfsph(Plan& plan) {
   forces.method =
       std::string("non-pressure forces on the divergence-free velocities: viscosity eq. (14) with lap W_visc, ") +
       "the boundary's friction mu_b" + (tension ? ", surface tension and adhesion (Akinci et al. 2013)" : "") +
-      (inviscid ? "; no viscosity term (mu = 0)" : "") + "; a = f / rho + g";
+      (inviscid ? "; no viscosity term (mu = 0)" : "") +
+      (plan.scene.fluid.xsph > 0.0 ? "; XSPH's smoothing (xsph / dt') sum_j V_j (v_j - v_i) W" : "") +
+      "; a = f / rho + g";
   const bool walls = plan.scene.boundary.particles && !plan.boundary.empty();
   const auto solve = [&](const std::string& which, ShaderId boundary, ShaderId accel, ShaderId update, ShaderId check,
                          const std::string& what) {
@@ -234,7 +236,9 @@ void add_dfsph(Plan& plan) {
   // clang-format on
   ps.insert(ps.end(), tail.begin() + 2, tail.end());  // wall_collision
   PassDesc& ts = ps[plan.pass_index("timestep")];
-  ts.method = "dt = time.dt, or min of the CFL on |v| (cfl 0.4 l / (|v| + dt |a|)), viscous, surface-tension bounds";
+  ts.method =
+      "dt = time.dt, or min of the CFL on |v| (cfl 0.4 l / (|v| + dt |a|)), the force bound sqrt(eta l / |a|), "
+      "viscous, surface-tension bounds";
 }
 
 // Every resource of the table that the plan's parts need, in the table's order. The terrain's
