@@ -13,8 +13,10 @@ cmake --build build-asan --parallel "$(nproc)" --target fluid_tests_core fluid_t
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # All of them but the five whole-run validations (a dam break, two hydrostatic columns, a still
-# tank, a sloshing tank: 50-80 s or more each here under the sanitizers at -O1), which scripts/test.sh runs unsanitized; the CPU
-# reference's step runs here in the core tests, the validations' measuring in the others.
+# tank, a sloshing tank: 50-80 s or more each here under the sanitizers at -O1) and the DFSPH
+# still tank's 2 s (514 s here), which scripts/test.sh runs unsanitized; the CPU reference's step,
+# DFSPH's included (its time-step test's collapsing column), runs here in the core tests, the
+# validations' measuring in the others.
 ctest --test-dir build-asan -R '^(core|validation):' \
-      -E '^validation:(dam break validation|hydrostatic validation|hydrostatic column|still tank|sloshing validation):' \
+      -E '^(validation:(dam break validation|hydrostatic validation|hydrostatic column|still tank|sloshing validation):|core:DFSPH: a still tank)' \
       --output-on-failure --timeout 600 -j "$(nproc)"
