@@ -1,9 +1,10 @@
-// accuracy_sweep.h - error against a converged reference (fluidsim accuracy): the scene at other
-// spacings, steps and surface cells, each run against the CPU reference. Definitions in
+// accuracy_sweep.h - error against a converged reference (fluidsim accuracy): the scene on other
+// solvers, spacings, steps and surface cells, each run against the CPU reference. Definitions in
 // docs/results.md, "Error against run time".
 #pragma once
 
 #include "fluid/backends.h"
+#include "fluid/scene.h"
 #include "metrics.h"
 
 #include <cstdint>
@@ -15,19 +16,22 @@ namespace fluid {
 
 struct AccuracyOptions {
   std::vector<std::string> backends{"cpu"};
+  std::vector<Solver> solvers;   // empty: the scene's fluid.solver
   std::vector<double> spacings;  // empty: the scene's
   std::vector<double> dt_factors{0.4, 0.2};
   std::vector<double> cell_ratios;  // empty: the scene's surface.cell_ratio
   double time = 0.2;                // simulated seconds of every run
   // The reference, always on the CPU: by default spacing = min(spacings) / 2, dt factor =
-  // min(dt_factors) / 2, cell ratio = min(cell_ratios).
+  // min(dt_factors) / 2, cell ratio = min(cell_ratios), the scene's solver.
   std::optional<double> ref_spacing, ref_dt_factor, ref_cell_ratio;
+  std::optional<Solver> ref_solver;
   BackendOptions backend_options;
   bool verbose = false;  // one line per run on stderr
 };
 
 struct AccuracyRow {
   std::string backend;
+  Solver solver = Solver::Wcsph;
   double spacing = 0.0, dt_factor = 0.0, dt = 0.0, cell_ratio = 0.0;
   std::uint64_t particles = 0, steps = 0;
   double simulated = 0.0;       // s
@@ -50,12 +54,13 @@ struct AccuracyResult {
   std::vector<AccuracyRow> rows;
 };
 
-// The fixed step of a dt factor f at a spacing: f x min(h / c_s, sqrt(h / |g|), kViscLambda h^2
-// rho_0 / mu, kDtMax), the adaptive step's bounds at rest with lambda = 1.
+// The fixed step of a dt factor f is f x step_bound. WCSPH: min(h / c_s, sqrt(h / |g|),
+// kViscLambda h^2 rho_0 / mu, kDtMax), the adaptive step's bounds at rest with lambda = 1. DFSPH:
+// dt_bounds (policy.h), whose force bound sqrt(eta l / |g|) is the adaptive step's at rest.
 double step_bound(const Scene& scene);
-// The scene at another spacing (blocks and domain unchanged), with a fixed step and cell ratio,
-// no file outputs.
-Scene accuracy_variant(const Scene& scene, double spacing, double dt_factor, double cell_ratio);
+// The scene on a solver at another spacing (blocks and domain unchanged), with a fixed step and
+// cell ratio, no file outputs.
+Scene accuracy_variant(const Scene& scene, Solver solver, double spacing, double dt_factor, double cell_ratio);
 
 AccuracyResult run_accuracy(const Scene& scene, const AccuracyOptions& options);
 

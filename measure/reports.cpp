@@ -24,33 +24,33 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
   const auto opt = [](const std::optional<double>& v) { return v ? fmt("%.6g", *v) : std::string(""); };
   {
     std::ofstream csv(fs::path(dir) / "accuracy.csv");
-    csv << "backend,spacing,dt_factor,dt,cell_ratio,particles,steps,simulated_s,wall_per_sim_s,gpu_per_sim_s,"
+    csv << "backend,solver,spacing,dt_factor,dt,cell_ratio,particles,steps,simulated_s,wall_per_sim_s,gpu_per_sim_s,"
            "density_err_mean,density_err_max,surface_distance_m,com_error_m,position_rms_m,com_error_max_m,"
            "position_rms_max_m,failed\n";
     const auto line = [&](const AccuracyRow& w, const std::string& name) {
-      csv << name << ',' << w.spacing << ',' << w.dt_factor << ',' << w.dt << ',' << w.cell_ratio << ',' << w.particles
-          << ',' << w.steps << ',' << w.simulated << ',' << w.wall_per_sim_s << ',' << w.gpu_per_sim_s << ','
-          << w.density.mean << ',' << w.density.max << ',' << w.surface_distance << ',' << w.com_error << ','
-          << opt(w.position_rms) << ',' << w.com_error_max << ',' << opt(w.position_rms_max) << ','
-          << (w.failed ? 1 : 0) << '\n';
+      csv << name << ',' << solver_name(w.solver) << ',' << w.spacing << ',' << w.dt_factor << ',' << w.dt << ','
+          << w.cell_ratio << ',' << w.particles << ',' << w.steps << ',' << w.simulated << ',' << w.wall_per_sim_s
+          << ',' << w.gpu_per_sim_s << ',' << w.density.mean << ',' << w.density.max << ',' << w.surface_distance << ','
+          << w.com_error << ',' << opt(w.position_rms) << ',' << w.com_error_max << ',' << opt(w.position_rms_max)
+          << ',' << (w.failed ? 1 : 0) << '\n';
     };
     line(r.reference, "reference");
     for (const auto& w : r.rows) line(w, w.backend);
   }
-  // One data block per backend (gnuplot's "index"), rows sorted by cost.
-  std::vector<std::string> backends;
+  // One data block per backend and solver (gnuplot's "index"), rows sorted by cost.
+  const auto curve = [](const AccuracyRow& w) { return w.backend + " " + solver_name(w.solver); };
+  std::vector<std::string> curves;
   for (const auto& w : r.rows)
-    if (!w.failed && std::find(backends.begin(), backends.end(), w.backend) == backends.end())
-      backends.push_back(w.backend);
+    if (!w.failed && std::find(curves.begin(), curves.end(), curve(w)) == curves.end()) curves.push_back(curve(w));
   {
     std::ofstream dat(fs::path(dir) / "accuracy.dat");
-    for (const auto& b : backends) {
+    for (const auto& c : curves) {
       std::vector<AccuracyRow> rows;
       for (const auto& w : r.rows)
-        if (w.backend == b && !w.failed) rows.push_back(w);
+        if (curve(w) == c && !w.failed) rows.push_back(w);
       std::sort(rows.begin(), rows.end(),
                 [](const auto& x, const auto& y) { return x.wall_per_sim_s < y.wall_per_sim_s; });
-      dat << "# " << b << "\n";
+      dat << "# " << c << "\n";
       for (const auto& w : rows)
         dat << w.wall_per_sim_s << ' ' << w.gpu_per_sim_s << ' ' << std::max(w.surface_distance, 1e-9) << ' '
             << std::max(w.density.mean, 1e-12) << "\n";
@@ -58,7 +58,7 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
     }
   }
   bool plotted = false;
-  if (!backends.empty()) {
+  if (!curves.empty()) {
     std::ofstream gp(fs::path(dir) / "accuracy.gp");
     gp << "set terminal pngcairo noenhanced size 1100,420 font 'sans,10'\nset output 'accuracy.png'\nset multiplot "
           "layout 1,2 title '"
@@ -69,9 +69,9 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
       gp << "set xlabel '"
          << (panel == 0 ? "wall time per simulated second (s)" : "pass (GPU) time per simulated second (s)")
          << "'\nplot ";
-      for (std::size_t i = 0; i < backends.size(); ++i)
+      for (std::size_t i = 0; i < curves.size(); ++i)
         gp << (i ? ", " : "") << "'accuracy.dat' index " << i << " using " << (panel + 1)
-           << ":3 with linespoints pt 7 title '" << backends[i] << "'";
+           << ":3 with linespoints pt 7 title '" << curves[i] << "'";
       gp << "\n";
     }
     gp << "unset multiplot\n";
@@ -80,28 +80,31 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
   }
   std::ofstream md(fs::path(dir) / "accuracy.md");
   md << "# Error against run time: " << r.scene << "\n\n"
-     << "Reference: cpu at spacing " << r.reference.spacing << " m, dt " << r.reference.dt << " s (factor "
-     << r.reference.dt_factor << "), surface cell ratio " << r.reference.cell_ratio << ", " << r.reference.particles
-     << " particles, " << r.reference.steps << " steps to t = " << r.reference.simulated << " s ("
-     << fmt("%.3g", r.reference.wall_per_sim_s) << " s wall per simulated s); its own density error: mean "
-     << fmt("%.3g", r.reference.density.mean) << ", max " << fmt("%.3g", r.reference.density.max) << ".\n\n"
-     << "| backend | spacing (m) | dt factor | dt (s) | cell ratio | particles | steps | wall s / sim s | pass s / sim "
+     << "Reference: cpu, " << solver_name(r.reference.solver) << ", at spacing " << r.reference.spacing << " m, dt "
+     << r.reference.dt << " s (factor " << r.reference.dt_factor << "), surface cell ratio " << r.reference.cell_ratio
+     << ", " << r.reference.particles << " particles, " << r.reference.steps
+     << " steps to t = " << r.reference.simulated << " s (" << fmt("%.3g", r.reference.wall_per_sim_s)
+     << " s wall per simulated s); its own density error: mean " << fmt("%.3g", r.reference.density.mean) << ", max "
+     << fmt("%.3g", r.reference.density.max) << ".\n\n"
+     << "| backend | solver | spacing (m) | dt factor | dt (s) | cell ratio | particles | steps | wall s / sim s | "
+        "pass s / sim "
         "s | "
         "density err mean | density err max | surface dist (m) | COM err (m) | position RMS (m) | "
         "COM err, max over the run (m) | position RMS, max over the run (m) |\n"
-     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+     << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& w : r.rows) {
     if (w.failed) {
-      md << "| " << w.backend << " | " << w.spacing << " | " << w.dt_factor << " | " << fmt("%.3g", w.dt) << " | "
-         << w.cell_ratio << " | failed: " << w.error << " |||||||||||\n";
+      md << "| " << w.backend << " | " << solver_name(w.solver) << " | " << w.spacing << " | " << w.dt_factor << " | "
+         << fmt("%.3g", w.dt) << " | " << w.cell_ratio << " | failed: " << w.error << " |||||||||||\n";
       continue;
     }
-    md << "| " << w.backend << " | " << w.spacing << " | " << w.dt_factor << " | " << fmt("%.3g", w.dt) << " | "
-       << w.cell_ratio << " | " << w.particles << " | " << w.steps << " | " << fmt("%.3g", w.wall_per_sim_s) << " | "
-       << fmt("%.3g", w.gpu_per_sim_s) << " | " << fmt("%.3g", w.density.mean) << " | " << fmt("%.3g", w.density.max)
-       << " | " << fmt("%.3g", w.surface_distance) << " | " << fmt("%.3g", w.com_error) << " | "
-       << (w.position_rms ? fmt("%.3g", *w.position_rms) : std::string("–")) << " | " << fmt("%.3g", w.com_error_max)
-       << " | " << (w.position_rms_max ? fmt("%.3g", *w.position_rms_max) : std::string("–")) << " |\n";
+    md << "| " << w.backend << " | " << solver_name(w.solver) << " | " << w.spacing << " | " << w.dt_factor << " | "
+       << fmt("%.3g", w.dt) << " | " << w.cell_ratio << " | " << w.particles << " | " << w.steps << " | "
+       << fmt("%.3g", w.wall_per_sim_s) << " | " << fmt("%.3g", w.gpu_per_sim_s) << " | " << fmt("%.3g", w.density.mean)
+       << " | " << fmt("%.3g", w.density.max) << " | " << fmt("%.3g", w.surface_distance) << " | "
+       << fmt("%.3g", w.com_error) << " | " << (w.position_rms ? fmt("%.3g", *w.position_rms) : std::string("–"))
+       << " | " << fmt("%.3g", w.com_error_max) << " | "
+       << (w.position_rms_max ? fmt("%.3g", *w.position_rms_max) : std::string("–")) << " |\n";
   }
   md << "\n"
      << (plotted ? "![error against cost](accuracy.png)\n"

@@ -21,9 +21,9 @@ int accuracy_command(const std::string& scene_path, const AccuracyOptions& optio
     std::size_t failed = 0;
     for (const auto& row : r.rows) failed += row.failed ? 1 : 0;
     std::printf(
-        "%s: %zu runs against the cpu reference at spacing %g, dt %g s (%llu particles, %.3g s wall per "
+        "%s: %zu runs against the cpu %s reference at spacing %g, dt %g s (%llu particles, %.3g s wall per "
         "simulated s); %zu failed; accuracy.csv, accuracy.md%s in %s\n",
-        scene.name.c_str(), r.rows.size(), r.reference.spacing, r.reference.dt,
+        scene.name.c_str(), r.rows.size(), solver_name(r.reference.solver), r.reference.spacing, r.reference.dt,
         static_cast<unsigned long long>(r.reference.particles), r.reference.wall_per_sim_s, failed,
         plotted ? ", accuracy.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)", dir.c_str());
     return 0;

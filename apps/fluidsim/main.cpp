@@ -128,6 +128,13 @@ int main(int argc, char** argv) {
   accuracy->add_option("--backends", acc.backends, "backends to sweep (comma-separated; default cpu)")
       ->delimiter(',')
       ->check(CLI::IsMember(fluid::backend_names()));
+  std::vector<std::string> acc_solvers;
+  std::string acc_ref_solver;
+  accuracy->add_option("--solvers", acc_solvers, "solvers to sweep (comma-separated wcsph,dfsph; default the scene's)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"wcsph", "dfsph"}));
+  accuracy->add_option("--ref-solver", acc_ref_solver, "the reference's solver (default: the scene's)")
+      ->check(CLI::IsMember({"wcsph", "dfsph"}));
   accuracy->add_option("--spacings", acc.spacings, "particle spacings, m (default: the scene's)")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
@@ -165,6 +172,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (*accuracy) {
     acc.verbose = true;
+    const auto solver = [](const std::string& n) { return n == "dfsph" ? fluid::Solver::Dfsph : fluid::Solver::Wcsph; };
+    for (const auto& n : acc_solvers) acc.solvers.push_back(solver(n));
+    if (!acc_ref_solver.empty()) acc.ref_solver = solver(acc_ref_solver);
     return fluid::accuracy_command(acc_scene, acc, acc_out);
   }
   if (*validate) return fluid::validate_command(val_scene, val_kind, val, val_out);

@@ -213,15 +213,13 @@ int stability_command(const std::string& scene_path, const std::string& backend_
         c.k = k, c.factor = f;
         Scene sc = base;
         if (axes.dfsph) {
-          // The adaptive step from rest: its force bound sqrt(eta l / |g|) (method.md, "DFSPH"),
-          // the CFL's at most; the run's mean dt is reported after it.
+          // The adaptive step; its bound at rest (dt_bounds: the force bound sqrt(eta l / |g|),
+          // method.md "DFSPH") is reported, and the run's mean dt after it.
           sc.fluid.density_error = k;
           sc.time.cfl = f;
           sc.time.dt.reset();
-          const double g = glm::length(sc.gravity);
-          c.bound = g > 0.0 ? std::min(kDtMax, std::sqrt(k * sc.fluid.spacing / g)) : kDtMax;
-          c.term = g > 0.0 && c.bound < kDtMax ? "force (sqrt(eta l / |g|), at rest)" : "kDtMax";
-          c.dt = c.bound;
+          const DtBound b = dt_bounds(sc);
+          c.bound = b.dt(), c.term = b.term(), c.dt = c.bound;
         } else {
           sc.fluid.stiffness = k;
           const DtBound b = dt_bounds(sc);

@@ -298,8 +298,8 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     if (const auto what = find_blow_up(snap, scene)) blow_up(clock.steps(), t, *what);
     if (files && config.checkpoints && checkpoint)
       save_checkpoint(state ? *state : snap.particles, state ? std::vector<double>{} : snap.density,
-                      state ? std::vector<double>{} : snap.pressure, state ? std::vector<double>{} : snap.dfsph_warm,
-                      snap.step, scheduled);
+                      state ? std::vector<double>{} : snap.pressure,
+                      state ? std::vector<double>{} : backend.warm_starts(), snap.step, scheduled);
   };
 
   if (resumed) {
@@ -323,7 +323,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     State s = backend.get_state();
     const std::size_t live = s.step.n_active;
     s.particles.resize(live), s.sorted.resize(live), s.density.resize(live), s.pressure.resize(live);
-    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step, {}}, true, now(), &s.particles);
+    output({std::move(s.sorted), std::move(s.density), std::move(s.pressure), s.step}, true, now(), &s.particles);
   }
   backend.reset_timings();
 

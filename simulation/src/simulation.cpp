@@ -86,7 +86,7 @@ Checkpoint Simulation::checkpoint() {
   c.particles = std::move(s.particles);
   c.density = std::move(s.density);
   c.pressure = std::move(s.pressure);
-  c.dfsph_warm = std::move(s.dfsph_warm);
+  c.dfsph_warm = backend_->warm_starts();
   c.step = s.step;
   c.time = clock_->time();
   c.steps = clock_->steps();

@@ -234,3 +234,30 @@ TEST_CASE(
   CHECK(force_bound);
   CHECK(cfl_bound);
 }
+
+TEST_CASE("DFSPH: the step's bound at rest (dt_bounds) is the force bound, and is the first adaptive step",
+          "[cpu][dfsph]") {
+  // dt_bounds (policy.h) is what `fluidsim stability` and `fluidsim accuracy` scale; for DFSPH at
+  // rest |v| = 0 (no CFL bound) and |a| = |g|, so the force bound sqrt(eta l / |g|) binds where the
+  // viscosity is water's. At mu = 200 the viscous bound (0.4 ms) does.
+  Scene s = parse(tank_json());
+  s.fluid.viscosity = 1e-3;
+  const DtBound b = dt_bounds(s);
+  CHECK(std::isinf(b.cfl));
+  CHECK(std::isinf(b.tension));
+  CHECK(b.force == Approx(std::sqrt(s.fluid.density_error * s.fluid.spacing / 9.81)).epsilon(1e-12));
+  CHECK(b.dt() == b.force);
+  CHECK_THAT(b.term(), Contains("force"));
+  const auto seeded = seed_particles(s);
+  CpuBackend cpu(build_plan(s, static_cast<std::uint32_t>(seeded.size())));
+  cpu.set_state(initial_state(seeded));
+  const StepScalars first = cpu.step();
+  CHECK(first.dt_bound == FLUID_DT_FORCE);
+  CHECK(first.dt == Approx(b.dt()).epsilon(1e-9));
+
+  s.fluid.viscosity = 200.0;
+  const DtBound thick = dt_bounds(s);
+  CHECK(thick.viscous == Approx(kViscLambda * s.h() * s.h() * s.fluid.rest_density / 200.0).epsilon(1e-12));
+  CHECK(thick.dt() == thick.viscous);
+  CHECK_THAT(thick.term(), Contains("viscous"));
+}

@@ -470,3 +470,46 @@ TEST_CASE("accuracy sweep: finite metrics, zero error for the reference's own co
   CHECK(std::filesystem::exists(dir.path / "accuracy.csv"));
   CHECK(std::filesystem::exists(dir.path / "accuracy.md"));
 }
+
+TEST_CASE("accuracy sweep: both solvers against one reference, each at its own step bound", "[validation][dfsph]") {
+  const Scene scene = load("accuracy_dam_break.json");
+  AccuracyOptions o;
+  o.backends = {"cpu"};
+  o.solvers = {Solver::Wcsph, Solver::Dfsph};
+  o.spacings = {0.04};
+  o.dt_factors = {1.0};
+  o.time = 0.05;
+  o.ref_spacing = 0.03;
+  o.ref_dt_factor = 1.0;
+  o.ref_solver = Solver::Dfsph;
+  const AccuracyResult r = run_accuracy(scene, o);
+  CHECK(r.reference.solver == Solver::Dfsph);
+  REQUIRE(r.rows.size() == 2);
+  const AccuracyRow& w = r.rows[0];
+  const AccuracyRow& d = r.rows[1];
+  CHECK(w.solver == Solver::Wcsph);
+  CHECK(d.solver == Solver::Dfsph);
+  // Each at its solver's bound at rest: WCSPH's here h / c_s (2.53 ms), DFSPH's the force bound
+  // sqrt(eta l / |g|) (1.43 ms).
+  Scene ws = scene, ds = scene;
+  ws.fluid.spacing = ds.fluid.spacing = 0.04;
+  ds.fluid.solver = Solver::Dfsph;
+  CHECK(w.dt == Approx(step_bound(ws)).epsilon(1e-12));
+  CHECK(d.dt == Approx(dt_bounds(ds).dt()).epsilon(1e-12));
+  CHECK(d.dt != Approx(w.dt).epsilon(0.01));
+  for (const AccuracyRow* row : {&w, &d}) {
+    REQUIRE_FALSE(row->failed);
+    CHECK(row->surface_distance > 1e-5);
+    CHECK(row->surface_distance < 0.03);
+    CHECK(std::isfinite(row->com_error));
+  }
+  test::TempDir dir;
+  write_accuracy_report(dir.path.string(), r);
+  std::ifstream csv(dir.path / "accuracy.csv");
+  std::string header, ref, first, second;
+  std::getline(csv, header), std::getline(csv, ref), std::getline(csv, first), std::getline(csv, second);
+  CHECK(header.rfind("backend,solver,", 0) == 0);
+  CHECK(ref.rfind("reference,dfsph,", 0) == 0);
+  CHECK(first.rfind("cpu,wcsph,", 0) == 0);
+  CHECK(second.rfind("cpu,dfsph,", 0) == 0);
+}

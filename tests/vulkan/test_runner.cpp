@@ -144,7 +144,7 @@ TEST_CASE("the blow-up check names the particle and the quantity", "[runner]") {
   cpu.set_state(initial_state(particles));
   cpu.run_passes(0, cpu.plan().pass_index("density") + 1);
   State st = cpu.get_state();
-  Snapshot snap{st.sorted, st.density, st.pressure, st.step, {}};
+  Snapshot snap{st.sorted, st.density, st.pressure, st.step};
   snap.particles.resize(st.step.n_active), snap.density.resize(st.step.n_active);
   REQUIRE_FALSE(find_blow_up(snap, scene).has_value());  // the seeded block is sane
 

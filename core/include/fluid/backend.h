@@ -44,7 +44,6 @@ struct Snapshot {
   std::vector<double> density;
   std::vector<double> pressure;
   StepScalars step;
-  std::vector<double> dfsph_warm;  // DFSPH's warm starts of the live particles by id, two each (empty without)
 };
 
 class Backend {
@@ -61,6 +60,9 @@ class Backend {
   virtual State get_state() = 0;
   // Read back only what the outputs need.
   virtual Snapshot snapshot() = 0;
+  // The solver's state a checkpoint holds beside the snapshot: DFSPH's warm starts of the live
+  // particles by id, two each (empty without DFSPH).
+  virtual std::vector<double> warm_starts() = 0;
 
   // Append particles to the live ones (an emitter's output), in slots [n_active, n_active + k).
   // Throws std::length_error beyond the plan's capacity.

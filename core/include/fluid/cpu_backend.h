@@ -17,6 +17,7 @@ class CpuBackend final : public Backend {
   void set_state(const State& state) override;
   State get_state() override { return state_; }
   Snapshot snapshot() override;
+  std::vector<double> warm_starts() override;
   void emit(const std::vector<Particle>& fresh) override;
   void run_passes(std::size_t begin, std::size_t end) override;
   StepScalars step() override;

@@ -34,6 +34,7 @@ class GpuBackend : public Backend {
   void set_state(const State& state) final;
   State get_state() final;
   Snapshot snapshot() final;
+  std::vector<double> warm_starts() final;
   void emit(const std::vector<Particle>& fresh) final;
   void run_passes(std::size_t begin, std::size_t end) final;
   StepScalars step() final;

@@ -35,14 +35,18 @@ inline constexpr double kDtMax = 5e-3;  // s, upper bound on any adaptive step
 // let 1,730 m/s through at k = 1e7.)
 double speed_limit(const Scene& scene);
 
-// The adaptive step's bound at t = 0 (liquid at rest, |v| = 0): the smallest of the CFL bound
-// cfl h / c_s, the viscous bound kViscLambda h^2 rho_0 / mu (infinite for mu = 0) and kDtMax.
-// The force bound needs the accelerations and is left out. A fixed time.dt above it is likely
-// to blow up (fluidsim warns); `fluidsim stability` runs multiples of it.
+// The adaptive step's bound at t = 0 (liquid at rest, |v| = 0, |a| = |g|). WCSPH: the smallest
+// of the CFL bound cfl h / c_s, the viscous bound kViscLambda h^2 rho_0 / mu (infinite for mu = 0)
+// and kDtMax; its force bound needs the accelerations and is left out. DFSPH (whose CFL bound is
+// on |v| alone, infinite at rest): the force bound sqrt(eta l / |g|) (eta = fluid.density_error,
+// l the spacing; method.md, "DFSPH"), the viscous bound, tension_dt_bound where gamma > 0, and
+// kDtMax. A fixed time.dt above it is likely to blow up (fluidsim warns); `fluidsim stability`
+// and `fluidsim accuracy` run multiples of it.
 struct DtBound {
-  double cfl = 0.0, viscous = 0.0, max = kDtMax;  // s
+  double cfl = 0.0, force = 0.0, viscous = 0.0, tension = 0.0, max = kDtMax;  // s; infinite where absent
   double dt() const;
-  const char* term() const;  // "CFL (cfl h / c_s)", "viscous (...)" or "kDtMax": the smallest
+  // "CFL (cfl h / c_s)", "force (sqrt(eta l / |g|))", "viscous (...)", "tension (...)" or "kDtMax": the smallest
+  const char* term() const;
 };
 DtBound dt_bounds(const Scene& scene);
 double dt_bound(const Scene& scene);  // dt_bounds(scene).dt()

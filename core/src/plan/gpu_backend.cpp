@@ -59,11 +59,15 @@ Snapshot GpuBackend::snapshot() {
     unpack_buffer(plan_, id, download(id), s);
   const std::size_t live = std::min<std::size_t>(s.step.n_active, s.particles.size());
   s.particles.resize(live), s.density.resize(live), s.pressure.resize(live);
-  if (plan_.has_dfsph()) {
-    unpack_buffer(plan_, ResourceId::DfsphWarm, download(ResourceId::DfsphWarm), s);
-    s.dfsph_warm.resize(2 * live);
-  }
-  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step, std::move(s.dfsph_warm)};
+  return {std::move(s.particles), std::move(s.density), std::move(s.pressure), s.step};
+}
+
+std::vector<double> GpuBackend::warm_starts() {
+  if (!plan_.has_dfsph()) return {};
+  State s;
+  for (ResourceId id : {ResourceId::Step, ResourceId::DfsphWarm}) unpack_buffer(plan_, id, download(id), s);
+  s.dfsph_warm.resize(2 * std::min<std::size_t>(s.step.n_active, s.dfsph_warm.size() / 2));
+  return std::move(s.dfsph_warm);
 }
 
 void GpuBackend::emit(const std::vector<Particle>& fresh) {

@@ -45,20 +45,32 @@ double speed_limit(const Scene& scene) {
          0.5 * std::sqrt(scene.fluid.stiffness);
 }
 
-double DtBound::dt() const { return std::min({cfl, viscous, max}); }
+double DtBound::dt() const { return std::min({cfl, force, viscous, tension, max}); }
 
 const char* DtBound::term() const {
-  if (cfl <= viscous && cfl <= max) return "CFL (cfl h / c_s)";
-  if (viscous <= max) return "viscous (kViscLambda h^2 rho_0 / mu)";
+  const double d = dt();
+  if (cfl == d) return "CFL (cfl h / c_s)";
+  if (force == d) return "force (sqrt(eta l / |g|))";
+  if (viscous == d) return "viscous (kViscLambda h^2 rho_0 / mu)";
+  if (tension == d) return "tension (cfl sqrt(l / a_gamma))";
   return "kDtMax";
 }
 
 DtBound dt_bounds(const Scene& scene) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
   const double h = scene.h();
   DtBound b;
-  b.cfl = scene.time.cfl * h / std::sqrt(scene.fluid.stiffness);
+  b.cfl = b.force = b.tension = inf;
+  if (scene.fluid.solver == Solver::Dfsph) {
+    const double g = glm::length(scene.gravity);
+    if (g > 0.0) b.force = std::sqrt(scene.fluid.density_error * scene.fluid.spacing / g);
+    const double tension = tension_dt_bound(scene);
+    if (tension > 0.0) b.tension = tension;
+  } else {
+    b.cfl = scene.time.cfl * h / std::sqrt(scene.fluid.stiffness);
+  }
   const double mu = std::max(scene.fluid.viscosity, scene.boundary.viscosity);  // the liquid's, the boundary's
-  b.viscous = mu > 0.0 ? kViscLambda * h * h * scene.fluid.rest_density / mu : std::numeric_limits<double>::infinity();
+  b.viscous = mu > 0.0 ? kViscLambda * h * h * scene.fluid.rest_density / mu : inf;
   b.max = kDtMax;
   return b;
 }

@@ -77,9 +77,13 @@ Snapshot CpuBackend::snapshot() {
   return {{state_.particles.begin(), state_.particles.begin() + live},
           {state_.density.begin(), state_.density.begin() + live},
           {state_.pressure.begin(), state_.pressure.begin() + live},
-          state_.step,
-          plan_.has_dfsph() ? std::vector<double>(state_.dfsph_warm.begin(), state_.dfsph_warm.begin() + 2 * live)
-                            : std::vector<double>{}};
+          state_.step};
+}
+
+std::vector<double> CpuBackend::warm_starts() {
+  if (!plan_.has_dfsph()) return {};
+  const auto live = static_cast<std::ptrdiff_t>(state_.step.n_active);
+  return {state_.dfsph_warm.begin(), state_.dfsph_warm.begin() + 2 * live};
 }
 
 SurfaceMesh CpuBackend::extract_surface() {
