@@ -1,4 +1,4 @@
-add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp)
+add_executable(fluidsim fluidsim/main.cpp fluidsim/run.cpp fluidsim/stability.cpp fluidsim/accuracy.cpp fluidsim/compare.cpp fluidsim/surface.cpp)
 target_link_libraries(fluidsim PRIVATE fluid_measure CLI11::CLI11 nlohmann_json::nlohmann_json)
 fluid_warnings(fluidsim)
 

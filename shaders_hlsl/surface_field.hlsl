@@ -7,6 +7,10 @@
 // over the union of the rows serves the eight, each candidate's position loaded once; a candidate
 // beyond a corner's own three cells of a row, or its own three rows, is farther than a cell
 // (>= h) and adds nothing. (On lavapipe fewer, fuller invocations cost less: docs/results.md.)
+// With FLUID_ANISOTROPIC each candidate's term is its anisotropic kernel's (surface_anisotropy.hlsl):
+// a_j W_poly6 at q = (x - c_j)^T G_j (x - c_j). Along a row, x = x0 + k s e_x, q is a quadratic in
+// k: q(k) = q(0) + 2 k s (G d)_x + k^2 s^2 G_xx, d = x0 - c_j, and the second row's is the first's
+// moved by s e_y; the kernel lies within h of the particle, so the walk above serves it unchanged.
 #include "common.hlsli"
 #include "surface.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
@@ -14,6 +18,10 @@ StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
 Buffer<uint> cell_start : FLUID_SRV(FLUID_SLOT_CELL_START);
 StructuredBuffer<uint> marked_bricks : FLUID_SRV(FLUID_SLOT_ACTIVE);
 RWBuffer<float> field : FLUID_UAV(FLUID_SLOT_FIELD, 0);
+#ifdef FLUID_ANISOTROPIC
+Buffer<float4> aniso_centre : FLUID_SRV(FLUID_SLOT_ANISO_CENTRE);
+Buffer<float4> aniso_shape : FLUID_SRV(FLUID_SLOT_ANISO_SHAPE);
+#endif
 
 [numthreads(FLUID_GROUP_BRICK_PAIRS, 1, 1)]
 void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
@@ -47,6 +55,20 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
         if (!neighbour_rows(ci, x_last, dy, dz, cfirst, clast)) continue;
         uint start = cell_start[cfirst], end = cell_start[clast] + cell_count[clast];
         for (uint j = start; j < end; ++j) {
+#ifdef FLUID_ANISOTROPIC
+          float4 c = aniso_centre[j], g0 = aniso_shape[2u * j], g1 = aniso_shape[2u * j + 1u];
+          float3 d = x0 - c.xyz;
+          float3 gd = float3(g0.x * d.x + g0.w * d.y + g1.x * d.z, g0.w * d.x + g0.y * d.y + g1.y * d.z,
+                             g1.x * d.x + g1.y * d.y + g0.z * d.z);
+          float s = S.origin.w, gxx = s * s * g0.x;
+          float q00 = dot(d, gd), q10 = q00 + 2.0 * s * gd.y + s * s * g0.y;
+          float4 k = float4(0.0, 1.0, 2.0, 3.0), k2 = k * k;
+          float4 q0 = q00 + k * (2.0 * s * gd.x) + k2 * gxx;
+          float4 q1 = q10 + k * (2.0 * s * (gd.x + s * g0.w)) + k2 * gxx;
+          float4 d0 = 1.0 - q0, d1 = 1.0 - q1;
+          sum0 += (q0 < 1.0) ? c.w * d0 * d0 * d0 : float4(0.0, 0.0, 0.0, 0.0);
+          sum1 += (q1 < 1.0) ? c.w * d1 * d1 * d1 : float4(0.0, 0.0, 0.0, 0.0);
+#else
           float3 xj = position_of(sorted, j);
           float4 rx = xs - xj.x, rx2 = rx * rx;
           float rz = x0.z - xj.z, ry0 = x0.y - xj.y, ry1 = y1 - xj.y;
@@ -54,6 +76,7 @@ void main(uint3 lid3 : SV_GroupThreadID, uint3 group : SV_GroupID) {
           float4 d0 = 1.0 - q0, d1 = 1.0 - q1;
           sum0 += (q0 < 1.0) ? d0 * d0 * d0 : float4(0.0, 0.0, 0.0, 0.0);
           sum1 += (q1 < 1.0) ? d1 * d1 * d1 : float4(0.0, 0.0, 0.0, 0.0);
+#endif
         }
       }
   }

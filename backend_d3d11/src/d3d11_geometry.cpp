@@ -66,9 +66,7 @@ SurfaceMesh D3D11Backend::Impl::surface_geometry_shader() {
   if (plan.surface_passes.empty())
     throw std::logic_error(
         "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
-  std::size_t field_end = n_step_passes;
-  while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
-  ++field_end;
+  const std::size_t field_end = n_step_passes + plan.field_passes();
   if (so_vertices == 0) grow_so(3ull * mesh.triangles);
   D3D11_QUERY_DATA_SO_STATISTICS prims{};
   for (int attempt = 0; attempt < 2; ++attempt) {

@@ -166,9 +166,7 @@ SurfaceMesh VulkanBackend::Impl::surface_geometry_shader() {
   if (!gs_supported)
     throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                       std::string(props.deviceName) + "' does not offer");
-  std::size_t field_end = n_step_passes;
-  while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
-  ++field_end;
+  const std::size_t field_end = n_step_passes + plan.field_passes();
   if (xfb_vertices == 0) grow_xfb(3ull * mesh.triangles);
   const auto q = static_cast<std::uint32_t>(2 * lowered.size());
   std::array<std::uint64_t, 2> prims{};  // written, needed
@@ -246,9 +244,7 @@ Image VulkanBackend::Impl::draw_surface_geometry_shader(const glm::dmat4& view_p
                                 std::to_string(height) + " pixels; the device draws 1 to " +
                                 std::to_string(props.limits.maxFramebufferWidth) + " x " +
                                 std::to_string(props.limits.maxFramebufferHeight));
-  std::size_t field_end = n_step_passes;
-  while (lowered[field_end].shader != ShaderId::SurfaceField) ++field_end;
-  ++field_end;
+  const std::size_t field_end = n_step_passes + plan.field_passes();
   Target t{*this};
   const VkFormat formats[2] = {kDrawColour, draw_depth};
   const VkImageUsageFlags usages[2] = {VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,

@@ -428,6 +428,27 @@ TEST_CASE("surface output and its cell ratio", "[scene]") {
   REQUIRE_THROWS_WITH(parse(j), Contains("surface") && Contains("iso"));
 }
 
+TEST_CASE("surface: round kernels by default; the anisotropic kernels' settings and their ranges", "[scene]") {
+  const Scene d = parse(minimal_scene());
+  CHECK_FALSE(d.surface.anisotropic);
+  CHECK(d.surface.max_stretch == 4.0);
+  CHECK(d.surface.smoothing == 0.15);
+  json j = full_scene();
+  j["surface"] = json::parse(R"({"anisotropic": true, "max_stretch": 3, "smoothing": 0.5})");
+  const Scene s = parse(j);
+  CHECK(s.surface.anisotropic);
+  CHECK(s.surface.max_stretch == 3.0);
+  CHECK(s.surface.smoothing == 0.5);
+  j["surface"]["max_stretch"] = 0.5;
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface.max_stretch") && Contains("[1, 8]"));
+  j["surface"]["max_stretch"] = 4;
+  j["surface"]["smoothing"] = 1.5;
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface.smoothing") && Contains("[0, 1]"));
+  j["surface"]["smoothing"] = 0.1;
+  j["surface"]["anisotropic"] = "yes";
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface.anisotropic"));
+}
+
 TEST_CASE("boundary: particles on and free-slip by default, friction >= 0", "[scene]") {
   const Scene d = parse(minimal_scene());
   CHECK(d.boundary.particles);

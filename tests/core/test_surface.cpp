@@ -323,3 +323,126 @@ TEST_CASE("OBJ and PLY surface meshes read back", "[surface]") {
   }
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+// A block of nx x ny x nz particles on the lattice from `lo` (spacing sp), each moved by up to
+// `noise` spacings per axis (a fixed seed).
+std::vector<Particle> lattice_block(glm::dvec3 lo, int nx, int ny, int nz, double sp, double noise) {
+  std::vector<Particle> ps;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        Particle p;
+        p.position = lo + sp * glm::dvec3(i + 0.5, j + 0.5, k + 0.5) + noise * sp * glm::dvec3(u(rng), u(rng), u(rng));
+        p.id = static_cast<std::uint32_t>(ps.size());
+        ps.push_back(p);
+      }
+  return ps;
+}
+
+// The height range of the mesh's top face over the block's inner area (2 h from its sides).
+std::pair<double, double> top_range(const SurfaceMesh& m, glm::dvec2 lo, glm::dvec2 hi, double above, double h) {
+  double a = INFINITY, b = -INFINITY;
+  for (const glm::dvec3& x : m.positions) {
+    if (x.y < above || x.x < lo.x + 2 * h || x.x > hi.x - 2 * h || x.z < lo.y + 2 * h || x.z > hi.y - 2 * h) continue;
+    a = std::min(a, x.y), b = std::max(b, x.y);
+  }
+  return {a, b};
+}
+
+}  // namespace
+
+TEST_CASE("anisotropic kernels: round inside the liquid, within h of their particle, stretched along a sheet",
+          "[surface]") {
+  Scene scene = ball_scene();
+  scene.surface.anisotropic = true;
+  const double sp = scene.fluid.spacing, h = scene.h();
+  const auto ps = lattice_block({0.1, 0.1, 0.1}, 12, 12, 12, sp, 0.0);
+  const std::vector<AnisotropicKernel> ks = anisotropic_kernels(scene, ps);
+  REQUIRE(ks.size() == ps.size());
+  // A particle with a full neighbourhood: the round kernel W_poly6 at the particle itself.
+  const std::size_t mid = 6 + 12 * (6 + 12 * 6);
+  CHECK(glm::length(ks[mid].centre - ps[mid].position) < 1e-12);
+  CHECK(ks[mid].amplitude == Approx(1.0).epsilon(1e-9));
+  for (int e = 0; e < 6; ++e) CHECK(ks[mid].shape[e] * h * h == Approx(e < 3 ? 1.0 : 0.0).margin(1e-9));
+  // Every kernel's ellipsoid q < 1 lies within h of its particle (so the round kernel's walks
+  // serve it), on noisy blocks too; its amplitude is h^3 over its radii' product (volume kept).
+  for (double noise : {0.0, 0.3}) {
+    const auto noisy = lattice_block({0.1, 0.1, 0.1}, 8, 4, 8, sp, noise);
+    const auto kn = anisotropic_kernels(scene, noisy);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> g;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < noisy.size(); ++i)
+      for (int t = 0; t < 200; ++t) {
+        // A point on the ellipsoid q = 1 along a random direction from the centre.
+        glm::dvec3 d = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
+        d /= std::sqrt(kn[i].q(d));
+        worst = std::max(worst, glm::length(kn[i].centre + d - noisy[i].position) / h);
+      }
+    INFO("noise " << noise << ": the farthest point of a kernel is " << worst << " h from its particle");
+    CHECK(worst <= 1.0 + 1e-9);
+  }
+  // A particle of the block's top face: flattened along y, its normal, the longest radius in the plane.
+  const std::size_t top = 6 + 12 * (11 + 12 * 6);
+  const AnisotropicKernel& k = ks[top];
+  CHECK(k.shape[1] > 1.5 * k.shape[0]);  // 1 / r_y^2 > 1 / r_x^2
+  CHECK(k.shape[0] == Approx(k.shape[2]).epsilon(1e-6));
+  CHECK(k.amplitude > 1.5);
+  // The centre moved in, by lambda times the offset of the weighted mean.
+  CHECK(k.centre.y < ps[top].position.y);
+  CHECK(ps[top].position.y - k.centre.y < scene.surface.smoothing * sp);
+}
+
+TEST_CASE("anisotropic kernels give a sheet one particle thick its volume, where round ones lose half", "[surface]") {
+  Scene scene = ball_scene();
+  const double sp = scene.fluid.spacing;
+  // One layer of 16 x 16 particles: each particle's volume is sp^3 / 1.01 (kernels.h).
+  const auto sheet = lattice_block({0.14, 0.3, 0.14}, 16, 1, 16, sp, 0.0);
+  const double volume = double(sheet.size()) * scene.particle_volume();
+  const SurfaceMesh round = extract_surface(scene, sheet);
+  scene.surface.anisotropic = true;
+  const SurfaceMesh m = extract_surface(scene, sheet);
+  const MeshStats r = mesh_stats(round), s = mesh_stats(m);
+  const MeshShape shape = mesh_shape(m);
+  double ylo = INFINITY, yhi = -INFINITY;
+  for (const glm::dvec3& x : m.positions) ylo = std::min(ylo, x.y), yhi = std::max(yhi, x.y);
+  // Measured: round 49% of the particles' volume, anisotropic 104%, 1.1 spacings thick.
+  INFO("sheet of " << volume << " m^3: round " << r.volume << ", anisotropic " << s.volume << " m^3, "
+                   << shape.components << " components, " << (yhi - ylo) / sp << " spacings thick");
+  CHECK(r.volume < 0.6 * volume);
+  CHECK(s.closed());
+  CHECK(shape.components == 1);
+  CHECK(s.volume == Approx(volume).epsilon(0.1));
+  CHECK(yhi - ylo < 1.5 * sp);
+  // A line of particles a spacing apart, and a pair, keep the round kernel, whose field stays
+  // below the iso level: spray is not drawn as needles.
+  CHECK(extract_surface(scene, lattice_block({0.1, 0.3, 0.3}, 20, 1, 1, sp, 0.0)).triangles.empty());
+  CHECK(extract_surface(scene, lattice_block({0.1, 0.3, 0.3}, 2, 1, 1, sp, 0.0)).triangles.empty());
+}
+
+TEST_CASE("anisotropic kernels keep a resting block's volume within 1% and its top as flat", "[surface]") {
+  Scene scene = ball_scene();
+  const double sp = scene.fluid.spacing, h = scene.h();
+  // 20 x 10 x 20 particles, on the lattice and moved by up to 0.1 spacing.
+  for (double noise : {0.0, 0.1}) {
+    const auto ps = lattice_block({0.1, 0.1, 0.1}, 20, 10, 20, sp, noise);
+    scene.surface.anisotropic = false;
+    const SurfaceMesh round = extract_surface(scene, ps);
+    scene.surface.anisotropic = true;
+    const SurfaceMesh aniso = extract_surface(scene, ps);
+    const MeshStats a = mesh_stats(round), b = mesh_stats(aniso);
+    const auto ra = top_range(round, {0.1, 0.1}, {0.5, 0.5}, 0.25, h),
+               rb = top_range(aniso, {0.1, 0.1}, {0.5, 0.5}, 0.25, h);
+    INFO("noise " << noise << ": volume round " << a.volume << ", anisotropic " << b.volume << "; top bumps round "
+                  << (ra.second - ra.first) / sp << ", anisotropic " << (rb.second - rb.first) / sp << " spacings");
+    CHECK(b.closed());
+    CHECK(b.volume == Approx(a.volume).epsilon(0.01));
+    // On the lattice both are flat to a hundredth of a spacing; the noise's own bumps stay.
+    if (noise == 0.0) CHECK(rb.second - rb.first < 0.02 * sp);
+    CHECK(rb.second - rb.first < 1.5 * (ra.second - ra.first) + 0.02 * sp);
+  }
+}

@@ -22,6 +22,12 @@ namespace fluid::test {
 // this close to the iso level may fall on the other side of it on the GPU and change the mesh's
 // topology there; the reference mesh is then made with the GPU's value at those corners only.
 inline constexpr double kFieldTol = 2e-5;
+// With anisotropic kernels a term is up to max_stretch^2 = 16 times larger, and its q comes
+// from a float eigen-decomposition: measured up to 1.5e-5 on the dam break; 1e-4.
+inline constexpr double kFieldTolAnisotropic = 1e-4;
+inline double field_tolerance(const Scene& scene) {
+  return scene.surface.anisotropic ? kFieldTolAnisotropic : kFieldTol;
+}
 // Vertex positions: the field's error over the field's change along the edge. That change is
 // ~1 across a cell at a steep surface but can be ~1e-3 where the surface grazes an edge: the
 // dam break after 400 steps (with the artificial viscosity) has a vertex 1.6e-3 cells off
@@ -79,6 +85,7 @@ SurfaceMesh check_surface_against_reference(GpuBackend& dev, const Scene& scene,
   const SurfaceMesh got = dev.extract_surface();
   const std::vector<Particle> live(state.particles.begin(), state.particles.begin() + state.step.n_active);
   const SurfaceGrid& g = plan.surface_grid;
+  const double tol = field_tolerance(scene);
   std::vector<double> phi = surface_field(scene, g, live);
   std::vector<std::uint32_t> slot(plan.bricks());
   std::vector<float> field(std::size_t(plan.bricks()) * FLUID_GROUP_BRICK);
@@ -99,15 +106,15 @@ SurfaceMesh check_surface_against_reference(GpuBackend& dev, const Scene& scene,
         const std::size_t l = i % FLUID_BRICK + FLUID_BRICK * (j % FLUID_BRICK + FLUID_BRICK * (k % FLUID_BRICK));
         const double have = field[slot[b] * FLUID_GROUP_BRICK + l];
         worst = std::max(worst, std::abs(have - want));
-        // Corners within kFieldTol of the iso level take the GPU's value (and side).
-        if (std::abs(want - kSurfaceIso) < kFieldTol) want = have, ++ambiguous;
+        // Corners within the tolerance of the iso level take the GPU's value (and side).
+        if (std::abs(want - kSurfaceIso) < tol) want = have, ++ambiguous;
       }
   for (std::uint32_t s : slot) marked += s != FLUID_NO_SLOT;
   const SurfaceMesh ref = marching_cubes(g, phi, kSurfaceIso);
-  INFO(ambiguous << " corners within " << kFieldTol << " of the iso level");
+  INFO(ambiguous << " corners within " << tol << " of the iso level");
   INFO("marked bricks " << marked << " of " << plan.bricks() << "; field error " << worst << "; lost corners " << lost);
   CHECK(lost == 0);
-  CHECK(worst < kFieldTol);
+  CHECK(worst < tol);
   INFO("reference: " << ref.positions.size() << " vertices, " << ref.triangles.size()
                      << " triangles; GPU: " << got.positions.size() << ", " << got.triangles.size());
   const MeshDiff d = compare_meshes(ref, got);

@@ -59,10 +59,13 @@ TEST_CASE("GPU surface of a ball is closed and matches the reference", "[surface
 }
 
 TEST_CASE("GPU surface of simulated dam-break states matches the reference", "[surface][vulkan]") {
-  const Scene scene = test::small_dam_break();
+  // Round and anisotropic kernels (surface.anisotropic).
+  const bool aniso = GENERATE(false, true);
+  Scene scene = test::small_dam_break();
+  scene.surface.anisotropic = aniso;
   // A splashing state: the surge has hit the far wall (0.2 s at dt 2.5e-4).
   for (int steps : {400, 800}) {
-    DYNAMIC_SECTION("after " << steps << " CPU steps") {
+    DYNAMIC_SECTION("after " << steps << " CPU steps" << (aniso ? ", anisotropic" : "")) {
       State s = test::cpu_state_after(scene, steps);
       const SurfaceMesh m = check_against_reference(scene, s);
       CHECK(m.triangles.size() > 1000);
@@ -150,6 +153,22 @@ TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vul
   REQUIRE(with.has_surface());
   CHECK(with.surface_passes.back().name == "surface_generate");
   CHECK(with.buffer(ResourceId::Field).count == std::uint64_t(with.bricks()) * FLUID_GROUP_BRICK);
+  // Round kernels: no anisotropy pass, no kernel buffers; anisotropic: the pass after the grid's,
+  // the field's variant that reads them, and the two buffers of a particle's kernel.
+  const auto has_pass = [](const Plan& p, const std::string& name) {
+    return std::any_of(p.surface_passes.begin(), p.surface_passes.end(),
+                       [&](const PassDesc& d) { return d.name == name; });
+  };
+  CHECK_FALSE(has_pass(with, "surface_anisotropy"));
+  CHECK_THROWS_AS(with.buffer(ResourceId::AnisoCentre), std::logic_error);
+  CHECK(with.surface_passes[with.field_passes() - 1].shader == ShaderId::SurfaceField);
+  scene.surface.anisotropic = true;
+  const Plan aniso = build_plan(scene, n);
+  REQUIRE(has_pass(aniso, "surface_anisotropy"));
+  CHECK(aniso.surface_passes[aniso.field_passes() - 1].shader == ShaderId::SurfaceFieldAnisotropic);
+  CHECK(aniso.buffer(ResourceId::AnisoCentre).count == n);
+  CHECK(aniso.buffer(ResourceId::AnisoShape).count * aniso.buffer(ResourceId::AnisoShape).element_size == 32ull * n);
+  scene.surface.anisotropic = false;
   // A surface grid beyond 2^27 corners is a scene error naming the field, before any device.
   Scene huge = scene;
   huge.domain.max = {8.0, 8.0, 8.0};
@@ -160,7 +179,8 @@ TEST_CASE("the surface passes are in a plan only when asked for", "[surface][vul
 }
 
 TEST_CASE("the geometry-shader surface is the compute surface, triangle for triangle", "[surface][vulkan]") {
-  const Scene scene = test::small_dam_break();
+  Scene scene = test::small_dam_break();
+  scene.surface.anisotropic = GENERATE(false, true);
   const State state = test::cpu_state_after(scene, 400);
   auto vk = test::validated_vulkan(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
   REQUIRE(vk->has_geometry_shader_route());  // lavapipe has geometry shaders and transform feedback

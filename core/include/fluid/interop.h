@@ -52,6 +52,15 @@ struct uint4 {
 #define FLUID_GROUP_BRICK_ROWS 16  // FLUID_BRICK^2
 #define FLUID_GROUP_BRICK_PAIRS 8  // FLUID_BRICK^2 / 2: the field pass's threads, two rows each
 #define FLUID_NO_SLOT 0xffffffffu  // brick_slot of a brick with no liquid near it
+// Sweeps of the three Jacobi rotations that diagonalise a particle's covariance for its
+// anisotropic kernel (surface_anisotropy.hlsl, surface.cpp): 5 take a 3 x 3 to float precision.
+#define FLUID_JACOBI_SWEEPS 5u
+// The anisotropic kernel's blend from round, b = clamp((W - LO) / (HI - LO), 0, 1), over the weight W
+// = sum_{j != i} (1 - (r_ij / h)^3) of a particle's neighbours within h: a pair (W < 0.9) or a
+// line of particles a spacing apart (W = 1.75 at h = 2 spacings) stays round, as spray does in Yu
+// and Turk's N_eps rule; a single layer of them (W = 6.1) and a free surface (W > 10) stretch.
+#define FLUID_ANISO_WEIGHT_LO 2.0
+#define FLUID_ANISO_WEIGHT_HI 5.0
 
 // ---- binding slots --------------------------------------------------------------------------
 // One number per resource: the SPIR-V binding in set 0, and the HLSL register index (b for the
@@ -123,8 +132,8 @@ struct SurfaceParams {
   uint n_scan_blocks;      // ceil(bricks / FLUID_SCAN_BLOCK)
   uint vertex_capacity;    // vertices the vertex buffer holds
   uint triangle_capacity;  // triangles the index buffer holds
-  uint pad0;
-  uint pad1;
+  float smoothing;         // surface.smoothing: lambda of the anisotropic kernels' centres
+  float max_stretch;       // surface.max_stretch: k_r, their longest radius over the shortest
 };
 
 // Simulation constants, uploaded once per scene. Kernel coefficients are computed on the host

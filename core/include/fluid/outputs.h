@@ -35,6 +35,11 @@ struct StatsRow {
   std::uint64_t nan_count = 0;  // particles with a non-finite position or velocity (not a column)
 };
 
+// The particles' share in the largest cluster of them linked within `link` (m) of each other
+// (finite ones; 0 for none): a liquid that holds together is one cluster, spray and blobs are
+// others.
+double largest_cluster_share(const std::vector<Particle>& particles, double link);
+
 // Statistics of a snapshot; non-finite particles are counted and left out of the other figures.
 // Clearance is measured above the terrain's height map, or above the plane y = floor_y when
 // `terrain` is null or empty.

@@ -220,6 +220,9 @@ struct Plan {
   glm::uvec3 brick_dims{0u};  // bricks of FLUID_BRICK^3 corners per axis
 
   bool has_surface() const { return !surface_passes.empty(); }
+  // The surface passes up to and including the field's (surface_field): the geometry route's
+  // compute part. Throws without surface passes.
+  std::size_t field_passes() const;
   std::uint32_t bricks() const { return brick_dims.x * brick_dims.y * brick_dims.z; }
   std::uint32_t brick_scan_blocks() const { return (bricks() + FLUID_SCAN_BLOCK - 1) / FLUID_SCAN_BLOCK; }
 

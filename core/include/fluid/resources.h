@@ -35,8 +35,9 @@ enum class ResourceCount : std::uint32_t {
   ParticleGroups,   // ceil(n / FLUID_GROUP_PARTICLES): a per-group partial sum each
 };
 // Which plans hold a resource (resources.def's part): every plan; one with a terrain; one with
-// surface tension or adhesion; one with the surface passes; one with the DFSPH solver.
-enum class ResourcePart : std::uint32_t { Step, Terrain, Tension, Surface, Dfsph };
+// surface tension or adhesion; one with the surface passes; one with the DFSPH solver; one with
+// the surface passes and surface.anisotropic.
+enum class ResourcePart : std::uint32_t { Step, Terrain, Tension, Surface, Dfsph, Anisotropic };
 // The host State's array of a resource (resources.def's host), and so its conversion to and
 // from the device's elements: Particle (gpu::Particle), uint32 (as is), double (float), dvec3
 // (float4, w 0); None: no state (an input of the plan, or a working buffer).

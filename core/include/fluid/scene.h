@@ -114,6 +114,12 @@ struct OutputParams {
 
 struct SurfaceParams {
   double cell_ratio = 0.7;  // surface grid cell = cell_ratio x fluid.spacing (the paper's 0.7)
+  // Yu and Turk's (2013) anisotropic kernels: each particle's kernel stretched along the spread
+  // of its neighbours and centred on their smoothed mean (surface.h, anisotropic_kernels);
+  // false: every kernel round, W_poly6 at the particle (docs/method.md §3).
+  bool anisotropic = false;
+  double max_stretch = 4.0;  // k_r: a kernel's longest radius over its shortest, [1, 8]
+  double smoothing = 0.15;   // lambda of the centres' smoothing x + lambda (mean - x), [0, 1]
 };
 
 // How pictures of the scene are taken (fluidsim --render, fluidview).

@@ -90,6 +90,8 @@ void add_surface(Plan& plan) {
   sp.n_scan_blocks = plan.brick_scan_blocks();
   sp.vertex_capacity = initial_vertex_capacity(plan.n_particles);
   sp.triangle_capacity = initial_triangle_capacity(plan.n_particles);
+  sp.smoothing = static_cast<float>(scene.surface.smoothing);
+  sp.max_stretch = static_cast<float>(scene.surface.max_stretch);
 
   using B = ResourceId;
   // The grid passes again, on the positions as they are now (the step's grid is from before its
@@ -142,10 +144,23 @@ void add_surface(Plan& plan) {
       {"surface_compact", ShaderId::SurfaceCompact, FLUID_GROUP_CELLS, Domain::Bricks,
        {},
        "list the marked bricks by slot; the indirect arguments", {{FLUID_SLOT_SCAN_OUT, B::SlotScan}}});
-  plan.surface_passes.push_back(
-      {"surface_field", ShaderId::SurfaceField, FLUID_GROUP_BRICK_PAIRS, Domain::MarkedBricks,
-       {},
-       "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
+  if (scene.surface.anisotropic)
+    plan.surface_passes.push_back(
+        {"surface_anisotropy", ShaderId::SurfaceAnisotropy, FLUID_GROUP_PARTICLES, Domain::Particles,
+         {},
+         "each particle's anisotropic kernel (Yu and Turk 2013): weighted mean and covariance of the particles "
+         "within h, Jacobi eigen-decomposition, radii clamped to 1 / max_stretch, centre x + smoothing (mean - x)"});
+  if (scene.surface.anisotropic)
+    plan.surface_passes.push_back(
+        {"surface_field", ShaderId::SurfaceFieldAnisotropic, FLUID_GROUP_BRICK_PAIRS, Domain::MarkedBricks,
+         {},
+         "phi = sum_j (m / rho_0) a_j W_poly6(q_j), q_j = (x - c_j)^T G_j (x - c_j), each particle's anisotropic "
+         "kernel, at each corner of a marked brick, 27-cell gather"});
+  else
+    plan.surface_passes.push_back(
+        {"surface_field", ShaderId::SurfaceField, FLUID_GROUP_BRICK_PAIRS, Domain::MarkedBricks,
+         {},
+         "phi = sum_j (m / rho_0) W_poly6 at each corner of a marked brick, 27-cell gather"});
   plan.surface_passes.push_back(
       {"surface_classify", ShaderId::SurfaceClassify, R, Domain::MarkedBricks,
        {},
@@ -253,6 +268,7 @@ void add_resources(Plan& plan, bool tension) {
                   (r.part == ResourcePart::Tension && tension) ||
                   (r.part == ResourcePart::Surface && plan.has_surface());
     if (r.part == ResourcePart::Dfsph && plan.has_dfsph()) needed = true;
+    if (r.part == ResourcePart::Anisotropic && plan.has_surface() && plan.scene.surface.anisotropic) needed = true;
     if (!needed) continue;
     BufferDesc d{r.id, r.name, r.element_size, resource_count(plan, r.count), r.kind};
     d.format = r.format;
@@ -411,6 +427,12 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
   for (PassDesc& p : plan.surface_passes) bind_pass(p, plan.buffers);
   if (plan.has_surface()) bind_pass(plan.surface_geometry, plan.buffers);
   return plan;
+}
+
+std::size_t Plan::field_passes() const {
+  for (std::size_t k = 0; k < surface_passes.size(); ++k)
+    if (surface_passes[k].name == "surface_field") return k + 1;
+  throw std::logic_error("Plan::field_passes: the plan has no surface_field pass");
 }
 
 void bind_pass(PassDesc& pass, const std::vector<BufferDesc>& buffers) {

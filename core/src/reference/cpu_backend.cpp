@@ -181,6 +181,8 @@ void CpuBackend::run_pass(const PassDesc& pass) {
     case ShaderId::SurfaceScanAdd:
     case ShaderId::SurfaceCompact:
     case ShaderId::SurfaceField:
+    case ShaderId::SurfaceAnisotropy:
+    case ShaderId::SurfaceFieldAnisotropic:
     case ShaderId::SurfaceClassify:
     case ShaderId::SurfaceGenerate:
     case ShaderId::SurfacePoints:

@@ -3,10 +3,13 @@
 
 #include "fluid/atomic_file.h"
 
+#include "fluid/interop.h"
 #include "fluid/kernels.h"
 #include "io/little_endian.h"
 #include "mc_tables.h"
 
+#include <glm/common.hpp>
+#include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -160,11 +163,121 @@ SurfaceGrid make_surface_grid(const Scene& scene, double cell_ratio) {
   return g;
 }
 
+namespace {
+
+// One Jacobi rotation of the pair (p, q) with r the third index, zeroing a_pq (Numerical
+// Recipes' form), and the eigenvectors' columns p and q: surface_anisotropy.hlsl's
+// jacobi_rotate in double.
+void jacobi_rotate(double& app, double& aqq, double& apq, double& arp, double& arq, glm::dvec3& vp, glm::dvec3& vq) {
+  if (apq == 0.0) return;
+  const double theta = std::clamp((aqq - app) / (2.0 * apq), -1e15, 1e15);
+  const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+  const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+  app -= t * apq;
+  aqq += t * apq;
+  apq = 0.0;
+  const double rp = arp, rq = arq;
+  arp = c * rp - s * rq;
+  arq = s * rp + c * rq;
+  const glm::dvec3 p0 = vp, q0 = vq;
+  vp = c * p0 - s * q0;
+  vq = s * p0 + c * q0;
+}
+
+}  // namespace
+
+AnisotropicKernel anisotropic_kernel(const Scene& scene, const glm::dvec3& x, double w_others, const glm::dvec3& mean,
+                                     const double covariance[6]) {
+  const double h = scene.h();
+  // C / h^2, diagonalised by FLUID_JACOBI_SWEEPS sweeps of the pairs (0, 1), (0, 2), (1, 2).
+  double axx = covariance[0] / (h * h), ayy = covariance[1] / (h * h), azz = covariance[2] / (h * h);
+  double axy = covariance[3] / (h * h), axz = covariance[4] / (h * h), ayz = covariance[5] / (h * h);
+  glm::dvec3 v0(1.0, 0.0, 0.0), v1(0.0, 1.0, 0.0), v2(0.0, 0.0, 1.0);  // the eigenvectors
+  for (unsigned sweep = 0; sweep < FLUID_JACOBI_SWEEPS; ++sweep) {
+    jacobi_rotate(axx, ayy, axy, axz, ayz, v0, v1);
+    jacobi_rotate(axx, azz, axz, axy, ayz, v0, v2);
+    jacobi_rotate(ayy, azz, ayz, axy, axz, v1, v2);
+  }
+  const glm::dvec3 values(axx, ayy, azz);
+  const double top = std::max({values.x, values.y, values.z});
+  const double kr = scene.surface.max_stretch;
+  glm::dvec3 ratio(1.0);
+  if (top > 1e-12) ratio = glm::sqrt(glm::max(values, glm::dvec3(top / (kr * kr))) / top);
+  const double b =
+      std::clamp((w_others - FLUID_ANISO_WEIGHT_LO) / (FLUID_ANISO_WEIGHT_HI - FLUID_ANISO_WEIGHT_LO), 0.0, 1.0);
+  AnisotropicKernel K;
+  const glm::dvec3 shift = scene.surface.smoothing * b * (mean - x);
+  K.centre = x + shift;
+  const double R = h - glm::length(shift);
+  const glm::dvec3 r = R * (1.0 + b * (ratio - 1.0));
+  K.amplitude = (h / r.x) * (h / r.y) * (h / r.z);
+  const glm::dvec3 inv = 1.0 / (r * r);
+  const glm::dvec3 e0 = v0 * inv.x, e1 = v1 * inv.y, e2 = v2 * inv.z;
+  K.shape[0] = v0.x * e0.x + v1.x * e1.x + v2.x * e2.x;
+  K.shape[1] = v0.y * e0.y + v1.y * e1.y + v2.y * e2.y;
+  K.shape[2] = v0.z * e0.z + v1.z * e1.z + v2.z * e2.z;
+  K.shape[3] = v0.x * e0.y + v1.x * e1.y + v2.x * e2.y;
+  K.shape[4] = v0.x * e0.z + v1.x * e1.z + v2.x * e2.z;
+  K.shape[5] = v0.y * e0.z + v1.y * e1.z + v2.y * e2.z;
+  return K;
+}
+
+std::vector<AnisotropicKernel> anisotropic_kernels(const Scene& scene, const std::vector<Particle>& particles) {
+  const double h = scene.h(), h2 = h * h;
+  // The particles by cell of h: every neighbour within h is in the 27 cells around one's own.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+  const auto key = [](const glm::ivec3& c) {
+    return (std::uint64_t(std::uint32_t(c.x) & 0x1FFFFFu) << 42) |
+           (std::uint64_t(std::uint32_t(c.y) & 0x1FFFFFu) << 21) | std::uint64_t(std::uint32_t(c.z) & 0x1FFFFFu);
+  };
+  const auto cell_of = [&](const glm::dvec3& x) { return glm::ivec3(glm::floor((x - scene.domain.min) / h)); };
+  for (std::uint32_t i = 0; i < particles.size(); ++i)
+    if (finite3(particles[i].position)) cells[key(cell_of(particles[i].position))].push_back(i);
+  std::vector<AnisotropicKernel> out(particles.size());
+  for (std::uint32_t i = 0; i < particles.size(); ++i) {
+    const glm::dvec3 x = particles[i].position;
+    AnisotropicKernel& K = out[i];
+    K.centre = x;
+    K.shape[0] = K.shape[1] = K.shape[2] = 1.0 / h2;
+    if (!finite3(x)) continue;
+    // Sums of w, w d and w d d^T over d = x_j - x (the shader's, in metres here).
+    double w_sum = 0.0;
+    glm::dvec3 m(0.0);
+    double c[6] = {0, 0, 0, 0, 0, 0};
+    const glm::ivec3 ci = cell_of(x);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells.find(key(ci + glm::ivec3(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (std::uint32_t j : it->second) {
+            const glm::dvec3 d = particles[j].position - x;
+            const double q2 = glm::dot(d, d) / h2;
+            if (q2 >= 1.0) continue;
+            const double w = 1.0 - q2 * std::sqrt(q2);
+            w_sum += w;
+            m += w * d;
+            c[0] += w * d.x * d.x, c[1] += w * d.y * d.y, c[2] += w * d.z * d.z;
+            c[3] += w * d.x * d.y, c[4] += w * d.x * d.z, c[5] += w * d.y * d.z;
+          }
+        }
+    m /= w_sum;  // itself is among them: w_sum >= 1
+    const double cov[6] = {c[0] / w_sum - m.x * m.x, c[1] / w_sum - m.y * m.y, c[2] / w_sum - m.z * m.z,
+                           c[3] / w_sum - m.x * m.y, c[4] / w_sum - m.x * m.z, c[5] / w_sum - m.y * m.z};
+    K = anisotropic_kernel(scene, x, w_sum - 1.0, x + m, cov);
+  }
+  return out;
+}
+
 std::vector<double> surface_field(const Scene& scene, const SurfaceGrid& g, const std::vector<Particle>& particles) {
   std::vector<double> phi(g.corners(), 0.0);
   const double h = scene.h(), h2 = h * h;
   const double volume = scene.particle_volume();
-  for (const Particle& p : particles) {
+  const bool aniso = scene.surface.anisotropic;
+  const std::vector<AnisotropicKernel> kernels =
+      aniso ? anisotropic_kernels(scene, particles) : std::vector<AnisotropicKernel>{};
+  for (std::size_t n = 0; n < particles.size(); ++n) {
+    const Particle& p = particles[n];
     if (!finite3(p.position)) continue;
     std::size_t lo[3], hi[3];
     bool outside = false;
@@ -179,7 +292,14 @@ std::vector<double> surface_field(const Scene& scene, const SurfaceGrid& g, cons
     for (std::size_t k = lo[2]; k <= hi[2]; ++k)
       for (std::size_t j = lo[1]; j <= hi[1]; ++j)
         for (std::size_t i = lo[0]; i <= hi[0]; ++i) {
-          const glm::dvec3 d = g.corner_position(i, j, k) - p.position;
+          const glm::dvec3 x = g.corner_position(i, j, k);
+          if (aniso) {
+            const AnisotropicKernel& K = kernels[n];
+            const double q = K.q(x - K.centre);
+            if (q < 1.0) phi[g.corner_index(i, j, k)] += volume * K.amplitude * kernels::poly6(q * h2, h);
+            continue;
+          }
+          const glm::dvec3 d = x - p.position;
           const double r2 = glm::dot(d, d);
           if (r2 < h2) phi[g.corner_index(i, j, k)] += volume * kernels::poly6(r2, h);
         }
@@ -265,6 +385,31 @@ void write_mesh_ply(const std::string& path, const SurfaceMesh& m) {
     for (int c = 0; c < 3; ++c) le::append32(out, t[c]);
   }
   write_file_atomically(path, out);
+}
+
+MeshShape mesh_shape(const SurfaceMesh& m) {
+  MeshShape out;
+  out.triangles = m.triangles.size();
+  // Union-find over the vertices, joined along each triangle's edges.
+  std::vector<std::uint32_t> parent(m.positions.size());
+  for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  const auto find = [&](std::uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (const glm::uvec3& t : m.triangles) {
+    for (int k = 1; k < 3; ++k) {
+      const std::uint32_t a = find(t[0]), b = find(t[k]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+    const glm::dvec3 &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+    out.volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+  }
+  std::unordered_map<std::uint32_t, std::size_t> size;
+  for (const glm::uvec3& t : m.triangles) ++size[find(t[0])];
+  out.components = size.size();
+  for (const auto& [root, n] : size) out.largest = std::max(out.largest, n);
+  return out;
 }
 
 }  // namespace fluid

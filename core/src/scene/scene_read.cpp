@@ -520,8 +520,11 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
   if (const json* v = find(root, "surface")) {
     require_object(c, *v, "surface");
-    check_keys(c, *v, "surface", {"cell_ratio"});
+    check_keys(c, *v, "surface", {"cell_ratio", "anisotropic", "max_stretch", "smoothing"});
     opt_number(c, *v, "surface", "cell_ratio", s.surface.cell_ratio);
+    opt_bool(c, *v, "surface", "anisotropic", s.surface.anisotropic);
+    opt_number(c, *v, "surface", "max_stretch", s.surface.max_stretch);
+    opt_number(c, *v, "surface", "smoothing", s.surface.smoothing);
   }
 
   if (const json* v = find(root, "render")) s.render = parse_render(c, *v);
