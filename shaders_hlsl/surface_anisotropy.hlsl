@@ -91,7 +91,7 @@ void main(uint3 id : SV_DispatchThreadID) {
     float3 ratio = float3(1.0, 1.0, 1.0);
     if (top > 1e-12) ratio = sqrt(max(values, top / (kr * kr)) / top);
     float b = clamp((w_sum - 1.0 - FLUID_ANISO_WEIGHT_LO) / (FLUID_ANISO_WEIGHT_HI - FLUID_ANISO_WEIGHT_LO), 0.0, 1.0);
-    float3 shift = S.smoothing * b * (m * h);
+    float3 shift = S.centre_smoothing * b * (m * h);
     float R = h - length(shift);
     float3 r = R * (1.0 + b * (ratio - 1.0));
     float3 inv = 1.0 / (r * r);

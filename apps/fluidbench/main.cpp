@@ -4,11 +4,12 @@
 //   fluidbench [--backends cpu,vulkan,d3d11] [--particles 16384,65536] [--steps 10] [--repeat 3]
 //              [--warmup 20] [--out DIR] [--no-compare] [--terrain] [--surface] [--viscosity MU]
 //              [--no-boundary]
-//              [--pressure-force conservative|paper] [--scene FILE]
+//              [--pressure-force conservative|paper] [--scene FILE] [--kernels round,anisotropic]
 //
 // With --surface, each backend also extracts the liquid's surface `repeat` times after the
 // timed steps, and a second table gives the surface passes' milliseconds per extraction, the
-// mesh's size and the extraction's share of a frame (one step plus one extraction).
+// mesh's size and the extraction's share of a frame (one step plus one extraction); --kernels
+// measures each scene with round and / or anisotropic kernels (surface.anisotropic) side by side.
 // Scene: a dam break (a block of water at rest in the left third of a box) with the requested
 // particle count; timings start after `warmup` steps, when the column is collapsing. With
 // --scene, that scene file instead, at its own particle count (--particles and the bench liquid's
@@ -81,7 +82,7 @@ Scene bench_scene(std::uint32_t particles, bool terrain, double viscosity, Press
 }
 
 struct Row {
-  std::string backend, device;
+  std::string backend, device, kernels = "round";
   std::uint32_t particles = 0;
   double wall_ns = 0.0;                                 // median over repeats, ns per particle-step, whole step
   std::vector<std::pair<std::string, double>> pass_ns;  // median, ns per particle-step
@@ -196,6 +197,7 @@ int main(int argc, char** argv) {
   double viscosity = 0.2;
   std::string force_name = pressure_force_name(PressureForce::Conservative);
   std::string scene_path;
+  std::vector<std::string> kernels{"round"};
   app.add_option("--backends", backends, "backends to measure")->delimiter(',')->check(CLI::IsMember(backend_names()));
   app.add_option("--particles", counts, "particle counts")->delimiter(',')->check(CLI::Range(1u, 1u << 24));
   app.add_option("--steps", steps, "steps per timed repeat")->check(CLI::Range(1, 100000));
@@ -218,6 +220,9 @@ int main(int argc, char** argv) {
                  "a scene file to measure instead of the bench block (its own particle count; --particles, "
                  "--terrain, --no-boundary, --viscosity and --pressure-force do not apply)")
       ->check(CLI::ExistingFile);
+  app.add_option("--kernels", kernels, "with --surface: the surface kernels, round and / or anisotropic")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"round", "anisotropic"}));
   CLI11_PARSE(app, argc, argv);
   const PressureForce force =
       force_name == pressure_force_name(PressureForce::Paper) ? PressureForce::Paper : PressureForce::Conservative;
@@ -229,11 +234,15 @@ int main(int argc, char** argv) {
     else
       for (auto n : counts) scenes.push_back(bench_scene(n, terrain, viscosity, force, !no_boundary));
     std::vector<Row> rows;
-    for (const Scene& sc : scenes)
-      for (const auto& b : backends) {
-        std::fprintf(stderr, "measuring %s on %s...\n", b.c_str(), sc.name.c_str());
-        rows.push_back(measure(b, sc, warmup, steps, repeat, surface));
-      }
+    for (const Scene& base : scenes)
+      for (const auto& b : backends)
+        for (const auto& k : surface ? kernels : std::vector<std::string>{"round"}) {
+          Scene sc = base;
+          sc.surface.anisotropic = k == "anisotropic";
+          std::fprintf(stderr, "measuring %s on %s (%s kernels)...\n", b.c_str(), sc.name.c_str(), k.c_str());
+          rows.push_back(measure(b, sc, warmup, steps, repeat, surface));
+          rows.back().kernels = k;
+        }
 
     std::ostringstream md;
     md << "| backend | particles | step (wall) |";
@@ -260,16 +269,18 @@ int main(int argc, char** argv) {
     if (surface) {
       md << "\nSurface extraction (cell ratio " << kSurfaceCellRatio
          << "), ms per extraction (median); share: of a frame of one step and one extraction.\n\n"
-            "| backend | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes (GPU ms) "
-            "|\n"
-            "|---|---:|---:|---:|---:|---:|---:|---|\n";
-      for (const auto& r : rows) {
+            "| backend | kernels | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes "
+            "(GPU ms) |\n"
+            "|---|---|---:|---:|---:|---:|---:|---:|---|\n";
+      for (std::size_t ri = 0; ri < rows.size(); ++ri) {
+        const Row& r = rows[ri];
         char buf[200];
-        std::snprintf(buf, sizeof buf, "| %s | %u | %zu | %zu | %.2f | %.2f | %.1f%% |", r.backend.c_str(), r.particles,
-                      r.vertices, r.triangles, r.step_ms, r.surface_wall_ms,
+        std::snprintf(buf, sizeof buf, "| %s | %s | %u | %zu | %zu | %.2f | %.2f | %.1f%% |", r.backend.c_str(),
+                      r.kernels.c_str(), r.particles, r.vertices, r.triangles, r.step_ms, r.surface_wall_ms,
                       100.0 * r.surface_wall_ms / (r.step_ms + r.surface_wall_ms));
         md << buf;
-        nlohmann::ordered_json js{{"vertices", r.vertices},
+        nlohmann::ordered_json js{{"kernels", r.kernels},
+                                  {"vertices", r.vertices},
                                   {"triangles", r.triangles},
                                   {"step_ms", r.step_ms},
                                   {"extraction_wall_ms", r.surface_wall_ms}};
@@ -282,8 +293,8 @@ int main(int argc, char** argv) {
         if (r.geometry_wall_ms > 0.0) {
           js["geometry_shader_wall_ms"] = r.geometry_wall_ms, js["geometry_shader_gpu_ms"] = r.geometry_gpu_ms;
           std::snprintf(buf, sizeof buf,
-                        "| %s (geometry shader) | %u | | %zu | | %.2f | | GPU %.3f ms:", r.backend.c_str(), r.particles,
-                        r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
+                        "| %s (geometry shader) | %s | %u | | %zu | | %.2f | | GPU %.3f ms:", r.backend.c_str(),
+                        r.kernels.c_str(), r.particles, r.triangles, r.geometry_wall_ms, r.geometry_gpu_ms);
           md << buf;
           for (const auto& [name, ms] : r.geometry_passes) {
             std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), ms);
@@ -292,8 +303,7 @@ int main(int argc, char** argv) {
           }
           md << " |\n";
         }
-        for (auto& jr : j["rows"])
-          if (jr["backend"] == r.backend && jr["particles"] == r.particles) jr["surface"] = js;
+        j["rows"][ri]["surface"] = js;
       }
     }
     md << "\nDevices:";

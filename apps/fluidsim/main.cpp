@@ -18,7 +18,8 @@ namespace fluid {
 int plan_command(const std::string& scene_path);
 int compare_command(const std::string& scene_path, const std::string& ref_dir, const std::string& got_dir);
 int surface_command(const std::string& scene_path, const std::string& ply_path, std::optional<bool> anisotropic,
-                    std::optional<double> smoothing, std::optional<double> max_stretch, const std::string& out_path,
+                    std::optional<double> smoothing, std::optional<double> max_stretch,
+                    std::optional<std::uint32_t> mesh_smoothing, const std::string& out_path,
                     const std::string& png_path);
 int run_command(const std::string& scene_path, const std::string& backend, std::optional<std::uint64_t> steps,
                 std::optional<double> time, const std::string& out_dir, bool validation, int device, bool render,
@@ -87,7 +88,8 @@ int main(int argc, char** argv) {
 
   std::string surf_scene, surf_ply, surf_out, surf_png;
   std::optional<bool> surf_aniso;
-  std::optional<double> surf_smoothing, surf_stretch;
+  std::optional<double> surf_centre_smoothing, surf_stretch;
+  std::optional<std::uint32_t> surf_mesh_smoothing;
   auto* surface = app.add_subcommand(
       "surface", "the surface of a saved snapshot (a particles PLY of `run`): its components and volume");
   surface->add_option("scene", surf_scene, "the scene the snapshot belongs to (its surface settings)")
@@ -95,8 +97,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   surface->add_option("particles", surf_ply, "a particles PLY that `run` wrote")->required()->check(CLI::ExistingFile);
   surface->add_option("--anisotropic", surf_aniso, "true / false: anisotropic kernels (default: the scene's)");
-  surface->add_option("--smoothing", surf_smoothing, "the kernels' centre smoothing lambda in [0, 1]");
+  surface->add_option("--centre-smoothing", surf_centre_smoothing, "the kernels' centre smoothing lambda in [0, 1]");
   surface->add_option("--max-stretch", surf_stretch, "the kernels' longest radius over the shortest, [1, 8]");
+  surface->add_option("--mesh-smoothing", surf_mesh_smoothing, "iterations of Taubin smoothing of the mesh, [0, 50]");
   surface->add_option("--out", surf_out, "write the mesh: OBJ, or PLY for a .ply name");
   surface->add_option("--render", surf_png, "write a picture of it (PNG; the scene's render settings; Vulkan)");
 
@@ -205,6 +208,7 @@ int main(int argc, char** argv) {
   if (*plan) return fluid::plan_command(plan_scene);
   if (*compare) return fluid::compare_command(cmp_scene, cmp_ref, cmp_got);
   if (*surface)
-    return fluid::surface_command(surf_scene, surf_ply, surf_aniso, surf_smoothing, surf_stretch, surf_out, surf_png);
+    return fluid::surface_command(surf_scene, surf_ply, surf_aniso, surf_centre_smoothing, surf_stretch,
+                                  surf_mesh_smoothing, surf_out, surf_png);
   return 2;
 }

@@ -208,7 +208,9 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
           renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
           // A Vulkan backend on the renderer's device: when no file needs the mesh, the surface is
           // drawn from the backend's own buffers, not read back for the picture.
-          const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface;
+          // (A smoothed mesh, surface.mesh_smoothing, is made on the host.)
+          const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface &&
+                                 scene.surface.mesh_smoothing == 0;
           config.frame_surface = scene.render.surface && !on_device;
           config.frame = [&, on_device](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
             RenderInput in = scene_render_input(scene, &sim.plan().terrain, surface, &snap.particles);

@@ -12,6 +12,7 @@
 #include "fluid/scene_render.h"
 #endif
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -20,31 +21,35 @@
 namespace fluid {
 
 int surface_command(const std::string& scene_path, const std::string& ply_path, std::optional<bool> anisotropic,
-                    std::optional<double> smoothing, std::optional<double> max_stretch, const std::string& out_path,
+                    std::optional<double> smoothing, std::optional<double> max_stretch,
+                    std::optional<std::uint32_t> mesh_smoothing, const std::string& out_path,
                     const std::string& png_path) {
   return with_exit_codes([&] {
     Scene scene = load_scene(scene_path);
     if (anisotropic) scene.surface.anisotropic = *anisotropic;
-    if (smoothing) scene.surface.smoothing = *smoothing;
+    if (smoothing) scene.surface.centre_smoothing = *smoothing;
     if (max_stretch) scene.surface.max_stretch = *max_stretch;
+    if (mesh_smoothing) scene.surface.mesh_smoothing = *mesh_smoothing;
     validate_scene(scene);
     const Snapshot snap = read_ply(ply_path);
-    const SurfaceMesh mesh = extract_surface(scene, snap.particles, scene.surface.cell_ratio);
+    SurfaceMesh mesh = extract_surface(scene, snap.particles, scene.surface.cell_ratio);
+    smooth_mesh(mesh, scene.surface.mesh_smoothing);
     const MeshShape shape = mesh_shape(mesh);
     const double cluster = largest_cluster_share(snap.particles, 1.5 * scene.fluid.spacing);
-    std::printf("surface of %s (%zu particles), %s kernels (smoothing %g, max_stretch %g), cell ratio %g\n",
-                ply_path.c_str(), snap.particles.size(), scene.surface.anisotropic ? "anisotropic" : "round",
-                scene.surface.smoothing, scene.surface.max_stretch, scene.surface.cell_ratio);
+    std::printf(
+        "surface of %s (%zu particles), %s kernels (centre smoothing %g, max stretch %g), cell ratio %g, %u "
+        "iterations of mesh smoothing\n",
+        ply_path.c_str(), snap.particles.size(), scene.surface.anisotropic ? "anisotropic" : "round",
+        scene.surface.centre_smoothing, scene.surface.max_stretch, scene.surface.cell_ratio,
+        scene.surface.mesh_smoothing);
     std::printf("triangles %zu, vertices %zu, components %zu, largest component %.1f%% of the triangles\n",
                 shape.triangles, mesh.positions.size(), shape.components, 100.0 * shape.largest_share());
     std::printf("enclosed volume %.6g m^3 (the particles' %.6g m^3)\n", shape.volume,
                 double(snap.particles.size()) * scene.particle_volume());
     std::printf("largest particle cluster (linked within 1.5 spacings) %.1f%% of the particles\n", 100.0 * cluster);
     if (!out_path.empty()) {
-      if (std::filesystem::path(out_path).extension() == ".ply")
-        write_mesh_ply(out_path, mesh);
-      else
-        write_obj(out_path, mesh);
+      if (std::filesystem::path(out_path).extension() == ".ply") write_mesh_ply(out_path, mesh);
+      else write_obj(out_path, mesh);
       std::printf("wrote %s\n", out_path.c_str());
     }
     if (!png_path.empty()) {

@@ -113,7 +113,8 @@ int view(const Options& opt) {
 
   // A Vulkan backend runs on the window's device: the liquid is drawn from its own buffers (no
   // readback); the CPU reference's (and a D3D11 backend's) is read back and uploaded each frame.
-  const bool on_device = backend->has_device_buffers();
+  // A smoothed mesh (surface.mesh_smoothing) is the host's: then the frame draws the mesh read back.
+  const bool on_device = backend->has_device_buffers() && scene.surface.mesh_smoothing == 0;
   const RenderInput base = scene_render_input(scene, &plan.terrain, nullptr, nullptr);
   const double speed_limit = 10.0 * base.speed_max;
   double fps = 0.0, frame_ms = 0.0, realtime = 0.0;

@@ -432,21 +432,29 @@ TEST_CASE("surface: round kernels by default; the anisotropic kernels' settings 
   const Scene d = parse(minimal_scene());
   CHECK_FALSE(d.surface.anisotropic);
   CHECK(d.surface.max_stretch == 4.0);
-  CHECK(d.surface.smoothing == 0.15);
+  CHECK(d.surface.centre_smoothing == 0.15);
   json j = full_scene();
-  j["surface"] = json::parse(R"({"anisotropic": true, "max_stretch": 3, "smoothing": 0.5})");
+  j["surface"] = json::parse(R"({"anisotropic": true, "max_stretch": 3, "centre_smoothing": 0.5})");
   const Scene s = parse(j);
   CHECK(s.surface.anisotropic);
   CHECK(s.surface.max_stretch == 3.0);
-  CHECK(s.surface.smoothing == 0.5);
+  CHECK(s.surface.centre_smoothing == 0.5);
   j["surface"]["max_stretch"] = 0.5;
   REQUIRE_THROWS_WITH(parse(j), Contains("surface.max_stretch") && Contains("[1, 8]"));
   j["surface"]["max_stretch"] = 4;
-  j["surface"]["smoothing"] = 1.5;
-  REQUIRE_THROWS_WITH(parse(j), Contains("surface.smoothing") && Contains("[0, 1]"));
-  j["surface"]["smoothing"] = 0.1;
+  j["surface"]["centre_smoothing"] = 1.5;
+  REQUIRE_THROWS_WITH(parse(j), Contains("surface.centre_smoothing") && Contains("[0, 1]"));
+  j["surface"]["centre_smoothing"] = 0.1;
   j["surface"]["anisotropic"] = "yes";
   REQUIRE_THROWS_WITH(parse(j), Contains("surface.anisotropic"));
+  j["surface"]["anisotropic"] = false;
+  CHECK(d.surface.mesh_smoothing == 0);
+  j["surface"]["mesh_smoothing"] = 30;
+  CHECK(parse(j).surface.mesh_smoothing == 30);
+  for (double bad : {-1.0, 2.5, 51.0}) {
+    j["surface"]["mesh_smoothing"] = bad;
+    REQUIRE_THROWS_WITH(parse(j), Contains("surface.mesh_smoothing") && Contains("[0, 50]"));
+  }
 }
 
 TEST_CASE("boundary: particles on and free-slip by default, friction >= 0", "[scene]") {

@@ -394,7 +394,7 @@ TEST_CASE("anisotropic kernels: round inside the liquid, within h of their parti
   CHECK(k.amplitude > 1.5);
   // The centre moved in, by lambda times the offset of the weighted mean.
   CHECK(k.centre.y < ps[top].position.y);
-  CHECK(ps[top].position.y - k.centre.y < scene.surface.smoothing * sp);
+  CHECK(ps[top].position.y - k.centre.y < scene.surface.centre_smoothing * sp);
 }
 
 TEST_CASE("anisotropic kernels give a sheet one particle thick its volume, where round ones lose half", "[surface]") {
@@ -445,4 +445,68 @@ TEST_CASE("anisotropic kernels keep a resting block's volume within 1% and its t
     if (noise == 0.0) CHECK(rb.second - rb.first < 0.02 * sp);
     CHECK(rb.second - rb.first < 1.5 * (ra.second - ra.first) + 0.02 * sp);
   }
+}
+
+TEST_CASE("Taubin smoothing flattens a noisy resting block and keeps its volume and a ball's", "[surface]") {
+  Scene scene = ball_scene();
+  const double sp = scene.fluid.spacing, h = scene.h();
+  // Particles moved by up to 0.1 spacing: bumps of 0.19 (round) and 0.22 (anisotropic) spacings.
+  const auto ps = lattice_block({0.1, 0.1, 0.1}, 20, 10, 20, sp, 0.1);
+  for (bool aniso : {false, true}) {
+    scene.surface.anisotropic = aniso;
+    const SurfaceMesh base = extract_surface(scene, ps);
+    SurfaceMesh m = base;
+    smooth_mesh(m, 30);
+    const auto r0 = top_range(base, {0.1, 0.1}, {0.5, 0.5}, 0.25, h),
+               r1 = top_range(m, {0.1, 0.1}, {0.5, 0.5}, 0.25, h);
+    const MeshStats a = mesh_stats(base), b = mesh_stats(m);
+    INFO((aniso ? "anisotropic" : "round")
+         << ": bumps " << (r0.second - r0.first) / sp << " -> " << (r1.second - r1.first) / sp << " spacings, volume "
+         << a.volume << " -> " << b.volume);
+    CHECK(b.closed());
+    CHECK(b.volume == Approx(a.volume).epsilon(0.01));
+    CHECK(r1.second - r1.first < 0.75 * (r0.second - r0.first));
+    // The same vertices and triangles, every normal a unit vector out of the liquid's top.
+    CHECK(m.positions.size() == base.positions.size());
+    CHECK(m.triangles == base.triangles);
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+      CHECK(glm::length(m.normals[v]) == Approx(1.0).epsilon(1e-9));
+      if (m.positions[v].y > 0.29 && glm::length(glm::dvec2(m.positions[v].x, m.positions[v].z) - 0.3) < 0.1)
+        CHECK(m.normals[v].y > 0.8);
+    }
+  }
+  // A ball's volume within 1% after 30 iterations (Taubin's filter does not shrink it).
+  scene.surface.anisotropic = false;
+  const SurfaceMesh ball_mesh = extract_surface(scene, ball({0.3, 0.3, 0.3}, 8.0 * sp, sp));
+  SurfaceMesh m = ball_mesh;
+  smooth_mesh(m, 30);
+  CHECK(mesh_stats(m).volume == Approx(mesh_stats(ball_mesh).volume).epsilon(0.01));
+  // No iterations: the mesh as it was, bit for bit.
+  SurfaceMesh same = ball_mesh;
+  smooth_mesh(same, 0);
+  CHECK(same.positions == ball_mesh.positions);
+  CHECK(same.normals == ball_mesh.normals);
+}
+
+TEST_CASE("Taubin smoothing keeps the vertices of an open border in place", "[surface]") {
+  // A block cut by the grid's border (a scene whose liquid reaches past the domain): the open
+  // edge's vertices stay where marching cubes put them.
+  Scene scene = ball_scene();
+  const double sp = scene.fluid.spacing;
+  std::vector<Particle> ps = lattice_block({-0.06, 0.1, 0.1}, 12, 6, 12, sp, 0.05);
+  SurfaceMesh m = extract_surface(scene, ps);
+  REQUIRE_FALSE(mesh_stats(m).closed());
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+  for (const glm::uvec3& t : m.triangles)
+    for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
+  std::vector<std::uint32_t> border;
+  for (const auto& [e, n] : uses)
+    if (n == 1) border.push_back(e.first), border.push_back(e.second);
+  REQUIRE_FALSE(border.empty());
+  const SurfaceMesh before = m;
+  smooth_mesh(m, 10);
+  for (std::uint32_t v : border) CHECK(m.positions[v] == before.positions[v]);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < m.positions.size(); ++v) moved += m.positions[v] != before.positions[v];
+  CHECK(moved > m.positions.size() / 2);
 }

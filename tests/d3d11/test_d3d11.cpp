@@ -228,7 +228,9 @@ TEST_CASE("D3D11 surface of a seeded block matches the reference mesh", "[d3d11]
 }
 
 TEST_CASE("D3D11 surface of a simulated dam break matches the reference", "[d3d11][surface]") {
-  const Scene scene = small_dam_break();
+  // Round and anisotropic kernels (surface.anisotropic).
+  Scene scene = small_dam_break();
+  scene.surface.anisotropic = GENERATE(false, true);
   const SurfaceMesh m = check_against_reference(scene, cpu_state_after(scene, 400));
   CHECK(m.triangles.size() > 1000);
 }
@@ -255,7 +257,8 @@ TEST_CASE("D3D11 surface grows its mesh buffers when the mesh does not fit", "[d
 }
 
 TEST_CASE("the D3D11 geometry-shader surface is the compute surface, triangle for triangle", "[d3d11][surface]") {
-  const Scene scene = small_dam_break();
+  Scene scene = small_dam_break();
+  scene.surface.anisotropic = GENERATE(false, true);
   const State state = cpu_state_after(scene, 400);
   auto dx = make_d3d11(surface_plan(scene, static_cast<std::uint32_t>(state.particles.size())));
   dx->set_state(state);

@@ -73,6 +73,31 @@ TEST_CASE("GPU surface of simulated dam-break states matches the reference", "[s
   }
 }
 
+TEST_CASE("GPU surface with mesh smoothing is the reference mesh smoothed, on both backends", "[surface][vulkan]") {
+  Scene scene = test::small_dam_break();
+  scene.surface.anisotropic = true;
+  scene.surface.mesh_smoothing = 10;
+  const State s = test::cpu_state_after(scene, 400);
+  const Plan plan = surface_plan(scene, static_cast<std::uint32_t>(s.particles.size()));
+  auto vk = test::validated_vulkan(plan);
+  vk->set_state(s);
+  const SurfaceMesh got = vk->extract_surface();
+  CpuBackend cpu(plan);
+  cpu.set_state(s);
+  const SurfaceMesh ref = cpu.extract_surface();
+  // The reference's own: the marching-cubes mesh of the live particles, smoothed.
+  SurfaceMesh want =
+      extract_surface(scene, std::vector<Particle>(s.particles.begin(), s.particles.begin() + s.step.n_active));
+  smooth_mesh(want, 10);
+  REQUIRE(ref.positions == want.positions);
+  const test::MeshDiff d = test::compare_meshes(ref, got);
+  INFO("max position difference " << d.max_position << " m, max normal 1 - cos " << d.max_normal);
+  CHECK(d.same_topology);
+  CHECK(d.max_position < test::kPositionTolCells * plan.surface_grid.cell);
+  CHECK(d.max_normal < test::kNormalTol);
+  test::require_no_validation_messages(*vk);
+}
+
 TEST_CASE("GPU surface: no live particle, one particle, liquid against every wall", "[surface][vulkan]") {
   SECTION("no live particle: an empty mesh") {
     const Scene scene = test::small_dam_break();

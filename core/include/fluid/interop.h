@@ -132,7 +132,7 @@ struct SurfaceParams {
   uint n_scan_blocks;      // ceil(bricks / FLUID_SCAN_BLOCK)
   uint vertex_capacity;    // vertices the vertex buffer holds
   uint triangle_capacity;  // triangles the index buffer holds
-  float smoothing;         // surface.smoothing: lambda of the anisotropic kernels' centres
+  float centre_smoothing;  // surface.centre_smoothing: lambda of the anisotropic kernels' centres
   float max_stretch;       // surface.max_stretch: k_r, their longest radius over the shortest
 };
 

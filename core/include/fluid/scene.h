@@ -118,8 +118,11 @@ struct SurfaceParams {
   // of its neighbours and centred on their smoothed mean (surface.h, anisotropic_kernels);
   // false: every kernel round, W_poly6 at the particle (docs/method.md §3).
   bool anisotropic = false;
-  double max_stretch = 4.0;  // k_r: a kernel's longest radius over its shortest, [1, 8]
-  double smoothing = 0.15;   // lambda of the centres' smoothing x + lambda (mean - x), [0, 1]
+  double max_stretch = 4.0;        // k_r: a kernel's longest radius over its shortest, [1, 8]
+  double centre_smoothing = 0.15;  // lambda of the centres: x + lambda (mean - x), [0, 1]
+  // Iterations of Taubin's lambda|mu smoothing of the mesh (surface.h, smooth_mesh), [0, 50]:
+  // 0 leaves the marching-cubes mesh as it is.
+  std::uint32_t mesh_smoothing = 0;
 };
 
 // How pictures of the scene are taken (fluidsim --render, fluidview).

@@ -56,7 +56,7 @@ SurfaceGrid make_surface_grid(const Scene& scene, double cell_ratio);
 //     b = clamp((W - 2) / (5 - 2), 0, 1) (FLUID_ANISO_WEIGHT_LO / HI): spray, pairs and lines
 //     of particles keep the round kernel, as with Yu and Turk's N_eps, but continuously (a count
 //     threshold would flip with one neighbour at h, and with it the mesh between backends);
-//   - centre = x + lambda b (x_w - x) (lambda = surface.smoothing), radii r_k = R (1 + b (ratio_k
+//   - centre = x + lambda b (x_w - x) (lambda = surface.centre_smoothing), radii r_k = R (1 + b (ratio_k
 //     - 1)) with R = h - |centre - x|, amplitude = h^3 / (r1 r2 r3), so that every kernel holds
 //     the same volume; shape = sum_k e_k e_k^T / r_k^2.
 // Inside the liquid C is round and the kernel is W_poly6 at the particle, as without anisotropy.
@@ -100,6 +100,16 @@ SurfaceMesh marching_cubes(const SurfaceGrid& grid, const std::vector<double>& c
 // The iso-kSurfaceIso surface of the particles' field on make_surface_grid(scene, cell_ratio).
 SurfaceMesh extract_surface(const Scene& scene, const std::vector<Particle>& particles,
                             double cell_ratio = kSurfaceCellRatio);
+
+// Taubin's (1995) lambda|mu smoothing of a welded mesh, `iterations` times: each vertex moves by
+// lambda = 0.5, then by mu = -0.53, times the umbrella Laplacian (the mean of its neighbours
+// along edges, less itself), a low-pass filter that removes the lattice's and the particles'
+// bumps (the short wavelengths) without the shrinking of plain Laplacian smoothing. Vertices on
+// an open edge (where the liquid meets the grid's border) stay. Then every vertex's normal is
+// the area-weighted mean of its triangles' (the field's gradient belongs to the unsmoothed
+// mesh). surface.mesh_smoothing applies it to every backend's mesh (Backend::extract_surface).
+void smooth_mesh(SurfaceMesh& mesh, unsigned iterations);
+inline constexpr double kTaubinLambda = 0.5, kTaubinMu = -0.53;
 
 // How a mesh holds together: its connected components (triangles sharing a vertex), the
 // largest one's triangles, and the volume it encloses (the divergence theorem, sum of

@@ -117,7 +117,7 @@ StatsRow get_row(Reader& r) {
 // machines' ABI (x86-64 libstdc++), where they are known.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(Box) == 48 && sizeof(FluidParams) == 104 && sizeof(TimeParams) == 32 &&
-                  sizeof(BoundaryParams) == 24 && sizeof(OutputParams) == 16 && sizeof(SurfaceParams) == 32 &&
+                  sizeof(BoundaryParams) == 24 && sizeof(OutputParams) == 16 && sizeof(SurfaceParams) == 40 &&
                   sizeof(Emitter) == 88,
               "a scene field was added: add it to scene_fingerprint (checkpoint.cpp) and update these sizes");
 #endif
@@ -145,7 +145,8 @@ std::uint64_t scene_fingerprint(const Plan& plan) {
   w.f64(s.collision_coefficient);
   w.u8(s.boundary.particles), w.f64(s.boundary.viscosity), w.f64(s.boundary.adhesion);
   w.f64(s.output.every), w.u8(s.output.particles), w.u8(s.output.surface);
-  w.f64(s.surface.cell_ratio), w.u8(s.surface.anisotropic), w.f64(s.surface.max_stretch), w.f64(s.surface.smoothing);
+  w.f64(s.surface.cell_ratio), w.u8(s.surface.anisotropic), w.f64(s.surface.max_stretch),
+      w.f64(s.surface.centre_smoothing), w.u32(s.surface.mesh_smoothing);
   w.u64(s.emitters.size());
   for (const Emitter& e : s.emitters) {
     w.vec3(e.position), w.vec3(e.direction);

@@ -125,7 +125,9 @@ SurfaceMesh GpuBackend::extract_surface() {
   const gpu::SurfaceCounts counts = run_surface("extract_surface");
   const auto vbytes = download(ResourceId::Vertices, std::uint64_t{counts.n_vertices} * sizeof(gpu::SurfaceVertex));
   const auto ibytes = download(ResourceId::Indices, std::uint64_t{counts.n_triangles} * 3u * sizeof(std::uint32_t));
-  return unpack_surface(vbytes, ibytes);
+  SurfaceMesh mesh = unpack_surface(vbytes, ibytes);
+  smooth_mesh(mesh, plan_.scene.surface.mesh_smoothing);
+  return mesh;
 }
 
 void GpuBackend::reset_timings() {

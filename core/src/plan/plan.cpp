@@ -90,7 +90,7 @@ void add_surface(Plan& plan) {
   sp.n_scan_blocks = plan.brick_scan_blocks();
   sp.vertex_capacity = initial_vertex_capacity(plan.n_particles);
   sp.triangle_capacity = initial_triangle_capacity(plan.n_particles);
-  sp.smoothing = static_cast<float>(scene.surface.smoothing);
+  sp.centre_smoothing = static_cast<float>(scene.surface.centre_smoothing);
   sp.max_stretch = static_cast<float>(scene.surface.max_stretch);
 
   using B = ResourceId;

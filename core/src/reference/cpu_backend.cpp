@@ -91,6 +91,7 @@ SurfaceMesh CpuBackend::extract_surface() {
   const auto live = static_cast<std::ptrdiff_t>(state_.step.n_active);
   const std::vector<Particle> particles(state_.particles.begin(), state_.particles.begin() + live);
   SurfaceMesh mesh = fluid::extract_surface(plan_.scene, particles, plan_.scene.surface.cell_ratio);
+  smooth_mesh(mesh, plan_.scene.surface.mesh_smoothing);
   PassTiming& t = timings_.back();  // "surface_extract", after the step's passes
   t.total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   t.runs += 1;

@@ -206,7 +206,7 @@ AnisotropicKernel anisotropic_kernel(const Scene& scene, const glm::dvec3& x, do
   const double b =
       std::clamp((w_others - FLUID_ANISO_WEIGHT_LO) / (FLUID_ANISO_WEIGHT_HI - FLUID_ANISO_WEIGHT_LO), 0.0, 1.0);
   AnisotropicKernel K;
-  const glm::dvec3 shift = scene.surface.smoothing * b * (mean - x);
+  const glm::dvec3 shift = scene.surface.centre_smoothing * b * (mean - x);
   K.centre = x + shift;
   const double R = h - glm::length(shift);
   const glm::dvec3 r = R * (1.0 + b * (ratio - 1.0));
@@ -385,6 +385,58 @@ void write_mesh_ply(const std::string& path, const SurfaceMesh& m) {
     for (int c = 0; c < 3; ++c) le::append32(out, t[c]);
   }
   write_file_atomically(path, out);
+}
+
+void smooth_mesh(SurfaceMesh& m, unsigned iterations) {
+  if (iterations == 0 || m.triangles.empty()) return;
+  const std::size_t n = m.positions.size();
+  // Each undirected edge once, with how many triangles use it (1: an open edge).
+  std::unordered_map<std::uint64_t, int> uses;
+  for (const glm::uvec3& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+      ++uses[(std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)];
+    }
+  std::vector<std::uint32_t> start(n + 1, 0), nbr;
+  std::vector<char> fixed(n, 0);
+  for (const auto& [key, count] : uses) {
+    ++start[(key >> 32) + 1], ++start[(key & 0xffffffffu) + 1];
+    if (count == 1) fixed[key >> 32] = fixed[key & 0xffffffffu] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];  // each vertex's first neighbour
+  nbr.resize(start[n]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  // In key order, so the neighbours' sums are the same run after run.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(uses.size());
+  for (const auto& [key, count] : uses) keys.push_back(key);
+  std::sort(keys.begin(), keys.end());
+  for (std::uint64_t key : keys) {
+    const auto a = static_cast<std::uint32_t>(key >> 32), b = static_cast<std::uint32_t>(key & 0xffffffffu);
+    nbr[fill[a]++] = b, nbr[fill[b]++] = a;
+  }
+  std::vector<glm::dvec3> next(n);
+  const auto step = [&](double f) {
+    for (std::size_t i = 0; i < n; ++i) {
+      next[i] = m.positions[i];
+      if (fixed[i] || start[i + 1] == start[i]) continue;
+      glm::dvec3 mean(0.0);
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) mean += m.positions[nbr[k]];
+      mean /= double(start[i + 1] - start[i]);
+      next[i] += f * (mean - m.positions[i]);
+    }
+    m.positions.swap(next);
+  };
+  for (unsigned it = 0; it < iterations; ++it) step(kTaubinLambda), step(kTaubinMu);
+  std::vector<glm::dvec3> acc(n, glm::dvec3(0.0));
+  for (const glm::uvec3& t : m.triangles) {
+    const glm::dvec3 f = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+    for (int c = 0; c < 3; ++c) acc[t[c]] += f;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double len = glm::length(acc[i]);
+    m.normals[i] = len > 0.0 ? acc[i] / len : glm::dvec3(0.0);
+  }
 }
 
 MeshShape mesh_shape(const SurfaceMesh& m) {

@@ -520,11 +520,17 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
 
   if (const json* v = find(root, "surface")) {
     require_object(c, *v, "surface");
-    check_keys(c, *v, "surface", {"cell_ratio", "anisotropic", "max_stretch", "smoothing"});
+    check_keys(c, *v, "surface", {"cell_ratio", "anisotropic", "max_stretch", "centre_smoothing", "mesh_smoothing"});
     opt_number(c, *v, "surface", "cell_ratio", s.surface.cell_ratio);
     opt_bool(c, *v, "surface", "anisotropic", s.surface.anisotropic);
     opt_number(c, *v, "surface", "max_stretch", s.surface.max_stretch);
-    opt_number(c, *v, "surface", "smoothing", s.surface.smoothing);
+    opt_number(c, *v, "surface", "centre_smoothing", s.surface.centre_smoothing);
+    double n = s.surface.mesh_smoothing;
+    opt_number(c, *v, "surface", "mesh_smoothing", n);
+    if (!(n >= 0 && n <= 50 && n == std::floor(n)))
+      c.fail("surface.mesh_smoothing",
+             "value " + got((*v)["mesh_smoothing"]) + " is out of range; allowed: a whole number in [0, 50] (0: none)");
+    s.surface.mesh_smoothing = static_cast<std::uint32_t>(n);
   }
 
   if (const json* v = find(root, "render")) s.render = parse_render(c, *v);

@@ -99,9 +99,12 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
   in_range(s.output.every, "output.every", s.output.every > 0, "> 0 (s)");
   in_range(s.surface.cell_ratio, "surface.cell_ratio", s.surface.cell_ratio >= 0.25 && s.surface.cell_ratio <= 4.0,
            "[0.25, 4]");
+  in_range(double(s.surface.mesh_smoothing), "surface.mesh_smoothing", s.surface.mesh_smoothing <= 50,
+           "a whole number in [0, 50] (0: none)");
   in_range(s.surface.max_stretch, "surface.max_stretch", s.surface.max_stretch >= 1.0 && s.surface.max_stretch <= 8.0,
            "[1, 8] (the longest radius of a kernel over its shortest; 1: round)");
-  in_range(s.surface.smoothing, "surface.smoothing", s.surface.smoothing >= 0.0 && s.surface.smoothing <= 1.0,
+  in_range(s.surface.centre_smoothing, "surface.centre_smoothing",
+           s.surface.centre_smoothing >= 0.0 && s.surface.centre_smoothing <= 1.0,
            "[0, 1] (0: kernels centred on their particles)");
   const RenderParams& r = s.render;
   const auto pixels = [&](std::uint32_t v, const std::string& path) {
