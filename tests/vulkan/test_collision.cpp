@@ -164,26 +164,66 @@ TEST_CASE("no particle ends below extreme terrain on the CPU reference", "[colli
   }
 }
 
+namespace {
+
+// The terrain's block on Vulkan for its duration or `max_steps`, counting the particles below the
+// map every 10 steps and at the end; the last state, its steps and time.
+struct VulkanLanding {
+  std::uint64_t worst = 0;
+  int steps = 0;
+  double t = 0.0;
+  Snapshot end;
+};
+VulkanLanding land_on_vulkan(const Extreme& e, int max_steps) {
+  const auto ps = seeded(e);
+  const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
+  REQUIRE(plan.has_dfsph() == (e.scene.fluid.solver == Solver::Dfsph));
+  auto vk = validated_vulkan(plan);
+  vk->set_state(initial_state(ps));
+  VulkanLanding r;
+  while (r.t < e.duration && r.steps < max_steps) {
+    r.t += vk->step().dt;
+    if (++r.steps % 10 == 0) r.worst = std::max(r.worst, below(plan.terrain, vk->snapshot().particles, 1e-6));
+  }
+  r.end = vk->snapshot();
+  r.worst = std::max(r.worst, below(plan.terrain, r.end.particles, 1e-6));
+  require_no_validation_messages(*vk);
+  return r;
+}
+
+}  // namespace
+
 TEST_CASE("no particle ends below extreme terrain on Vulkan", "[collision][vulkan]") {
   for (const Extreme& e : extreme_terrains()) {
     SECTION(e.name) {
-      const auto ps = seeded(e);
-      const Plan plan = build_plan(e.scene, static_cast<std::uint32_t>(ps.size()));
-      auto vk = validated_vulkan(plan);
-      vk->set_state(initial_state(ps));
-      double t = 0.0;
-      std::uint64_t worst = 0;
-      int steps = 0;
       // At most 2,500 steps here (the CPU's test takes up to 5,000): the landing, the splash and
       // the spreading, where penetrations happen, are within them.
-      while (t < e.duration && steps < 2500) {
-        t += vk->step().dt;
-        if (++steps % 10 == 0) worst = std::max(worst, below(plan.terrain, vk->snapshot().particles, 1e-6));
-      }
-      worst = std::max(worst, below(plan.terrain, vk->snapshot().particles, 1e-6));
-      INFO(e.name << ": " << steps << " steps to t = " << t);
-      CHECK(worst == 0);
-      require_no_validation_messages(*vk);
+      const VulkanLanding r = land_on_vulkan(e, 2500);
+      INFO(e.name << ": " << r.steps << " steps to t = " << r.t);
+      CHECK(r.worst == 0);
+    }
+  }
+}
+
+TEST_CASE("no particle ends below extreme terrain on Vulkan with DFSPH", "[collision][vulkan][dfsph]") {
+  // DFSPH at its CFL factor 0.5 and its step's own bounds (the force bound from rest, the CFL
+  // once the block falls): its steps are larger than WCSPH's and its pressure solve is another
+  // set of passes, so the collision pass after it sees other displacements. At most 900 steps:
+  // the 30 m/s drop lands within 600 at the CFL's 0.12 ms, the block on the 80-degree slope by
+  // t = 0.5 s.
+  for (Extreme e : extreme_terrains()) {
+    e.scene.fluid.solver = Solver::Dfsph, e.scene.time.cfl = 0.5;
+    validate_scene(e.scene);
+    SECTION(e.name) {
+      const VulkanLanding r = land_on_vulkan(e, 900);
+      INFO(e.name << ": " << r.steps << " steps to t = " << r.t);
+      CHECK(r.worst == 0);
+      // It landed and stayed sane (the runner's blow-up check on the last state).
+      const std::optional<std::string> blew_up = find_blow_up(r.end, e.scene);
+      INFO(blew_up.value_or(""));
+      CHECK_FALSE(blew_up.has_value());
+      const HeightField terrain = build_height_field(e.scene);
+      CHECK(compute_stats(r.end, e.scene.particle_mass(), 0, r.t, 0, &terrain).min_clearance < 0.02);
     }
   }
 }

@@ -41,6 +41,7 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   const Plan terrain = build_plan(rough_ground_scene(), 64, with_surface);
   Scene tense = small_dam_break();
   tense.fluid.surface_tension = 0.5;
+  tense.surface.anisotropic = true;  // its surface passes: the anisotropy pass and the field's variant
   const Plan plain = build_plan(tense, 64, with_surface);
   // And both without viscosity, for the forces variants without the term.
   Scene inviscid_terrain = rough_ground_scene(), inviscid_plain = small_dam_break();
@@ -48,6 +49,7 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   std::vector<PassDesc> passes = terrain.passes;
   passes.insert(passes.end(), terrain.surface_passes.begin(), terrain.surface_passes.end());
   passes.insert(passes.end(), plain.passes.begin(), plain.passes.end());
+  passes.insert(passes.end(), plain.surface_passes.begin(), plain.surface_passes.end());
   Scene tense_inviscid = tense, plain_dam = small_dam_break();
   tense_inviscid.fluid.viscosity = 0.0;
   // DFSPH's passes, with and without surface tension and viscosity.
@@ -58,6 +60,8 @@ TEST_CASE("every pass's module declares what the plan binds, with the plan's gro
   std::vector<BufferDesc> all_buffers = terrain.buffers;  // the terrain plan's and DFSPH's own
   for (const BufferDesc& d : dfsph_plan.buffers)
     if (resource_spec(d.id).part == ResourcePart::Dfsph) all_buffers.push_back(d);
+  for (const BufferDesc& d : plain.buffers)
+    if (resource_spec(d.id).part == ResourcePart::Anisotropic) all_buffers.push_back(d);
   for (const Scene& sc : {inviscid_terrain, inviscid_plain, tense_inviscid, plain_dam, dfsph, dfsph_tense,
                           dfsph_inviscid, dfsph_tense_inviscid}) {
     const Plan p = build_plan(sc, 64);
