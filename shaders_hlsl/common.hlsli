@@ -151,6 +151,25 @@ bool next_neighbour(Buffer<uint4> neighbours, Buffer<uint> cell_start, inout Nei
   return true;
 }
 
+// The passes that take four particles a thread (Domain::ParticleQuads: the density pass, the
+// surface's anisotropy pass) walk their rows together. The next walk: led by the first particle
+// left, joined by those left in its row of cells within two cells after it (`left` and `join`
+// over the four, in order; their cells ca .. cd); the walk spans the cells c0.x - 1 .. x_last + 1.
+// Mostly one walk serves the four; two where they straddle the end of a row of cells (one walk
+// there, not one for each particle past the end, since the SIMD lanes of a CPU device walk as
+// long as their longest).
+bool walks_with(int3 c0, int3 ck) { return ck.y == c0.y && ck.z == c0.z && ck.x >= c0.x && ck.x <= c0.x + 2; }
+void next_quad_walk(int3 ca, int3 cb, int3 cc, int3 cd, bool4 left, out int3 c0, out bool4 join, out int x_last) {
+  c0 = left.x ? ca : (left.y ? cb : (left.z ? cc : cd));
+  join = bool4(left.x && walks_with(c0, ca), left.y && walks_with(c0, cb), left.z && walks_with(c0, cc),
+               left.w && walks_with(c0, cd));
+  x_last = c0.x;
+  if (join.x) x_last = max(x_last, ca.x);
+  if (join.y) x_last = max(x_last, cb.x);
+  if (join.z) x_last = max(x_last, cc.x);
+  if (join.w) x_last = max(x_last, cd.x);
+}
+
 // The paper's pressure form (FLUID_FLAG_PAPER_PRESSURE): poly6 density and eq. 11 with grad
 // W_spiky; else the cubic spline for both (scene.h, PressureForce; kernels.h, DensityKernel).
 bool paper_pressure() { return (P.flags & FLUID_FLAG_PAPER_PRESSURE) != 0u; }

@@ -105,10 +105,6 @@ void finish(Sums s, bool poly6) {
   pressure[s.i] = pressure_of(rho);
 }
 
-// Whether particle k (in cell ck) walks with a walk's first particle (in cell c0): in the same
-// row of cells, at most two cells after it. The walk then spans c0.x - 1 .. ck.x + 1.
-bool walks_with(int3 c0, int3 ck) { return ck.y == c0.y && ck.z == c0.z && ck.x >= c0.x && ck.x <= c0.x + 2; }
-
 // One walk over the rows of the cells c0.x - 1 .. x_last + 1 around c0's row, for those of the
 // thread's four particles that join it; walls: whether a boundary sample is within a cell of any.
 void walk(inout Sums a, inout Sums b, inout Sums c, inout Sums d, bool ja, bool jb, bool jc, bool jd, int3 c0,
@@ -166,28 +162,18 @@ void main(uint3 id : SV_DispatchThreadID) {
   float inv_h2 = P.inv_h * P.inv_h;
   bool poly6 = paper_pressure();
   bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;
-  // Walks until each has had one: each led by the first particle left, joined by those left in
-  // its row within two cells after it. Mostly one walk; two where the four straddle the end of a
-  // row of cells (one walk there, not one for each of the particles past the end, since the SIMD
-  // lanes of a CPU device walk as long as their longest). Every particle sums its own candidates
-  // in the order of its own rows, so the sums do not depend on the grouping.
-  bool left_a = true, left_b = live_b, left_c = live_c, left_d = live_d;
-  while (left_a || left_b || left_c || left_d) {
-    int3 c0 = left_a ? ca : (left_b ? cb : (left_c ? cc : cd));
-    bool ja = left_a && walks_with(c0, ca), jb = left_b && walks_with(c0, cb);
-    bool jc = left_c && walks_with(c0, cc), jd = left_d && walks_with(c0, cd);
-    int x_last = c0.x;
-    if (ja) x_last = max(x_last, ca.x);
-    if (jb) x_last = max(x_last, cb.x);
-    if (jc) x_last = max(x_last, cc.x);
-    if (jd) x_last = max(x_last, cd.x);
+  // Walks until each has had one (next_quad_walk, common.hlsli). Every particle sums its own
+  // candidates in the order of its own rows, so the sums do not depend on the grouping.
+  bool4 left = bool4(true, live_b, live_c, live_d);
+  while (any(left)) {
+    int3 c0;
+    bool4 join;
+    int x_last;
+    next_quad_walk(ca, cb, cc, cd, left, c0, join, x_last);
     bool near = walls && (boundary_near[cell_linear(c0)] != 0u ||
                           boundary_near[cell_linear(int3(x_last, c0.y, c0.z))] != 0u);
-    walk(a, b, c, d, ja, jb, jc, jd, c0, x_last, inv_h2, poly6, near);
-    left_a = left_a && !ja;
-    left_b = left_b && !jb;
-    left_c = left_c && !jc;
-    left_d = left_d && !jd;
+    walk(a, b, c, d, join.x, join.y, join.z, join.w, c0, x_last, inv_h2, poly6, near);
+    left = bool4(left.x && !join.x, left.y && !join.y, left.z && !join.z, left.w && !join.w);
   }
   finish(a, poly6);
   if (live_b) finish(b, poly6);

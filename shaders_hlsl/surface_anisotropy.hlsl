@@ -4,7 +4,7 @@
 // included), their weighted mean and covariance (about the particle, so that float keeps the
 // spread's digits), the covariance's eigen-decomposition by Jacobi rotations, the radii' ratios
 // clamped to 1 / max_stretch, the blend from round by the other particles' weight, the smoothed
-// centre and the kernel's shape. A thread a particle, the 27 cells around it.
+// centre and the kernel's shape. Four particles a thread (below), the 27 cells around each.
 #include "common.hlsli"
 #include "surface.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
@@ -39,44 +39,64 @@ void jacobi_rotate(inout float app, inout float aqq, inout float apq, inout floa
   vq = s * p0 + c * q0;
 }
 
-[numthreads(FLUID_GROUP_PARTICLES, 1, 1)]
-void main(uint3 id : SV_DispatchThreadID) {
-  uint i = id.x;
-  if (i >= step_state[0].n_active) return;
-  float3 x = position_of(sorted, i);
+// One particle's sums of w, w d and w d d^T over d = (x_j - x) / h, and its own candidates of the
+// row being walked (its cells x - 1 .. x + 1).
+struct Sums {
+  float3 x;
+  int cx;
+  uint i;
+  uint start, count;
+  float w_sum;
+  float3 m;
+  Sym3 c;
+};
+
+Sums start_sums(uint i, out int3 cell) {
+  Sums s;
+  s.x = position_of(sorted, i);
+  cell = cell_coord(s.x);
+  s.cx = cell.x;
+  s.i = i;
+  s.start = 0u;
+  s.count = 0u;
+  s.w_sum = 0.0;
+  s.m = float3(0.0, 0.0, 0.0);
+  s.c.d = float3(0.0, 0.0, 0.0);
+  s.c.o = float3(0.0, 0.0, 0.0);
+  return s;
+}
+
+void begin_row(inout Sums s, uint row) {
+  uint first = row + uint(max(s.cx - 1, 0)), last = row + uint(min(s.cx + 1, int(P.grid_dims.x) - 1));
+  s.start = cell_start[first];
+  s.count = cell_start[last] + cell_count[last] - s.start;
+}
+
+void add(inout Sums s, uint j, float3 xj) {
+  if (j - s.start >= s.count) return;  // (wraps below the start)
+  float3 d = (xj - s.x) * P.inv_h;
+  float q2 = dot(d, d);
+  if (q2 >= 1.0) return;
+  float w = 1.0 - q2 * sqrt(q2);
+  s.w_sum += w;
+  s.m += w * d;
+  s.c.d += w * d * d;
+  s.c.o += w * float3(d.x * d.y, d.x * d.z, d.y * d.z);
+}
+
+// The kernel from the sums; written at the particle's slot.
+void finish(Sums s) {
+  float3 x = s.x;
   float h = P.h;
   float inv_h2 = P.inv_h * P.inv_h;
   // The round kernel at the particle: what a non-finite one keeps (the field pass skips nothing).
   float4 centre = float4(x, 1.0);
   float4 shape0 = float4(inv_h2, inv_h2, inv_h2, 0.0), shape1 = float4(0.0, 0.0, 0.0, 0.0);
   if (!any_non_finite(x)) {
-    // Sums of w, w d and w d d^T over d = x_j - x, d / h.
-    float w_sum = 0.0;
-    float3 m = float3(0.0, 0.0, 0.0);
-    Sym3 c;
-    c.d = float3(0.0, 0.0, 0.0);
-    c.o = float3(0.0, 0.0, 0.0);
-    int3 ci = cell_coord(x);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy) {
-        uint cfirst, clast;
-        if (!neighbour_row(ci, dy, dz, cfirst, clast)) continue;
-        uint start = cell_start[cfirst], end = cell_start[clast] + cell_count[clast];
-        for (uint j = start; j < end; ++j) {
-          float3 d = (position_of(sorted, j) - x) * P.inv_h;
-          float q2 = dot(d, d);
-          if (q2 >= 1.0) continue;
-          float w = 1.0 - q2 * sqrt(q2);
-          w_sum += w;
-          m += w * d;
-          c.d += w * d * d;
-          c.o += w * float3(d.x * d.y, d.x * d.z, d.y * d.z);
-        }
-      }
     // Itself is among them: w_sum >= 1. The covariance about the weighted mean, over h^2.
-    m /= w_sum;
-    float3 cd = c.d / w_sum - m * m;
-    float3 co = c.o / w_sum - float3(m.x * m.y, m.x * m.z, m.y * m.z);
+    float3 m = s.m / s.w_sum;
+    float3 cd = s.c.d / s.w_sum - m * m;
+    float3 co = s.c.o / s.w_sum - float3(m.x * m.y, m.x * m.z, m.y * m.z);
     float axx = cd.x, ayy = cd.y, azz = cd.z, axy = co.x, axz = co.y, ayz = co.z;
     float3 v0 = float3(1.0, 0.0, 0.0), v1 = float3(0.0, 1.0, 0.0), v2 = float3(0.0, 0.0, 1.0);
     // v holds the eigenvectors as columns: v0 = column 0 etc., so that v[k][p] is vp[k].
@@ -90,7 +110,8 @@ void main(uint3 id : SV_DispatchThreadID) {
     float kr = S.max_stretch;
     float3 ratio = float3(1.0, 1.0, 1.0);
     if (top > 1e-12) ratio = sqrt(max(values, top / (kr * kr)) / top);
-    float b = clamp((w_sum - 1.0 - FLUID_ANISO_WEIGHT_LO) / (FLUID_ANISO_WEIGHT_HI - FLUID_ANISO_WEIGHT_LO), 0.0, 1.0);
+    float b = clamp((s.w_sum - 1.0 - FLUID_ANISO_WEIGHT_LO) / (FLUID_ANISO_WEIGHT_HI - FLUID_ANISO_WEIGHT_LO), 0.0,
+                    1.0);
     float3 shift = S.centre_smoothing * b * (m * h);
     float R = h - length(shift);
     float3 r = R * (1.0 + b * (ratio - 1.0));
@@ -102,7 +123,58 @@ void main(uint3 id : SV_DispatchThreadID) {
                     v0.z * e0.z + v1.z * e1.z + v2.z * e2.z, v0.x * e0.y + v1.x * e1.y + v2.x * e2.y);
     shape1 = float4(v0.x * e0.z + v1.x * e1.z + v2.x * e2.z, v0.y * e0.z + v1.y * e1.z + v2.y * e2.z, 0.0, 0.0);
   }
-  aniso_centre[i] = centre;
-  aniso_shape[2u * i] = shape0;
-  aniso_shape[2u * i + 1u] = shape1;
+  aniso_centre[s.i] = centre;
+  aniso_shape[2u * s.i] = shape0;
+  aniso_shape[2u * s.i + 1u] = shape1;
+}
+
+// One walk over the rows of the cells c0.x - 1 .. x_last + 1 around c0's row, for those of the
+// thread's four particles that join it.
+void walk(inout Sums a, inout Sums b, inout Sums c, inout Sums d, bool ja, bool jb, bool jc, bool jd, int3 c0,
+          int x_last) {
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy) {
+      uint r0, r1;
+      if (!neighbour_rows(c0, x_last, dy, dz, r0, r1)) continue;
+      uint row = r0 - uint(max(c0.x - 1, 0));
+      if (ja) begin_row(a, row);
+      if (jb) begin_row(b, row);
+      if (jc) begin_row(c, row);
+      if (jd) begin_row(d, row);
+      uint start = cell_start[r0], end = cell_start[r1] + cell_count[r1];
+      for (uint j = start; j < end; ++j) {
+        float3 xj = position_of(sorted, j);
+        if (ja) add(a, j, xj);
+        if (jb) add(b, j, xj);
+        if (jc) add(c, j, xj);
+        if (jd) add(d, j, xj);
+      }
+    }
+}
+
+// A thread takes four particles, sorted[4t .. 4t + 3] (Domain::ParticleQuads), as the density
+// pass does: in cell order they mostly share a row of cells, and one walk over the union of their
+// rows serves them all, each candidate's position loaded once. Each sums its own candidates in the
+// order of its own rows, so the sums are those of a walk of its own.
+[numthreads(FLUID_GROUP_PARTICLES, 1, 1)]
+void main(uint3 id : SV_DispatchThreadID) {
+  uint n = step_state[0].n_active, i0 = 4u * id.x;
+  if (i0 >= n) return;
+  bool live_b = i0 + 1u < n, live_c = i0 + 2u < n, live_d = i0 + 3u < n;
+  int3 ca, cb, cc, cd;
+  Sums a = start_sums(i0, ca), b = start_sums(live_b ? i0 + 1u : i0, cb);
+  Sums c = start_sums(live_c ? i0 + 2u : i0, cc), d = start_sums(live_d ? i0 + 3u : i0, cd);
+  bool4 left = bool4(true, live_b, live_c, live_d);
+  while (any(left)) {  // next_quad_walk: common.hlsli
+    int3 c0;
+    bool4 join;
+    int x_last;
+    next_quad_walk(ca, cb, cc, cd, left, c0, join, x_last);
+    walk(a, b, c, d, join.x, join.y, join.z, join.w, c0, x_last);
+    left = bool4(left.x && !join.x, left.y && !join.y, left.z && !join.z, left.w && !join.w);
+  }
+  finish(a);
+  if (live_b) finish(b);
+  if (live_c) finish(c);
+  if (live_d) finish(d);
 }

@@ -146,7 +146,7 @@ void add_surface(Plan& plan) {
        "list the marked bricks by slot; the indirect arguments", {{FLUID_SLOT_SCAN_OUT, B::SlotScan}}});
   if (scene.surface.anisotropic)
     plan.surface_passes.push_back(
-        {"surface_anisotropy", ShaderId::SurfaceAnisotropy, FLUID_GROUP_PARTICLES, Domain::Particles,
+        {"surface_anisotropy", ShaderId::SurfaceAnisotropy, FLUID_GROUP_PARTICLES, Domain::ParticleQuads,
          {},
          "each particle's anisotropic kernel (Yu and Turk 2013): weighted mean and covariance of the particles "
          "within h, Jacobi eigen-decomposition, radii clamped to 1 / max_stretch, centre x + smoothing (mean - x)"});
