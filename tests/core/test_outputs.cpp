@@ -289,3 +289,24 @@ TEST_CASE("summary.json has every key", "[outputs]") {
   fluid::write_summary_json(path.string(), s);
   CHECK(nlohmann::json::parse(read_all(path))["ns_per_particle_step"].get<double>() == 0.0);
 }
+
+TEST_CASE("the largest cluster of particles linked within a distance", "[outputs]") {
+  std::vector<fluid::Particle> ps;
+  const auto add = [&](double x, double y, double z) {
+    fluid::Particle p;
+    p.position = {x, y, z};
+    p.id = static_cast<std::uint32_t>(ps.size());
+    ps.push_back(p);
+  };
+  // A chain of 10 a spacing apart (each linked only to the next), a clump of 5 far off, a lone one.
+  for (int i = 0; i < 10; ++i) add(0.02 * i, 0.1, 0.1);
+  for (int i = 0; i < 5; ++i) add(1.0 + 0.01 * i, 1.0, 1.0);
+  add(-3.0, 0.0, 0.0);
+  CHECK(fluid::largest_cluster_share(ps, 0.025) == Approx(10.0 / 16.0));
+  // Linked within less than the chain's spacing: the clump is the largest.
+  CHECK(fluid::largest_cluster_share(ps, 0.015) == Approx(5.0 / 16.0));
+  // A non-finite particle is left out of the count.
+  add(std::nan(""), 0.0, 0.0);
+  CHECK(fluid::largest_cluster_share(ps, 0.025) == Approx(10.0 / 16.0));
+  CHECK(fluid::largest_cluster_share({}, 0.025) == 0.0);
+}

@@ -3,6 +3,7 @@
 
 #include "fluid/atomic_file.h"
 #include "little_endian.h"
+#include "reference/particle_cells.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -53,52 +54,23 @@ bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v
 }  // namespace
 
 double largest_cluster_share(const std::vector<Particle>& ps, double link) {
-  // Cells of `link`: particles linked to one lie in the 27 cells around its own. Union-find.
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-  const auto key = [](const glm::ivec3& c) {
-    return (std::uint64_t(std::uint32_t(c.x) & 0x1FFFFFu) << 42) |
-           (std::uint64_t(std::uint32_t(c.y) & 0x1FFFFFu) << 21) | std::uint64_t(std::uint32_t(c.z) & 0x1FFFFFu);
-  };
-  const auto finite = [](const glm::dvec3& x) {
-    return std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z);
-  };
-  const auto cell_of = [&](const glm::dvec3& x) { return glm::ivec3(glm::floor(x / link)); };
-  std::vector<std::uint32_t> parent(ps.size());
-  std::size_t n = 0;
-  for (std::uint32_t i = 0; i < ps.size(); ++i) {
-    parent[i] = i;
-    if (finite(ps[i].position) && std::abs(ps[i].position.x / link) < 1e6 && std::abs(ps[i].position.y / link) < 1e6 &&
-        std::abs(ps[i].position.z / link) < 1e6)
-      cells[key(cell_of(ps[i].position))].push_back(i), ++n;
-  }
-  if (n == 0) return 0.0;
-  const auto find = [&](std::uint32_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  // Cells of `link`: particles linked to one lie in the 27 cells around its own.
+  const ParticleCells cells(ps, link);
+  if (cells.held() == 0) return 0.0;
+  UnionFind sets(ps.size());
   const double link2 = link * link;
-  for (const auto& [k, members] : cells) {
-    const glm::ivec3 c = cell_of(ps[members[0]].position);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cells.find(key(c + glm::ivec3(dx, dy, dz)));
-          if (it == cells.end()) continue;
-          for (std::uint32_t i : members)
-            for (std::uint32_t j : it->second) {
-              if (j <= i) continue;
-              const glm::dvec3 d = ps[i].position - ps[j].position;
-              if (glm::dot(d, d) > link2) continue;
-              const std::uint32_t a = find(i), b = find(j);
-              if (a != b) parent[std::max(a, b)] = std::min(a, b);
-            }
-        }
+  for (std::uint32_t i = 0; i < ps.size(); ++i) {
+    if (!cells.holds(i)) continue;
+    cells.for_near(ps[i].position, [&](std::uint32_t j) {
+      const glm::dvec3 d = ps[i].position - ps[j].position;
+      if (j > i && glm::dot(d, d) <= link2) sets.join(i, j);
+    });
   }
   std::unordered_map<std::uint32_t, std::size_t> size;
   std::size_t largest = 0;
-  for (const auto& [k, members] : cells)
-    for (std::uint32_t i : members) largest = std::max(largest, ++size[find(i)]);
-  return double(largest) / double(n);
+  for (std::uint32_t i = 0; i < ps.size(); ++i)
+    if (cells.holds(i)) largest = std::max(largest, ++size[sets.find(i)]);
+  return double(largest) / double(cells.held());
 }
 
 StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t step, double time, double dt,

@@ -7,6 +7,7 @@
 #include "fluid/kernels.h"
 #include "io/little_endian.h"
 #include "mc_tables.h"
+#include "particle_cells.h"
 
 #include <glm/common.hpp>
 #include <glm/exponential.hpp>
@@ -225,42 +226,28 @@ AnisotropicKernel anisotropic_kernel(const Scene& scene, const glm::dvec3& x, do
 std::vector<AnisotropicKernel> anisotropic_kernels(const Scene& scene, const std::vector<Particle>& particles) {
   const double h = scene.h(), h2 = h * h;
   // The particles by cell of h: every neighbour within h is in the 27 cells around one's own.
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-  const auto key = [](const glm::ivec3& c) {
-    return (std::uint64_t(std::uint32_t(c.x) & 0x1FFFFFu) << 42) |
-           (std::uint64_t(std::uint32_t(c.y) & 0x1FFFFFu) << 21) | std::uint64_t(std::uint32_t(c.z) & 0x1FFFFFu);
-  };
-  const auto cell_of = [&](const glm::dvec3& x) { return glm::ivec3(glm::floor((x - scene.domain.min) / h)); };
-  for (std::uint32_t i = 0; i < particles.size(); ++i)
-    if (finite3(particles[i].position)) cells[key(cell_of(particles[i].position))].push_back(i);
+  const ParticleCells cells(particles, h);
   std::vector<AnisotropicKernel> out(particles.size());
   for (std::uint32_t i = 0; i < particles.size(); ++i) {
     const glm::dvec3 x = particles[i].position;
     AnisotropicKernel& K = out[i];
     K.centre = x;
     K.shape[0] = K.shape[1] = K.shape[2] = 1.0 / h2;
-    if (!finite3(x)) continue;
+    if (!cells.holds(i)) continue;
     // Sums of w, w d and w d d^T over d = x_j - x (the shader's, in metres here).
     double w_sum = 0.0;
     glm::dvec3 m(0.0);
     double c[6] = {0, 0, 0, 0, 0, 0};
-    const glm::ivec3 ci = cell_of(x);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cells.find(key(ci + glm::ivec3(dx, dy, dz)));
-          if (it == cells.end()) continue;
-          for (std::uint32_t j : it->second) {
-            const glm::dvec3 d = particles[j].position - x;
-            const double q2 = glm::dot(d, d) / h2;
-            if (q2 >= 1.0) continue;
-            const double w = 1.0 - q2 * std::sqrt(q2);
-            w_sum += w;
-            m += w * d;
-            c[0] += w * d.x * d.x, c[1] += w * d.y * d.y, c[2] += w * d.z * d.z;
-            c[3] += w * d.x * d.y, c[4] += w * d.x * d.z, c[5] += w * d.y * d.z;
-          }
-        }
+    cells.for_near(x, [&](std::uint32_t j) {
+      const glm::dvec3 d = particles[j].position - x;
+      const double q2 = glm::dot(d, d) / h2;
+      if (q2 >= 1.0) return;
+      const double w = 1.0 - q2 * std::sqrt(q2);
+      w_sum += w;
+      m += w * d;
+      c[0] += w * d.x * d.x, c[1] += w * d.y * d.y, c[2] += w * d.z * d.z;
+      c[3] += w * d.x * d.y, c[4] += w * d.x * d.z, c[5] += w * d.y * d.z;
+    });
     m /= w_sum;  // itself is among them: w_sum >= 1
     const double cov[6] = {c[0] / w_sum - m.x * m.x, c[1] / w_sum - m.y * m.y, c[2] / w_sum - m.z * m.z,
                            c[3] / w_sum - m.x * m.y, c[4] / w_sum - m.x * m.z, c[5] / w_sum - m.y * m.z};
@@ -443,22 +430,14 @@ MeshShape mesh_shape(const SurfaceMesh& m) {
   MeshShape out;
   out.triangles = m.triangles.size();
   // Union-find over the vertices, joined along each triangle's edges.
-  std::vector<std::uint32_t> parent(m.positions.size());
-  for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
-  const auto find = [&](std::uint32_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  UnionFind sets(m.positions.size());
   for (const glm::uvec3& t : m.triangles) {
-    for (int k = 1; k < 3; ++k) {
-      const std::uint32_t a = find(t[0]), b = find(t[k]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    sets.join(t[0], t[1]), sets.join(t[0], t[2]);
     const glm::dvec3 &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
     out.volume += glm::dot(a, glm::cross(b, c)) / 6.0;
   }
   std::unordered_map<std::uint32_t, std::size_t> size;
-  for (const glm::uvec3& t : m.triangles) ++size[find(t[0])];
+  for (const glm::uvec3& t : m.triangles) ++size[sets.find(t[0])];
   out.components = size.size();
   for (const auto& [root, n] : size) out.largest = std::max(out.largest, n);
   return out;
