@@ -87,6 +87,7 @@ struct Swapchain::Impl {
 
     const VkCommandBuffer cmd = commands_->begin();
     vk::record_device_data_barrier(ctx_, cmd);  // the simulation's buffers, when drawn from
+    draw_->record_shadow(cmd);
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rbi.renderPass = pass_;
     rbi.framebuffer = targets_->framebuffer(index);

@@ -271,8 +271,39 @@ VkShaderModule create_shader_module(const Device& dev, std::span<const std::uint
   return module;
 }
 
-VkPipelineLayout create_pipeline_layout(const Device& dev, std::span<const VkPushConstantRange> push_constants) {
+VkAttachmentDescription cleared_attachment(VkFormat format, VkImageLayout final_layout, VkSampleCountFlagBits samples) {
+  VkAttachmentDescription a{};
+  a.format = format;
+  a.samples = samples;
+  a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  a.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  a.finalLayout = final_layout;
+  return a;
+}
+
+VkRenderPass create_render_pass(const Device& dev, std::span<const VkAttachmentDescription> attachments,
+                                const VkSubpassDescription& subpass,
+                                std::span<const VkSubpassDependency> dependencies) {
+  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  ci.attachmentCount = static_cast<std::uint32_t>(attachments.size());
+  ci.pAttachments = attachments.data();
+  ci.subpassCount = 1;
+  ci.pSubpasses = &subpass;
+  ci.dependencyCount = static_cast<std::uint32_t>(dependencies.size());
+  ci.pDependencies = dependencies.empty() ? nullptr : dependencies.data();
+  VkRenderPass pass = VK_NULL_HANDLE;
+  VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, dev.alloc, &pass));
+  return pass;
+}
+
+VkPipelineLayout create_pipeline_layout(const Device& dev, std::span<const VkPushConstantRange> push_constants,
+                                        std::span<const VkDescriptorSetLayout> set_layouts) {
   VkPipelineLayoutCreateInfo lci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  lci.setLayoutCount = static_cast<std::uint32_t>(set_layouts.size());
+  lci.pSetLayouts = set_layouts.empty() ? nullptr : set_layouts.data();
   lci.pushConstantRangeCount = static_cast<std::uint32_t>(push_constants.size());
   lci.pPushConstantRanges = push_constants.empty() ? nullptr : push_constants.data();
   VkPipelineLayout layout = VK_NULL_HANDLE;

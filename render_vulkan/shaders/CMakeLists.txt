@@ -6,4 +6,4 @@ fluid_embed_spirv(
   BY_NAME
   SOURCES height_map.vert
           mesh.vert ground.frag water.frag box_lines.vert box_edge.frag sprite.vert sprite_ball.frag
-          sprite_device.vert overlay.vert overlay_fill.frag)
+          sprite_device.vert overlay.vert overlay_fill.frag shadow.vert)

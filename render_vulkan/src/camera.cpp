@@ -139,4 +139,12 @@ Camera scene_camera(const Scene& scene) {
   return default_camera(scene.domain, r.fov_deg, static_cast<double>(r.width) / static_cast<double>(r.height));
 }
 
+glm::dvec3 camera_light(const Camera& camera) {
+  glm::dvec3 back = camera.position - camera.target;
+  back.y = 0.0;
+  back = glm::length(back) > 0.0 ? glm::normalize(back) : glm::dvec3(0.0, 0.0, 1.0);
+  const glm::dvec3 right = glm::cross(-back, glm::dvec3(0.0, 1.0, 0.0));
+  return glm::normalize(glm::dvec3(0.0, 1.0, 0.0) + 0.35 * right + 0.55 * back);
+}
+
 }  // namespace fluid

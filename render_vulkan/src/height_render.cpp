@@ -169,25 +169,13 @@ struct Context {
 
     // Cleared on load, kept in the attachment layout; the move to TRANSFER_SRC is an explicit
     // barrier after the pass.
-    VkAttachmentDescription depth{};
-    depth.format = kDepthFormat;
-    depth.samples = VK_SAMPLE_COUNT_1_BIT;
-    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    depth.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    depth.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    depth.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    depth.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    const VkAttachmentDescription depth =
+        vk::cleared_attachment(kDepthFormat, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
     VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
     VkSubpassDescription sub{};
     sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
     sub.pDepthStencilAttachment = &ref;
-    VkRenderPassCreateInfo rci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    rci.attachmentCount = 1;
-    rci.pAttachments = &depth;
-    rci.subpassCount = 1;
-    rci.pSubpasses = &sub;
-    FLUID_VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &rci, dev.alloc, &render_pass));
+    render_pass = vk::create_render_pass(dev, {&depth, 1}, sub);
 
     framebuffer = vk::create_framebuffer(dev, render_pass, {&target.view, 1}, {res.x, res.y});
   }

@@ -4,7 +4,10 @@
 // built in double with that translation folded in, so positions far from the origin keep
 // their precision. The ground is a grid of at most kGroundCells^2 cells sampled from the
 // height map (bilinear, as the collision pass sees it); the particles are camera-facing quads
-// shaded as spheres; the domain's edges are lines.
+// shaded as spheres; the domain's edges are lines. Before the picture's pass, the water's surface
+// is drawn into a depth map seen from the light (an orthographic view of the domain's bounding
+// sphere): the ground and the water read it for the light that reaches them through the water.
+// The water is drawn after the opaque ground and blended over it (water.frag).
 #include "fluid/scene_draw.h"
 
 #include "fluid/interop.h"
@@ -29,7 +32,18 @@ namespace fluid::vk {
 
 namespace {
 
-constexpr std::uint32_t kGroundCells = 512;  // per axis, at most
+constexpr std::uint32_t kGroundCells = 512;              // per axis, at most
+constexpr std::uint32_t kShadowSize = 1024;              // the water's depth map from the light, texels a side
+constexpr VkFormat kShadowFormat = VK_FORMAT_D16_UNORM;  // depth attachment and sampled everywhere
+
+// render_vulkan/shaders/scene_frame.glsl's Lighting (std140).
+struct Lighting {
+  float shadow_proj[16];
+  float origin[4];
+  float ground_grid[4];
+  std::uint32_t ground_nodes[4];
+};
+static_assert(sizeof(Lighting) == 112);
 
 // render_vulkan/shaders/scene_frame.glsl, 128 bytes: the least maxPushConstantsSize.
 struct FramePush {
@@ -64,28 +78,13 @@ VkSampleCountFlagBits scene_samples(const VkPhysicalDeviceProperties& props, std
 VkRenderPass create_scene_render_pass(const Device& dev, VkFormat colour, VkSampleCountFlagBits samples,
                                       VkImageLayout final_layout) {
   const bool msaa = samples > VK_SAMPLE_COUNT_1_BIT;
-  std::array<VkAttachmentDescription, 3> att{};
-  att[0].format = colour;
-  att[0].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[0].loadOp = msaa ? VK_ATTACHMENT_LOAD_OP_DONT_CARE : VK_ATTACHMENT_LOAD_OP_CLEAR;
-  att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att[0].finalLayout = final_layout;
-  att[1].format = kSceneDepthFormat;
-  att[1].samples = samples;
-  att[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  std::array<VkAttachmentDescription, 3> att{
+      cleared_attachment(colour, final_layout),
+      cleared_attachment(kSceneDepthFormat, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, samples),
+      cleared_attachment(colour, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, samples)};
+  if (msaa) att[0].loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // the resolve writes every pixel
   att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[1].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-  att[2] = att[0];
-  att[2].samples = samples;
-  att[2].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   att[2].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;  // resolved into attachment 0
-  att[2].finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
 
   const VkAttachmentReference picture{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   const VkAttachmentReference depth{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
@@ -117,17 +116,37 @@ VkRenderPass create_scene_render_pass(const Device& dev, VkFormat colour, VkSamp
   deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
   deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
 
-  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  ci.attachmentCount = msaa ? 3 : 2;
-  ci.pAttachments = att.data();
-  ci.subpassCount = 1;
-  ci.pSubpasses = &sub;
-  ci.dependencyCount = static_cast<std::uint32_t>(deps.size());
-  ci.pDependencies = deps.data();
-  VkRenderPass pass = VK_NULL_HANDLE;
-  FLUID_VK_CHECK(dev.d->vkCreateRenderPass(dev.device, &ci, dev.alloc, &pass));
-  return pass;
+  return create_render_pass(dev, {att.data(), msaa ? 3u : 2u}, sub, deps);
 }
+
+namespace {
+
+// The shadow pass: one depth attachment, cleared, left for the fragment shaders to sample.
+VkRenderPass create_shadow_pass(const Device& dev) {
+  const VkAttachmentDescription att = cleared_attachment(kShadowFormat, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+  const VkAttachmentReference depth{0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription sub{};
+  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  sub.pDepthStencilAttachment = &depth;
+  // In: the previous picture's reads of the map before this one clears it. Out: the map's
+  // writes before the picture's fragment shaders read it.
+  std::array<VkSubpassDependency, 2> deps{};
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  deps[0].srcAccessMask = 0;
+  deps[0].dstAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  return create_render_pass(dev, {&att, 1}, sub, deps);
+}
+
+}  // namespace
 
 SceneTargets::SceneTargets(const Device& dev, VkRenderPass pass, VkFormat colour, VkSampleCountFlagBits samples,
                            VkExtent2D extent, std::span<const VkImageView> pictures)
@@ -173,8 +192,9 @@ void record_device_data_barrier(const Device& dev, VkCommandBuffer cmd) {
 SceneDraw::SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits samples)
     : dev_(dev), pass_(pass), samples_(samples) {
   try {
+    create_lighting();
     const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(FramePush)};
-    layout_ = create_pipeline_layout(dev_, {&range, 1});
+    layout_ = create_pipeline_layout(dev_, {&range, 1}, {&set_layout_, 1});
     overlay_layout_ = create_pipeline_layout(dev_);
 
     const VkVertexInputBindingDescription mesh_binding{0, 6 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
@@ -185,7 +205,7 @@ SceneDraw::SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits
     ground_ = make_pipeline("mesh", "ground", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, {&mesh_binding, 1}, mesh_attributes,
                             true, false, layout_);
     water_ = make_pipeline("mesh", "water", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, {&mesh_binding, 1}, mesh_attributes,
-                           true, false, layout_);
+                           true, true, layout_);
     const VkVertexInputBindingDescription line_binding{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
     const VkVertexInputAttributeDescription line_attribute{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0};
     lines_ = make_pipeline("box_lines", "box_edge", VK_PRIMITIVE_TOPOLOGY_LINE_LIST, {&line_binding, 1},
@@ -202,7 +222,19 @@ SceneDraw::SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::SurfaceVertex, normal)},
     }};
     device_water_ = make_pipeline("mesh", "water", VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, {&surface_binding, 1},
-                                  surface_attributes, true, false, layout_);
+                                  surface_attributes, true, true, layout_);
+    // The water's depth from the light: positions only, no colour.
+    modules_.push_back(create_shader_module(dev_, render_spirv("shadow")));
+    const auto shadow_pipeline = [&](const VkVertexInputBindingDescription& binding) {
+      return PipelineBuilder()
+          .stage(VK_SHADER_STAGE_VERTEX_BIT, modules_.back())
+          .vertex_input({&binding, 1}, {&mesh_attributes[0], 1})
+          .depth(true, true, VK_COMPARE_OP_LESS_OR_EQUAL)
+          .colour_attachments(0)
+          .build(dev_, layout_, shadow_pass_);
+    };
+    shadow_ = shadow_pipeline(mesh_binding);
+    device_shadow_ = shadow_pipeline(surface_binding);
     const VkVertexInputBindingDescription particle_binding{0, sizeof(gpu::Particle), VK_VERTEX_INPUT_RATE_INSTANCE};
     const std::array<VkVertexInputAttributeDescription, 2> particle_attributes{{
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(gpu::Particle, position)},
@@ -225,17 +257,88 @@ SceneDraw::SceneDraw(const Device& dev, VkRenderPass pass, VkSampleCountFlagBits
 
 SceneDraw::~SceneDraw() { destroy(); }
 
+void SceneDraw::create_lighting() {
+  shadow_pass_ = create_shadow_pass(dev_);
+  shadow_map_ = create_image(dev_, {kShadowSize, kShadowSize}, kShadowFormat,
+                             VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                             VK_SAMPLE_COUNT_1_BIT, VK_IMAGE_ASPECT_DEPTH_BIT, does_not_fit(dev_, "shadow map"));
+  shadow_framebuffer_ = create_framebuffer(dev_, shadow_pass_, {&shadow_map_.view, 1}, {kShadowSize, kShadowSize});
+  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
+  sci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  // Beyond the map there is no water: depth 1.
+  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER;
+  sci.borderColor = VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE;
+  FLUID_VK_CHECK(dev_.d->vkCreateSampler(dev_.device, &sci, dev_.alloc, &shadow_sampler_));
+  lighting_ =
+      create_buffer(dev_, sizeof(Lighting), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true, does_not_fit(dev_, "lighting"));
+  const VkDeviceSize nodes = VkDeviceSize{kGroundCells + 1} * (kGroundCells + 1);
+  ground_heights_ = create_buffer(dev_, nodes * sizeof(float), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true,
+                                  does_not_fit(dev_, "ground heights"));
+
+  const std::array<VkDescriptorSetLayoutBinding, 3> bindings{{
+      {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+      {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+      {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+  }};
+  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  lci.bindingCount = static_cast<std::uint32_t>(bindings.size());
+  lci.pBindings = bindings.data();
+  FLUID_VK_CHECK(dev_.d->vkCreateDescriptorSetLayout(dev_.device, &lci, dev_.alloc, &set_layout_));
+  const std::array<VkDescriptorPoolSize, 3> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
+                                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}}};
+  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pci.maxSets = 1;
+  pci.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+  pci.pPoolSizes = sizes.data();
+  FLUID_VK_CHECK(dev_.d->vkCreateDescriptorPool(dev_.device, &pci, dev_.alloc, &descriptor_pool_));
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = descriptor_pool_;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &set_layout_;
+  FLUID_VK_CHECK(dev_.d->vkAllocateDescriptorSets(dev_.device, &ai, &set_));
+  const VkDescriptorBufferInfo uniforms{lighting_.buffer, 0, VK_WHOLE_SIZE};
+  const VkDescriptorImageInfo map{shadow_sampler_, shadow_map_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  const VkDescriptorBufferInfo heights{ground_heights_.buffer, 0, VK_WHOLE_SIZE};
+  std::array<VkWriteDescriptorSet, 3> w{};
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    w[i].dstSet = set_;
+    w[i].dstBinding = i;
+    w[i].descriptorCount = 1;
+    w[i].descriptorType = bindings[i].descriptorType;
+  }
+  w[0].pBufferInfo = &uniforms;
+  w[1].pImageInfo = &map;
+  w[2].pBufferInfo = &heights;
+  dev_.d->vkUpdateDescriptorSets(dev_.device, static_cast<std::uint32_t>(w.size()), w.data(), 0, nullptr);
+}
+
 void SceneDraw::destroy() {
   for (Buffer* b : {&ground_vertices_, &ground_indices_, &surface_vertices_, &surface_indices_, &particle_buffer_,
-                    &box_buffer_, &overlay_buffer_})
+                    &box_buffer_, &overlay_buffer_, &lighting_, &ground_heights_})
     vk::destroy(dev_, *b);
-  for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_, &device_water_, &device_sprites_}) {
+  for (VkPipeline* p : {&ground_, &water_, &lines_, &sprites_, &overlay_, &device_water_, &device_sprites_, &shadow_,
+                        &device_shadow_}) {
     dev_.d->vkDestroyPipeline(dev_.device, *p, dev_.alloc);
     *p = VK_NULL_HANDLE;
   }
   dev_.d->vkDestroyPipelineLayout(dev_.device, layout_, dev_.alloc);
   dev_.d->vkDestroyPipelineLayout(dev_.device, overlay_layout_, dev_.alloc);
   layout_ = overlay_layout_ = VK_NULL_HANDLE;
+  dev_.d->vkDestroyDescriptorPool(dev_.device, descriptor_pool_, dev_.alloc);  // frees set_
+  dev_.d->vkDestroyDescriptorSetLayout(dev_.device, set_layout_, dev_.alloc);
+  dev_.d->vkDestroySampler(dev_.device, shadow_sampler_, dev_.alloc);
+  dev_.d->vkDestroyFramebuffer(dev_.device, shadow_framebuffer_, dev_.alloc);
+  dev_.d->vkDestroyRenderPass(dev_.device, shadow_pass_, dev_.alloc);
+  shadow_map_.destroy(dev_);
+  descriptor_pool_ = VK_NULL_HANDLE;
+  set_layout_ = VK_NULL_HANDLE;
+  set_ = VK_NULL_HANDLE;
+  shadow_sampler_ = VK_NULL_HANDLE;
+  shadow_framebuffer_ = VK_NULL_HANDLE;
+  shadow_pass_ = VK_NULL_HANDLE;
   for (VkShaderModule m : modules_) dev_.d->vkDestroyShaderModule(dev_.device, m, dev_.alloc);
   modules_.clear();
 }
@@ -285,6 +388,10 @@ void SceneDraw::update(const RenderInput& in) {
                                 std::to_string(dev_.props.limits.maxDrawIndexedIndexValue));
   };
 
+  const double light_length = glm::length(in.light);
+  if (!std::isfinite(light_length) || light_length < 1e-9)
+    throw std::invalid_argument("the picture's light direction must be a finite, non-zero vector");
+
   // The ground: the height map over its extents, or the domain's floor as one quad.
   {
     std::vector<float> v;
@@ -295,13 +402,34 @@ void SceneDraw::update(const RenderInput& in) {
     const std::uint32_t gx = terrain ? std::min(in.terrain->nx, kGroundCells) : 1;
     const std::uint32_t gz = terrain ? std::min(in.terrain->nz, kGroundCells) : 1;
     v.reserve(std::size_t{6} * (gx + 1) * (gz + 1));
+    auto* heights = static_cast<float*>(ground_heights_.mapped);  // the water's depths are measured from these
     for (std::uint32_t k = 0; k <= gz; ++k)
       for (std::uint32_t i = 0; i <= gx; ++i) {
         const double x = lo.x + (hi.x - lo.x) * i / gx, z = lo.y + (hi.y - lo.y) * k / gz;
         const double y = terrain ? sample_height(*in.terrain, x, z) : in.domain.min.y;
+        heights[i + (gx + 1) * k] = static_cast<float>(y - origin.y);
         rel({x, y, z}, v);
         push3(terrain ? sample_normal(*in.terrain, x, z) : glm::dvec3(0.0, 1.0, 0.0), v);
       }
+    // The lighting: the ground's grid, and the water's depth map from the light, an orthographic
+    // view of the domain's bounding sphere (radius r about the centre) from 2r away.
+    Lighting l{};
+    const double r = 0.5 * glm::length(in.domain.max - in.domain.min);
+    const glm::dvec3 sun = glm::normalize(in.light);
+    const glm::dvec3 up = std::abs(sun.y) > 0.99 ? glm::dvec3(0.0, 0.0, 1.0) : glm::dvec3(0.0, 1.0, 0.0);
+    const glm::dmat4 light_view = glm::lookAt(2.0 * r * sun, glm::dvec3(0.0), up);
+    to_floats(glm::orthoRH_ZO(-r, r, -r, r, r, 3.0 * r) * light_view, l.shadow_proj);
+    l.origin[0] = static_cast<float>(origin.x);
+    l.origin[1] = static_cast<float>(origin.y);
+    l.origin[2] = static_cast<float>(origin.z);
+    l.origin[3] = static_cast<float>(2.0 * r);
+    l.ground_grid[0] = static_cast<float>(lo.x - origin.x);
+    l.ground_grid[1] = static_cast<float>(lo.y - origin.z);
+    l.ground_grid[2] = static_cast<float>(gx / (hi.x - lo.x));
+    l.ground_grid[3] = static_cast<float>(gz / (hi.y - lo.y));
+    l.ground_nodes[0] = gx + 1;
+    l.ground_nodes[1] = gz + 1;
+    std::memcpy(lighting_.mapped, &l, sizeof l);
     idx.reserve(std::size_t{6} * gx * gz);
     for (std::uint32_t k = 0; k < gz; ++k)
       for (std::uint32_t i = 0; i < gx; ++i) {
@@ -402,6 +530,70 @@ void SceneDraw::set_overlay(std::span<const OverlayVertex> triangles, VkExtent2D
   overlay_vertex_count_ = static_cast<std::uint32_t>(v.size() - v.size() % 3);
 }
 
+namespace {
+
+// The frame's push constants: positions relative to the domain's centre (the host's buffers),
+// or, with `world`, world coordinates (the simulation's buffers).
+FramePush frame_push(const RenderInput& view, VkExtent2D extent, bool world) {
+  const Camera& cam = view.camera;
+  const glm::dvec3 origin = 0.5 * (view.domain.min + view.domain.max);
+  const double aspect = static_cast<double>(extent.width) / static_cast<double>(extent.height);
+  const ClipRange range = clip_range(cam, view.domain);
+  const glm::dmat4 v = view_matrix(cam);
+  const glm::dmat4 shift = world ? glm::dmat4(1.0) : glm::translate(glm::dmat4(1.0), origin);
+  FramePush push{};
+  to_floats(projection_matrix(cam, aspect, range.near, range.far) * v * shift, push.view_proj);
+  const glm::dvec3 eye = world ? cam.position : cam.position - origin;
+  // The view matrix's rows are the camera's axes in world coordinates.
+  const glm::dvec3 right(v[0][0], v[1][0], v[2][0]), up(v[0][1], v[1][1], v[2][1]);
+  const float speed_scale = view.speed_max > 0.0 ? static_cast<float>(1.0 / view.speed_max) : 0.0f;
+  const auto put = [](float* out, const glm::dvec3& a, float w) {
+    out[0] = static_cast<float>(a.x);
+    out[1] = static_cast<float>(a.y);
+    out[2] = static_cast<float>(a.z);
+    out[3] = w;
+  };
+  put(push.eye, eye, static_cast<float>(view.particle_radius));
+  put(push.right, right, speed_scale);
+  put(push.up, up, world ? 1.0f : 0.0f);
+  put(push.light, glm::normalize(view.light), 0.0f);
+  return push;
+}
+
+}  // namespace
+
+void SceneDraw::record_shadow(VkCommandBuffer cmd) const {
+  const auto& d = *dev_.d;
+  VkClearValue clear{};
+  clear.depthStencil = {1.0f, 0};
+  VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rbi.renderPass = shadow_pass_;
+  rbi.framebuffer = shadow_framebuffer_;
+  rbi.renderArea = {{0, 0}, {kShadowSize, kShadowSize}};
+  rbi.clearValueCount = 1;
+  rbi.pClearValues = &clear;
+  d.vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+  const VkViewport viewport{0.0f, 0.0f, float(kShadowSize), float(kShadowSize), 0.0f, 1.0f};
+  const VkRect2D scissor{{0, 0}, {kShadowSize, kShadowSize}};
+  d.vkCmdSetViewport(cmd, 0, 1, &viewport);
+  d.vkCmdSetScissor(cmd, 0, 1, &scissor);
+  d.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+  const VkDeviceSize zero = 0;
+  const auto draw = [&](VkPipeline p, VkBuffer vertices, VkBuffer indices, std::uint32_t count, bool world) {
+    if (count == 0 || !vertices || !indices) return;
+    const FramePush push = frame_push(view_, {kShadowSize, kShadowSize}, world);
+    d.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push,
+                         &push);
+    d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
+    d.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
+    d.vkCmdBindIndexBuffer(cmd, indices, 0, VK_INDEX_TYPE_UINT32);
+    d.vkCmdDrawIndexed(cmd, count, 1, 0, 0, 0);
+  };
+  draw(shadow_, surface_vertices_.buffer, surface_indices_.buffer, surface_index_count_, false);
+  draw(device_shadow_, device_.surface_vertices, device_.surface_indices, device_.surface_index_count, true);
+  d.vkCmdEndRenderPass(cmd);
+}
+
 void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   const auto& d = *dev_.d;
   const VkViewport viewport{0.0f, 0.0f, static_cast<float>(extent.width), static_cast<float>(extent.height),
@@ -409,47 +601,34 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   const VkRect2D scissor{{0, 0}, extent};
   d.vkCmdSetViewport(cmd, 0, 1, &viewport);
   d.vkCmdSetScissor(cmd, 0, 1, &scissor);
-
-  const Camera& cam = view_.camera;
-  const glm::dvec3 origin = 0.5 * (view_.domain.min + view_.domain.max);
-  const double aspect = static_cast<double>(extent.width) / static_cast<double>(extent.height);
-  const ClipRange range = clip_range(cam, view_.domain);
-  const glm::dmat4 view = view_matrix(cam);
-  const glm::dmat4 view_proj =
-      projection_matrix(cam, aspect, range.near, range.far) * view * glm::translate(glm::dmat4(1.0), origin);
-  FramePush push{};
-  to_floats(view_proj, push.view_proj);
-  const glm::dvec3 eye = cam.position - origin;
-  // The view matrix's rows are the camera's axes in world coordinates.
-  const glm::dvec3 right(view[0][0], view[1][0], view[2][0]), up(view[0][1], view[1][1], view[2][1]);
-  const glm::dvec3 light = glm::normalize(glm::dvec3(0.35, 1.0, 0.55));  // from above, front-right
-  const float speed_scale = view_.speed_max > 0.0 ? static_cast<float>(1.0 / view_.speed_max) : 0.0f;
-  const float p_eye[4] = {static_cast<float>(eye.x), static_cast<float>(eye.y), static_cast<float>(eye.z),
-                          static_cast<float>(view_.particle_radius)};
-  const float p_right[4] = {static_cast<float>(right.x), static_cast<float>(right.y), static_cast<float>(right.z),
-                            speed_scale};
-  const float p_up[4] = {static_cast<float>(up.x), static_cast<float>(up.y), static_cast<float>(up.z), 0.0f};
-  const float p_light[4] = {static_cast<float>(light.x), static_cast<float>(light.y), static_cast<float>(light.z),
-                            0.0f};
-  std::memcpy(push.eye, p_eye, sizeof p_eye);
-  std::memcpy(push.right, p_right, sizeof p_right);
-  std::memcpy(push.up, p_up, sizeof p_up);
-  std::memcpy(push.light, p_light, sizeof p_light);
+  d.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+  const FramePush push = frame_push(view_, extent, false);
   const auto push_frame = [&](const FramePush& p) {
     d.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof p, &p);
   };
   push_frame(push);
 
   const VkDeviceSize zero = 0;
-  const auto indexed = [&](VkPipeline p, const Buffer& vertices, const Buffer& indices, std::uint32_t count) {
-    if (count == 0) return;
+  const auto indexed = [&](VkPipeline p, VkBuffer vertices, VkBuffer indices, std::uint32_t count) {
+    if (count == 0 || !vertices || !indices) return;
     d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
-    d.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices.buffer, &zero);
-    d.vkCmdBindIndexBuffer(cmd, indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    d.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
+    d.vkCmdBindIndexBuffer(cmd, indices, 0, VK_INDEX_TYPE_UINT32);
     d.vkCmdDrawIndexed(cmd, count, 1, 0, 0, 0);
   };
-  indexed(ground_, ground_vertices_, ground_indices_, ground_index_count_);
-  indexed(water_, surface_vertices_, surface_indices_, surface_index_count_);
+  // The water twice: its faces towards the camera blended over the ground, then those turned
+  // away where nothing of it lies in front (frame.light.w, water.frag).
+  const auto water = [&](VkPipeline p, VkBuffer vertices, VkBuffer indices, std::uint32_t count, FramePush frame) {
+    for (float inside : {0.0f, 1.0f}) {
+      frame.light[3] = inside;
+      push_frame(frame);
+      indexed(p, vertices, indices, count);
+    }
+  };
+  indexed(ground_, ground_vertices_.buffer, ground_indices_.buffer, ground_index_count_);
+  if (surface_index_count_ > 0)
+    water(water_, surface_vertices_.buffer, surface_indices_.buffer, surface_index_count_, push);
+  push_frame(push);
   if (particle_count_ > 0) {
     d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sprites_);
     d.vkCmdBindVertexBuffers(cmd, 0, 1, &particle_buffer_.buffer, &zero);
@@ -460,19 +639,11 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
   const bool device_surface = device_.surface_vertices && device_.surface_indices && device_.surface_index_count > 0;
   const bool device_particles = device_.particles && device_.particle_count > 0;
   if (device_surface || device_particles) {
-    FramePush world = push;
-    to_floats(projection_matrix(cam, aspect, range.near, range.far) * view, world.view_proj);
-    world.eye[0] = static_cast<float>(cam.position.x);
-    world.eye[1] = static_cast<float>(cam.position.y);
-    world.eye[2] = static_cast<float>(cam.position.z);
-    push_frame(world);
-    if (device_surface) {
-      d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, device_water_);
-      d.vkCmdBindVertexBuffers(cmd, 0, 1, &device_.surface_vertices, &zero);
-      d.vkCmdBindIndexBuffer(cmd, device_.surface_indices, 0, VK_INDEX_TYPE_UINT32);
-      d.vkCmdDrawIndexed(cmd, device_.surface_index_count, 1, 0, 0, 0);
-    }
+    const FramePush world = frame_push(view_, extent, true);
+    if (device_surface)
+      water(device_water_, device_.surface_vertices, device_.surface_indices, device_.surface_index_count, world);
     if (device_particles) {
+      push_frame(world);
       d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, device_sprites_);
       d.vkCmdBindVertexBuffers(cmd, 0, 1, &device_.particles, &zero);
       d.vkCmdDraw(cmd, 6, device_.particle_count, 0, 0);

@@ -37,6 +37,7 @@ RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, c
   in.surface = surface;
   in.particles = particles;
   in.camera = scene_camera(scene);
+  in.light = camera_light(in.camera);
   in.show_terrain = scene.render.terrain;
   in.show_surface = scene.render.surface;
   in.show_particles = scene.render.particles;
@@ -121,6 +122,7 @@ struct SceneRenderer::Impl {
   void record() {
     const VkCommandBuffer cmd = commands->begin();
     vk::record_device_data_barrier(dev, cmd);  // the simulation's buffers, when drawn from
+    draw->record_shadow(cmd);
     VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rbi.renderPass = pass;
     rbi.framebuffer = targets->framebuffer(0);

@@ -288,11 +288,181 @@ TEST_CASE("the renderer rejects bad meshes and sizes clearly", "[vulkan][render]
   bad.triangles = {{0, 1, 2}};
   bad.normals.pop_back();
   CHECK_THROWS_WITH(r.render(in), Catch::Contains("normals"));
-  // Nothing at all: the floor and the box.
   in.surface = nullptr;
+  in.light = {0.0, 0.0, 0.0};
+  CHECK_THROWS_WITH(r.render(in), Catch::Contains("light direction"));
+  in.light = {0.0, 1.0, 0.0};  // straight down is allowed
+  // Nothing at all: the floor and the box.
   const Image empty = r.render(in);
   CHECK(empty.width == 32);
   require_no_messages(r);
+}
+
+namespace {
+
+// A closed box of liquid: six faces of four vertices with the faces' outward normals,
+// counter-clockwise seen from outside.
+SurfaceMesh box_mesh(const glm::dvec3& lo, const glm::dvec3& hi) {
+  SurfaceMesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      glm::dvec3 n(0.0);
+      n[axis] = side ? 1.0 : -1.0;
+      const auto base = static_cast<std::uint32_t>(m.positions.size());
+      for (int c = 0; c < 4; ++c) {
+        glm::dvec3 p;
+        p[axis] = side ? hi[axis] : lo[axis];
+        p[u] = (c == 1 || c == 2) ? hi[u] : lo[u];
+        p[v] = (c >= 2) ? hi[v] : lo[v];
+        m.positions.push_back(p);
+        m.normals.push_back(n);
+      }
+      // (u, v) then (u x v) = +axis: counter-clockwise from outside on the + side.
+      if (side) m.triangles.insert(m.triangles.end(), {{base, base + 1, base + 2}, {base, base + 2, base + 3}});
+      else m.triangles.insert(m.triangles.end(), {{base, base + 2, base + 1}, {base, base + 3, base + 2}});
+    }
+  return m;
+}
+
+// Mean linear-ish brightness (0-1) of the (2r+1)^2 pixels around a projected point.
+double brightness(const Image& img, const Projected& q, int r = 1) {
+  double sum = 0.0;
+  int n = 0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      const std::uint8_t* p = img.pixel(static_cast<std::uint32_t>(q.x + dx), static_cast<std::uint32_t>(q.y + dy));
+      sum += (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) / 255.0;
+      ++n;
+    }
+  return sum / n;
+}
+
+double colour_distance(const std::uint8_t* a, const std::uint8_t* b) {
+  double s = 0.0;
+  for (int c = 0; c < 3; ++c) s += (double(a[c]) - double(b[c])) * (double(a[c]) - double(b[c]));
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+TEST_CASE("the terrain's shading shows a curb and a ditch against the road", "[vulkan][render]") {
+  // A road at 0.10 m, a 5 cm curb on its far side (z > 0.7) and an 8 cm ditch on its near side
+  // (z < 0.2), seen from the near side as road_spill is.
+  Scene s;
+  s.name = "curb_and_ditch";
+  s.domain = {{0.0, 0.0, 0.0}, {1.0, 0.5, 1.0}};
+  s.fluid.spacing = 0.02;
+  s.blocks = {{{0.4, 0.12, 0.4}, {0.5, 0.2, 0.5}}};
+  s.terrain.source = TerrainSource::Shapes;
+  s.terrain.min = {0.0, 0.0};
+  s.terrain.max = {1.0, 1.0};
+  s.terrain.resolution = {128, 128};
+  TerrainShape paving, curb, ditch;
+  paving.type = ShapeType::Plane;
+  paving.height = 0.1;
+  curb.type = ShapeType::Step;
+  curb.point = {0.0, 0.7};
+  curb.direction = {0.0, 1.0};
+  curb.height = 0.05;
+  ditch.type = ShapeType::Step;
+  ditch.point = {0.0, 0.2};
+  ditch.direction = {0.0, -1.0};
+  ditch.height = -0.08;
+  s.terrain.shapes = {paving, curb, ditch};
+  s.render.width = 480;
+  s.render.height = 320;
+  s.render.camera_position = glm::dvec3(0.5, 0.9, -0.6);
+  s.render.camera_target = glm::dvec3(0.5, 0.1, 0.45);
+  validate_scene(s);
+  const HeightField terrain = build_height_field(s);
+  SceneRenderer r(s.render.width, s.render.height, validated());
+  RenderInput in = scene_render_input(s, &terrain, nullptr, nullptr);
+  in.show_box = false;
+  const Image img = r.render(in);
+  require_no_messages(r);
+  const double w = r.width(), h = r.height();
+  // The road between the two; the curb's face (from 0.10 to 0.15 m at z = 0.7) and the ditch's
+  // far bank (from 0.02 to 0.10 m at z = 0.2) at their middles, a few millimetres in front.
+  const double road = brightness(img, project(in.camera, in.domain, w, h, {0.5, 0.1, 0.45}));
+  const double curb_face = brightness(img, project(in.camera, in.domain, w, h, {0.5, 0.125, 0.69}), 0);
+  const double bank = brightness(img, project(in.camera, in.domain, w, h, {0.5, 0.06, 0.195}), 0);
+  INFO("brightness: road " << road << ", curb's face " << curb_face << ", ditch's bank " << bank);
+  // The faces are concrete, the road asphalt: at least 0.15 apart in displayed brightness.
+  CHECK(std::abs(curb_face - road) > 0.15);
+  CHECK(std::abs(bank - road) > 0.15);
+}
+
+TEST_CASE("the liquid's shadow falls on the ground away from the light, and shallow water shows the ground",
+          "[vulkan][render]") {
+  Scene s;
+  s.name = "shadow_and_depth";
+  s.domain = {{0.0, 0.0, 0.0}, {1.0, 0.6, 1.0}};
+  s.fluid.spacing = 0.02;
+  s.blocks = {{{0.4, 0.0, 0.4}, {0.5, 0.1, 0.5}}};
+  s.render.width = 400;
+  s.render.height = 300;
+  s.render.camera_position = glm::dvec3(0.5, 1.4, 1.6);
+  s.render.camera_target = glm::dvec3(0.5, 0.0, 0.5);
+  validate_scene(s);
+  SceneRenderer r(s.render.width, s.render.height, validated());
+  RenderInput in = scene_render_input(s, nullptr, nullptr, nullptr);
+  in.show_box = false;
+  const double w = r.width(), h = r.height();
+  const glm::dvec3 sun = glm::normalize(in.light);
+  REQUIRE(sun.y > 0.5);
+
+  SECTION("a block of liquid in the air shades the floor where the light through it lands") {
+    // A 10 cm cube of liquid 0.3 m above the floor's middle; its shadow's middle is where the
+    // line from its centre away from the sun meets the floor; the lit floor as far to the side.
+    const glm::dvec3 centre(0.5, 0.35, 0.5);
+    const SurfaceMesh cube = box_mesh(centre - 0.05, centre + 0.05);
+    const glm::dvec3 shadow = centre - sun * (centre.y / sun.y);
+    const glm::dvec3 lit = shadow + glm::dvec3(0.3 * (shadow.x < 0.5 ? 1.0 : -1.0), 0.0, 0.0);
+    REQUIRE(shadow.x > 0.05);
+    REQUIRE(shadow.x < 0.95);
+    REQUIRE(shadow.z > 0.05);
+    REQUIRE(shadow.z < 0.95);
+    const Image bare = r.render(in);
+    in.surface = &cube;
+    const Image shaded = r.render(in);
+    require_no_messages(r);
+    const Projected ps = project(in.camera, in.domain, w, h, shadow), pl = project(in.camera, in.domain, w, h, lit);
+    const double in_shadow = brightness(shaded, ps, 2), lit_floor = brightness(shaded, pl, 2);
+    const double bare_shadow = brightness(bare, ps, 2), bare_lit = brightness(bare, pl, 2);
+    INFO("floor brightness without the liquid: " << bare_shadow << " and " << bare_lit << "; with it, under its shadow "
+                                                 << in_shadow << ", beside " << lit_floor);
+    // The same floor without liquid: one brightness (the checks aside).
+    CHECK(std::abs(bare_shadow - bare_lit) < 0.05);
+    // The shadow at most 80% as bright as the lit floor; the lit floor as it was.
+    CHECK(in_shadow < 0.8 * lit_floor);
+    CHECK(std::abs(lit_floor - bare_lit) < 0.02);
+  }
+  SECTION("water a centimetre deep lets the floor's colour through; 15 cm hides it in its own blue") {
+    const glm::dvec3 top_middle(0.5, 0.0, 0.5);
+    const Projected p = project(in.camera, in.domain, w, h, top_middle);
+    const Image bare = r.render(in);
+    const SurfaceMesh shallow = box_mesh({0.2, -0.001, 0.2}, {0.8, 0.01, 0.8});
+    const SurfaceMesh deep = box_mesh({0.2, -0.001, 0.2}, {0.8, 0.15, 0.8});
+    in.surface = &shallow;
+    const Image thin = r.render(in);
+    in.surface = &deep;
+    const Image thick = r.render(in);
+    require_no_messages(r);
+    // The top's middle, where the view meets each slab's top face: a little further from the
+    // camera than the floor's point for the deep one, the same pixel's neighbourhood.
+    const Projected pt = project(in.camera, in.domain, w, h, {0.5, 0.01, 0.5});
+    const Projected pd = project(in.camera, in.domain, w, h, {0.5, 0.15, 0.5});
+    const std::uint8_t* ground = at(bare, p);
+    const double d_thin = colour_distance(at(thin, pt), ground), d_thick = colour_distance(at(thick, pd), ground);
+    INFO("floor " << int(ground[0]) << ", " << int(ground[1]) << ", " << int(ground[2]) << "; 1 cm of water "
+                  << int(at(thin, pt)[0]) << ", " << int(at(thin, pt)[1]) << ", " << int(at(thin, pt)[2]) << "; 15 cm "
+                  << int(at(thick, pd)[0]) << ", " << int(at(thick, pd)[1]) << ", " << int(at(thick, pd)[2]));
+    CHECK(d_thin > 3.0);            // tinted: the water is there
+    CHECK(d_thin < 0.4 * d_thick);  // but the floor shows through
+    CHECK(blueish(at(thick, pd)));  // the deep water is the body's blue
+    CHECK_FALSE(blueish(at(thin, pt)));
+  }
 }
 
 #ifndef _WIN32

@@ -161,6 +161,14 @@ VkImageView create_view(const Device& dev, VkImage image, VkFormat format, VkIma
 ImageResource create_image(const Device& dev, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                            VkSampleCountFlagBits samples, VkImageAspectFlags aspect, const std::string& what);
 
+// An attachment cleared on load and stored, from UNDEFINED to `final_layout` (no stencil).
+VkAttachmentDescription cleared_attachment(VkFormat format, VkImageLayout final_layout,
+                                           VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT);
+// A render pass of one subpass over `attachments`, ordered by `dependencies`.
+VkRenderPass create_render_pass(const Device& dev, std::span<const VkAttachmentDescription> attachments,
+                                const VkSubpassDescription& subpass,
+                                std::span<const VkSubpassDependency> dependencies = {});
+
 // A framebuffer of `pass` over `attachments` (in the pass's order), of one layer.
 VkFramebuffer create_framebuffer(const Device& dev, VkRenderPass pass, std::span<const VkImageView> attachments,
                                  VkExtent2D extent);
@@ -169,7 +177,8 @@ VkSemaphore create_semaphore(const Device& dev);
 // ---- pipelines -----------------------------------------------------------------------------------
 
 VkShaderModule create_shader_module(const Device& dev, std::span<const std::uint32_t> code);
-VkPipelineLayout create_pipeline_layout(const Device& dev, std::span<const VkPushConstantRange> push_constants = {});
+VkPipelineLayout create_pipeline_layout(const Device& dev, std::span<const VkPushConstantRange> push_constants = {},
+                                        std::span<const VkDescriptorSetLayout> set_layouts = {});
 
 // A graphics pipeline's state, zero-initialised as Vulkan's structures are (filled triangles, no
 // culling, counter-clockwise fronts, one sample, no depth test), set piece by piece:

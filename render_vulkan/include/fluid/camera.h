@@ -25,6 +25,11 @@ Camera default_camera(const Box& domain, double fov_deg, double aspect);
 // The scene's render.camera, or default_camera of its domain at its fov and picture size.
 Camera scene_camera(const Scene& scene);
 
+// The unit direction towards the sun that lights a picture taken by `camera`: from above (at
+// about 55 degrees' elevation) and over the camera's right shoulder, so that the faces the
+// camera sees are lit and the shadows fall away from it, to the left.
+glm::dvec3 camera_light(const Camera& camera);
+
 // World -> view (right-handed, looking down -z, y up). The up direction is +y, or +z when the
 // camera looks straight up or down.
 glm::dmat4 view_matrix(const Camera& camera);

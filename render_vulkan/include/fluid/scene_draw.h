@@ -87,12 +87,18 @@ class SceneDraw {
 
   // Writes the vertex buffers from the input (growing them as needed): the device must be done
   // with every command recorded by record() before. The input's device buffers (RenderInput::
-  // device) are drawn as they are when the recorded commands run. Throws std::invalid_argument for a surface
-  // mesh whose indices or normals do not match its positions.
+  // device) are drawn as they are when the recorded commands run. Throws std::invalid_argument for a
+  // zero or non-finite light direction, or a surface mesh whose indices or normals do not match
+  // its positions.
   void update(const RenderInput& input);
   // Triangles (three vertices each) drawn over the scene, alpha-blended; same rule as update().
   void set_overlay(std::span<const OverlayVertex> triangles, VkExtent2D extent);
-  // Viewport, scissor and draws, inside the caller's render pass instance (subpass 0).
+  // The water's depth map seen from the light (its own render pass, for the liquid's shadow):
+  // recorded outside and before the caller's render pass instance, in the same command buffer,
+  // after record_device_data_barrier when the input has device buffers.
+  void record_shadow(VkCommandBuffer cmd) const;
+  // Viewport, scissor and draws, inside the caller's render pass instance (subpass 0), after
+  // record_shadow.
   void record(VkCommandBuffer cmd, VkExtent2D extent) const;
 
  private:
@@ -103,9 +109,22 @@ class SceneDraw {
                            std::span<const VkVertexInputAttributeDescription> attributes, bool depth, bool blend,
                            VkPipelineLayout layout);
 
+  void create_lighting();
+
   Device dev_;
   VkRenderPass pass_;
   VkSampleCountFlagBits samples_;
+  // The lighting set (scene_frame.glsl): the water's depth map from the light with its pass,
+  // the uniforms, the ground's heights.
+  VkRenderPass shadow_pass_ = VK_NULL_HANDLE;
+  ImageResource shadow_map_;
+  VkFramebuffer shadow_framebuffer_ = VK_NULL_HANDLE;
+  VkSampler shadow_sampler_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  Buffer lighting_, ground_heights_;
+  VkPipeline shadow_ = VK_NULL_HANDLE, device_shadow_ = VK_NULL_HANDLE;
   std::vector<VkShaderModule> modules_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE, overlay_layout_ = VK_NULL_HANDLE;
   VkPipeline ground_ = VK_NULL_HANDLE, water_ = VK_NULL_HANDLE, lines_ = VK_NULL_HANDLE, sprites_ = VK_NULL_HANDLE,

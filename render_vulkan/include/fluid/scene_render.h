@@ -29,7 +29,8 @@ struct RenderInput {
   // VulkanOptions::context), drawn without a readback under the same toggles. Null: none.
   const Backend::DeviceBuffers* device = nullptr;
   Camera camera;
-  bool show_terrain = true;  // false: the floor instead of the terrain
+  glm::dvec3 light = camera_light(Camera{{1.0, 1.0, 1.0}, {0.0, 0.0, 0.0}});  // unit, towards the sun
+  bool show_terrain = true;                                                   // false: the floor instead of the terrain
   bool show_surface = true;
   bool show_particles = false;
   bool show_box = true;           // the domain's twelve edges
@@ -37,7 +38,8 @@ struct RenderInput {
   double speed_max = 1.0;         // m/s at the red end of the speed colour ramp
 };
 
-// The input a scene asks for (its render.* toggles and camera, the particles at half a spacing's
+// The input a scene asks for (its render.* toggles and camera, the light of that camera
+// (camera_light; a viewer that moves the camera keeps it), the particles at half a spacing's
 // radius, the ramp up to the speed of a fall through the domain's height) over the given data.
 RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, const SurfaceMesh* surface,
                                const std::vector<Particle>* particles);
