@@ -8,7 +8,7 @@ packages=(
   glslang-tools spirv-tools
   libglm-dev catch2 nlohmann-json3-dev libcli11-dev libpng-dev libtinyobjloader-dev
   libglfw3-dev libstb-dev xvfb xauth
-  gnuplot-nox
+  gnuplot-nox ffmpeg
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

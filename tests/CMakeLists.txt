@@ -247,6 +247,18 @@ if(FLUID_BUILD_VULKAN)
            COMMAND ${CMAKE_COMMAND} -DCLEAN=${render_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
                    "-DCMD=$<TARGET_FILE:fluidsim>|run|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|cpu|--steps|2|--render|--validation|--out|${render_out}"
                    "-DPNGS=${render_out}/frame_00000.png|${render_out}/frame_00001.png" -P ${CHECK_PNG})
+  find_program(FFMPEG ffmpeg)
+  find_program(FFPROBE ffprobe)
+  if(FFMPEG AND FFPROBE)
+    # The animation of the run above's pictures.
+    set_tests_properties("app: fluidsim --render on the CPU backend writes a picture per output" PROPERTIES
+                         FIXTURES_SETUP render_frames)
+    add_test(NAME "app: scripts/animate.sh makes an MP4 and a GIF of a run's pictures"
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/animate_check.sh ${CMAKE_SOURCE_DIR} ${render_out}
+                     ${CMAKE_BINARY_DIR}/test-out/animate)
+    set_tests_properties("app: scripts/animate.sh makes an MP4 and a GIF of a run's pictures" PROPERTIES
+                         FIXTURES_REQUIRED render_frames)
+  endif()
   # A scene that writes no mesh: on vulkan the pictures draw the liquid from the backend's buffers.
   set(device_out ${CMAKE_BINARY_DIR}/test-out/render_on_device)
   add_test(NAME "app: fluidsim --render on Vulkan draws the liquid from the backend's buffers"
