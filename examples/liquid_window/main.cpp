@@ -277,10 +277,19 @@ Host make_host(GLFWwindow* window, bool validation) {
 
 // ---- the host's renderer: swapchain, render pass, two pipelines ------------------------------
 
+// shaders/*.vert and shade.frag's push constants.
 struct Push {
   glm::mat4 view_proj;
   float colour[4];
+  float eye[4];    // the camera's position (world)
+  float light[4];  // towards the sun (unit; fluid::camera_light)
   float point_size;
+};
+
+// What the frame is drawn with: the camera's matrix, position and sun.
+struct View {
+  glm::mat4 view_proj;
+  glm::vec3 eye, light;
 };
 
 struct Renderer {
@@ -436,7 +445,7 @@ struct Renderer {
   }
 
   // One frame: the simulator's buffers drawn; with `grab`, the picture copied for a screenshot.
-  void draw(const fluid::Backend::DeviceBuffers& b, const glm::mat4& view_proj, bool particles, bool grab) {
+  void draw(const fluid::Backend::DeviceBuffers& b, const View& view, bool particles, bool grab) {
     std::uint32_t index = 0;
     FLUID_VK_CHECK(vkAcquireNextImageKHR(h.device, swapchain, UINT64_MAX, acquired, VK_NULL_HANDLE, &index));
     const VkCommandBuffer cmd = commands->begin();
@@ -459,7 +468,11 @@ struct Renderer {
     rbi.clearValueCount = 2;
     rbi.pClearValues = clear;
     vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
-    Push push{view_proj, {0.15f, 0.45f, 0.85f, 1.0f}, 2.0f};
+    Push push{view.view_proj,
+              {0.05f, 0.25f, 0.62f, 1.0f},
+              {view.eye.x, view.eye.y, view.eye.z, 0.0f},
+              {view.light.x, view.light.y, view.light.z, 0.0f},
+              2.0f};
     const VkDeviceSize zero = 0;
     if (b.index_count > 0) {
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, surface_pipeline);
@@ -558,8 +571,8 @@ int run(const Options& opt) {
     const fluid::Camera cam = fluid::scene_camera(scene);
     const double aspect = double(renderer->extent.width) / double(renderer->extent.height);
     const fluid::ClipRange clip = fluid::clip_range(cam, scene.domain);
-    const glm::mat4 view_proj =
-        glm::mat4(fluid::projection_matrix(cam, aspect, clip.near, clip.far) * fluid::view_matrix(cam));
+    const View view{glm::mat4(fluid::projection_matrix(cam, aspect, clip.near, clip.far) * fluid::view_matrix(cam)),
+                    glm::vec3(cam.position), glm::vec3(fluid::camera_light(cam))};
 
     // 3. Frames.
     for (int frame = 0; !glfwWindowShouldClose(window) && (opt.frames == 0 || frame < opt.frames); ++frame) {
@@ -567,7 +580,7 @@ int run(const Options& opt) {
       sim->advance(opt.seconds_per_frame);
       const fluid::Backend::DeviceBuffers b = sim->backend().surface_on_device();
       const bool last = opt.frames > 0 && frame + 1 == opt.frames;
-      renderer->draw(b, view_proj, opt.particles, last && !opt.screenshot.empty());
+      renderer->draw(b, view, opt.particles, last && !opt.screenshot.empty());
       if (opt.frames > 0)
         std::printf("frame %d: t = %.3f s, %llu steps, %u triangles\n", frame, sim->time(),
                     static_cast<unsigned long long>(sim->steps()), b.index_count / 3u);
