@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Writes scenes/meshes/waterfall.obj: a ground plane, a ledge and three rocks (subdivided
-icosahedra squashed into boulders), the world of scenes/waterfall.json. Run it again to
+"""Writes scenes/meshes/waterfall.obj: the ground with a plunge pool, a ledge and three rocks
+(subdivided icosahedra squashed into boulders) in the pool, the world of scenes/waterfall.json. Run it again to
 regenerate the file; it is plain text so that it can be read and diffed."""
 import math, os
 
@@ -39,13 +39,27 @@ def icosphere(center, radii, subdivisions=2):
         verts.append(tuple(center[k] + radii[k] * p[k] for k in range(3)))
     faces.extend((base + a + 1, base + b + 1, base + c + 1) for a, b, c in f)
 
-# Ground at y = 0.05 over the whole domain (x 0..1.6, z 0..0.8).
-quad((0, 0.05, 0), (1.6, 0.05, 0), (1.6, 0.05, 0.8), (0, 0.05, 0.8))
+# The ground at y = 0.30, with a plunge pool under the fall: its rim at x 0.42..1.55,
+# z 0.03..0.77, steep banks (70 degrees) down to its bed at y = 0.03, 0.1 m inside the rim.
+G, BED = 0.30, 0.03
+rim = (0.42, 1.55, 0.03, 0.77)
+bed = (0.52, 1.45, 0.13, 0.67)
+X0, X1, Z0, Z1 = rim
+x0, x1, z0, z1 = bed
+quad((0, G, 0), (1.6, G, 0), (1.6, G, Z0), (0, G, Z0))          # in front of the pool (low z)
+quad((0, G, Z1), (1.6, G, Z1), (1.6, G, 0.8), (0, G, 0.8))      # behind it
+quad((0, G, Z0), (X0, G, Z0), (X0, G, Z1), (0, G, Z1))          # under the ledge, up to the pool
+quad((X1, G, Z0), (1.6, G, Z0), (1.6, G, Z1), (X1, G, Z1))      # beyond it
+quad((x0, BED, z0), (x1, BED, z0), (x1, BED, z1), (x0, BED, z1))  # the bed
+quad((X0, G, Z0), (X1, G, Z0), (x1, BED, z0), (x0, BED, z0))    # the banks: front,
+quad((x0, BED, z1), (x1, BED, z1), (X1, G, Z1), (X0, G, Z1))    # back,
+quad((X0, G, Z0), (x0, BED, z0), (x0, BED, z1), (X0, G, Z1))    # ledge side,
+quad((x1, BED, z0), (X1, G, Z0), (X1, G, Z1), (x1, BED, z1))    # far side
 # The ledge: x 0..0.4, top at y = 0.9, with its front face.
 quad((0, 0.9, 0), (0.4, 0.9, 0), (0.4, 0.9, 0.8), (0, 0.9, 0.8))
-quad((0.4, 0.05, 0), (0.4, 0.9, 0), (0.4, 0.9, 0.8), (0.4, 0.05, 0.8))
-# Boulders under the fall.
-icosphere((0.62, 0.05, 0.40), (0.10, 0.14, 0.12))
+quad((0.4, G, 0), (0.4, 0.9, 0), (0.4, 0.9, 0.8), (0.4, G, 0.8))
+# Boulders in the pool, the first under the fall.
+icosphere((0.70, 0.05, 0.36), (0.10, 0.14, 0.12))
 icosphere((0.85, 0.05, 0.25), (0.12, 0.09, 0.10))
 icosphere((0.95, 0.05, 0.58), (0.09, 0.11, 0.09))
 

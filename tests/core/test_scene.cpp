@@ -133,6 +133,22 @@ TEST_CASE("load_scene reads the dam break scene", "[scene]") {
   CHECK_NOTHROW(fluid::validate_scene(s));
 }
 
+TEST_CASE("every bundled scene loads and validates, the GPU variants too", "[scene]") {
+  std::size_t n = 0, gpu = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(FLUID_SOURCE_DIR "/scenes")) {
+    if (e.path().extension() != ".json") continue;
+    INFO(e.path().string());
+    Scene s;
+    REQUIRE_NOTHROW(s = fluid::load_scene(e.path().string()));
+    CHECK_NOTHROW(fluid::validate_scene(s));
+    CHECK(s.name == e.path().stem().string());
+    ++n;
+    gpu += e.path().parent_path().filename() == "gpu";
+  }
+  CHECK(n >= 10);
+  CHECK(gpu >= 2);  // the showcase scenes' finer variants for a real GPU
+}
+
 TEST_CASE("load_scene names the scene after the file and errors after the path", "[scene]") {
   TempDir dir;
   const std::string path = (dir.path / "my_scene.json").string();

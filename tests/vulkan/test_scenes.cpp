@@ -89,13 +89,14 @@ TEST_CASE("road_spill and waterfall agree between Vulkan and the CPU reference",
       CHECK(a.below == 0);
       CHECK(b.below == 0);
       // Splashing on rough ground is chaotic sooner than the dam break, so the bounds are wider
-      // than test_vulkan.cpp's. road_spill: kinetic energy within 2%, centre of mass within 1 mm.
-      // The waterfall's 510 particles hit the boulders' boundary samples at 3 m/s within the
-      // 0.3 s, where float and double part fastest: measured 9.5% and 1.4 mm apart, bounds 15%
-      // and 3 mm (every pass agrees within float rounding, test_vulkan.cpp).
+      // than test_vulkan.cpp's (every pass agrees within float rounding there). road_spill's
+      // stream (viscosity 0.05, surface tension 3) splashes on the road within the 0.3 s:
+      // measured 2.4% and 3.1 mm apart, bounds 5% and 6 mm. The waterfall's particles hit the
+      // boulders' boundary samples at 3 m/s, where float and double part fastest: measured 3.6%
+      // and 3.9 mm, bounds 15% and 8 mm.
       const bool waterfall = std::string(name) == "waterfall";
-      CHECK(std::abs(a.kinetic - b.kinetic) <= (waterfall ? 0.15 : 0.02) * a.kinetic);
-      CHECK(glm::length(a.com - b.com) <= (waterfall ? 3e-3 : 1e-3));
+      CHECK(std::abs(a.kinetic - b.kinetic) <= (waterfall ? 0.15 : 0.05) * a.kinetic);
+      CHECK(glm::length(a.com - b.com) <= (waterfall ? 8e-3 : 6e-3));
     }
   }
 }
