@@ -247,6 +247,11 @@ if(FLUID_BUILD_VULKAN)
            COMMAND ${CMAKE_COMMAND} -DCLEAN=${render_out} -DCHECK=$<TARGET_FILE:png_check> -DSIZE=960|540
                    "-DCMD=$<TARGET_FILE:fluidsim>|run|${CMAKE_SOURCE_DIR}/scenes/dam_break.json|--backend|cpu|--steps|2|--render|--validation|--out|${render_out}"
                    "-DPNGS=${render_out}/frame_00000.png|${render_out}/frame_00001.png" -P ${CHECK_PNG})
+  if(FLUID_PYTHON3)
+    add_test(NAME "app: fluidsim --render on Vulkan keeps the passes' GPU timings"
+             COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/render_pass_timings.py $<TARGET_FILE:fluidsim>
+                     ${CMAKE_SOURCE_DIR}/scenes/dam_break.json ${CMAKE_BINARY_DIR}/test-out/render_timings)
+  endif()
   find_program(FFMPEG ffmpeg)
   find_program(FFPROBE ffprobe)
   if(FFMPEG AND FFPROBE)

@@ -203,14 +203,19 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         double render_ms = 0.0;
         std::uint64_t frames = 0;
         if (render) {
-          VulkanOptions vo;
-          vo.context = so.backend_options.vulkan_context;
-          renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
           // A Vulkan backend on the renderer's device: when no file needs the mesh, the surface is
           // drawn from the backend's own buffers, not read back for the picture.
           // (A smoothed mesh, surface.mesh_smoothing, is made on the host.)
           const bool on_device = sim.backend().has_device_buffers() && !scene.output.surface && scene.render.surface &&
                                  scene.surface.mesh_smoothing == 0;
+          // Otherwise a Vulkan backend keeps the device to itself and the pictures get one of their
+          // own: on lavapipe, once a device has drawn, its compute timestamps no longer measure the
+          // passes (summary.json's pass_ms read 0.02-0.04 ms for every pass; limits.md).
+          VulkanOptions vo;
+          vo.validation = validation;
+          vo.device_index = device;
+          if (on_device || !sim.backend().has_device_buffers()) vo.context = so.backend_options.vulkan_context;
+          renderer = std::make_unique<SceneRenderer>(scene.render.width, scene.render.height, vo);
           config.frame_surface = scene.render.surface && !on_device;
           config.frame = [&, on_device](std::uint64_t index, const Snapshot& snap, const SurfaceMesh* surface) {
             RenderInput in = scene_render_input(scene, &sim.plan().terrain, surface, &snap.particles);
