@@ -355,13 +355,25 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
   // last quarter (each against its own free surface): a column still ringing at its acoustic
   // mode (period 4H / c_s) would bias a single snapshot's pressure.
   const double t_avg = 0.75 * end;
+  // And each output's own binned slope from kSnapshotSlopesFrom on (a column at rest has it
+  // within 1% in every snapshot, not only on average).
+  const double t_snap = std::min(kSnapshotSlopesFrom, 0.5 * end);
   std::vector<double> d, p, d_in, p_in, d_all, p_all;
+  std::vector<std::pair<double, double>> snapshot_slopes;  // (t, binned slope ratio)
   std::size_t pooled = 0;
   std::uint64_t k = 0;
   const RunResult r = run_scene(scene, o.backend, o.backend_options, end, [&](const Snapshot& s) {
     const double t = std::min(static_cast<double>(k++) * scene.output.every, end);
     const double top = free_surface_height(s.particles, sp);
     series.emplace_back(top, kinetic_energy(s, mass));
+    if (t >= t_snap - 1e-9) {
+      std::vector<double> ds, ps;
+      for (std::size_t i = 0; i < s.particles.size(); ++i) {
+        const double depth = top - s.particles[i].position.y;
+        if (depth >= 0.0) ds.push_back(depth), ps.push_back(s.pressure[i]);
+      }
+      snapshot_slopes.emplace_back(t, bin_pressure(ds, ps, sp, rho0 * g, 2.0 * h).slope_ratio);
+    }
     if (t < t_avg - 1e-9) return;
     ++pooled;
     for (std::size_t i = 0; i < s.particles.size(); ++i) {
@@ -396,6 +408,18 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
   const double settle = (top - top0) / height0;
   double ke_max = 0.0;
   for (const auto& e : series) ke_max = std::max(ke_max, e.second);
+  // NaN (an output without bins) counts as the worst.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double snap_min = std::numeric_limits<double>::infinity(), snap_max = -snap_min, snap_worst = 0.0;
+  for (const auto& [t, ratio_t] : snapshot_slopes) {
+    if (!std::isfinite(ratio_t)) {
+      snap_worst = nan;
+      continue;
+    }
+    snap_min = std::min(snap_min, ratio_t), snap_max = std::max(snap_max, ratio_t);
+    if (!std::isnan(snap_worst)) snap_worst = std::max(snap_worst, std::abs(ratio_t - 1.0));
+  }
+  if (snapshot_slopes.empty()) snap_min = snap_max = snap_worst = nan;
   rep.figures = {{"slope_ratio", ratio},
                  {"r2", fit.r2},
                  {"interior_slope_ratio", ratio_in},
@@ -411,7 +435,11 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
                  {"settle_rel", settle},
                  {"ke_end", ke_end},
                  {"ke_max", ke_max},
-                 {"pooled_outputs", static_cast<double>(pooled)}};
+                 {"pooled_outputs", static_cast<double>(pooled)},
+                 {"snapshot_slope_min", snap_min},
+                 {"snapshot_slope_max", snap_max},
+                 {"snapshot_slope_worst", snap_worst},
+                 {"snapshot_outputs", static_cast<double>(snapshot_slopes.size())}};
   std::ostringstream md;
   md << "Column of " << s.particles.size() << " particles, initial height " << fmt("%.4f", height0)
      << " m above its base y_base = " << fmt("%.4f", y_base) << " m, k = " << scene.fluid.stiffness
@@ -446,6 +474,8 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
      << fmt("%.1f", bins.intercept) << " Pa) |\n"
      << "| max relative error of the bin means against rho_0 g d (d >= 2h) | " << fmt("%.4f", bins.max_rel_error)
      << " |\n"
+     << "| each output's own binned slope ratio from t = " << fmt("%.2f", t_snap) << " s (" << snapshot_slopes.size()
+     << " outputs): min / max | " << fmt("%.4f", snap_min) << " / " << fmt("%.4f", snap_max) << " |\n"
      << "| particles on a wall at the end: any / a box wall / the height map | " << on_wall.any << " / " << on_wall.box
      << " / " << on_wall.terrain << " |\n"
      << "| free surface at t = 0 / end | " << fmt("%.4f", top0) << " / " << fmt("%.4f", top) << " m |\n"
@@ -454,6 +484,10 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
      << "| column's potential energy PE | " << fmt("%.4g", pe0) << " J |\n"
      << "| kinetic energy at the end / PE | " << fmt("%.3g", ke_over_pe) << " |\n";
   rep.markdown = md.str();
+  std::ostringstream per_output;
+  per_output << "# t_s,binned_slope_ratio\n";
+  for (const auto& [t, ratio_t] : snapshot_slopes) per_output << fmt("%.4f", t) << "," << fmt("%.6f", ratio_t) << "\n";
+  rep.extra_files.emplace_back("snapshot_slopes.csv", per_output.str());
   rep.gnuplot =
       "set xlabel 'depth below the free surface (m)'\nset ylabel 'pressure (Pa)'\nset key top left\n"
       "fit_p(x) = " +

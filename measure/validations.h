@@ -46,6 +46,11 @@ struct ValidationOptions {
 
 ValidationReport run_validation(const Scene& scene, ValidationKind kind, const ValidationOptions& options);
 
+// The hydrostatic column's per-output figures (snapshot_slope_min / _max / _worst, the binned
+// slope ratio of each output alone) start at this time, or at half the run when it is shorter:
+// the column has settled by then, and a weakly compressible one still rings.
+inline constexpr double kSnapshotSlopesFrom = 0.5;  // s
+
 // ---- The measures behind the reports (docs/results.md, "Physical validation"), for tests. ----
 
 // Rows of numbers from a data file: '#' starts a comment line, commas or blanks separate values.

@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -294,6 +295,18 @@ TEST_CASE("hydrostatic validation: pressure grows with depth at the order of rho
   CHECK(r.figure("on_terrain") == 0);
   // The profile pools the outputs of the last quarter, 0.3 to 0.4 s at the scene's 0.01 s.
   CHECK(r.figure("pooled_outputs") == 11);
+  // Each output's own slope from half the run on (0.2 s, shorter than kSnapshotSlopesFrom): 21
+  // outputs.
+  CHECK(r.figure("snapshot_outputs") == 21);
+  CHECK(r.figure("snapshot_slope_min") <= r.figure("snapshot_slope_max"));
+  CHECK(r.figure("snapshot_slope_min") > 0.5);
+  CHECK(r.figure("snapshot_slope_max") < 2.0);
+  CHECK(r.figure("snapshot_slope_worst") ==
+        Approx(std::max(1.0 - r.figure("snapshot_slope_min"), r.figure("snapshot_slope_max") - 1.0)));
+  // And their series, a row per output after the header.
+  REQUIRE(r.extra_files.size() == 1);
+  CHECK(r.extra_files[0].first == "snapshot_slopes.csv");
+  CHECK(std::count(r.extra_files[0].second.begin(), r.extra_files[0].second.end(), '\n') == 22);
 }
 
 TEST_CASE("hydrostatic column: pressure within 2% of rho_0 g d, at rest, off the walls", "[validation]") {
