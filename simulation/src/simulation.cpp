@@ -10,8 +10,11 @@ namespace fluid {
 namespace {
 
 // The backend's name is checked before the terrain is baked (which may take a device).
+// The backend's name, then the scene as the JSON loader checks it (a scene built in C++ gets
+// the same errors, naming the field, the value and what is allowed).
 const Scene& checked(const Scene& scene, const SimulationOptions& options) {
   check_backend_name(options.backend);
+  validate_scene(scene);
   return scene;
 }
 

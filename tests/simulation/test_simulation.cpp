@@ -83,6 +83,28 @@ TEST_CASE("Simulation rejects a scene without particles", "[simulation]") {
   REQUIRE_THROWS_WITH(Simulation(sc), Contains("scene has no particles"));
 }
 
+TEST_CASE("Simulation checks a scene built in C++ as the JSON loader does", "[simulation]") {
+  // Filled in from C++ with the defaults: the name is "scene", which validate_scene accepts.
+  Scene sc;
+  sc.domain = {{0.0, 0.0, 0.0}, {0.2, 0.2, 0.2}};
+  sc.blocks = {{{0.0, 0.0, 0.0}, {0.08, 0.08, 0.08}}};
+  CHECK(sc.name == "scene");
+  CHECK_NOTHROW(validate_scene(sc));
+  CHECK(Simulation(sc).seeded().size() == 64);
+  // A negative spacing and an inverted domain: refused naming the field, not a bad_alloc or a run.
+  Scene bad = sc;
+  bad.fluid.spacing = -0.02;
+  REQUIRE_THROWS_AS(Simulation(bad), SceneError);
+  REQUIRE_THROWS_WITH(Simulation(bad), Contains("fluid.spacing"));
+  bad = sc;
+  bad.domain.max.y = -1.0;
+  REQUIRE_THROWS_AS(Simulation(bad), SceneError);
+  REQUIRE_THROWS_WITH(Simulation(bad), Contains("domain"));
+  bad = sc;
+  bad.name = "a/b";
+  REQUIRE_THROWS_WITH(Simulation(bad), Contains("name"));
+}
+
 TEST_CASE("Simulation rejects a capacity below the seeded particles", "[simulation]") {
   SimulationOptions o;
   o.capacity = 10;

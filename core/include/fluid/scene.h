@@ -149,7 +149,7 @@ struct Emitter {
 };
 
 struct Scene {
-  std::string name;  // from the file name, or "scene"
+  std::string name = "scene";  // from the file name, or "scene"
   Box domain;
   glm::dvec3 gravity{0.0, -9.81, 0.0};
   FluidParams fluid;

@@ -53,8 +53,9 @@ struct SimulationOptions {
 // the surface passes first); reset() uploads the initial state again.
 //
 // Errors, all from the constructor: std::invalid_argument "unknown backend 'NAME' (allowed: ...)"
-// before anything else is done; SceneError for a scene with no particles ("scene has no
-// particles: 'blocks' must hold at least one particle") or a terrain above the domain;
+// before anything else is done; then validate_scene's SceneError for a scene that the JSON
+// loader would refuse (a field out of range, named with its value and what is allowed; no
+// particles; a terrain above the domain), so that a scene built in C++ gets the same checks;
 // std::invalid_argument for a capacity below the seeded particles; bake_terrain's errors for a
 // mesh with "render": "gpu" that cannot be rendered (no Vulkan device, or Vulkan left out of the
 // build); the backend's own (NoVulkanDeviceError, DeviceCapacityError, NoD3D11DeviceError, ...).
