@@ -366,21 +366,21 @@ ValidationReport hydrostatic(const Scene& scene, const ValidationOptions& o) {
     const double t = std::min(static_cast<double>(k++) * scene.output.every, end);
     const double top = free_surface_height(s.particles, sp);
     series.emplace_back(top, kinetic_energy(s, mass));
-    if (t >= t_snap - 1e-9) {
-      std::vector<double> ds, ps;
-      for (std::size_t i = 0; i < s.particles.size(); ++i) {
-        const double depth = top - s.particles[i].position.y;
-        if (depth >= 0.0) ds.push_back(depth), ps.push_back(s.pressure[i]);
-      }
-      snapshot_slopes.emplace_back(t, bin_pressure(ds, ps, sp, rho0 * g, 2.0 * h).slope_ratio);
+    if (t < t_snap - 1e-9) return;  // t_snap <= t_avg: the pooled outputs are among these
+    std::vector<double> ds, ps;     // this output's (depth, pressure) of the particles below the top
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      const double depth = top - s.particles[i].position.y;
+      if (depth >= 0.0) ds.push_back(depth), ps.push_back(s.pressure[i]);
     }
+    snapshot_slopes.emplace_back(t, bin_pressure(ds, ps, sp, rho0 * g, 2.0 * h).slope_ratio);
     if (t < t_avg - 1e-9) return;
     ++pooled;
+    d_all.insert(d_all.end(), ds.begin(), ds.end());
+    p_all.insert(p_all.end(), ps.begin(), ps.end());
     for (std::size_t i = 0; i < s.particles.size(); ++i) {
       const glm::dvec3 x = s.particles[i].position;
       const double depth = top - x.y;
       if (depth < 0.0) continue;
-      d_all.push_back(depth), p_all.push_back(s.pressure[i]);
       if (depth >= 2.0 * h) d.push_back(depth), p.push_back(s.pressure[i]);
       if (depth >= 2.0 * h && x.y - floor_height(scene, terrain, x.x, x.z) >= 2.0 * h)
         d_in.push_back(depth), p_in.push_back(s.pressure[i]);

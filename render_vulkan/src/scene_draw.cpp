@@ -560,6 +560,17 @@ FramePush frame_push(const RenderInput& view, VkExtent2D extent, bool world) {
   return push;
 }
 
+// An indexed triangle list of uint32 indices; nothing for a zero count or a null buffer.
+void draw_indexed(const Device& dev, VkCommandBuffer cmd, VkPipeline p, VkBuffer vertices, VkBuffer indices,
+                  std::uint32_t count) {
+  if (count == 0 || !vertices || !indices) return;
+  const VkDeviceSize zero = 0;
+  dev.d->vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
+  dev.d->vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
+  dev.d->vkCmdBindIndexBuffer(cmd, indices, 0, VK_INDEX_TYPE_UINT32);
+  dev.d->vkCmdDrawIndexed(cmd, count, 1, 0, 0, 0);
+}
+
 }  // namespace
 
 void SceneDraw::record_shadow(VkCommandBuffer cmd) const {
@@ -578,16 +589,12 @@ void SceneDraw::record_shadow(VkCommandBuffer cmd) const {
   d.vkCmdSetViewport(cmd, 0, 1, &viewport);
   d.vkCmdSetScissor(cmd, 0, 1, &scissor);
   d.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
-  const VkDeviceSize zero = 0;
   const auto draw = [&](VkPipeline p, VkBuffer vertices, VkBuffer indices, std::uint32_t count, bool world) {
     if (count == 0 || !vertices || !indices) return;
     const FramePush push = frame_push(view_, {kShadowSize, kShadowSize}, world);
     d.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push,
                          &push);
-    d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
-    d.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
-    d.vkCmdBindIndexBuffer(cmd, indices, 0, VK_INDEX_TYPE_UINT32);
-    d.vkCmdDrawIndexed(cmd, count, 1, 0, 0, 0);
+    draw_indexed(dev_, cmd, p, vertices, indices, count);
   };
   draw(shadow_, surface_vertices_.buffer, surface_indices_.buffer, surface_index_count_, false);
   draw(device_shadow_, device_.surface_vertices, device_.surface_indices, device_.surface_index_count, true);
@@ -610,11 +617,7 @@ void SceneDraw::record(VkCommandBuffer cmd, VkExtent2D extent) const {
 
   const VkDeviceSize zero = 0;
   const auto indexed = [&](VkPipeline p, VkBuffer vertices, VkBuffer indices, std::uint32_t count) {
-    if (count == 0 || !vertices || !indices) return;
-    d.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
-    d.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
-    d.vkCmdBindIndexBuffer(cmd, indices, 0, VK_INDEX_TYPE_UINT32);
-    d.vkCmdDrawIndexed(cmd, count, 1, 0, 0, 0);
+    draw_indexed(dev_, cmd, p, vertices, indices, count);
   };
   // The water twice: its faces towards the camera blended over the ground, then those turned
   // away where nothing of it lies in front (frame.light.w, water.frag).
