@@ -93,6 +93,7 @@ inline const std::map<std::string, double> kTolerance = {
     {"dfsph_kappa", 1e-4},
     {"dfsph_accel", 1e-4},
     {"dfsph_velocity", 1e-6},
+    {"dfsph_boundary_grad", 1e-5},
     {"dfsph_warm", 1e-4},
     {"dfsph_partials", 1e-4},
     {"solve.error", 1e-4},

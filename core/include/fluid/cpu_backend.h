@@ -62,6 +62,9 @@ class CpuBackend final : public Backend {
   // within h (the shaders' for_pairs, dfsph_pairs.hlsli)
   template <class F, class G>
   void for_pairs(std::uint32_t i, F&& f, G&& g) const;
+  // f(j) alone (FLUID_PAIRS_LIQUID_ONLY: the boundary's share from dfsph_boundary_grad)
+  template <class F>
+  void for_liquid_pairs(std::uint32_t i, F&& f) const;
 
   template <class F>
   void for_cells(const glm::dvec3& x, F&& f) const;  // the (up to) 27 cells around x

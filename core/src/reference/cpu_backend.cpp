@@ -584,15 +584,22 @@ void CpuBackend::set_solve(const gpu::SolveState& s) { std::memcpy(state_.solve.
 
 double CpuBackend::divergence_dt() const { return state_.step.dt > 0.0 ? state_.step.dt : kDtMax; }
 
-template <class F, class G>
-void CpuBackend::for_pairs(std::uint32_t i, F&& f, G&& g) const {
+template <class F>
+void CpuBackend::for_liquid_pairs(std::uint32_t i, F&& f) const {
   const double h2 = plan_.scene.h() * plan_.scene.h();
   const glm::dvec3 xi = state_.sorted[i].position;
   for_neighbours(xi, [&](std::uint32_t j) {
     const glm::dvec3 r = xi - state_.sorted[j].position;
     if (j != i && glm::dot(r, r) < h2) f(j, r);
   });
+}
+
+template <class F, class G>
+void CpuBackend::for_pairs(std::uint32_t i, F&& f, G&& g) const {
+  for_liquid_pairs(i, f);
   if (!plan_.scene.boundary.particles) return;
+  const double h2 = plan_.scene.h() * plan_.scene.h();
+  const glm::dvec3 xi = state_.sorted[i].position;
   for_boundary(xi, [&](std::uint32_t b) {
     const glm::dvec3 r = xi - plan_.boundary.positions[b];
     if (glm::dot(r, r) < h2) g(b, r);
@@ -608,8 +615,9 @@ gpu::SolveState started_solve(std::uint32_t n, std::uint32_t cells) {
 }
 }  // namespace
 
-// alpha_i, the divergence solve's source s_i = max(div_i, 0) (0 with fewer than
-// FLUID_DFSPH_MIN_NEIGHBOURS neighbours) and its warm start kappa_i = 0.5 min(warm_i.x, 0.5) / dt.
+// alpha_i, the divergence solve's source s_i = max(div_i, 0) (-1 with fewer than
+// FLUID_DFSPH_MIN_NEIGHBOURS neighbours: its source 0, its residual left out), the boundary's share
+// G_i = V sum_b grad W_ib, and the warm start kappa_i = 0.5 min(warm_i.x, 0.5) / dt.
 void CpuBackend::dfsph_factor() {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density, dt = divergence_dt();
@@ -618,7 +626,7 @@ void CpuBackend::dfsph_factor() {
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     const glm::dvec3 vi = state_.sorted[i].velocity;
-    glm::dvec3 grad(0.0);
+    glm::dvec3 grad(0.0), grad_b(0.0);
     double grad2 = 0.0, div = 0.0;
     std::uint32_t near = state_.neighbour_count[i] & ~FLUID_NEIGHBOURS_UNLISTED;
     for_pairs(
@@ -631,14 +639,15 @@ void CpuBackend::dfsph_factor() {
         },
         [&](std::uint32_t, const glm::dvec3& r) {
           ++near;
-          const glm::dvec3 g = V * grad_w(r, h);
-          grad += g;
-          div += glm::dot(vi, g);
+          grad_b += V * grad_w(r, h);
         });
-    const double sum = glm::dot(grad, grad) + grad2;
+    const glm::dvec3 total = grad + grad_b;
+    const double sum = glm::dot(total, total) + grad2;
     state_.dfsph_factor[i] = sum > 1e-5 ? 1.0 / sum : 0.0;
-    const double s = near < FLUID_DFSPH_MIN_NEIGHBOURS ? 0.0 : std::max(div, 0.0);
-    state_.dfsph_source[i] = s;
+    state_.dfsph_boundary_grad[i] = grad_b;
+    const bool deficient = near < FLUID_DFSPH_MIN_NEIGHBOURS;
+    const double s = deficient ? 0.0 : std::max(div + glm::dot(vi, grad_b), 0.0);
+    state_.dfsph_source[i] = deficient ? -1.0 : s;
     const std::uint32_t id = state_.sorted[i].id;
     state_.dfsph_kappa[i] = s > 0.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id], 0.5) / dt : 0.0;
   }
@@ -678,9 +687,10 @@ void CpuBackend::dfsph_accel(int variant) {
   }
 }
 
-// One Jacobi update: (A kappa)_i = dt^e V (sum_j (a_i - a_j) . grad W_ij + sum_b a_i . grad W_ib),
+// One Jacobi update: (A kappa)_i = dt^e (V sum_j (a_i - a_j) . grad W_ij + a_i . G_i),
 // kappa_i = max(kappa_i - 0.5 (s_i - (A kappa)_i) alpha_i / dt^e, 0); each group's sum of
-// -min(s_i - (A kappa)_i, 0) (the divergence solve's 0 for a deficient particle) into the partials.
+// -min(s_i - (A kappa)_i, 0) (the divergence solve's 0 for a deficient particle, its source -1)
+// into the partials. The boundary's share is G_i of the factor pass, as dfsph_update.hlsl takes it.
 void CpuBackend::dfsph_update(bool divergence) {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density;
@@ -691,18 +701,14 @@ void CpuBackend::dfsph_update(bool divergence) {
   for (std::int64_t i = 0; i < n; ++i) {
     const glm::dvec3 ai = state_.dfsph_accel[i];
     double ap = 0.0;
-    std::uint32_t near = state_.neighbour_count[i] & ~FLUID_NEIGHBOURS_UNLISTED;
-    for_pairs(
-        static_cast<std::uint32_t>(i),
-        [&](std::uint32_t j, const glm::dvec3& r) { ap += glm::dot(ai - state_.dfsph_accel[j], grad_w(r, h)); },
-        [&](std::uint32_t, const glm::dvec3& r) {
-          ++near;
-          ap += glm::dot(ai, grad_w(r, h));
-        });
-    ap *= dt_e * V;
-    const double s = divergence ? -state_.dfsph_source[i] : 1.0 - state_.dfsph_source[i];
+    for_liquid_pairs(static_cast<std::uint32_t>(i), [&](std::uint32_t j, const glm::dvec3& r) {
+      ap += glm::dot(ai - state_.dfsph_accel[j], grad_w(r, h));
+    });
+    ap = dt_e * (V * ap + glm::dot(ai, state_.dfsph_boundary_grad[i]));
+    const double source = state_.dfsph_source[i];
+    const double s = divergence ? -std::max(source, 0.0) : 1.0 - source;
     double residual = std::min(s - ap, 0.0);
-    if (divergence && near < FLUID_DFSPH_MIN_NEIGHBOURS) residual = 0.0;
+    if (divergence && source < 0.0) residual = 0.0;
     state_.dfsph_kappa[i] = std::max(state_.dfsph_kappa[i] - 0.5 * (s - ap) * state_.dfsph_factor[i] / dt_e, 0.0);
     error[static_cast<std::size_t>(i)] = -residual;
   }
@@ -759,8 +765,8 @@ void CpuBackend::dfsph_boundary(bool divergence) {
   }
 }
 
-// v*_i = v_i + dt a_i, rho*_i / rho_0 = rho_i / rho_0 + dt V sum (v*_i - v*_j) . grad W (+ the
-// boundary's v*_i . grad W), the warm start kappa_i = 0.5 min(warm_i.y, 0.00025) / dt^2 where
+// v*_i = v_i + dt a_i, rho*_i / rho_0 = rho_i / rho_0 + dt (V sum (v*_i - v*_j) . grad W + v*_i . G_i),
+// the warm start kappa_i = 0.5 min(warm_i.y, 0.00025) / dt^2 where
 // rho*_i > rho_0.
 void CpuBackend::dfsph_density_init() {
   const Scene& sc = plan_.scene;
@@ -771,13 +777,11 @@ void CpuBackend::dfsph_density_init() {
   for (std::int64_t i = 0; i < n; ++i) {
     const glm::dvec3 vi = state_.dfsph_velocity[i] + dt * state_.accel[i];
     double div = 0.0;
-    for_pairs(
-        static_cast<std::uint32_t>(i),
-        [&](std::uint32_t j, const glm::dvec3& r) {
-          div += glm::dot(vi - (state_.dfsph_velocity[j] + dt * state_.accel[j]), grad_w(r, h));
-        },
-        [&](std::uint32_t, const glm::dvec3& r) { div += glm::dot(vi, grad_w(r, h)); });
-    const double adv = state_.density[i] / sc.fluid.rest_density + dt * V * div;
+    for_liquid_pairs(static_cast<std::uint32_t>(i), [&](std::uint32_t j, const glm::dvec3& r) {
+      div += glm::dot(vi - (state_.dfsph_velocity[j] + dt * state_.accel[j]), grad_w(r, h));
+    });
+    const double adv =
+        state_.density[i] / sc.fluid.rest_density + dt * (V * div + glm::dot(vi, state_.dfsph_boundary_grad[i]));
     state_.dfsph_source[i] = adv;
     const std::uint32_t id = state_.sorted[i].id;
     state_.dfsph_kappa[i] = adv > 1.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id + 1], 0.00025) / (dt * dt) : 0.0;
