@@ -5,7 +5,9 @@
 // docs/method.md, "DFSPH", has the boundaries measured: Akinci et al. 2012's kappa_i alone leaves
 // a seeded tank stirring, a kappa_b mirrored per pair pumps energy in along the walls)
 // Compiled four times (shaders.def):
-//   dfsph_accel             a_i into dfsph_accel, for the density solve's update pass
+//   dfsph_accel             a_i plus the non-pressure acceleration (accel) into dfsph_accel, for
+//                           the density solve's update pass (its residual is then rho*'s:
+//                           dfsph_density_init.hlsl)
 //   dfsph_divergence_accel  (FLUID_DFSPH_DIVERGENCE) the same for the divergence solve
 //   dfsph_divergence_apply  (FLUID_DFSPH_APPLY) the divergence solve's end: v_i + dt a_i into
 //                           dfsph_velocity, warm_i.x = kappa_i dt (dt: the divergence solve's)
@@ -26,8 +28,11 @@ RWStructuredBuffer<float> pressure : FLUID_UAV(FLUID_SLOT_PRESSURE, 1);
 StructuredBuffer<float4> accel : FLUID_SRV(FLUID_SLOT_ACCEL);
 Buffer<float4> dfsph_velocity : FLUID_SRV(FLUID_SLOT_DFSPH_VELOCITY);
 RWStructuredBuffer<float2> dfsph_warm : FLUID_UAV(FLUID_SLOT_DFSPH_WARM, 2);
+#elif defined(FLUID_DFSPH_DIVERGENCE)
+RWBuffer<float4> dfsph_accel : FLUID_UAV(FLUID_SLOT_DFSPH_ACCEL, 0);
 #else
 RWBuffer<float4> dfsph_accel : FLUID_UAV(FLUID_SLOT_DFSPH_ACCEL, 0);
+StructuredBuffer<float4> accel : FLUID_SRV(FLUID_SLOT_ACCEL);
 #endif
 
 struct Pairs {
@@ -64,7 +69,9 @@ void main(uint3 id : SV_DispatchThreadID) {
   particles[i] = q;
   dfsph_warm[q.id].y = p.kappa * (dt * dt);
   pressure[i] = P.rest_density * p.kappa;  // the density solve's pressure, p = rho_0 kappa
-#else
+#elif defined(FLUID_DFSPH_DIVERGENCE)
   dfsph_accel[i] = float4(p.a, 0.0);
+#else
+  dfsph_accel[i] = float4(p.a + accel[i].xyz, 0.0);
 #endif
 }

@@ -17,7 +17,9 @@
 // velocities after its divergence solve (dfsph_velocity), without the pressure terms and the
 // artificial viscosity (the solves do their work), the boundary's friction at rho_b = rho_0, and
 // XSPH's velocity smoothing (P.xsph / dt') sum_j (m / rho_j) (v_j - v_i) W_cubic, dt' the last
-// step's dt (dt_max before the first), as an acceleration.
+// step's dt (dt_max before the first), as an acceleration; and for the density solve's source
+// (dfsph_density_init.hlsl) the density's rate of change per rho_0 on those velocities,
+// D_i = V sum_j (v_i - v_j) . grad W_ij + v_i . G_i, into dfsph_source (G_i: dfsph_boundary_grad).
 #include "common.hlsli"
 Buffer<float4> sorted : FLUID_SRV(FLUID_SLOT_SORTED);
 StructuredBuffer<uint> cell_count : FLUID_SRV(FLUID_SLOT_CELL_COUNT);
@@ -30,6 +32,8 @@ Buffer<uint> boundary_start : FLUID_SRV(FLUID_SLOT_BOUNDARY_START);
 Buffer<uint> boundary_count : FLUID_SRV(FLUID_SLOT_BOUNDARY_COUNT);
 #ifdef FLUID_DFSPH
 Buffer<float4> dfsph_velocity : FLUID_SRV(FLUID_SLOT_DFSPH_VELOCITY);
+Buffer<float4> dfsph_boundary_grad : FLUID_SRV(FLUID_SLOT_DFSPH_BOUNDARY_GRAD);
+RWStructuredBuffer<float> dfsph_source : FLUID_UAV(FLUID_SLOT_DFSPH_SOURCE, 2);
 float3 velocity_at(uint j) { return dfsph_velocity[j].xyz; }
 #else
 StructuredBuffer<float> boundary_pressure : FLUID_SRV(FLUID_SLOT_BOUNDARY_PRESSURE);
@@ -70,8 +74,9 @@ float pressure_coefficient(Self s, float rho_j, float p_j) {
                  : P.mass * s.rho * (s.p / (s.rho * s.rho) + p_j / (rho_j * rho_j));
 }
 
-// Liquid particle j's share (j != i): pressure fp, viscosities fv, surface tension ft, XSPH fx.
-void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 ft, inout float3 fx) {
+// Liquid particle j's share (j != i): pressure fp, viscosities fv, surface tension ft, XSPH fx
+// (DFSPH: in fx.w the sum of (v_i - v_j) . grad W_ij).
+void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 ft, inout float4 fx) {
   float3 r = s.x - position_of(sorted, j);
   float r2 = dot(r, r);
   if (r2 >= P.h2) return;
@@ -92,7 +97,9 @@ void liquid_pair(Self s, uint j, inout float3 fp, inout float3 fv, inout float3 
   }
 #endif
 #ifdef FLUID_DFSPH
-  if (s.xsph > 0.0) fx += (s.xsph * P.mass / rho_j * P.cubic_scaled * density_w(r2 * P.inv_h * P.inv_h, false)) * (vj - s.v);
+  if (s.xsph > 0.0)
+    fx.xyz += (s.xsph * P.mass / rho_j * P.cubic_scaled * density_w(r2 * P.inv_h * P.inv_h, false)) * (vj - s.v);
+  if (len > 0.0) fx.w -= dot(s.v - vj, (pressure_grad(q, false) / len) * r);  // grad W = -pressure_grad r / |r|
 #endif
 #ifndef FLUID_INVISCID  // the variant for mu = 0 leaves the viscosity term out
   if (P.viscosity > 0.0) fv += (P.viscosity * P.mass / rho_j * P.visc_scaled * (1.0 - q)) * (vj - s.v);
@@ -148,7 +155,7 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     bool walls = (P.flags & FLUID_FLAG_BOUNDARY) != 0u;
     float3 fp = float3(0.0, 0.0, 0.0), fv = float3(0.0, 0.0, 0.0), fb = float3(0.0, 0.0, 0.0);
     float3 ft = float3(0.0, 0.0, 0.0);  // surface tension and adhesion, per unit mass
-    float3 fx = float3(0.0, 0.0, 0.0);  // DFSPH: XSPH's smoothing
+    float4 fx = float4(0.0, 0.0, 0.0, 0.0);  // DFSPH: XSPH's smoothing; the divergence (w)
     int3 ci = cell_coord(xi);
     // The liquid: the density pass's record (common.hlsli), or, for a particle with a row of more
     // candidates than a mask holds, the cells' candidates in the same order (the same sums, bit
@@ -182,7 +189,10 @@ void main(uint3 id : SV_DispatchThreadID, uint3 lid3 : SV_GroupThreadID) {
     // XSPH blends a particle's velocity with its neighbours' (by about xsph a step, whatever dt):
     // it raises no speed and needs no bound on dt, so |a|max leaves it out (as an acceleration it
     // grows as 1 / dt, and the force bound would chase it down).
-    accel[i] = float4(a + fx / rho_i, 0.0);
+    accel[i] = float4(a + fx.xyz / rho_i, 0.0);
+#ifdef FLUID_DFSPH
+    dfsph_source[i] = P.volume * fx.w + dot(vi, dfsph_boundary_grad[i].xyz);
+#endif
     speed = length(vi);
     amag = length(a);
     // max() may drop a NaN: a non-finite value counts as infinite, so that it reaches dt.

@@ -189,7 +189,10 @@ inline void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pas
     std::size_t flipped = 0;
     for (std::size_t i = 0; i < ref.dfsph_kappa.size() && i < ref.step.n_active; ++i) {
       if ((ref.dfsph_kappa[i] == 0.0) == (got.dfsph_kappa[i] == 0.0)) continue;
-      const double s = ref.dfsph_source[i] - (density ? 1.0 : 0.0);
+      // (the density solve's branch is on rho_i / rho_0 + dt D_i + dt^2 a_i . G_i: dfsph_density_init.hlsl)
+      const double dt = ref.step.dt;
+      const double s = density ? ref.dfsph_source[i] + dt * dt * glm::dot(ref.accel[i], ref.dfsph_boundary_grad[i]) - 1.0
+                               : ref.dfsph_source[i];
       INFO("particle " << i << " starts warm on one backend only, its source " << s << " from the threshold");
       CHECK(std::abs(s) <= 1e-5);
       got.dfsph_kappa[i] = ref.dfsph_kappa[i];

@@ -200,7 +200,7 @@ void add_dfsph(Plan& plan) {
       "the boundary's friction mu_b" + (tension ? ", surface tension and adhesion (Akinci et al. 2013)" : "") +
       (inviscid ? "; no viscosity term (mu = 0)" : "") +
       (plan.scene.fluid.xsph > 0.0 ? "; XSPH's smoothing (xsph / dt') sum_j V_j (v_j - v_i) W" : "") +
-      "; a = f / rho + g";
+      "; a = f / rho + g; the density solve's D_i = V sum_j (v_i - v_j) . grad W_ij + v_i . G_i";
   const bool walls = plan.scene.boundary.particles && !plan.boundary.empty();
   const auto solve = [&](const std::string& which, ShaderId boundary, ShaderId accel, ShaderId update, ShaderId check,
                          const std::string& what) {
@@ -214,7 +214,8 @@ void add_dfsph(Plan& plan) {
       ps.push_back({which + "_boundary", boundary, FLUID_GROUP_CELLS, D::SolveCells, {},
                     "at each boundary sample " + boundary_what});
     ps.push_back({which + "_accel", accel, P, D::SolveParticles, {},
-                  "a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib"});
+                  "a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib" +
+                      std::string(which == "density" ? ", plus the non-pressure a_i" : "")});
     ps.push_back({which + "_update", update, P, D::SolveParticles, {},
                   "Jacobi: kappa_i = max(kappa_i - (s_i - (A kappa)_i) alpha_i / (2 dt^e), 0), " + what +
                   "; the residual per group"});
@@ -244,7 +245,8 @@ void add_dfsph(Plan& plan) {
   ps.push_back(tail[0]);  // forces
   ps.push_back(tail[1]);  // timestep
   ps.push_back({"density_init", ShaderId::DfsphDensityInit, P, D::Particles, {},
-                "v*_i = v_i + dt a_i; rho*_i / rho_0 = rho_i / rho_0 + dt V sum (v*_i - v*_j) . grad W; warm start"});
+                "no walk: the source rho_i / rho_0 + dt D_i (D_i of the forces pass; the accelerations carry the "
+                "non-pressure a_i, so the residual is rho*'s); warm start"});
   solve("density", ShaderId::DfsphBoundary, ShaderId::DfsphAccel, ShaderId::DfsphDensityUpdate, ShaderId::DfsphDensityCheck, "e = 2, s_i = 1 - rho*_i / rho_0");
   ps.push_back({"dfsph_integrate", ShaderId::DfsphIntegrate, P, D::Particles, {},
                 "v_i = v*_i + dt a_i of the density solve's kappas, x_i += dt v_i; their warm start"});

@@ -419,11 +419,12 @@ void CpuBackend::particle_normals() {
 // a_i = (f_i^p + f_i^v) / rho_i + g
 // DFSPH: no pressure terms and no artificial viscosity, the divergence solve's velocities, rho_b =
 // rho_0, and XSPH's smoothing (c / dt') sum_j m (v_j - v_i) / rho_j W_cubic added to a_i but not to
-// |a|max (c = fluid.xsph, dt' the last step's dt; forces.hlsl says why).
+// |a|max (c = fluid.xsph, dt' the last step's dt; forces.hlsl says why); and the density's rate of
+// change D_i = V sum_j (v_i - v_j) . grad W_ij + v_i . G_i into dfsph_source (dfsph_density_init).
 void CpuBackend::forces() {
   const Scene& sc = plan_.scene;
   const double h = sc.h(), m = sc.particle_mass(), mu = sc.fluid.viscosity, mu_b = sc.boundary.viscosity;
-  const double rho0 = sc.fluid.rest_density, k = sc.fluid.stiffness;
+  const double rho0 = sc.fluid.rest_density, k = sc.fluid.stiffness, V = m / rho0;
   const double gamma = sc.fluid.surface_tension, beta = sc.boundary.adhesion;
   const double alpha = sc.fluid.artificial_viscosity, cs = std::sqrt(k), hs = 0.5 * h;
   const bool paper = sc.fluid.pressure_force == PressureForce::Paper;
@@ -440,6 +441,7 @@ void CpuBackend::forces() {
     const double rho_i = state_.density[i], p_i = state_.pressure[i];
     glm::dvec3 fp(0.0), fv(0.0), ft(0.0);  // ft: surface tension and adhesion, per unit mass
     glm::dvec3 fx(0.0);                    // DFSPH: XSPH's smoothing (not in |a|max: forces.hlsl)
+    double div = 0.0;                      // DFSPH: sum_j (v_i - v_j) . grad W_ij
     // The pressure term of one pair, a neighbour or a boundary sample j at (rho_j, p_j), with
     // grad = grad W(r), the pressure force's kernel.
     const auto pressure_pair = [&](const glm::dvec3& grad, double rho_j, double p_j) -> glm::dvec3 {
@@ -454,6 +456,7 @@ void CpuBackend::forces() {
       const double rho_j = state_.density[j];
       const glm::dvec3 grad = kernels::pressure_grad(kernel, r, h), vj = velocity(j);
       if (!dfsph) fp += pressure_pair(grad, rho_j, state_.pressure[j]);
+      if (dfsph) div += glm::dot(pi.velocity - vj, kernels::cubic_grad(r, h));
       if (xsph > 0.0) fx += rho_i * xsph * m * (vj - pi.velocity) / rho_j * kernels::cubic(len, h);
       if (mu > 0.0) fv += mu * m * (vj - pi.velocity) / rho_j * kernels::visc_lap(len, h);
       const double vr = glm::dot(pi.velocity - vj, r);
@@ -481,6 +484,7 @@ void CpuBackend::forces() {
     });
     const glm::dvec3 a = (fp + fv + fb) / rho_i + ft + sc.gravity;
     state_.accel[i] = a + fx / rho_i;
+    if (dfsph) state_.dfsph_source[i] = V * div + glm::dot(pi.velocity, state_.dfsph_boundary_grad[i]);
     // std::max would drop a NaN: a non-finite value counts as infinite, so that it reaches dt.
     const double speed = glm::length(pi.velocity), amag = glm::length(a);
     max_speed = std::max(max_speed, std::isfinite(speed) ? speed : INFINITY);
@@ -654,7 +658,7 @@ void CpuBackend::dfsph_factor() {
 }
 
 // a_i = -V sum_j (kappa_i + kappa_j) grad W_ij - V sum_b (kappa_i + kappa_b) grad W_ib (kappa_b:
-// dfsph_boundary); variant 0: the density solve's, 3: the divergence solve's, 1: the
+// dfsph_boundary); variant 0: the density solve's (plus the non-pressure a_i), 3: the divergence solve's, 1: the
 // divergence solve's end (v_i + dt a_i, warm_i.x = kappa_i dt), 2: the integration (v_i = v*_i +
 // dt a_i, x_i += dt v_i, warm_i.y = kappa_i dt^2).
 void CpuBackend::dfsph_accel(int variant) {
@@ -681,8 +685,10 @@ void CpuBackend::dfsph_accel(int variant) {
       state_.particles[i] = p;
       state_.dfsph_warm[2 * id + 1] = ki * (dt * dt);
       state_.pressure[i] = sc.fluid.rest_density * ki;  // the density solve's pressure (dfsph_accel.hlsl)
-    } else {
+    } else if (variant == 3) {
       state_.dfsph_accel[i] = a;
+    } else {
+      state_.dfsph_accel[i] = a + state_.accel[i];  // with the non-pressure a_i (dfsph_density_init)
     }
   }
 }
@@ -765,26 +771,22 @@ void CpuBackend::dfsph_boundary(bool divergence) {
   }
 }
 
-// v*_i = v_i + dt a_i, rho*_i / rho_0 = rho_i / rho_0 + dt (V sum (v*_i - v*_j) . grad W + v*_i . G_i),
-// the warm start kappa_i = 0.5 min(warm_i.y, 0.00025) / dt^2 where
-// rho*_i > rho_0.
+// The density solve's start without a walk (dfsph_density_init.hlsl): its source rho_i / rho_0 +
+// dt D_i (the accelerations' pass carries the non-pressure a_i, so that the updates' residuals are
+// rho*'s), the warm start kappa_i = 0.5 min(warm_i.y, 0.00025) / dt^2 where rho_i / rho_0 + dt D_i +
+// dt^2 a_i . G_i > 1.
 void CpuBackend::dfsph_density_init() {
   const Scene& sc = plan_.scene;
-  const double h = sc.h(), V = sc.particle_mass() / sc.fluid.rest_density, dt = state_.step.dt;
+  const double dt = state_.step.dt;
   const auto n = static_cast<std::int64_t>(state_.step.n_active);
   set_solve(started_solve(state_.step.n_active, plan_.grid.cells()));
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    const glm::dvec3 vi = state_.dfsph_velocity[i] + dt * state_.accel[i];
-    double div = 0.0;
-    for_liquid_pairs(static_cast<std::uint32_t>(i), [&](std::uint32_t j, const glm::dvec3& r) {
-      div += glm::dot(vi - (state_.dfsph_velocity[j] + dt * state_.accel[j]), grad_w(r, h));
-    });
-    const double adv =
-        state_.density[i] / sc.fluid.rest_density + dt * (V * div + glm::dot(vi, state_.dfsph_boundary_grad[i]));
-    state_.dfsph_source[i] = adv;
+    const double source = state_.density[i] / sc.fluid.rest_density + dt * state_.dfsph_source[i];
+    state_.dfsph_source[i] = source;
+    const double predicted = source + dt * dt * glm::dot(state_.accel[i], state_.dfsph_boundary_grad[i]);
     const std::uint32_t id = state_.sorted[i].id;
-    state_.dfsph_kappa[i] = adv > 1.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id + 1], 0.00025) / (dt * dt) : 0.0;
+    state_.dfsph_kappa[i] = predicted > 1.0 ? 0.5 * std::min(state_.dfsph_warm[2 * id + 1], 0.00025) / (dt * dt) : 0.0;
   }
 }
 
