@@ -25,6 +25,14 @@ option(FLUID_BUILD_D3D11 "Build the Direct3D 11 backend (Windows, or a mingw-w64
 option(FLUID_WITH_PNG "PNG support through libpng" ON)
 # AddressSanitizer and UndefinedBehaviorSanitizer on every target (scripts/sanitize.sh): any
 # finding stops the program.
+option(FLUID_FUZZ "Build the libFuzzer targets (tests/fuzz; clang, with ASan and UBSan): scripts/fuzz.sh" OFF)
+if(FLUID_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FLUID_FUZZ needs clang (libFuzzer): configure with CXX=clang++ CC=clang (scripts/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
 option(FLUID_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(FLUID_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

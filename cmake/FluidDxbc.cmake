@@ -204,5 +204,7 @@ function(fluid_embed_dxbc)
     COMMENT "Embedding the DXBC of ${ARG_TARGET}"
     VERBATIM)
   add_library(${ARG_TARGET} STATIC ${table})
-  target_include_directories(${ARG_TARGET} PUBLIC ${CMAKE_SOURCE_DIR}/backend_d3d11/include)  # fluid/dxbc.h
+  # fluid/dxbc.h: the source tree's while building; an installed package has it in its own include folder.
+  target_include_directories(${ARG_TARGET} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/backend_d3d11/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endfunction()

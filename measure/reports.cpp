@@ -3,6 +3,7 @@
 #include "run_scene.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +113,18 @@ bool write_accuracy_report(const std::string& dir, const AccuracyResult& r) {
   return plotted;
 }
 
+std::string check_value(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string check_range(const ValidationCheck& c) {
+  if (c.lo == c.hi) return check_value(c.lo);
+  if (c.lo == 0.0) return "at most " + check_value(c.hi);  // a figure that is never negative
+  return "[" + check_value(c.lo) + ", " + check_value(c.hi) + "]";
+}
+
 bool write_validation_report(const std::string& dir, const ValidationReport& rep) {
   fs::create_directories(dir);
   {
@@ -133,8 +146,15 @@ bool write_validation_report(const std::string& dir, const ValidationReport& rep
   }
   const bool plotted = run_gnuplot(dir, "validation.gp");
   std::ofstream md(fs::path(dir) / "validation.md");
-  md << "# " << rep.title << "\n\n"
-     << rep.markdown << "\n"
+  md << "# " << rep.title << "\n\n";
+  if (!rep.checks.empty()) {
+    md << "| target | figure | measured | allowed | verdict |\n|---|---|---:|---|---|\n";
+    for (const ValidationCheck& c : rep.checks)
+      md << "| " << c.target << " | `" << c.figure << "` | " << check_value(c.value) << " | " << check_range(c) << " | "
+         << (c.pass() ? "pass" : "**fail**") << " |\n";
+    md << "\n";
+  }
+  md << rep.markdown << "\n"
      << (plotted ? "![plot](validation.png)\n"
                  : "The plot was skipped: gnuplot is not installed (Debian package gnuplot-nox).\n");
   return plotted;

@@ -34,7 +34,39 @@ double ValidationReport::figure(const std::string& name) const {
   throw std::out_of_range("no figure " + name);
 }
 
+bool ValidationReport::passed() const {
+  for (const ValidationCheck& c : checks)
+    if (!c.pass()) return false;
+  return true;
+}
+
 namespace {
+
+// The targets each validation is held to (docs/results.md, "Physical validation"; the solver
+// issue's for the hydrostatic snapshots and the still tank's energy).
+std::vector<ValidationCheck> checks_of(ValidationKind kind, const ValidationReport& rep) {
+  const auto check = [&](std::string target, const char* figure, double lo, double hi) {
+    return ValidationCheck{std::move(target), figure, rep.figure(figure), lo, hi};
+  };
+  switch (kind) {
+    case ValidationKind::Hydrostatic:
+      return {check("pressure slope / rho0 g, binned, pooled over the last quarter: within 1%", "binned_slope_ratio",
+                    0.99, 1.01),
+              check("each output's binned slope from 0.5 s: within 1% of rho0 g (|ratio - 1|)", "snapshot_slope_worst",
+                    0.0, 0.01),
+              check("particles held on a wall at the end: none", "on_wall", 0.0, 0.0)};
+    case ValidationKind::DamBreakFront:
+      return {check("front Z = x/a against Martin & Moyce (1952): max relative error at most 5%",
+                    "front_Z_max_rel_error", 0.0, 0.05)};
+    case ValidationKind::StillTank:
+      return {check("kinetic energy at the end / the column's potential energy: below 1e-4", "ke_over_pe", 0.0, 1e-4),
+              check("particles held on a wall at the end: none", "on_wall", 0.0, 0.0)};
+    case ValidationKind::Sloshing:
+      return {check("first-mode period against linear theory (Faltinsen & Timokha 2009): within 1%", "period_error",
+                    -0.01, 0.01)};
+  }
+  return {};
+}
 
 struct LineFit {
   double slope = 0.0, intercept = 0.0, r2 = 0.0;
@@ -925,13 +957,15 @@ ValidationReport sloshing(const Scene& scene, const ValidationOptions& o) {
 }  // namespace
 
 ValidationReport run_validation(const Scene& scene, ValidationKind kind, const ValidationOptions& o) {
+  ValidationReport rep;
   switch (kind) {
-    case ValidationKind::Hydrostatic: return hydrostatic(scene, o);
-    case ValidationKind::DamBreakFront: return dam_break_front(scene, o);
-    case ValidationKind::StillTank: return still_tank(scene, o);
-    case ValidationKind::Sloshing: return sloshing(scene, o);
+    case ValidationKind::Hydrostatic: rep = hydrostatic(scene, o); break;
+    case ValidationKind::DamBreakFront: rep = dam_break_front(scene, o); break;
+    case ValidationKind::StillTank: rep = still_tank(scene, o); break;
+    case ValidationKind::Sloshing: rep = sloshing(scene, o); break;
   }
-  throw std::invalid_argument("unknown validation kind");
+  rep.checks = checks_of(kind, rep);
+  return rep;
 }
 
 }  // namespace fluid

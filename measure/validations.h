@@ -21,6 +21,14 @@ enum class ValidationKind { Hydrostatic, DamBreakFront, StillTank, Sloshing };
 // From the scene's name: "hydrostatic*", "dam_break_front*" / "dam_break*", "still_tank*", "sloshing*".
 std::optional<ValidationKind> validation_kind_from_name(const std::string& name);
 
+// A target of a validation and its verdict: the figure `figure` within [lo, hi] (NaN fails).
+struct ValidationCheck {
+  std::string target;  // what is asked, in words, with its source
+  std::string figure;  // the report's figure it reads
+  double value, lo, hi;
+  bool pass() const { return value >= lo && value <= hi; }
+};
+
 struct ValidationReport {
   std::string title;
   std::string markdown;  // the report's body (figures measured in this run)
@@ -32,6 +40,9 @@ struct ValidationReport {
   // The headline figures, by name, for tests and the summary line.
   std::vector<std::pair<std::string, double>> figures;
   double figure(const std::string& name) const;  // throws if absent
+  // The validation's targets (docs/results.md, "Physical validation"), each with its verdict.
+  std::vector<ValidationCheck> checks;
+  bool passed() const;  // every check passes
 };
 
 struct ValidationOptions {

@@ -41,6 +41,17 @@ if [ ! -f build/build.ninja ]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 fi
 cmake --build build --parallel "$jobs" --target fluid_shader_bindings_table
+# The installed package with D3D11 on (Vulkan off), configured natively as a Windows build is: an
+# exported target whose include path lies in the source or build tree stops this configure
+# ("INTERFACE_INCLUDE_DIRECTORIES property contains path ..."). (The cross build below has no
+# install rules: its header-only libraries are the build machine's.)
+rm -rf build-d3d11-export
+mkdir -p build-d3d11-export
+cmake -S . -B build-d3d11-export -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLUID_BUILD_D3D11=ON -DFLUID_BUILD_VULKAN=OFF \
+      -DFLUID_BUILD_TESTS=OFF -DFLUID_HLSL_COMPILER="$vkd3d" > build-d3d11-export/configure.log 2>&1 ||
+  { cat build-d3d11-export/configure.log >&2; echo "cross_build: the D3D11 package's export does not configure" >&2; exit 1; }
+echo "cross_build: the D3D11 package's export configures (install(EXPORT) with D3D11 on)"
+rm -rf build-d3d11-export
 cmake -S . -B build-mingw -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DFLUID_SHADER_BINDINGS_SOURCE="$PWD/build/generated/shader_bindings.cpp" \
       -DCMAKE_TOOLCHAIN_FILE=cmake/mingw-w64.cmake -DFLUID_HLSL_COMPILER="$vkd3d" \

@@ -62,8 +62,10 @@ catch_discover_tests(fluid_tests_validation TEST_PREFIX "validation: ")
 
 # fluid::Simulation: one terrain for every backend, its errors, stepping as the runner does;
 # checkpoints and resumed runs, the atomic writes, the ParaView files (test_checkpoint.cpp).
-add_executable(fluid_tests_simulation simulation/test_simulation.cpp simulation/test_checkpoint.cpp)
-target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation fluid_test_support)
+add_subdirectory(fuzz)  # the fuzz targets' bodies; with FLUID_FUZZ the libFuzzer executables
+add_executable(fluid_tests_simulation simulation/test_simulation.cpp simulation/test_checkpoint.cpp
+               simulation/test_fuzz_replay.cpp)
+target_link_libraries(fluid_tests_simulation PRIVATE fluid_simulation fluid_fuzz_inputs fluid_test_support)
 target_compile_definitions(fluid_tests_simulation PRIVATE FLUID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fluid_warnings(fluid_tests_simulation)
 catch_discover_tests(fluid_tests_simulation TEST_PREFIX "simulation: ")
@@ -105,6 +107,10 @@ add_test(NAME "app: fluidsim rejects a malformed scene"
 add_test(NAME "app: fluidsim stops a blow-up with a message and keeps its outputs"
          COMMAND ${EXPECT} 4 "blew up at step [0-9]+ .*: particle [0-9]+ at \\(.*\\) has speed" $<TARGET_FILE:fluidsim> run
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu --out ${CMAKE_BINARY_DIR}/test-out/blowup)
+add_test(NAME "app: fluidsim warns about an emitter rate off the stream's rest density, naming the rate that fits"
+         COMMAND ${EXPECT} 0 "warning: emitters\\[0\\]\\.rate = 400 particles/s makes its stream 14% denser than rho_0 .*; 350 fits"
+                 $<TARGET_FILE:fluidsim> run ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json --backend cpu --steps 2
+                 --out ${CMAKE_BINARY_DIR}/test-out/emitter_rate_warn)
 add_test(NAME "app: fluidsim warns about a fixed time.dt above the adaptive bound"
          COMMAND ${EXPECT} 4 "warning: time.dt = 0.01 s is above the adaptive step's bound 5.06e-07 s at t = 0 \\(set by the CFL"
                  $<TARGET_FILE:fluidsim> run ${CMAKE_CURRENT_SOURCE_DIR}/data/blow_up.json --backend cpu
@@ -128,13 +134,34 @@ add_test(NAME "app: fluidsim stability refuses WCSPH's axes for a DFSPH scene"
          COMMAND ${EXPECT} 1 "a DFSPH scene has no stiffness and an adaptive step: map it over --density-errors and --cfl-values"
                  $<TARGET_FILE:fluidsim> stability ${CMAKE_CURRENT_SOURCE_DIR}/data/stability_dfsph.json --backend cpu
                  --k-values 100 --out ${CMAKE_BINARY_DIR}/test-out/stability_dfsph_refused)
-add_test(NAME "app: fluidsim rejects an unknown backend"
-         COMMAND ${EXPECT} 105 "backend" $<TARGET_FILE:fluidsim> run ${CMAKE_SOURCE_DIR}/scenes/dam_break.json
+# --set overrides a scene field for one run: the default dam break at twice the spacing (2,400
+# particles, not 20,000).
+add_test(NAME "app: fluidsim run --set overrides a scene field for the run"
+         COMMAND ${EXPECT} 0 "2400 particles"
+                 $<TARGET_FILE:fluidsim> run ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend cpu --steps 1
+                 --set fluid.spacing=0.04 --set output.surface=false --out ${CMAKE_BINARY_DIR}/test-out/set_spacing)
+add_test(NAME "app: fluidsim --set with a value out of range exits 1 naming the field"
+         COMMAND ${EXPECT} 1 "fluid.spacing: value -1 is out of range"
+                 $<TARGET_FILE:fluidsim> plan ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --set fluid.spacing=-1)
+# A run that would write 91 GB of particle files says so before its first step.
+add_test(NAME "app: fluidsim states a large run's cost before its first step"
+         COMMAND ${EXPECT} 0 "a large run: 20000 particles, .* MiB of device memory, the CPU reference about .* GiB of host memory; 2 MB of particle files an output \\(PLY and VTP\\), 60001 outputs to t = 60 s, 91\\.20 GB in all; at least [0-9]+ steps"
+                 $<TARGET_FILE:fluidsim> run ${CMAKE_CURRENT_SOURCE_DIR}/data/many_outputs.json --backend cpu --steps 1
+                 --out ${CMAKE_BINARY_DIR}/test-out/many_outputs)
+# The still tank on WCSPH cut off at 0.3 s, its kinetic energy near its peak (2.6e-4 of the
+# potential energy; 2.5e-5 at 0.04 s): validate prints its targets with a verdict each and
+# exits 7 for the missed one.
+add_test(NAME "app: fluidsim validate prints each target's verdict and exits 7 when one is missed"
+         COMMAND ${EXPECT} 7 "kinetic energy at the end.*\\(ke_over_pe: at most 0\\.0001\\)  FAIL"
+                 $<TARGET_FILE:fluidsim> validate ${CMAKE_SOURCE_DIR}/scenes/validation/still_tank.json --backend cpu
+                 --time 0.3 --out ${CMAKE_BINARY_DIR}/test-out/validate_missed)
+add_test(NAME "app: fluidsim rejects an unknown backend, exit 2 naming the option and what is allowed"
+         COMMAND ${EXPECT} 2 "--backend: d3d12 not in \\{cpu" $<TARGET_FILE:fluidsim> run ${CMAKE_SOURCE_DIR}/scenes/dam_break.json
                  --backend d3d12)
 if(FLUID_BUILD_VULKAN)
   # No Vulkan driver at all (the loader finds no ICD): a clear error, not a crash.
   add_test(NAME "app: fluidsim without a Vulkan device says what to do"
-           COMMAND ${EXPECT} 3 "--backend cpu.*mesa-vulkan-drivers" $<TARGET_FILE:fluidsim> run
+           COMMAND ${EXPECT} 3 "mesa-vulkan-drivers.*CPU reference backend" $<TARGET_FILE:fluidsim> run
                    ${CMAKE_SOURCE_DIR}/scenes/dam_break.json --backend vulkan --steps 1
                    --out ${CMAKE_BINARY_DIR}/test-out/novk)
   set_tests_properties("app: fluidsim without a Vulkan device says what to do" PROPERTIES
@@ -167,6 +194,13 @@ endif()
 # stats.csv row; with python3-vtk9 installed VTK's own reader opens every .vtp too); --resume's
 # errors. Needs python3 and coreutils' timeout and truncate.
 find_program(FLUID_PYTHON3 NAMES python3)
+if(FLUID_PYTHON3)
+  add_test(NAME "app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
+           COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/signal_stop.py $<TARGET_FILE:fluidsim>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/signal_stop)
+  set_tests_properties("app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
+                       PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+endif()
 find_program(FLUID_TIMEOUT NAMES timeout)
 find_program(FLUID_TRUNCATE NAMES truncate)
 if(FLUID_PYTHON3 AND FLUID_TIMEOUT AND FLUID_TRUNCATE)
@@ -182,7 +216,7 @@ else()
   message(STATUS "python3, timeout or truncate not found: the resume test is left out")
 endif()
 add_test(NAME "app: resume: --resume refuses --out"
-         COMMAND ${EXPECT} 108 "--out excludes --resume" $<TARGET_FILE:fluidsim> run
+         COMMAND ${EXPECT} 2 "--out excludes --resume" $<TARGET_FILE:fluidsim> run
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json --backend cpu --resume ${CMAKE_BINARY_DIR}/test-out
                  --out ${CMAKE_BINARY_DIR}/test-out/elsewhere)
 if(FLUID_BUILD_VULKAN)

@@ -245,7 +245,9 @@ int main(int argc, char** argv) {
         }
 
     std::ostringstream md;
-    md << "| backend | particles | step (wall) |";
+    md << "ns per particle-step (each column; the median of " << repeat << " repeats of " << steps
+       << " steps): the step's wall time, then each pass's GPU time (the CPU reference: its wall time)\n\n"
+       << "| backend | particles | step (wall), ns |";
     for (const auto& p : rows.front().pass_ns) md << " " << p.first << " |";
     md << "\n|---|---:|---:|";
     for (std::size_t i = 0; i < rows.front().pass_ns.size(); ++i) md << "---:|";
@@ -269,8 +271,8 @@ int main(int argc, char** argv) {
     if (surface) {
       md << "\nSurface extraction (cell ratio " << kSurfaceCellRatio
          << "), ms per extraction (median); share: of a frame of one step and one extraction.\n\n"
-            "| backend | kernels | particles | vertices | triangles | step ms | extraction ms (wall) | share | passes "
-            "(GPU ms) |\n"
+            "| backend | kernels | particles | vertices | triangles | step, ms | extraction (wall), ms | share | "
+            "passes (GPU), ms |\n"
             "|---|---|---:|---:|---:|---:|---:|---:|---|\n";
       for (std::size_t ri = 0; ri < rows.size(); ++ri) {
         const Row& r = rows[ri];

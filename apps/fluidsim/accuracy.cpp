@@ -1,9 +1,11 @@
 // The `accuracy` and `validate` commands: error against run time over a sweep of backends,
 // spacings, steps and surface cells; physical validation scenes with their reports.
 #include "exit_codes.h"
+#include "scene_arg.h"
 #include "fluid/scene.h"
 #include "validation.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -13,7 +15,7 @@ namespace fluid {
 
 int accuracy_command(const std::string& scene_path, const AccuracyOptions& options, const std::string& out_dir) {
   return with_exit_codes([&] {
-    const Scene scene = load_scene(scene_path);
+    const Scene scene = load_scene_arg(scene_path);
     const std::string dir =
         out_dir.empty() ? (std::filesystem::path("out") / (scene.name + "_accuracy")).string() : out_dir;
     const AccuracyResult r = run_accuracy(scene, options);
@@ -33,7 +35,7 @@ int accuracy_command(const std::string& scene_path, const AccuracyOptions& optio
 int validate_command(const std::string& scene_path, const std::string& kind_name, const ValidationOptions& options,
                      const std::string& out_dir) {
   return with_exit_codes([&] {
-    const Scene scene = load_scene(scene_path);
+    const Scene scene = load_scene_arg(scene_path);
     std::optional<ValidationKind> kind;
     if (kind_name.empty()) {
       kind = validation_kind_from_name(scene.name);
@@ -53,11 +55,21 @@ int validate_command(const std::string& scene_path, const std::string& kind_name
     }
     const ValidationReport rep = run_validation(scene, *kind, o);
     const bool plotted = write_validation_report(dir, rep);
-    std::printf("%s:", rep.title.c_str());
+    std::printf("%s\n", rep.title.c_str());
+    std::size_t width = 0;
+    for (const ValidationCheck& c : rep.checks) width = std::max(width, c.target.size());
+    for (const ValidationCheck& c : rep.checks)
+      std::printf("  %-*s  %10s  (%s: %s)  %s\n", static_cast<int>(width), c.target.c_str(),
+                  check_value(c.value).c_str(), c.figure.c_str(), check_range(c).c_str(), c.pass() ? "pass" : "FAIL");
+    std::printf("all figures:");
     for (const auto& [name, value] : rep.figures) std::printf(" %s %.4g", name.c_str(), value);
-    std::printf("; validation.md, validation.csv%s in %s\n",
+    std::printf("\nvalidation.md, validation.csv%s in %s\n",
                 plotted ? ", validation.png" : " (plot skipped: gnuplot not found, Debian package gnuplot-nox)",
                 dir.c_str());
+    if (!rep.passed()) {
+      std::fprintf(stderr, "fluidsim: validate: a target is missed (FAIL above; exit %d)\n", kExitTargetMissed);
+      return kExitTargetMissed;
+    }
     return 0;
   });
 }

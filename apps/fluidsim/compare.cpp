@@ -6,6 +6,7 @@
 // density within 0.1% and the surface's triangles within 2%. Exit 0 when every output agrees,
 // 5 when one does not (the table says which), 4 when the runs cannot be compared.
 #include "exit_codes.h"
+#include "scene_arg.h"
 #include "fluid/outputs.h"
 
 #include <glm/geometric.hpp>
@@ -102,9 +103,15 @@ std::string summary_field(const std::string& dir, const std::string& key) {
 
 int compare_command(const std::string& scene_path, const std::string& ref_dir, const std::string& got_dir) {
   return with_exit_codes([&] {
-    const Scene scene = load_scene(scene_path);
+    const Scene scene = load_scene_arg(scene_path);
     const RunOutputs ref = read_run(ref_dir), got = read_run(got_dir);
     const std::string ref_name = summary_field(ref_dir, "backend"), got_name = summary_field(got_dir, "backend");
+    for (const std::string& dir : {ref_dir, got_dir}) {
+      const std::string run_scene = summary_field(dir, "scene");
+      if (run_scene != "?" && run_scene != scene.name)
+        throw std::runtime_error("cannot compare: " + dir + " is a run of scene '" + run_scene + "', not of " +
+                                 scene_path + " ('" + scene.name + "'); compare two runs of the same scene");
+    }
     if (ref.stats.size() != got.stats.size())
       throw std::runtime_error("cannot compare: " + ref_dir + " has " + std::to_string(ref.stats.size()) +
                                " outputs, " + got_dir + " " + std::to_string(got.stats.size()) +
@@ -117,31 +124,50 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
     std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const double box_bound = 0.25 * scene.h();
     int failures = 0;
+    std::vector<std::size_t> what_differs;  // the outputs that differ
+    bool bad_ke = false, bad_box = false, bad_n = false, bad_com = false, bad_rho = false, bad_tri = false;
     double worst_ke = 0.0, worst_com = 0.0, worst_box = 0.0, worst_rho = 0.0, worst_tri = 0.0;
     for (std::size_t i = 0; i < ref.stats.size(); ++i) {
       const double step_a = column(ref, i, "step"), step_b = column(got, i, "step");
-      const double t_a = column(ref, i, "time"), t_b = column(got, i, "time");
-      if (step_a != step_b || std::abs(t_a - t_b) > 1e-9 * std::max(1.0, std::abs(t_a)))
-        throw std::runtime_error("cannot compare: output " + std::to_string(i) + " is step " + std::to_string(step_a) +
-                                 " at t = " + std::to_string(t_a) + " in " + ref_dir + " but step " +
-                                 std::to_string(step_b) + " at t = " + std::to_string(t_b) + " in " + got_dir +
-                                 " (runs with a fixed time.dt take the same steps)");
-      const double ke_a = column(ref, i, "kinetic_energy"), ke_b = column(got, i, "kinetic_energy");
+      const double t_a = column(ref, i, "time_s"), t_b = column(got, i, "time_s");
+      // An adaptive step's dt is a float on a GPU and a double on the CPU: the outputs' times may
+      // differ by rounding (1e-6 s allows thousands of steps' worth of it), their steps not.
+      const auto whole = [](double v) { return std::to_string(static_cast<long long>(v)); };
+      const auto exact = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", v);
+        return std::string(buf);
+      };
+      if (step_a != step_b)
+        throw std::runtime_error("cannot compare: output " + std::to_string(i) + " is step " + whole(step_a) + " in " +
+                                 ref_dir + " but step " + whole(step_b) + " in " + got_dir +
+                                 " (the runs took different steps: an adaptive step may, on two backends; compare "
+                                 "runs of a scene with a fixed time.dt, or of --steps N)");
+      if (std::abs(t_a - t_b) > 1e-6 * std::max(1.0, std::abs(t_a)))
+        throw std::runtime_error("cannot compare: output " + std::to_string(i) + " (step " + whole(step_a) +
+                                 ") is at t = " + exact(t_a) + " s in " + ref_dir + " but t = " + exact(t_b) +
+                                 " s in " + got_dir + ", more than 1e-6 s apart (the runs' steps differ in length)");
+      const double ke_a = column(ref, i, "kinetic_energy_J"), ke_b = column(got, i, "kinetic_energy_J");
       const double ke_rel = std::abs(ke_a - ke_b) / std::max(std::abs(ke_a), 1e-12);
       double box = 0.0;
-      for (const char* c : {"min_x", "min_y", "min_z", "max_x", "max_y", "max_z"})
+      for (const char* c : {"min_x_m", "min_y_m", "min_z_m", "max_x_m", "max_y_m", "max_z_m"})
         box = std::max(box, std::abs(column(ref, i, c) - column(got, i, c)));
       char name[64];
       std::snprintf(name, sizeof name, "particles_%05zu.ply", i);
       const fs::path pa = fs::path(ref_dir) / name, pb = fs::path(got_dir) / name;
       std::string n_text = "-", com_text = "-", rho_text = "-";
       bool ok = ke_rel <= 0.01 || ke_a < 1e-9;  // at rest both are ~0: the absolute figure is rounding
+      bad_ke = bad_ke || !ok;
+      bad_box = bad_box || box > box_bound;
       ok = ok && box <= box_bound;
       if (fs::exists(pa) && fs::exists(pb)) {
         const Moments a = moments(read_ply(pa.string())), b = moments(read_ply(pb.string()));
         const double com = glm::length(a.com - b.com);
         const double rho = std::abs(a.mean_density - b.mean_density) / std::max(a.mean_density, 1e-12);
         ok = ok && a.n == b.n && com <= 1e-4 && rho <= 1e-3;
+        bad_n = bad_n || a.n != b.n;
+        bad_com = bad_com || com > 1e-4;
+        bad_rho = bad_rho || rho > 1e-3;
         n_text = std::to_string(a.n) + (a.n == b.n ? "" : " vs " + std::to_string(b.n));
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.2g", com);
@@ -156,6 +182,7 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
       if (ta >= 0 && tb >= 0) {
         const double rel = std::abs(double(ta - tb)) / std::max<double>(double(ta), 1.0);
         ok = ok && rel <= 0.02;
+        bad_tri = bad_tri || rel > 0.02;
         tri_text = std::to_string(ta) + (ta == tb ? "" : " vs " + std::to_string(tb));
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.2g", rel);
@@ -163,7 +190,10 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
         worst_tri = std::max(worst_tri, rel);
       }
       worst_ke = std::max(worst_ke, ke_rel), worst_box = std::max(worst_box, box);
-      if (!ok) ++failures;
+      if (!ok) {
+        ++failures;
+        what_differs.push_back(i);
+      }
       std::printf("| %zu%s | %.0f | %.4f | %s | %.6g | %.2g | %s | %.2g | %s | %s | %s |\n", i,
                   ok ? "" : " **differs**", step_a, t_a, n_text.c_str(), ke_a, ke_rel, com_text.c_str(), box,
                   rho_text.c_str(), tri_text.c_str(), tri_rel_text.c_str());
@@ -177,8 +207,19 @@ int compare_command(const std::string& scene_path, const std::string& ref_dir, c
         "triangles %.2g\n",
         worst_ke, worst_com, worst_box, worst_rho, worst_tri);
     if (failures) {
-      std::printf("compare: %s and %s differ at %d of %zu outputs\n", got_name.c_str(), ref_name.c_str(), failures,
-                  ref.stats.size());
+      // Which quantities are over their bounds.
+      std::string over;
+      const auto add = [&](bool bad, const char* what) {
+        if (bad) over += (over.empty() ? "" : ", ") + std::string(what);
+      };
+      add(bad_ke, "kinetic energy (bound 1%)");
+      add(bad_n, "particle count (bound: equal)");
+      add(bad_com, "centre of mass (bound 1e-4 m)");
+      add(bad_box, "bounding box (bound h/4)");
+      add(bad_rho, "mean density (bound 0.1%)");
+      add(bad_tri, "surface triangles (bound 2%)");
+      std::printf("compare: %s and %s differ at %d of %zu outputs (first: output %zu): %s\n", got_name.c_str(),
+                  ref_name.c_str(), failures, ref.stats.size(), what_differs.front(), over.c_str());
       return 5;
     }
     std::printf("compare: %s agrees with %s at all %zu outputs\n", got_name.c_str(), ref_name.c_str(),

@@ -5,6 +5,8 @@
 #include "fluid/backends.h"
 #include "fluid/plan.h"
 #include "fluid/scene.h"
+#include "exit_codes.h"
+#include "scene_arg.h"
 #include "validation.h"
 
 #include <CLI/CLI.hpp>
@@ -36,6 +38,12 @@ int validate_command(const std::string& scene_path, const std::string& kind, con
 int main(int argc, char** argv) {
   CLI::App app{"fluidsim: SPH liquid with height-map collision (GraphiCon 2012 method)"};
   app.require_subcommand(1);
+  // Before or after the command: fluidsim run SCENE --set fluid.spacing=0.01 --set fluid.solver=dfsph
+  app.fallthrough();
+  app.add_option("--set", fluid::scene_sets(),
+                 "FIELD=VALUE: override a scene field (a dotted path, e.g. fluid.spacing=0.01, blocks.0.max=[1,1,1], "
+                 "fluid.solver=dfsph); may be repeated")
+      ->type_name("FIELD=VALUE");
 
   // The default: the first GPU backend built in.
 #if FLUID_HAVE_VULKAN
@@ -190,7 +198,12 @@ int main(int argc, char** argv) {
                        "folder of the published data to compare with (default: data/ beside the scene file)");
   validate->add_flag("--validation", val.backend_options.validation, "Vulkan: enable the Khronos validation layer");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the message, or the help (0)
+    return rc == 0 ? 0 : fluid::kExitUsage;
+  }
   if (*accuracy) {
     acc.verbose = true;
     const auto solver = [](const std::string& n) { return n == "dfsph" ? fluid::Solver::Dfsph : fluid::Solver::Wcsph; };

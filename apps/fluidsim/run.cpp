@@ -1,5 +1,7 @@
 // The `run` command: scene -> backend -> outputs, with a progress bar and a one-line summary.
 #include "exit_codes.h"
+#include "scene_arg.h"
+#include "fluid/emitters.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
 #include "fluid/scene.h"
@@ -18,6 +20,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdlib>
 
 #include <cstdio>
@@ -41,6 +45,26 @@ void progress_bar(std::uint64_t step, double t, double end) {
   std::fflush(stderr);
 }
 
+// Without a terminal: a line on stderr at most every 10 s of wall time.
+void progress_lines(std::uint64_t step, double t, double end) {
+  static auto last = std::chrono::steady_clock::now();
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last < std::chrono::seconds(10)) return;
+  last = now;
+  std::fprintf(stderr, "fluidsim: t = %.4f / %.4f s (%.0f%%), step %llu\n", t, end,
+               100.0 * std::clamp(t / end, 0.0, 1.0), static_cast<unsigned long long>(step));
+}
+
+// SIGINT and SIGTERM during a run: the run stops after the step under way (its files complete),
+// and says how to go on from its last checkpoint; a second signal ends the process at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) {
+  g_stop_signal = sig;
+  std::signal(sig, SIG_DFL);
+}
+
+const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
+
 }  // namespace
 
 // A fixed step above the adaptive bound at t = 0 is accepted, with one line on stderr.
@@ -55,10 +79,50 @@ void warn_fixed_dt(const Scene& scene) {
         *scene.time.dt, b.dt(), b.term());
 }
 
+// A large run's cost, one line on stderr before its first step (kLargeParticles particles or
+// more, or kLargeOutputBytes of particle files in all): the particles, the device memory (and
+// the CPU reference's host memory), the files an output writes and in all, and the fewest steps
+// (the bound at rest; a moving liquid's steps are shorter).
+constexpr std::uint64_t kLargeParticles = 250000;
+constexpr double kLargeOutputBytes = 1024.0 * 1024.0 * 1024.0;
+constexpr double kParticleFileBytes = 76.0;  // a particle's share of its PLY (32 B) and VTP (44 B)
+void print_cost(const Scene& scene, const Plan& plan, bool cpu, double end_time) {
+  const double n = plan.n_particles;
+  const double outputs = std::floor(end_time / scene.output.every + 1e-9) + 1.0;
+  const double per_output = scene.output.particles ? n * kParticleFileBytes : 0.0;
+  if (n < static_cast<double>(kLargeParticles) && per_output * outputs < kLargeOutputBytes) return;
+  const double dt = scene.time.dt ? *scene.time.dt : dt_bound(scene);
+  char host[96] = "";
+  if (cpu)
+    std::snprintf(host, sizeof host, ", the CPU reference about %.2f GiB of host memory",
+                  static_cast<double>(cpu_reference_bytes(plan.n_particles)) / (1024.0 * 1024.0 * 1024.0));
+  std::fprintf(stderr,
+               "fluidsim: a large run: %.0f particles, %.1f MiB of device memory%s; %.0f MB of particle files an "
+               "output (PLY and VTP)%s, %.0f outputs to t = %g s, %.2f GB in all; at least %.0f steps (dt %.3g ms%s)\n",
+               n, static_cast<double>(plan.device_bytes()) / (1024.0 * 1024.0), host, per_output / 1e6,
+               scene.output.surface ? " and the surface's" : "", outputs, end_time, per_output * outputs / 1e9,
+               std::ceil(end_time / dt - 1e-9), dt * 1e3, scene.time.dt ? ", fixed" : ", the bound at rest");
+}
+
+// An emitter whose rate makes its stream more than 10% denser or thinner than rho_0 (for its
+// disc and speed) is accepted, with one line on stderr naming the rate that fits.
+void warn_emitter_rates(const Scene& scene) {
+  for (std::size_t i = 0; i < scene.emitters.size(); ++i) {
+    const Emitter& e = scene.emitters[i];
+    const double fit = rest_density_rate(e, scene.fluid.spacing), ratio = e.rate / fit;
+    if (ratio > 1.1 || ratio < 1.0 / 1.1)
+      std::fprintf(stderr,
+                   "fluidsim: warning: emitters[%zu].rate = %.6g particles/s makes its stream %.0f%% %s than rho_0 "
+                   "(%u points on its disc of radius %.4g m at fluid.spacing %.4g m, speed %.4g m/s); %.6g fits\n",
+                   i, e.rate, 100.0 * std::abs(ratio - 1.0), ratio > 1.0 ? "denser" : "thinner",
+                   disc_points(e, scene.fluid.spacing), e.radius, scene.fluid.spacing, e.speed, fit);
+  }
+}
+
 // `fluidsim plan SCENE`: what the core builds for a scene, before any device is touched.
 int plan_command(const std::string& scene_path) {
   return with_exit_codes([&] {
-    const Plan plan = Simulation::plan_for(load_scene(scene_path));  // as every backend gets it, terrain baked
+    const Plan plan = Simulation::plan_for(load_scene_arg(scene_path));  // as every backend gets it, terrain baked
     const Scene& scene = plan.scene;
     std::printf("scene %s: %u particle slots (%zu seeded), grid %ux%ux%u cells of %.4g m, h = %.4g m\n",
                 scene.name.c_str(), plan.n_particles, seed_particles(scene).size(), plan.grid.dims.x, plan.grid.dims.y,
@@ -174,8 +238,9 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
                 bool warp, const std::string& shader_dir, const std::string& resume_dir) {
   return with_exit_codes(
       [&] {
-        const Scene scene = load_scene(scene_path);
+        const Scene scene = load_scene_arg(scene_path);
         warn_fixed_dt(scene);
+        warn_emitter_rates(scene);
         SimulationOptions so;
         so.backend = backend_name;
         so.backend_options = {validation, device, warp, shader_dir};
@@ -192,6 +257,7 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         }
 #endif
         Simulation sim(scene, so);
+        print_cost(scene, sim.plan(), backend_name == "cpu", time.value_or(scene.time.duration));
         RunConfig config;
         config.out_dir = !resume_dir.empty() ? resume_dir
                          : out_dir.empty()   ? (std::filesystem::path("out") / scene.name).string()
@@ -240,8 +306,24 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         config.time = time;
         const bool tty = isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
         if (tty) config.progress = progress_bar;
+        else config.progress = progress_lines;
+        g_stop_signal = 0;
+        std::signal(SIGINT, on_stop_signal);
+        std::signal(SIGTERM, on_stop_signal);
+        config.stop = [] { return g_stop_signal != 0; };
         const RunSummary s = sim.run(config);
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
         if (tty) std::fprintf(stderr, "\n");
+        if (s.interrupted) {
+          const int sig = g_stop_signal;
+          std::fprintf(stderr,
+                       "fluidsim: stopped by %s at step %llu (t = %.6g s); the outputs to t = %.6g s and their "
+                       "checkpoint are complete; go on with: fluidsim run %s --resume %s\n",
+                       signal_name(sig), static_cast<unsigned long long>(s.steps), s.simulated_time, s.last_output_time,
+                       scene_path.c_str(), config.out_dir.c_str());
+          return 128 + sig;
+        }
         if (s.resumed_from_step)
           std::printf("resumed from the checkpoint at step %llu in %s\n",
                       static_cast<unsigned long long>(*s.resumed_from_step), config.out_dir.c_str());

@@ -9,6 +9,7 @@
 // simulated seconds or at most N steps; it is stable when the runner's blow-up check never trips.
 // Writes stability.csv, stability.md and, with gnuplot installed, stability.png.
 #include "exit_codes.h"
+#include "scene_arg.h"
 #include "fluid/atomic_file.h"
 #include "fluid/plan.h"
 #include "fluid/policy.h"
@@ -174,7 +175,7 @@ int stability_command(const std::string& scene_path, const std::string& backend_
                       std::optional<double> time, std::uint64_t max_steps, const std::string& out_arg, bool validation,
                       int device) {
   return with_exit_codes([&] {
-    const Scene base = load_scene(scene_path);
+    const Scene base = load_scene_arg(scene_path);
     const Axes& axes = base.fluid.solver == Solver::Dfsph ? kDfsphAxes : kWcsphAxes;
     if (axes.dfsph && (!ks.empty() || !factors.empty()))
       throw SceneError(scene_path +

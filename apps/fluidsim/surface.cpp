@@ -5,6 +5,7 @@
 // within 1.5 spacings). Optionally writes the mesh (OBJ, or PLY by the extension) and a picture
 // of it with the scene's render settings (Vulkan).
 #include "exit_codes.h"
+#include "scene_arg.h"
 #include "fluid/backends.h"
 #include "fluid/outputs.h"
 #include "fluid/surface.h"
@@ -25,7 +26,7 @@ int surface_command(const std::string& scene_path, const std::string& ply_path, 
                     std::optional<std::uint32_t> mesh_smoothing, const std::string& out_path,
                     const std::string& png_path) {
   return with_exit_codes([&] {
-    Scene scene = load_scene(scene_path);
+    Scene scene = load_scene_arg(scene_path);
     if (anisotropic) scene.surface.anisotropic = *anisotropic;
     if (smoothing) scene.surface.centre_smoothing = *smoothing;
     if (max_stretch) scene.surface.max_stretch = *max_stretch;

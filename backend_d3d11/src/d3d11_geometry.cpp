@@ -65,7 +65,8 @@ void D3D11Backend::Impl::draw_geometry() {
 SurfaceMesh D3D11Backend::Impl::surface_geometry_shader() {
   if (plan.surface_passes.empty())
     throw std::logic_error(
-        "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+        "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface; through "
+        "fluid::Simulation, SimulationOptions::surface or the scene's output.surface)");
   const std::size_t field_end = n_step_passes + plan.field_passes();
   if (so_vertices == 0) grow_so(3ull * mesh.triangles);
   D3D11_QUERY_DATA_SO_STATISTICS prims{};

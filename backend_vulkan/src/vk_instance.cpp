@@ -10,8 +10,8 @@
 namespace fluid::vk {
 
 const char* const kNoDeviceHint =
-    "; run with --backend cpu for the CPU reference, or install a Vulkan driver (on Debian, "
-    "the package mesa-vulkan-drivers provides lavapipe, a software Vulkan device)";
+    "; install a Vulkan driver (on Debian, the package mesa-vulkan-drivers provides lavapipe, a software Vulkan "
+    "device), or use the CPU reference backend, which needs none";
 
 namespace {
 

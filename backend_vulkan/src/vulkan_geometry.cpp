@@ -162,7 +162,8 @@ void VulkanBackend::Impl::grow_xfb(std::uint64_t vertices) {
 SurfaceMesh VulkanBackend::Impl::surface_geometry_shader() {
   if (plan.surface_passes.empty())
     throw std::logic_error(
-        "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+        "surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface; through "
+        "fluid::Simulation, SimulationOptions::surface or the scene's output.surface)");
   if (!gs_supported)
     throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                       std::string(props.deviceName) + "' does not offer");
@@ -234,7 +235,8 @@ Image VulkanBackend::Impl::draw_surface_geometry_shader(const glm::dmat4& view_p
                                                         std::uint32_t height, const std::array<float, 4>& background) {
   if (plan.surface_passes.empty())
     throw std::logic_error(
-        "draw_surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface)");
+        "draw_surface_geometry_shader: the plan has no surface passes (build it with PlanOptions::surface; through "
+        "fluid::Simulation, SimulationOptions::surface or the scene's output.surface)");
   if (!gs_supported)
     throw VulkanError("the geometry-shader surface needs " + gs_missing + ", which the device '" +
                       std::string(props.deviceName) + "' does not offer");

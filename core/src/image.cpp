@@ -41,6 +41,9 @@ void append_bytes(png_structp png, png_bytep data, png_size_t n) {
 
 void no_flush(png_structp) {}
 
+constexpr std::uint32_t kMaxPngSide = 16384;
+constexpr std::uint64_t kMaxPngPixels = std::uint64_t{8192} * 8192;  // 256 MiB of RGBA
+
 bool encode(std::string* bytes, std::uint32_t w, std::uint32_t h, const std::uint8_t* rgba, PngError& err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
   if (!png) return false;
@@ -76,9 +79,18 @@ bool decode(std::FILE* fp, std::uint32_t& w, std::uint32_t& h, std::vector<std::
     return false;
   }
   png_init_io(png, fp);
+  // The largest picture read: kMaxPngSide a side, kMaxPngPixels in all (before any allocation:
+  // a header may declare any size up to 2^31 - 1 a side over a few bytes of data).
+  png_set_user_limits(png, kMaxPngSide, kMaxPngSide);
   png_read_info(png, info);
   w = png_get_image_width(png, info);
   h = png_get_image_height(png, info);
+  if (std::uint64_t{w} * h > kMaxPngPixels) {
+    std::snprintf(err.message, sizeof err.message, "%u x %u pixels, more than the %llu this reader takes", w, h,
+                  static_cast<unsigned long long>(kMaxPngPixels));
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
   // Everything to 8-bit RGBA.
   png_set_expand(png);  // palette -> RGB, gray < 8 bits -> 8, tRNS -> alpha
   png_set_strip_16(png);

@@ -26,8 +26,8 @@ constexpr VkFormat kPictureFormat = VK_FORMAT_R8G8B8A8_UNORM;
 }  // namespace
 
 const char* const kPictureNoDeviceHint =
-    "; pictures need a Vulkan device even with --backend cpu: install a Vulkan driver (on Debian, the package "
-    "mesa-vulkan-drivers provides lavapipe, a software Vulkan device), or leave out --render";
+    "; pictures need a Vulkan device, also of a run on the CPU reference: install a Vulkan driver (on Debian, the "
+    "package mesa-vulkan-drivers provides lavapipe, a software Vulkan device), or draw none";
 
 RenderInput scene_render_input(const Scene& scene, const HeightField* terrain, const SurfaceMesh* surface,
                                const std::vector<Particle>* particles) {

@@ -15,8 +15,9 @@ StepScalars Clock::step(Backend& backend) {
   return s;
 }
 
-void Clock::restore(double time, std::uint64_t steps, double dt, const std::vector<std::uint64_t>& emitted) {
-  emitters_.restore(emitted);  // (throws before it changes anything)
+void Clock::restore(double time, std::uint64_t steps, double dt, const std::vector<std::uint64_t>& emitted,
+                    std::uint64_t particles) {
+  emitters_.restore(emitted, particles);  // (throws before it changes anything)
   time_ = time, steps_ = steps, dt_ = dt;
 }
 

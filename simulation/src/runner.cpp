@@ -188,7 +188,15 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   if (config.resume && !files) throw std::invalid_argument("run_simulation: resume needs the run's out_dir");
 
   std::optional<Checkpoint> resumed;
-  if (config.resume) resumed = run_checkpoint(dir, backend, config, end_time);
+  if (config.resume) {
+    resumed = run_checkpoint(dir, backend, config, end_time);
+    Clock probe = clock;  // the checkpoint's emitters against the scene's, before any file changes
+    try {
+      probe.restore(resumed->time, resumed->steps, resumed->dt, resumed->emitted, resumed->particles.size());
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError("cannot resume: checkpoint " + (dir / kCheckpointFile).string() + ": " + e.what());
+    }
+  }
   std::unique_ptr<StatsCsv> csv;
   if (files) {
     fs::create_directories(dir);
@@ -205,7 +213,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   summary.device = backend.device_name();
   summary.particles = plan.n_particles;
   summary.capacity = plan.n_particles;
-  if (plan.has_dfsph()) summary.iterations.emplace();
+  if (plan.has_dfsph()) summary.iterations = RunSummary::Iterations{};
 
   // With the scene's fixed time.dt the run takes fixed_step_count steps, on every backend alike.
   const std::optional<double> fixed_dt = scene.time.dt;
@@ -268,6 +276,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     double t, dt;
   };
   const auto now = [&] { return At{clock.time(), clock.dt()}; };
+  double last_output_time = -1.0;  // of the last output with its checkpoint (RunSummary)
   const auto output = [&](const Snapshot& snap, bool scheduled, At at, const std::vector<Particle>* state = nullptr,
                           bool checkpoint = true) {
     const double t = at.t;
@@ -296,6 +305,7 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
     }
     ++output_index;
     if (const auto what = find_blow_up(snap, scene)) blow_up(clock.steps(), t, *what);
+    if (checkpoint) last_output_time = t;
     if (files && config.checkpoints && checkpoint)
       save_checkpoint(state ? *state : snap.particles, state ? std::vector<double>{} : snap.density,
                       state ? std::vector<double>{} : snap.pressure,
@@ -305,10 +315,11 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
   if (resumed) {
     const Checkpoint& c = *resumed;
     backend.set_state(checkpoint_state(c, plan));
-    clock.restore(c.time, c.steps, c.dt, c.emitted);
+    clock.restore(c.time, c.steps, c.dt, c.emitted, c.particles.size());
     next_output = c.next_output;
     output_index = c.output_index;
     last_was_output = c.last_was_output;
+    last_output_time = c.time;
     summary.particles = c.particles.size();
     summary.max_speed = c.max_speed;
     summary.nan_count = c.nan_count;
@@ -360,6 +371,17 @@ RunSummary run_simulation(Backend& backend, Clock& clock, const RunConfig& confi
       last_was_output = true;
     }
     if (config.progress) config.progress(clock.steps(), clock.time(), end_time);
+    if (config.stop && more() && config.stop()) {
+      summary.interrupted = true;
+      break;
+    }
+  }
+  if (summary.interrupted) {
+    summary.wall_time = wall();
+    summary.steps = clock.steps();
+    summary.simulated_time = clock.time();
+    summary.last_output_time = last_output_time;
+    return summary;
   }
   if (!last_was_output) output(backend.snapshot(), false, now());
   summary.wall_time = wall();

@@ -2,12 +2,30 @@
 
 #include "fluid/policy.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
+
+#if defined(_WIN32)
+#ifndef WIN32_LEAN_AND_MEAN
+#define WIN32_LEAN_AND_MEAN
+#endif
+#ifndef NOMINMAX
+#define NOMINMAX
+#endif
+#include <windows.h>
+#endif
 
 namespace fluid {
 
 namespace {
+
+constexpr std::uint64_t kCpuBytesPerParticle = 1050;  // measured (cpu_reference_bytes)
+constexpr std::uint64_t kCpuBaseBytes = 64ull << 20;  // the program and its libraries, about
+constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
 
 // The backend's name is checked before the terrain is baked (which may take a device).
 // The backend's name, then the scene as the JSON loader checks it (a scene built in C++ gets
@@ -15,10 +33,48 @@ namespace {
 const Scene& checked(const Scene& scene, const SimulationOptions& options) {
   check_backend_name(options.backend);
   validate_scene(scene);
+  if (options.backend == "cpu") {
+    const std::uint64_t slots = options.capacity.value_or(static_cast<std::uint32_t>(scene.capacity()));
+    const std::uint64_t need = cpu_reference_bytes(slots);
+    const std::optional<std::uint64_t> have = options.host_memory ? options.host_memory : available_host_memory();
+    if (have && need > *have) {
+      char msg[512];
+      std::snprintf(msg, sizeof msg,
+                    "scene too large for this machine's memory: the CPU reference needs about %.2f GiB for %llu "
+                    "particles (about %.0f B a particle), and %.2f GiB %s; raise fluid.spacing (twice the spacing, "
+                    "an eighth of the particles) or run it on a GPU backend",
+                    static_cast<double>(need) / kGiB, static_cast<unsigned long long>(slots),
+                    static_cast<double>(need) / static_cast<double>(std::max<std::uint64_t>(slots, 1)),
+                    static_cast<double>(*have) / kGiB,
+                    options.host_memory ? "are allowed (SimulationOptions::host_memory)" : "are available");
+      throw HostMemoryError(msg);
+    }
+  }
   return scene;
 }
 
 }  // namespace
+
+std::uint64_t cpu_reference_bytes(std::uint64_t particles) {
+  return particles * (kCpuBytesPerParticle + sizeof(Particle)) + kCpuBaseBytes;
+}
+
+std::optional<std::uint64_t> available_host_memory() {
+#if defined(_WIN32)
+  MEMORYSTATUSEX m{};
+  m.dwLength = sizeof m;
+  if (GlobalMemoryStatusEx(&m)) return static_cast<std::uint64_t>(m.ullAvailPhys);
+  return std::nullopt;
+#else
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  std::uint64_t kib = 0;
+  std::string unit;
+  while (in >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024u;
+  return std::nullopt;
+#endif
+}
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
     : Simulation(scene, options, bake_terrain(checked(scene, options), options.backend_options)) {}
@@ -104,7 +160,7 @@ void Simulation::restore_from(const Checkpoint& c, const std::string& what) {
   check_checkpoint(c, plan(), what);
   Clock clock(scene(), static_cast<std::uint32_t>(seeded_.size()));
   try {
-    clock.restore(c.time, c.steps, 0.0, c.emitted);
+    clock.restore(c.time, c.steps, 0.0, c.emitted, c.particles.size());
   } catch (const std::invalid_argument& e) {
     throw CheckpointError("checkpoint " + what + ": " + e.what());
   }

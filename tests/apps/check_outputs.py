@@ -127,8 +127,9 @@ def read_stats(path):
     if not data.endswith("\n"):
         fail(path, "the last row is not complete")
     lines = data.splitlines()
-    if lines[0] != ("step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,"
-                    "penetrations,density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound"):
+    if lines[0] != ("step,time_s,dt_s,kinetic_energy_J,max_speed_m_s,min_x_m,min_y_m,min_z_m,max_x_m,max_y_m,max_z_m,"
+                    "min_clearance_m,penetrations,density_error_mean,density_error_max,iterations_divergence,"
+                    "iterations_density,dt_bound"):
         fail(path, "not stats.csv's header")
     rows = [l.split(",") for l in lines[1:]]
     bounds = {"-", "fixed", "cfl", "force", "viscous", "tension", "max"}

@@ -175,8 +175,9 @@ TEST_CASE("stats.csv has the header and round-trippable rows", "[outputs]") {
   std::string header, line, extra;
   REQUIRE(std::getline(in, header));
   CHECK(header ==
-        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
-        "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound");
+        "step,time_s,dt_s,kinetic_energy_J,max_speed_m_s,min_x_m,min_y_m,min_z_m,max_x_m,max_y_m,max_z_m,"
+        "min_clearance_m,penetrations,density_error_mean,density_error_max,iterations_divergence,iterations_density,"
+        "dt_bound");
   REQUIRE(std::getline(in, line));
   CHECK_FALSE(std::getline(in, extra));
 

@@ -14,6 +14,8 @@
 using fluid::Scene;
 using fluid::SceneError;
 using fluid::PressureForce;
+using fluid::Solver;
+using fluid::load_scene;
 namespace kernels = fluid::kernels;
 using Catch::Contains;
 using Catch::StartsWith;
@@ -207,8 +209,29 @@ TEST_CASE("unknown fields are rejected with the allowed ones listed", "[scene]")
   REQUIRE_THROWS_WITH(parse(j), Contains("output.format"));
 }
 
+TEST_CASE("a scene's fields are overridden by FIELD=VALUE (fluidsim --set), checked as the file's", "[scene]") {
+  const std::string path = FLUID_SOURCE_DIR "/scenes/dam_break.json";
+  const Scene base = load_scene(path);
+  const Scene s = load_scene(path, {"fluid.spacing=0.04", "fluid.solver=dfsph", "blocks.0.max=[0.2, 0.4, 0.5]",
+                                    "surface.anisotropic=true", "name=\"dam_break_coarse\""});
+  CHECK(s.fluid.spacing == 0.04);
+  CHECK(s.fluid.solver == Solver::Dfsph);  // a bare word is a string
+  CHECK(s.blocks.at(0).max == glm::dvec3(0.2, 0.4, 0.5));
+  CHECK(s.surface.anisotropic);
+  CHECK(s.name == "dam_break_coarse");
+  CHECK(s.fluid.viscosity == base.fluid.viscosity);                              // the rest as the file says
+  CHECK(load_scene(path, {"render.camera.fov_deg=30"}).render.fov_deg == 30.0);  // objects made on the way
+  // A bad value gets the field's own error; a malformed override or path its own.
+  REQUIRE_THROWS_WITH(load_scene(path, {"fluid.spacing=-1"}), Contains("fluid.spacing") && Contains("> 0"));
+  REQUIRE_THROWS_WITH(load_scene(path, {"fluid.spacin=1"}), Contains("fluid.spacin") && Contains("unknown field"));
+  REQUIRE_THROWS_WITH(load_scene(path, {"fluid.spacing"}), Contains("expected FIELD=VALUE"));
+  REQUIRE_THROWS_WITH(load_scene(path, {"blocks.2.min=[0,0,0]"}), Contains("blocks has 1 entries"));
+  REQUIRE_THROWS_WITH(load_scene(path, {"fluid.spacing.x=1"}), Contains("fluid.spacing is number, not an object"));
+}
+
 TEST_CASE("missing required fields are named", "[scene]") {
-  for (const char* key : {"domain", "fluid", "blocks", "time"}) {
+  // (The fluid object is optional: every field in it has a default; test_terrain_fields.cpp.)
+  for (const char* key : {"domain", "blocks", "time"}) {
     json j = full_scene();
     j.erase(key);
     REQUIRE_THROWS_WITH(parse(j), Contains(key) && Contains("missing"));

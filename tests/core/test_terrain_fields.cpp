@@ -102,7 +102,24 @@ TEST_CASE("emitters parse, normalise their direction and default to the whole ru
   CHECK(e.stop == 0.6);
   CHECK(s.emitters[1].direction.x == Approx(std::sqrt(0.5)));
   CHECK(s.emitters[1].start == 0.0);
-  CHECK(s.emitters[1].stop == 2.0);  // time.duration
+  CHECK(s.emitters[1].stop == fluid::Emitter{}.stop);  // the C++ default: until time.duration
+  CHECK(std::isinf(s.emitters[1].stop));
+}
+
+TEST_CASE("a scene may leave out the fluid object for its defaults, and C++ starts from the same ones", "[scene]") {
+  json j = base_scene();
+  j.erase("fluid");
+  const Scene s = parse(j);
+  const Scene cpp;
+  CHECK(s.fluid.spacing == cpp.fluid.spacing);
+  CHECK(s.fluid.rest_density == cpp.fluid.rest_density);
+  CHECK(s.fluid.viscosity == cpp.fluid.viscosity);
+  CHECK(s.fluid.solver == cpp.fluid.solver);
+  j["fluid"] = 3;
+  REQUIRE_THROWS_WITH(parse(j), Contains("fluid") && Contains("expected an object"));
+  j.erase("fluid");
+  j.erase("time");
+  REQUIRE_THROWS_WITH(parse(j), Contains("time") && Contains("missing"));
 }
 
 TEST_CASE("bad emitter values are rejected by name", "[terrain][scene]") {

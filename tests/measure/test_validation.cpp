@@ -353,6 +353,10 @@ TEST_CASE("still tank: liquid at rest stays at rest with the conservative pressu
   CHECK(calm.figure("density_noise_end") < 0.002);
   CHECK(calm.figure("ke_over_pe") == Approx(calm.figure("ke_end") / calm.figure("pe_column")));
   CHECK(calm.figure("on_terrain") == 0);
+  // The target (below 1e-4 of the potential energy at the end) is DFSPH's to meet: WCSPH's
+  // verdict is a miss.
+  CHECK(calm.checks.size() == 2);
+  CHECK_FALSE(calm.passed());
   Scene undamped = scene;
   undamped.fluid.artificial_viscosity = 0.0;
   const ValidationReport loud = run_validation(undamped, ValidationKind::StillTank, {});
@@ -441,6 +445,11 @@ TEST_CASE("sloshing validation: a coarse tank's first mode near linear theory's 
   CHECK(rep.figure("damping") > 0.0);
   CHECK(rep.figure("ka") < 0.2);
   CHECK(rep.csv_rows.size() == 251);
+  // Its one target, the period within 1% of linear theory, with its verdict.
+  REQUIRE(rep.checks.size() == 1);
+  CHECK(rep.checks[0].figure == "period_error");
+  CHECK(rep.checks[0].value == rep.figure("period_error"));
+  CHECK(rep.passed());
 }
 
 TEST_CASE("accuracy sweep: finite metrics, zero error for the reference's own configuration", "[validation]") {

@@ -405,8 +405,9 @@ TEST_CASE("a file is written whole under its name or not at all", "[checkpoint][
   r.step = 2;
   csv.write(r);
   CHECK(read_all(dir.path / "stats.csv") ==
-        "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
-        "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound\n" +
+        "step,time_s,dt_s,kinetic_energy_J,max_speed_m_s,min_x_m,min_y_m,min_z_m,max_x_m,max_y_m,max_z_m,"
+        "min_clearance_m,penetrations,density_error_mean,density_error_max,iterations_divergence,iterations_density,"
+        "dt_bound\n" +
             stats_line(csv.rows()[0]) + stats_line(csv.rows()[1]));
   CHECK(csv.rows().size() == 2);
 }

@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -103,6 +104,69 @@ TEST_CASE("Simulation checks a scene built in C++ as the JSON loader does", "[si
   bad = sc;
   bad.name = "a/b";
   REQUIRE_THROWS_WITH(Simulation(bad), Contains("name"));
+}
+
+TEST_CASE("a CPU scene larger than the host memory is refused before anything is allocated, naming the need",
+          "[simulation]") {
+  const Scene sc = load_scene(FLUID_SOURCE_DIR "/scenes/bench/dam_break_64k.json");
+  SimulationOptions so;
+  so.host_memory = 32ull << 20;  // 32 MiB: the 64,000 particles need about 131 MiB
+  try {
+    Simulation sim(sc, so);
+    FAIL("a 64,000-particle CPU scene was made within 32 MiB");
+  } catch (const HostMemoryError& e) {
+    CHECK(e.unavailable());
+    CHECK_THAT(e.what(), Contains("scene too large for this machine's memory") && Contains("64000 particles") &&
+                             Contains("0.03 GiB are allowed (SimulationOptions::host_memory)") &&
+                             Contains("raise fluid.spacing"));
+  }
+  CHECK(cpu_reference_bytes(64000) > (100ull << 20));
+  CHECK(cpu_reference_bytes(64000) < (200ull << 20));  // 74 MB resident, measured (simulation.h)
+  so.host_memory = 1ull << 30;
+  CHECK_NOTHROW(Simulation(sc, so));
+  // The machine's own figure where it can be read (Linux: MemAvailable).
+#if defined(__linux__)
+  REQUIRE(available_host_memory().has_value());
+  CHECK(*available_host_memory() > (16ull << 20));
+#endif
+}
+
+TEST_CASE("a scene built in C++ gets the documented defaults, and a liquid inside the terrain is refused by name",
+          "[simulation][terrain]") {
+  Scene sc;
+  sc.domain = {{0.0, 0.0, 0.0}, {0.4, 0.3, 0.4}};
+  // A terrain without extents spans the domain, as the JSON loader's does: a 0.1 m step at x = 0.2.
+  sc.terrain.source = TerrainSource::Shapes;
+  sc.terrain.resolution = {16, 16};
+  TerrainShape step;
+  step.type = ShapeType::Step;
+  step.point = {0.2, 0.0};
+  step.height = 0.1;
+  sc.terrain.shapes = {step};
+  sc.blocks = {{{0.0, 0.0, 0.0}, {0.16, 0.08, 0.16}}};  // on the low side
+  CHECK_NOTHROW(validate_scene(sc));
+  Simulation ok(sc);
+  CHECK(ok.plan().terrain.min == glm::dvec2(0.0, 0.0));
+  CHECK(ok.plan().terrain.max == glm::dvec2(0.4, 0.4));
+  // An emitter without a stop emits until time.duration, as one in JSON without "stop" does.
+  Emitter e;
+  e.position = {0.1, 0.25, 0.1};
+  e.radius = 0.02;
+  e.rate = 100.0;
+  sc.emitters = {e};
+  sc.time.duration = 2.0;
+  CHECK(std::isinf(e.stop));
+  CHECK(sc.capacity() == 8 * 4 * 8 + 200);  // the block's, and 100 a second for 2 s
+  CHECK_NOTHROW(Simulation(sc));
+  // A block that reaches the raised side: named, with the ground's height and the min.y that clears it.
+  Scene bad = sc;
+  bad.blocks = {{{0.0, 0.0, 0.0}, {0.08, 0.08, 0.08}}, {{0.24, 0.02, 0.0}, {0.32, 0.1, 0.08}}};
+  REQUIRE_THROWS_AS(Simulation(bad), SceneError);
+  REQUIRE_THROWS_WITH(Simulation(bad), Contains("blocks[1] lies partly inside the terrain") &&
+                                           Contains("the ground is at y = 0.1") && Contains("blocks[1].min.y"));
+  bad = sc;
+  bad.emitters[0].position = {0.3, 0.05, 0.1};
+  REQUIRE_THROWS_WITH(Simulation(bad), Contains("emitters[0].position") && Contains("inside the terrain"));
 }
 
 TEST_CASE("Simulation rejects a capacity below the seeded particles", "[simulation]") {

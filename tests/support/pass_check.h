@@ -191,8 +191,9 @@ inline void check_pass(const Scene& scene, const Plan& plan, const PassDesc& pas
       if ((ref.dfsph_kappa[i] == 0.0) == (got.dfsph_kappa[i] == 0.0)) continue;
       // (the density solve's branch is on rho_i / rho_0 + dt D_i + dt^2 a_i . G_i: dfsph_density_init.hlsl)
       const double dt = ref.step.dt;
-      const double s = density ? ref.dfsph_source[i] + dt * dt * glm::dot(ref.accel[i], ref.dfsph_boundary_grad[i]) - 1.0
-                               : ref.dfsph_source[i];
+      const double s = density
+                           ? ref.dfsph_source[i] + dt * dt * glm::dot(ref.accel[i], ref.dfsph_boundary_grad[i]) - 1.0
+                           : ref.dfsph_source[i];
       INFO("particle " << i << " starts warm on one backend only, its source " << s << " from the threshold");
       CHECK(std::abs(s) <= 1e-5);
       got.dfsph_kappa[i] = ref.dfsph_kappa[i];
@@ -325,7 +326,9 @@ inline TinyMapRun tiny_map_run(glm::uvec2 size) {
   std::vector<Particle> ps;
   for (const glm::dvec2& p : map_sample_points(run.map))
     ps.push_back({{p.x, 0.0, p.y}, static_cast<std::uint32_t>(ps.size()), {0.0, -1.0, 0.0}});
-  run.plan = build_plan(rough_ground_scene(), static_cast<std::uint32_t>(ps.size()), run.map);
+  Scene scene = rough_ground_scene();
+  scene.blocks = {{{0.1, 0.32, 0.05}, {0.5, 0.4, 0.25}}};  // above the tiny map's heights (0.1 to 0.3 m)
+  run.plan = build_plan(scene, static_cast<std::uint32_t>(ps.size()), run.map);
   REQUIRE(run.plan.terrain.nx == size.x);
   run.input = initial_state(ps);
   run.input.sorted = ps;

@@ -477,7 +477,8 @@ TEST_CASE("the renderer without a Vulkan driver says what to do", "[vulkan][rend
     SceneRenderer r(64, 64);
   } catch (const NoVulkanDeviceError& e) {
     threw = true;
-    CHECK_THAT(std::string(e.what()), Catch::Contains("mesa-vulkan-drivers") && Catch::Contains("--render"));
+    // A library error: what to install, no command-line advice (fluidsim adds its --render line).
+    CHECK_THAT(std::string(e.what()), Catch::Contains("mesa-vulkan-drivers") && !Catch::Contains("--render"));
   }
   if (icd) setenv("VK_ICD_FILENAMES", saved_icd.c_str(), 1);
   else unsetenv("VK_ICD_FILENAMES");

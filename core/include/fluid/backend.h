@@ -29,6 +29,13 @@ class DeviceError : public std::runtime_error {
   Kind kind_;
 };
 
+// A scene too large for the host's memory on the CPU reference (fluid::Simulation refuses it
+// before allocating): unavailable(), as a scene too large for a device is.
+class HostMemoryError : public DeviceError {
+ public:
+  explicit HostMemoryError(const std::string& what) : DeviceError(what, Kind::Unavailable) {}
+};
+
 struct PassTiming {
   std::string name;
   double total_ms = 0.0;  // summed over all runs of the pass (GPU timestamps on GPU backends)

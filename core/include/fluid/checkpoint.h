@@ -98,6 +98,9 @@ void for_each_checkpoint_array(C& c, S& s, F&& f) {
 
 // Writes `c` to `path` atomically (atomic_file.h): the file is the old checkpoint or the new one.
 void write_checkpoint(const std::string& path, const Checkpoint& c);
+// The file's bytes for a payload: the magic, the version, the payload's size and checksum, then
+// the payload (write_checkpoint's framing; the fuzz target builds its inputs with it).
+std::string checkpoint_frame(const std::string& payload);
 // Reads a checkpoint; throws CheckpointError for a missing file, one that is not a checkpoint,
 // another version, a truncated or corrupt one.
 Checkpoint read_checkpoint(const std::string& path);

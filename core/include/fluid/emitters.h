@@ -19,6 +19,12 @@ namespace fluid {
 // along `direction`. Released
 // late (at the first step at or after t_k), a particle is placed where the stream has carried it
 // by then. A stream at rest density needs rate ~ speed * pi radius^2 / spacing^3.
+// The points of an emitter's disc, round(pi radius^2 / spacing^2) and at least one, and the rate
+// that releases its stream at rest density: a layer of them every spacing along the stream,
+// speed * points / spacing particles per second.
+std::uint32_t disc_points(const Emitter& e, double spacing);
+double rest_density_rate(const Emitter& e, double spacing);
+
 class EmitterSchedule {
  public:
   EmitterSchedule(const Scene& scene, std::uint32_t first_id);
@@ -29,10 +35,11 @@ class EmitterSchedule {
   // How far each emitter has got: the particles it has released, in the scene's emitter order
   // (the next one it releases is its k = released-th, due at start + k / rate). What a checkpoint
   // saves; restore() puts a fresh schedule of the same scene there (the next ids follow on from
-  // first_id + the total released). Throws std::invalid_argument for another emitter count or a
-  // count beyond an emitter's total.
+  // first_id + the total released). Throws std::invalid_argument for another emitter count, a
+  // count beyond an emitter's total, or `live` particles other than first_id + the total
+  // released (the seeded ones and the emitted: a checkpoint's particles).
   std::vector<std::uint64_t> progress() const;
-  void restore(const std::vector<std::uint64_t>& released);
+  void restore(const std::vector<std::uint64_t>& released, std::uint64_t live);
 
  private:
   struct Stream {

@@ -22,8 +22,9 @@ inline void write_png(const std::string& path, const Image& image) {
   write_png(path, image.width, image.height, image.rgba);
 }
 
-// Any PNG (gray, palette, RGB, with or without alpha, 8 or 16 bits) as 8-bit RGBA. Throws
-// std::runtime_error naming the file for a missing or malformed one.
+// Any PNG (gray, palette, RGB, with or without alpha, 8 or 16 bits) as 8-bit RGBA, up to 16,384
+// pixels a side and 8,192 x 8,192 in all. Throws std::runtime_error naming the file for a
+// missing, malformed or larger one.
 Image read_png(const std::string& path);
 
 }  // namespace fluid

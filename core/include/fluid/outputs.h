@@ -14,9 +14,9 @@
 
 namespace fluid {
 
-// One row of stats.csv: step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,
-// min_clearance,penetrations,density_error_mean,density_error_max,iterations_divergence,
-// iterations_density,dt_bound
+// One row of stats.csv: step,time_s,dt_s,kinetic_energy_J,max_speed_m_s,min_x_m,min_y_m,min_z_m,
+// max_x_m,max_y_m,max_z_m,min_clearance_m,penetrations,density_error_mean,density_error_max,
+// iterations_divergence,iterations_density,dt_bound (each unit at the end of its column's name)
 struct StatsRow {
   std::uint64_t step = 0;
   double time = 0.0;
@@ -87,6 +87,10 @@ struct RunSummary {
   // A resumed run (RunConfig::resume): the step of the checkpoint it went on from (summary.json's
   // "resumed_from_step"; steps, simulated_time, wall_time and pass_ms are the whole run's).
   std::optional<std::uint64_t> resumed_from_step;
+  // Stopped by RunConfig::stop before its end (no summary.json written); the time of its last
+  // output, whose checkpoint resumes it (-1 before any).
+  bool interrupted = false;
+  double last_output_time = -1.0;
   // DFSPH: each solve's iterations a step over the steps this process ran (summary.json's
   // "iterations": {"divergence": {"mean", "max"}, "density": {...}}; absent with WCSPH).
   struct Iterations {

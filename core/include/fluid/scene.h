@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -137,7 +138,7 @@ struct RenderParams {
 };
 
 // A stream of particles: a disc of `radius` at `position`, facing `direction`, emitting `rate`
-// particles per second at `speed` between `start` and `stop` (s).
+// particles per second at `speed` between `start` and `stop` (s; by default until time.duration).
 struct Emitter {
   glm::dvec3 position{0.0};
   glm::dvec3 direction{0.0, -1.0, 0.0};
@@ -145,7 +146,7 @@ struct Emitter {
   double radius = 0.05;
   double rate = 1000.0;
   double start = 0.0;
-  double stop = 1.0;
+  double stop = std::numeric_limits<double>::infinity();  // until the run's end (min(stop, duration))
 };
 
 struct Scene {
@@ -184,6 +185,12 @@ struct Scene {
 Scene parse_scene(const std::string& json_text, const std::string& source = "scene");
 // Read and parse a scene file; a missing or unreadable file is a SceneError.
 Scene load_scene(const std::string& path);
+// The same with fields overridden (fluidsim --set): each "FIELD=VALUE", FIELD a dotted path into
+// the JSON ("fluid.spacing", "blocks.0.max", "surface.anisotropic"), VALUE JSON (a string where
+// it does not parse: "fluid.solver=dfsph"), written before the scene is read and checked, so a
+// bad value gets the field's own error. Throws SceneError for a malformed FIELD=VALUE or a path
+// through a value that is not an object or list.
+Scene load_scene(const std::string& path, const std::vector<std::string>& sets);
 // Check the ranges and consistency of a scene built in code (parse_scene calls it too).
 void validate_scene(const Scene& scene);
 

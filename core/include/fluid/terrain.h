@@ -56,4 +56,9 @@ HeightField rasterise_mesh(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 
 // 16-bit gray (alpha ignored). Mesh: always the CPU rasteriser, floor = domain.min.y.
 HeightField build_height_field(const Scene& scene);
 
+// Throws SceneError naming the block (its worst column: where the ground rises highest above its
+// lowest seeded particles, and the min.y that clears it) or the emitter that lies inside the
+// height map f: a liquid seeded in the ground is thrown out of it. build_plan calls it.
+void check_above_terrain(const Scene& scene, const HeightField& f);
+
 }  // namespace fluid

@@ -32,7 +32,7 @@ struct TerrainShape {
 enum class TerrainSource { None, Shapes, Png, Mesh };
 struct TerrainSpec {
   TerrainSource source = TerrainSource::None;
-  glm::dvec2 min{0.0}, max{0.0};  // x and z extents of the map (default: the domain's)
+  glm::dvec2 min{0.0}, max{0.0};  // x and z extents of the map; both left {0, 0}: the domain's (extents())
   glm::uvec2 resolution{0u};      // texels along x and z (png: the image's, unless given)
   std::vector<TerrainShape> shapes;
   std::string path;           // png or obj file, resolved against the scene file's folder
@@ -42,6 +42,13 @@ struct TerrainSpec {
   glm::dvec3 mesh_offset{0.0};
   bool gpu_render = true;  // mesh: render the height map on the GPU (else the CPU rasteriser)
   bool present() const { return source != TerrainSource::None; }
+  // This spec with its extents: min and max as given, or, both left at {0, 0} (the C++ default,
+  // as when the JSON has neither), the domain's x and z extents dmin - dmax, as the loader fills them.
+  TerrainSpec extents(glm::dvec2 dmin, glm::dvec2 dmax) const {
+    TerrainSpec t = *this;
+    if (min == glm::dvec2(0.0) && max == glm::dvec2(0.0)) t.min = dmin, t.max = dmax;
+    return t;
+  }
 };
 
 }  // namespace fluid

@@ -6,6 +6,7 @@
 #include "little_endian.h"
 
 #include <bit>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -181,15 +182,18 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u64(c.stats_rows.size());
   for (const StatsRow& r : c.stats_rows) put_row(w, r);
 
+  const std::string file = checkpoint_frame(w.out);
+  write_file_atomically(path,
+                        [&](std::ostream& out) { out.write(file.data(), static_cast<std::streamsize>(file.size())); });
+}
+
+std::string checkpoint_frame(const std::string& payload) {
   Writer head;
   head.out.append(kMagic, sizeof kMagic);
   head.u32(kCheckpointVersion);
-  head.u64(w.out.size());
-  head.u64(fnv1a(w.out.data(), w.out.size()));
-  write_file_atomically(path, [&](std::ostream& out) {
-    out.write(head.out.data(), static_cast<std::streamsize>(head.out.size()));
-    out.write(w.out.data(), static_cast<std::streamsize>(w.out.size()));
-  });
+  head.u64(payload.size());
+  head.u64(fnv1a(payload.data(), payload.size()));
+  return head.out + payload;
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
@@ -261,6 +265,31 @@ void check_checkpoint(const Checkpoint& c, const Plan& plan, const std::string& 
                             std::to_string(a.size()) + " values of its " + name + " (" + std::to_string(per) +
                             " a particle)");
   });
+  // Every value a step reads is a finite number, and the particles are inside the domain (a step
+  // turns positions into grid cells): a file whose checksum matches can still hold a NaN.
+  const auto non_finite = [&](const std::string& field, std::size_t i) {
+    return CheckpointError("checkpoint " + what + " is corrupt: " + field + " of particle " + std::to_string(i) +
+                           " is not a finite number");
+  };
+  const glm::dvec3 slack = glm::dvec3(s.fluid.spacing);  // the collision's projection lands on the walls
+  for (std::size_t i = 0; i < n; ++i) {
+    const Particle& p = c.particles[i];
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(p.position[a])) throw non_finite("the position", i);
+      if (!std::isfinite(p.velocity[a])) throw non_finite("the velocity", i);
+    }
+    if (glm::any(glm::lessThan(p.position, s.domain.min - slack)) ||
+        glm::any(glm::greaterThan(p.position, s.domain.max + slack)))
+      throw CheckpointError("checkpoint " + what + " is corrupt: particle " + std::to_string(i) +
+                            " lies outside the scene's domain");
+  }
+  for_each_checkpoint_array(c, none, [&](const char* name, const std::vector<double>& a, const auto&, std::size_t per) {
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (!std::isfinite(a[k])) throw non_finite(std::string("its ") + name, k / per);
+  });
+  for (const double v : {c.step.max_speed, c.step.max_accel, c.step.dt, c.time, c.next_output, c.dt, c.max_speed})
+    if (!std::isfinite(v))
+      throw CheckpointError("checkpoint " + what + " is corrupt: a time, step or maximum is not a finite number");
   if (!c.dfsph_warm.empty() && !plan.has_dfsph())
     throw CheckpointError("checkpoint " + what + " holds DFSPH's warm starts; the scene's solver is WCSPH");
   if (c.emitted.size() != s.emitters.size())

@@ -125,9 +125,12 @@ StatsRow compute_stats(const Snapshot& s, double particle_mass, std::uint64_t st
   return r;
 }
 
+// Each column's unit is the end of its name (s, J, m/s as m_s, m); the others are counts, the
+// density errors are ratios (rho / rho_0 - 1), dt_bound a name.
 const char* const kStatsHeader =
-    "step,time,dt,kinetic_energy,max_speed,min_x,min_y,min_z,max_x,max_y,max_z,min_clearance,penetrations,"
-    "density_error_mean,density_error_max,iterations_divergence,iterations_density,dt_bound\n";
+    "step,time_s,dt_s,kinetic_energy_J,max_speed_m_s,min_x_m,min_y_m,min_z_m,max_x_m,max_y_m,max_z_m,"
+    "min_clearance_m,penetrations,density_error_mean,density_error_max,iterations_divergence,iterations_density,"
+    "dt_bound\n";
 
 std::string stats_line(const StatsRow& row) {
   std::string line;

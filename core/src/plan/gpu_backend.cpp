@@ -101,7 +101,8 @@ StepScalars GpuBackend::step() {
 gpu::SurfaceCounts GpuBackend::run_surface(const char* caller) {
   if (plan_.surface_passes.empty())
     throw std::logic_error(std::string(caller) +
-                           ": the plan has no surface passes (build it with PlanOptions::surface)");
+                           ": the plan has no surface passes (build it with PlanOptions::surface; through "
+                           "fluid::Simulation, SimulationOptions::surface or the scene's output.surface)");
   const std::size_t begin = n_step_passes_, end = lowered_.size();
   run(begin, end);
   gpu::SurfaceCounts counts;

@@ -327,6 +327,7 @@ Plan build_plan(const Scene& scene, std::uint32_t n_particles, HeightField terra
       throw SceneError("terrain: the height map rises to " + std::to_string(top) + " m, at or above domain.max.y = " +
                        std::to_string(scene.domain.max.y) + " m; raise the domain or lower the terrain");
   }
+  check_above_terrain(scene, plan.terrain);
   set_terrain_params(plan.params, plan.terrain);
   const bool has_terrain = !plan.terrain.empty();
   plan.boundary = make_boundary_samples(scene, plan.terrain, plan.grid);

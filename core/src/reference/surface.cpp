@@ -17,6 +17,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -157,10 +158,15 @@ SurfaceGrid make_surface_grid(const Scene& scene, double cell_ratio) {
     g.dims[a] = static_cast<unsigned>(std::max(1.0, std::ceil(extent[a] / g.cell - 1e-9)));
     corners *= double(g.dims[a]) + 1.0;
   }
-  if (!(corners <= double(kMaxCorners)))
-    throw std::invalid_argument("make_surface_grid: " + std::to_string(corners) + " corners at cell " +
-                                std::to_string(g.cell) + " m exceed the limit of " + std::to_string(kMaxCorners) +
-                                "; raise cell_ratio");
+  if (!(corners <= double(kMaxCorners))) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the surface grid would have %.0f corners (%u x %u x %u cells of cell_ratio x fluid.spacing = "
+                  "%.4g m over the domain), over the limit of %llu; raise surface.cell_ratio (at most 4) or "
+                  "fluid.spacing, or shrink the domain",
+                  corners, g.dims.x, g.dims.y, g.dims.z, g.cell, static_cast<unsigned long long>(kMaxCorners));
+    throw std::invalid_argument(buf);
+  }
   return g;
 }
 
@@ -271,7 +277,10 @@ std::vector<double> surface_field(const Scene& scene, const SurfaceGrid& g, cons
     for (int a = 0; a < 3; ++a) {
       const double l = std::ceil((p.position[a] - h - g.origin[a]) / g.cell);
       const double u = std::floor((p.position[a] + h - g.origin[a]) / g.cell);
-      if (u < 0.0 || l > double(g.dims[a]) || l > u) outside = true;
+      if (u < 0.0 || l > double(g.dims[a]) || l > u) {
+        outside = true;  // (and no cast: u may be negative)
+        break;
+      }
       lo[a] = std::size_t(std::max(l, 0.0));
       hi[a] = std::size_t(std::min(u, double(g.dims[a])));
     }

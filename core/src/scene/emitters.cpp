@@ -14,6 +14,13 @@ namespace {
 const double kGoldenAngle = std::numbers::pi * (3.0 - std::sqrt(5.0));  // 137.5 degrees
 }  // namespace
 
+std::uint32_t disc_points(const Emitter& e, double spacing) {
+  return static_cast<std::uint32_t>(
+      std::max(1.0, std::round(std::numbers::pi * e.radius * e.radius / (spacing * spacing))));
+}
+
+double rest_density_rate(const Emitter& e, double spacing) { return e.speed * disc_points(e, spacing) / spacing; }
+
 EmitterSchedule::EmitterSchedule(const Scene& scene, std::uint32_t first_id) : first_id_(first_id), next_id_(first_id) {
   const double s = scene.fluid.spacing;
   for (const Emitter& e : scene.emitters) {
@@ -26,7 +33,7 @@ EmitterSchedule::EmitterSchedule(const Scene& scene, std::uint32_t first_id) : f
     const glm::dvec3 u = glm::normalize(glm::cross(d, other)), w = glm::cross(d, u);
     // Vogel's sunflower spiral: N points at r_k = R sqrt((k + 1/2) / N), theta_k = k x the golden
     // angle, one per s^2 of the disc's area, so the stream is round, without a lattice's rows.
-    const auto n = static_cast<int>(std::max(1.0, std::round(std::numbers::pi * e.radius * e.radius / (s * s))));
+    const auto n = static_cast<int>(disc_points(e, s));
     st.u = u, st.w = w;
     for (int i = 0; i < n; ++i) {
       const double r = e.radius * std::sqrt((i + 0.5) / n), theta = i * kGoldenAngle;
@@ -42,8 +49,9 @@ std::vector<Particle> EmitterSchedule::due(double t) {
   std::vector<Particle> out;
   for (Stream& st : streams_) {
     if (t < st.e.start) continue;
-    const auto by_now = static_cast<std::uint64_t>(std::floor((t - st.e.start) * st.e.rate)) + 1;
-    const std::uint64_t until = std::min(st.total, by_now);
+    // (compared as doubles first: a time far past the stream's end would not fit the integer)
+    const double by_now = std::floor((t - st.e.start) * st.e.rate) + 1.0;
+    const std::uint64_t until = by_now < static_cast<double>(st.total) ? static_cast<std::uint64_t>(by_now) : st.total;
     for (; st.released < until; ++st.released) {
       const double t_k = st.e.start + static_cast<double>(st.released) / st.e.rate;
       Particle p;
@@ -78,7 +86,7 @@ std::vector<std::uint64_t> EmitterSchedule::progress() const {
   return out;
 }
 
-void EmitterSchedule::restore(const std::vector<std::uint64_t>& released) {
+void EmitterSchedule::restore(const std::vector<std::uint64_t>& released, std::uint64_t live) {
   if (released.size() != streams_.size())
     throw std::invalid_argument("emitters: progress of " + std::to_string(released.size()) +
                                 " emitters for a scene with " + std::to_string(streams_.size()));
@@ -90,6 +98,9 @@ void EmitterSchedule::restore(const std::vector<std::uint64_t>& released) {
                                   std::to_string(streams_[i].total));
     sum += released[i];
   }
+  if (live != first_id_ + sum)
+    throw std::invalid_argument("emitters: " + std::to_string(live) + " particles, not the " +
+                                std::to_string(first_id_) + " seeded and the " + std::to_string(sum) + " released");
   for (std::size_t i = 0; i < released.size(); ++i) streams_[i].released = released[i];
   next_id_ = static_cast<std::uint32_t>(first_id_ + sum);
 }

@@ -347,7 +347,7 @@ TerrainSpec parse_terrain(const Ctx& c, const json& j, const Box& domain, const 
   return t;
 }
 
-Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path, double duration) {
+Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path) {
   require_object(c, j, path);
   check_keys(c, j, path, {"position", "direction", "speed", "radius", "rate", "start", "stop"});
   Emitter e;
@@ -359,8 +359,6 @@ Emitter parse_emitter(const Ctx& c, const json& j, const std::string& path, doub
   e.speed = req("speed", "a number > 0, m/s");
   e.radius = req("radius", "a number >= fluid.spacing / 2, m");
   e.rate = req("rate", "a number > 0, particles/s");
-  e.start = 0.0;
-  e.stop = duration;  // emits until the end unless told
   opt_number(c, j, path, "start", e.start);
   opt_number(c, j, path, "stop", e.stop);
   const double len =
@@ -396,7 +394,51 @@ RenderParams parse_render(const Ctx& c, const json& j) {
   return r;
 }
 
-Scene parse_in(const std::string& text, const std::string& source, const std::string& default_name) {
+// Each "path=value" of `sets` written into the scene's JSON (load_scene's overrides): the path's
+// keys split at '.', a whole number indexing an array; objects missing on the way are made; the
+// value is JSON where it parses as JSON, else a string.
+void apply_sets(json& root, const std::vector<std::string>& sets) {
+  for (const std::string& set : sets) {
+    const auto eq = set.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw SceneError("--set " + set + ": expected FIELD=VALUE, e.g. fluid.spacing=0.01 or blocks.0.max=[1,1,1]");
+    const std::string path = set.substr(0, eq), text = set.substr(eq + 1);
+    json value;
+    try {
+      value = json::parse(text);
+    } catch (const json::exception&) {
+      value = text;
+    }
+    json* at = &root;
+    std::string walked;
+    for (std::size_t start = 0; start <= path.size();) {
+      const std::size_t dot = std::min(path.find('.', start), path.size());
+      const std::string key = path.substr(start, dot - start);
+      if (key.empty()) throw SceneError("--set " + set + ": an empty key in " + path);
+      if (at->is_array()) {
+        std::size_t index = 0;
+        const bool whole = key.find_first_not_of("0123456789") == std::string::npos && key.size() < 10;
+        if (whole) index = std::stoul(key);
+        if (!whole || index >= at->size())
+          throw SceneError("--set " + set + ": " + walked + " has " + std::to_string(at->size()) +
+                           " entries (allowed: an index from 0 to " + std::to_string(at->size()) + " - 1)");
+        at = &(*at)[index];
+      } else {
+        if (at->is_null()) *at = json::object();
+        if (!at->is_object())
+          throw SceneError("--set " + set + ": " + walked + " is " + std::string(at->type_name()) +
+                           ", not an object with fields");
+        at = &(*at)[key];
+      }
+      walked += (walked.empty() ? "" : ".") + key;
+      start = dot + 1;
+    }
+    *at = std::move(value);
+  }
+}
+
+Scene parse_in(const std::string& text, const std::string& source, const std::string& default_name,
+               const std::vector<std::string>& sets = {}) {
   const Ctx c(source);
   json root;
   try {
@@ -406,6 +448,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
     c.fail("", std::string("invalid JSON: ") + e.what());
   }
   require_object(c, root, "");
+  apply_sets(root, sets);
   check_keys(c, root, "",
              {"name", "description", "domain", "gravity", "fluid", "blocks", "time", "collision", "boundary", "output",
               "terrain", "emitters", "surface", "render"});
@@ -422,8 +465,10 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
   s.domain = parse_box(c, require(c, root, "", "domain", "{\"min\": [x, y, z], \"max\": [x, y, z]}"), "domain");
   if (const json* v = find(root, "gravity")) s.gravity = get_vec3(c, *v, "gravity");
 
+  const json no_fields = json::object();  // an optional object left out: its fields' defaults
   {
-    const json& f = require_object(c, require(c, root, "", "fluid", "an object"), "fluid");
+    const json* fv = find(root, "fluid");
+    const json& f = fv ? require_object(c, *fv, "fluid") : no_fields;
     check_keys(c, f, "fluid",
                {"rest_density", "stiffness", "viscosity", "spacing", "smoothing_ratio", "clamp_negative_pressure",
                 "pressure_force", "surface_tension", "artificial_viscosity", "solver", "density_error",
@@ -538,7 +583,7 @@ Scene parse_in(const std::string& text, const std::string& source, const std::st
   if (const json* v = find(root, "emitters")) {
     if (!v->is_array()) c.fail("emitters", "expected an array of emitters, got " + got(*v));
     for (std::size_t i = 0; i < v->size(); ++i)
-      s.emitters.push_back(parse_emitter(c, (*v)[i], "emitters[" + std::to_string(i) + "]", s.time.duration));
+      s.emitters.push_back(parse_emitter(c, (*v)[i], "emitters[" + std::to_string(i) + "]"));
   }
 
   scene_check::validate(s, c);
@@ -554,7 +599,9 @@ Scene parse_scene(const std::string& json_text, const std::string& source) {
   return parse_in(json_text, source, source);
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path) { return load_scene(path, {}); }
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& sets) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw SceneError(path + ": cannot read scene file: is a directory");
@@ -568,7 +615,7 @@ Scene load_scene(const std::string& path) {
   const int err = errno;
   std::fclose(f);
   if (failed) throw SceneError(path + ": cannot read scene file: " + std::strerror(err));
-  return parse_in(text, path, fs::path(path).stem().string());
+  return parse_in(text, path, fs::path(path).stem().string(), sets);
 }
 
 }  // namespace fluid

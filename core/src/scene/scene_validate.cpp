@@ -191,7 +191,8 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
     in_range(e.radius, path + ".radius", e.radius >= 0.5 * sp, ">= fluid.spacing / 2 = " + num(0.5 * sp) + " (m)");
     in_range(e.rate, path + ".rate", e.rate > 0, "> 0 (particles/s)");
     in_range(e.start, path + ".start", e.start >= 0, ">= 0 (s)");
-    in_range(e.stop, path + ".stop", e.stop > e.start, "> start = " + num(e.start) + " (s)");
+    if (!std::isinf(e.stop) || e.stop < 0)  // +infinity: the C++ default, until time.duration
+      in_range(e.stop, path + ".stop", e.stop > e.start, "> start = " + num(e.start) + " (s)");
   }
   const double emitted = emitted_particles(s);
   if (total + emitted > static_cast<double>(SceneLimits::max_particles)) {
@@ -213,8 +214,8 @@ void scene_check::validate(const Scene& s, const Ctx& c) {
                          num(h) + "; at most " + std::to_string(SceneLimits::max_cells) +
                          " are allowed (shrink the domain or increase fluid.spacing)");
 
-  const TerrainSpec& t = s.terrain;
-  if (!t.present()) return;
+  if (!s.terrain.present()) return;
+  const TerrainSpec t = s.terrain.extents({s.domain.min.x, s.domain.min.z}, {s.domain.max.x, s.domain.max.z});
   const auto finite2 = [&](const glm::dvec2& v, const std::string& path) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y)) c.fail(path, "value " + vec(v) + " is not finite");
   };

@@ -29,8 +29,12 @@ void bisect(const HeightField& f, glm::dvec3& lo, glm::dvec3& hi, double toleran
 glm::dvec3 find_crossing(const HeightField& f, const glm::dvec3& a, const glm::dvec3& b, double step, double tolerance,
                          double contact) {
   const double horizontal = glm::length(glm::dvec2(b.x - a.x, b.z - a.z));
-  const auto steps = static_cast<std::uint32_t>(
-      std::clamp(std::ceil(horizontal / step), 1.0, static_cast<double>(FLUID_TERRAIN_MAX_STEPS)));
+  // A non-finite move (a particle blown up, which the step's check then reports) takes one step:
+  // the clamp passes a NaN through, and its cast to an integer would be undefined.
+  const double n = std::ceil(horizontal / step);
+  const auto steps = std::isfinite(n)
+                         ? static_cast<std::uint32_t>(std::clamp(n, 1.0, static_cast<double>(FLUID_TERRAIN_MAX_STEPS)))
+                         : 1u;
   glm::dvec3 lo = a, hi = b;
   for (std::uint32_t k = 1; k <= steps; ++k) {
     const glm::dvec3 q = a + (b - a) * (static_cast<double>(k) / steps);

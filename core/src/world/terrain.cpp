@@ -379,7 +379,8 @@ HeightField rasterise_mesh(const TriangleMesh& mesh, glm::dvec2 min, glm::dvec2 
 }
 
 HeightField build_height_field(const Scene& scene) {
-  const TerrainSpec& t = scene.terrain;
+  const TerrainSpec t =
+      scene.terrain.extents({scene.domain.min.x, scene.domain.min.z}, {scene.domain.max.x, scene.domain.max.z});
   HeightField f;
   if (!t.present()) return f;
   check_extents(scene, t);
@@ -416,6 +417,43 @@ HeightField build_height_field(const Scene& scene) {
   }
   compute_normals(f);
   return f;
+}
+
+void check_above_terrain(const Scene& scene, const HeightField& f) {
+  if (f.empty()) return;
+  const double sp = scene.fluid.spacing;
+  for (std::size_t b = 0; b < scene.blocks.size(); ++b) {
+    // The block's columns of seeded particles (seed_particles: min + spacing (i + 1/2)) and its
+    // lowest layer, against the ground under each.
+    const Box& box = scene.blocks[b];
+    const auto n = [&](int a) { return static_cast<std::int64_t>(std::floor((box.max[a] - box.min[a]) / sp + 1e-9)); };
+    const double lowest = box.min.y + 0.5 * sp;
+    double worst = 0.0, wx = 0.0, wz = 0.0, ground = 0.0;
+    for (std::int64_t k = 0; k < n(2); ++k)
+      for (std::int64_t i = 0; i < n(0); ++i) {
+        const double x = box.min.x + sp * (static_cast<double>(i) + 0.5);
+        const double z = box.min.z + sp * (static_cast<double>(k) + 0.5);
+        const double g = sample_height(f, x, z);
+        if (g - lowest > worst) worst = g - lowest, wx = x, wz = z, ground = g;
+      }
+    if (worst > 0.0) {
+      const std::string path = "blocks[" + std::to_string(b) + "]";
+      throw SceneError(scene.name + ": " + path + " lies partly inside the terrain: at (x, z) = (" + num(wx) + ", " +
+                       num(wz) + ") the ground is at y = " + num(ground) + " m and the block's lowest particles at " +
+                       num(lowest) + " m; raise " + path + ".min.y to at least " + num(box.min.y + worst) +
+                       " m, or move the block off the ground's rise");
+    }
+  }
+  for (std::size_t e = 0; e < scene.emitters.size(); ++e) {
+    const glm::dvec3 x = scene.emitters[e].position;
+    const double g = sample_height(f, x.x, x.z);
+    if (x.y < g) {
+      const std::string path = "emitters[" + std::to_string(e) + "]";
+      throw SceneError(scene.name + ": " + path + ".position (" + num(x.x) + ", " + num(x.y) + ", " + num(x.z) +
+                       ") is inside the terrain, whose ground there is at y = " + num(g) +
+                       " m; raise it above the ground");
+    }
+  }
 }
 
 }  // namespace fluid

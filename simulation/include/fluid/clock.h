@@ -33,9 +33,11 @@ class Clock {
   double dt() const { return dt_; }               // the last step's advance (0 before the first)
   std::vector<std::uint64_t> emitted() const { return emitters_.progress(); }
 
-  // The clock as a checkpoint left it; std::invalid_argument for emitters' progress that does
-  // not fit the scene (EmitterSchedule::restore), the clock left as it was.
-  void restore(double time, std::uint64_t steps, double dt, const std::vector<std::uint64_t>& emitted);
+  // The clock as a checkpoint of `particles` live particles left it; std::invalid_argument for
+  // emitters' progress that does not fit the scene or the particles (EmitterSchedule::restore),
+  // the clock left as it was.
+  void restore(double time, std::uint64_t steps, double dt, const std::vector<std::uint64_t>& emitted,
+               std::uint64_t particles);
 
  private:
   std::optional<double> fixed_dt_;

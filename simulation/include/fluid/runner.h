@@ -40,6 +40,10 @@ struct RunConfig {
   // another scene (scene_fingerprint) or capacity, written by another backend, or already past
   // `steps` / `time`.
   bool resume = false;
+  // Asked after every step (and its output, whose files are complete by then): true stops the run
+  // there, with RunSummary::interrupted set and no summary.json (the run is not done); its last
+  // output's checkpoint resumes it. fluidsim asks whether SIGINT or SIGTERM has arrived.
+  std::function<bool()> stop;
 };
 
 // The blow-up check of a snapshot (run at every output and whenever a step's maxima trip): the

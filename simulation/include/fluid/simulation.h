@@ -40,7 +40,20 @@ struct SimulationOptions {
   std::optional<std::uint32_t> capacity{};  // particle slots; default Scene::capacity() (seeded + emitters)
   // The surface passes and their buffers; default: when the scene writes surfaces (PlanOptions).
   std::optional<bool> surface{};
+  // The host memory the CPU reference may take, bytes; default: what the machine has available
+  // now (Linux: /proc/meminfo's MemAvailable; Windows: GlobalMemoryStatusEx). A "cpu" scene whose
+  // estimate (cpu_reference_bytes) exceeds it is refused before anything is allocated.
+  std::optional<std::uint64_t> host_memory{};
 };
+
+// The CPU reference's resident memory for `particles` particle slots, estimated: measured
+// 1,050 B a slot (the 64,000- and 512,000-particle dam breaks of scenes/bench, 74 and 534 MB
+// resident after one step; its doubles are five times the GPU's floats, with its neighbour
+// lists), plus the seeded particles' list.
+std::uint64_t cpu_reference_bytes(std::uint64_t particles);
+// The machine's available memory (see SimulationOptions::host_memory), or nothing where it
+// cannot be read.
+std::optional<std::uint64_t> available_host_memory();
 
 // Owns the backend (and through it the plan, the scene and the terrain's maps) and the
 // emitters' schedule; neither copyable nor movable (the backend holds device memory).
@@ -56,7 +69,8 @@ struct SimulationOptions {
 // before anything else is done; then validate_scene's SceneError for a scene that the JSON
 // loader would refuse (a field out of range, named with its value and what is allowed; no
 // particles; a terrain above the domain), so that a scene built in C++ gets the same checks;
-// std::invalid_argument for a capacity below the seeded particles; bake_terrain's errors for a
+// std::invalid_argument for a capacity below the seeded particles; HostMemoryError for a "cpu"
+// scene larger than the host memory (SimulationOptions::host_memory); bake_terrain's errors for a
 // mesh with "render": "gpu" that cannot be rendered (no Vulkan device, or Vulkan left out of the
 // build); the backend's own (NoVulkanDeviceError, DeviceCapacityError, NoD3D11DeviceError, ...).
 class Simulation {
