@@ -25,6 +25,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT
   std::string msg = std::string("[validation ") + level + "] " + (data && data->pMessage ? data->pMessage : "");
   std::fprintf(stderr, "%s\n", msg.c_str());
   std::lock_guard lock(log->mutex);
+  if (log->sink) log->sink(msg);
   log->messages.push_back(std::move(msg));
   return VK_FALSE;
 }

@@ -20,6 +20,7 @@ extern const char* const kNoDeviceHint;
 struct MessageLog {
   mutable std::mutex mutex;
   std::vector<std::string> messages;
+  std::function<void(const std::string&)> sink;  // also each message to it, as it arrives (may be empty)
   std::vector<std::string> copy() const {
     std::lock_guard lock(mutex);
     return messages;

@@ -20,6 +20,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace fluid {
@@ -69,6 +70,9 @@ struct VulkanBackend::Impl {
   const VkAllocationCallbacks* alloc = nullptr;  // the context's (a host's device: its allocator)
   VkQueue queue = VK_NULL_HANDLE;
   VkCommandPool pool = VK_NULL_HANDLE;
+  // The device memory this backend holds, by allocation (options.memory_budget bounds the sum).
+  std::unordered_map<VkDeviceMemory, VkDeviceSize> allocations;
+  VkDeviceSize memory_live = 0;
   // The step, recorded (record_step) and resubmitted: a segment up to the end of each DFSPH
   // solve's first loop_iterations[l] iterations, then the rest; a continuation of kContinuation
   // more iterations per solve, submitted while its check has not stopped it (run_step).
@@ -124,11 +128,14 @@ struct VulkanBackend::Impl {
   // ---- buffers (vulkan_resources.cpp) -----------------------------------------------------------
 
   std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const;
-  VkDeviceMemory allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags want);
-  Buffer make_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible);
+  // `what` names the buffer or image in the error of an allocation that fails (the device's own
+  // out-of-memory, or past options.memory_budget).
+  VkDeviceMemory allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags want, const std::string& what);
+  void free_memory(VkDeviceMemory m);
+  Buffer make_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible, const std::string& what);
   void destroy(Buffer& b);
   void make_image(Texture& img, VkFormat format, std::uint32_t width, std::uint32_t height, VkImageUsageFlags usage,
-                  VkImageAspectFlags aspect);
+                  VkImageAspectFlags aspect, const std::string& what);
   void make_texture(Texture& img, const BufferDesc& d);
   void destroy(Texture& img);
   VkSampler make_sampler();

@@ -107,6 +107,7 @@ struct VulkanContext::Impl {
 
   void init(const VulkanContextOptions& o) {
     const char* hint = o.no_device_hint.empty() ? vk::kNoDeviceHint : o.no_device_hint.c_str();
+    log.sink = o.message_sink;
     vkinst = vk::create_instance(o.app_name.c_str(), o.validation, &log, hint, o.instance_extensions);
     if (o.on_instance) o.on_instance(vkinst.instance);
     const vk::QueueFilter accept = o.accept_queue ? vk::QueueFilter(o.accept_queue) : vk::QueueFilter{};

@@ -149,11 +149,13 @@ void VulkanBackend::Impl::create_geometry_pipeline() {
 void VulkanBackend::Impl::grow_xfb(std::uint64_t vertices) {
   destroy(xfb);
   xfb = make_buffer(vertices * sizeof(gpu::SurfaceVertex),
-                    VK_BUFFER_USAGE_TRANSFORM_FEEDBACK_BUFFER_BIT_EXT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
+                    VK_BUFFER_USAGE_TRANSFORM_FEEDBACK_BUFFER_BIT_EXT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false,
+                    "the geometry shader's vertex buffer");
   xfb_vertices = vertices;
   if (staging.size < xfb.size) {
     destroy(staging);
-    staging = make_buffer(xfb.size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    staging = make_buffer(xfb.size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                          "the staging buffer");
   }
 }
 
@@ -252,7 +254,9 @@ Image VulkanBackend::Impl::draw_surface_geometry_shader(const glm::dmat4& view_p
   const VkImageUsageFlags usages[2] = {VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                        VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT};
   const VkImageAspectFlags aspects[2] = {VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_ASPECT_DEPTH_BIT};
-  for (int i = 0; i < 2; ++i) make_image(t.image[i], formats[i], width, height, usages[i], aspects[i]);
+  for (int i = 0; i < 2; ++i)
+    make_image(t.image[i], formats[i], width, height, usages[i], aspects[i],
+               i == 0 ? "the draw's colour image" : "the draw's depth image");
   const VkImageView views[2] = {t.image[0].view, t.image[1].view};
   VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
   fci.renderPass = draw_pass;
@@ -261,7 +265,7 @@ Image VulkanBackend::Impl::draw_surface_geometry_shader(const glm::dmat4& view_p
   fci.width = width, fci.height = height, fci.layers = 1;
   VK_CHECK(vkCreateFramebuffer(device, &fci, alloc, &t.framebuffer));
   const VkDeviceSize bytes = VkDeviceSize(width) * height * 4;
-  t.readback = make_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  t.readback = make_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "the draw's readback buffer");
 
   run_once([&](VkCommandBuffer cmd) {
     record_passes(cmd, n_step_passes, field_end);

@@ -27,22 +27,41 @@ std::uint32_t VulkanBackend::Impl::memory_type(std::uint32_t bits, VkMemoryPrope
   return vk::memory_type(mem_props, bits, want);
 }
 
-// Memory for a buffer or an image; running out of it is the scene being too large.
-VkDeviceMemory VulkanBackend::Impl::allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags want) {
+// Memory for a buffer or an image; running out of it (or past options.memory_budget, which
+// fails as the device's own out-of-memory would) is the scene being too large.
+VkDeviceMemory VulkanBackend::Impl::allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags want,
+                                             const std::string& what) {
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ai.allocationSize = req.size;
   ai.memoryTypeIndex = memory_type(req.memoryTypeBits, want);
   VkDeviceMemory memory = VK_NULL_HANDLE;
-  const VkResult r = vkAllocateMemory(device, &ai, alloc, &memory);
+  const bool over_budget = options.memory_budget && memory_live + req.size > *options.memory_budget;
+  const VkResult r = over_budget ? VK_ERROR_OUT_OF_DEVICE_MEMORY : vkAllocateMemory(device, &ai, alloc, &memory);
   if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-    throw DeviceCapacityError("scene too large for the device: allocating " + std::to_string(req.size) +
-                              " bytes failed with " + vk::result_name(r));
+    throw DeviceCapacityError(
+        "scene too large for the device: " + what + ": allocating " + std::to_string(req.size) + " bytes failed with " +
+        vk::result_name(r) + " (" + std::to_string(memory_live) + " bytes held already" +
+        (over_budget
+             ? ", of the memory budget's " + std::to_string(*options.memory_budget) + " (VulkanOptions::memory_budget)"
+             : std::string()) +
+        ")");
   VK_CHECK(r);
+  allocations[memory] = req.size;
+  memory_live += req.size;
   return memory;
 }
 
+void VulkanBackend::Impl::free_memory(VkDeviceMemory m) {
+  if (!m) return;
+  if (const auto it = allocations.find(m); it != allocations.end()) {
+    memory_live -= it->second;
+    allocations.erase(it);
+  }
+  vkFreeMemory(device, m, alloc);
+}
+
 VulkanBackend::Impl::Buffer VulkanBackend::Impl::make_buffer(VkDeviceSize size, VkBufferUsageFlags usage,
-                                                             bool host_visible) {
+                                                             bool host_visible, const std::string& what) {
   Buffer b;
   b.size = std::max<VkDeviceSize>(size, 4);
   VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -52,10 +71,17 @@ VulkanBackend::Impl::Buffer VulkanBackend::Impl::make_buffer(VkDeviceSize size, 
   VK_CHECK(vkCreateBuffer(device, &ci, alloc, &b.buffer));
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device, b.buffer, &req);
-  b.memory = allocate(req, host_visible ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
-                                        : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  VK_CHECK(vkBindBufferMemory(device, b.buffer, b.memory, 0));
-  if (host_visible) VK_CHECK(vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+  try {  // the buffer is not yet its owner's: released here on a throw
+    b.memory = allocate(req,
+                        host_visible ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
+                                     : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                        what);
+    VK_CHECK(vkBindBufferMemory(device, b.buffer, b.memory, 0));
+    if (host_visible) VK_CHECK(vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+  } catch (...) {
+    destroy(b);
+    throw;
+  }
   return b;
 }
 
@@ -63,14 +89,14 @@ void VulkanBackend::Impl::destroy(Buffer& b) {
   for (VkBufferView v : b.views)
     if (v) vkDestroyBufferView(device, v, alloc);
   if (b.buffer) vkDestroyBuffer(device, b.buffer, alloc);
-  if (b.memory) vkFreeMemory(device, b.memory, alloc);
+  free_memory(b.memory);
   b = {};
 }
 
 // A device-local, optimally tiled 2D image of one mip level, with a view of it, made in place:
 // on a throw, what was made is already the owner's to release (destroy(Texture&)).
 void VulkanBackend::Impl::make_image(Texture& img, VkFormat format, std::uint32_t width, std::uint32_t height,
-                                     VkImageUsageFlags usage, VkImageAspectFlags aspect) {
+                                     VkImageUsageFlags usage, VkImageAspectFlags aspect, const std::string& what) {
   VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   ici.imageType = VK_IMAGE_TYPE_2D;
   ici.format = format;
@@ -84,7 +110,7 @@ void VulkanBackend::Impl::make_image(Texture& img, VkFormat format, std::uint32_
   VK_CHECK(vkCreateImage(device, &ici, alloc, &img.image));
   VkMemoryRequirements req;
   vkGetImageMemoryRequirements(device, img.image, &req);
-  img.memory = allocate(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  img.memory = allocate(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, what);
   VK_CHECK(vkBindImageMemory(device, img.image, img.memory, 0));
   VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   vci.image = img.image;
@@ -99,10 +125,16 @@ void VulkanBackend::Impl::make_image(Texture& img, VkFormat format, std::uint32_
 void VulkanBackend::Impl::make_texture(Texture& img, const BufferDesc& d) {
   make_image(img, vk_format(d.format), d.width, d.height,
              VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-             VK_IMAGE_ASPECT_COLOR_BIT);
+             VK_IMAGE_ASPECT_COLOR_BIT, "texture '" + d.name + "'");
 }
 
-void VulkanBackend::Impl::destroy(Texture& img) { img.destroy(vk::device_of(*context)); }
+void VulkanBackend::Impl::destroy(Texture& img) {
+  if (const auto it = allocations.find(img.memory); img.memory && it != allocations.end()) {
+    memory_live -= it->second;
+    allocations.erase(it);
+  }
+  img.destroy(vk::device_of(*context));  // (frees its memory)
+}
 
 // ResourceKind::Sampler: point filtering, clamp-to-edge, LOD 0 only, normalised coordinates.
 VkSampler VulkanBackend::Impl::make_sampler() {
@@ -128,14 +160,18 @@ void VulkanBackend::Impl::create_buffers() {
     switch (d.kind) {
       case ResourceKind::Storage:
       case ResourceKind::Typed:
-      case ResourceKind::Uniform: buffers[i] = make_buffer(d.bytes(), usage_of(d), false); break;
+      case ResourceKind::Uniform:
+        buffers[i] = make_buffer(d.bytes(), usage_of(d), false, "buffer '" + d.name + "'");
+        break;
       case ResourceKind::Texture2D: make_texture(textures[i], d); break;
       case ResourceKind::Sampler: samplers[i] = make_sampler(); break;
     }
     largest = std::max<VkDeviceSize>(largest, d.bytes());
   }
-  staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-  step_out = make_buffer(sizeof(gpu::StepState) + sizeof(gpu::SolveState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  staging = make_buffer(largest, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                        "the staging buffer");
+  step_out = make_buffer(sizeof(gpu::StepState) + sizeof(gpu::SolveState), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                         "the step's readback buffer");
 }
 
 VkBufferUsageFlags VulkanBackend::Impl::usage_of(const BufferDesc& d) {
@@ -160,10 +196,11 @@ void VulkanBackend::Impl::resize_buffer(ResourceId id, std::uint64_t count) {
   VK_CHECK(vkDeviceWaitIdle(device));
   destroy(buf(id));
   d.count = count;
-  buf(id) = make_buffer(d.bytes(), usage_of(d), false);
+  buf(id) = make_buffer(d.bytes(), usage_of(d), false, "buffer '" + d.name + "'");
   if (staging.size < d.bytes()) {
     destroy(staging);
-    staging = make_buffer(d.bytes(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    staging = make_buffer(d.bytes(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                          "the staging buffer");
   }
   for (std::size_t i = 0; i < lowered.size(); ++i)
     for (const auto& b : lowered[i].bindings)

@@ -31,7 +31,8 @@ Scene terrain_scene(const std::string& path, std::string source) {
   source.replace(at, 4, std::filesystem::path(path).filename().string());
   const std::string text = R"({"name": "fuzz_terrain", "domain": {"min": [0, 0, 0], "max": [1, 1, 1]},
     "fluid": {"spacing": 0.1}, "blocks": [{"min": [0.2, 0.8, 0.2], "max": [0.4, 1.0, 0.4]}],
-    "time": {"duration": 0.1}, "terrain": )" + source + "}";
+    "time": {"duration": 0.1}, "terrain": )" +
+                           source + "}";
   // Paths are relative to the scene file: a scene beside the scratch file.
   return parse_scene(text, (std::filesystem::path(path).parent_path() / "fuzz_terrain.json").string());
 }

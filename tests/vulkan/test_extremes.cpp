@@ -5,7 +5,9 @@
 // check of the runner added there.
 #include "backends.h"
 #include "fluid/policy.h"
+#include "fluid/terrain.h"
 #include "fluid/vulkan_backend.h"
+#include "fluid/vulkan_context.h"
 #include "runner.h"
 #include "test_util.h"
 #include "vk_instance.h"
@@ -17,6 +19,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
+#include <string>
+#include <vector>
 
 using namespace fluid;
 using namespace fluid::test;
@@ -329,4 +334,58 @@ TEST_CASE("the device's largest particle count is accepted, one more is refused 
     CHECK(vk->snapshot().particles.size() == ps.size());
     require_no_validation_messages(*vk);
   }
+}
+
+TEST_CASE("a device allocation that fails names what it was for and its size, and releases everything made before it",
+          "[vulkan][faults]") {
+  // Injected through VulkanOptions::memory_budget, which fails an allocation past it as the
+  // device's own VK_ERROR_OUT_OF_DEVICE_MEMORY would: at the first allocation, and part of the
+  // way through the buffers and the terrain's textures (resume_small.json: a terrain, an emitter,
+  // the surface). Every object the backend had made by then is destroyed: the validation layer,
+  // whose object tracker reports what is left when the device is destroyed, says nothing, up to
+  // and including the device's destruction (its messages reach the sink after validation_messages
+  // can no longer be asked for).
+  const Scene scene = load_scene(FLUID_SOURCE_DIR "/tests/data/resume_small.json");
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(scene.capacity()), build_height_field(scene));
+  std::vector<std::string> messages;
+  std::vector<std::string> failed_at;
+  {
+    VulkanContextOptions co;
+    co.validation = true;
+    co.message_sink = [&](const std::string& m) { messages.push_back(m); };
+    auto context = std::make_shared<VulkanContext>(co);
+    const std::uint64_t need = plan.device_bytes();
+    for (const std::uint64_t budget : {std::uint64_t{0}, need / 8, need / 3, need / 2, need * 9 / 10}) {
+      VulkanOptions vo;
+      vo.context = context;
+      vo.memory_budget = budget;
+      try {
+        VulkanBackend vk(plan, vo);
+        FAIL("a budget of " << budget << " B held the " << need << " B of the plan");
+      } catch (const DeviceCapacityError& e) {
+        const std::string m = e.what();
+        INFO(m);
+        CHECK(e.unavailable());
+        CHECK_THAT(m, Catch::Contains("scene too large for the device: ") &&
+                          Catch::Contains("bytes failed with VK_ERROR_OUT_OF_DEVICE_MEMORY") &&
+                          Catch::Contains("of the memory budget's " + std::to_string(budget)));
+        const auto name_start = m.find(": ") + 2, name_end = m.find(": allocating");
+        REQUIRE(name_end != std::string::npos);
+        failed_at.push_back(m.substr(name_start, name_end - name_start));
+      }
+    }
+    // Room for all of it: the same context makes the backend and steps.
+    VulkanOptions vo;
+    vo.context = context;
+    vo.memory_budget = 4 * plan.device_bytes() + (64u << 20);
+    VulkanBackend vk(plan, vo);
+    vk.set_state(initial_state(seed_particles(scene)));
+    CHECK(std::isfinite(vk.step().dt));
+    require_no_validation_messages(vk);
+  }
+  for (const auto& f : failed_at) UNSCOPED_INFO("failed at " << f);
+  CHECK(failed_at.front() == "buffer '" + plan.buffers.front().name + "'");
+  CHECK(std::set<std::string>(failed_at.begin(), failed_at.end()).size() >= 3);  // different places
+  for (const auto& m : messages) UNSCOPED_INFO(m);
+  CHECK(messages.empty());
 }

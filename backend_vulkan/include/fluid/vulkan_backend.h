@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,11 @@ struct VulkanOptions {
   bool validation = false;   // enable VK_LAYER_KHRONOS_validation and collect its messages
   int device_index = -1;     // physical device to use; -1 picks discrete > integrated > others
   double timeout_s = 120.0;  // a submission not done by then is an error, not a hang
+  // The device memory this backend may hold, bytes (its buffers, textures and staging); an
+  // allocation past it fails as the device's own VK_ERROR_OUT_OF_DEVICE_MEMORY would (a
+  // DeviceCapacityError naming the buffer, everything made so far released). Default: no bound
+  // but the device's. For a host that shares the device, and for testing the failure path.
+  std::optional<std::uint64_t> memory_budget;
 };
 
 // The embedded SPIR-V (generated at build time): every pass's, from the one HLSL source of

@@ -28,7 +28,11 @@ namespace fluid {
 
 struct VulkanContextOptions {
   bool validation = false;  // VK_LAYER_KHRONOS_validation, its messages collected (validation_messages)
-  int device_index = -1;    // physical device; -1 picks discrete > integrated > virtual > CPU
+  // Also each validation message to this function as it arrives (a host's log), the last ones
+  // while the context is destroyed (the validation layer's objects left undestroyed, which
+  // validation_messages() can no longer be asked for).
+  std::function<void(const std::string&)> message_sink;
+  int device_index = -1;  // physical device; -1 picks discrete > integrated > virtual > CPU
   std::string app_name = "fluid";
   // Ends a "no device" error: what to do about it (empty: run on the CPU reference instead, or
   // install a driver).
