@@ -200,6 +200,13 @@ if(FLUID_PYTHON3)
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/signal_stop)
   set_tests_properties("app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
                        PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+  if(FLUID_BUILD_VULKAN)
+    add_test(NAME "app: a Vulkan device lost mid-run keeps the outputs to its checkpoint, says how to resume, and resumes"
+             COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/device_lost.py $<TARGET_FILE:fluidsim>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/device_lost)
+    set_tests_properties("app: a Vulkan device lost mid-run keeps the outputs to its checkpoint, says how to resume, and resumes"
+                         PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+  endif()
 endif()
 find_program(FLUID_TIMEOUT NAMES timeout)
 find_program(FLUID_TRUNCATE NAMES truncate)

@@ -244,6 +244,10 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         SimulationOptions so;
         so.backend = backend_name;
         so.backend_options = {validation, device, warp, shader_dir};
+        // Fault injection for the tests (docs/tests.md, "Faults"): a Vulkan device lost at the
+        // n-th submission.
+        if (const char* lose = std::getenv("FLUID_FAULT_LOSE_DEVICE_AT"))
+          so.backend_options.vulkan_lose_device_at = std::stoull(lose);
         so.surface = scene.output.surface || (render && scene.render.surface);  // the surface passes only if used
 #if FLUID_HAVE_VULKAN
         // With --render, one Vulkan device for the pictures, the terrain's bake and a Vulkan backend.
@@ -311,7 +315,21 @@ int run_command(const std::string& scene_path, const std::string& backend_name, 
         std::signal(SIGINT, on_stop_signal);
         std::signal(SIGTERM, on_stop_signal);
         config.stop = [] { return g_stop_signal != 0; };
-        const RunSummary s = sim.run(config);
+        const RunSummary s = [&] {
+          try {
+            return sim.run(config);
+          } catch (const DeviceError&) {
+            // A device lost or failing mid-run: what was written is whole (atomic files), and the
+            // last output's checkpoint goes on from there.
+            if (std::filesystem::exists(std::filesystem::path(config.out_dir) / kCheckpointFile))
+              std::fprintf(stderr,
+                           "%sfluidsim: the outputs to the last checkpoint in %s are complete; go on with: fluidsim "
+                           "run %s --resume %s%s\n",
+                           tty ? "\n" : "", config.out_dir.c_str(), scene_path.c_str(), config.out_dir.c_str(),
+                           scene_sets().empty() ? "" : " (and the same --set options)");
+            throw;
+          }
+        }();
         std::signal(SIGINT, SIG_DFL);
         std::signal(SIGTERM, SIG_DFL);
         if (tty) std::fprintf(stderr, "\n");

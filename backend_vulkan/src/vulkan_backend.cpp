@@ -349,6 +349,12 @@ void VulkanBackend::Impl::run_step() {
 }
 
 void VulkanBackend::Impl::submit_and_wait(VkCommandBuffer cmd) {
+  if (options.lose_device_at && ++submissions == *options.lose_device_at) {
+    context->lost() = true;
+    throw VulkanError("the Vulkan device '" + std::string(props.deviceName) +
+                      "' was lost during a submission: vkQueueSubmit returned VK_ERROR_DEVICE_LOST (injected, "
+                      "VulkanOptions::lose_device_at)");
+  }
   vk::submit_and_wait({vkResetFences, vkQueueSubmit, vkWaitForFences}, device, queue, cmd, fence, options.timeout_s,
                       "a submission", props.deviceName, context->lost());
 }

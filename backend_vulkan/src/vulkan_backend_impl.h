@@ -73,6 +73,7 @@ struct VulkanBackend::Impl {
   // The device memory this backend holds, by allocation (options.memory_budget bounds the sum).
   std::unordered_map<VkDeviceMemory, VkDeviceSize> allocations;
   VkDeviceSize memory_live = 0;
+  std::uint64_t submissions = 0;  // for options.lose_device_at
   // The step, recorded (record_step) and resubmitted: a segment up to the end of each DFSPH
   // solve's first loop_iterations[l] iterations, then the rest; a continuation of kContinuation
   // more iterations per solve, submitted while its check has not stopped it (run_step).

@@ -78,6 +78,7 @@ std::unique_ptr<Backend> make_backend(const std::string& name, Plan plan,
     vo.context = options.vulkan_context;
     vo.validation = options.validation;
     vo.device_index = options.device_index;
+    vo.lose_device_at = options.vulkan_lose_device_at;
     return std::make_unique<VulkanBackend>(std::move(plan), vo);
   }
 #endif

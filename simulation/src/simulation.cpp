@@ -3,6 +3,7 @@
 #include "fluid/policy.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -118,13 +119,23 @@ StepScalars Simulation::step() {
   return clock_->step(*backend_);
 }
 
-std::uint64_t Simulation::advance(double seconds) {
+std::uint64_t Simulation::advance(double seconds, bool exact) {
   const double end = time() + seconds;
+  // Exact: each step's dt capped at what is left, so the last one lands on `end` (on a GPU within
+  // the float dt's rounding, hence the tolerance); then the cap is lifted again.
+  const bool capping = exact && !scene().time.dt;
+  const double tolerance = capping ? 1e-6 * kDtMax : 1e-9 * std::abs(end);
+  bool capped = false;
   std::uint64_t n = 0;
-  while (time() < end * (1.0 - 1e-9) || (n == 0 && seconds > 0.0)) {
+  while (end - time() > tolerance || (n == 0 && seconds > 0.0)) {
+    if (capping && end - time() < kDtMax) {
+      backend_->set_dt_cap(std::max(end - time(), tolerance));
+      capped = true;
+    }
     step();
     ++n;
   }
+  if (capped) backend_->set_dt_cap(kDtMax);
   return n;
 }
 

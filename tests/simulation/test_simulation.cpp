@@ -176,6 +176,44 @@ TEST_CASE("Simulation rejects a capacity below the seeded particles", "[simulati
   REQUIRE_THROWS_WITH(Simulation(small_scene(), o), Contains("capacity 10 is below the scene's 128 seeded"));
 }
 
+TEST_CASE("advance can end on an exact time, on each backend and solver, and the cap is lifted after", "[simulation]") {
+  std::vector<std::string> backends = {"cpu"};
+#if FLUID_HAVE_VULKAN
+  backends.push_back("vulkan");
+#endif
+  for (const Solver solver : {Solver::Wcsph, Solver::Dfsph})
+    for (const std::string& b : backends) {
+      INFO(b << ", " << solver_name(solver));
+      Scene sc = small_scene();  // adaptive steps (time.cfl)
+      sc.fluid.solver = solver;
+      if (solver == Solver::Dfsph) sc.fluid.artificial_viscosity = 0.0, sc.time.cfl = 0.5;
+      SimulationOptions so;
+      so.backend = b;
+      Simulation loose(sc, so), exact(sc, so);
+      loose.advance(0.02);
+      CHECK(loose.time() > 0.02);  // past it by part of a step
+      const std::uint64_t n = exact.advance(0.02, true);
+      CHECK(n >= 1);
+      if (b == "cpu") CHECK(exact.time() == Approx(0.02).margin(1e-12));
+      else CHECK(exact.time() == Approx(0.02).margin(5e-9));
+      // And again from there, then the steps are the bound's again (not the last capped one's).
+      exact.advance(0.0137, true);
+      CHECK(exact.time() == Approx(0.0337).margin(1e-8));
+      loose.advance(0.0137);
+      const double after = exact.step().dt;
+      const double loose_dt = loose.step().dt;
+      CHECK(after == Approx(loose_dt).epsilon(0.5));  // the CFL bound of a similar state, not a sliver
+    }
+  // A fixed time.dt ends on its multiple, exact or not; the cap is checked.
+  Scene fixed = small_scene();
+  fixed.time.dt = 3e-4;
+  Simulation f(fixed);
+  CHECK(f.advance(0.001, true) == 4);
+  CHECK(f.time() == Approx(0.0012));
+  CHECK_THROWS_AS(f.backend().set_dt_cap(0.0), std::invalid_argument);
+  CHECK_THROWS_AS(f.backend().set_dt_cap(1.0), std::invalid_argument);
+}
+
 TEST_CASE("Simulation steps as the runner does, and resets to the seeded state", "[simulation]") {
   Scene sc = small_scene();
   sc.time.dt = 2.5e-4;

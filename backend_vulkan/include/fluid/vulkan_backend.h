@@ -52,6 +52,9 @@ struct VulkanOptions {
   // DeviceCapacityError naming the buffer, everything made so far released). Default: no bound
   // but the device's. For a host that shares the device, and for testing the failure path.
   std::optional<std::uint64_t> memory_budget;
+  // Fault injection: the backend's n-th submission (from 1) fails as one on a lost device does
+  // (VK_ERROR_DEVICE_LOST, the device then treated as lost), for testing what a run keeps.
+  std::optional<std::uint64_t> lose_device_at;
 };
 
 // The embedded SPIR-V (generated at build time): every pass's, from the one HLSL source of

@@ -80,6 +80,10 @@ class Backend {
   // One full time step; returns its scalars (the dt it used, the maxima of |v| and |a|; a
   // non-finite speed or acceleration anywhere shows as an infinite maximum).
   virtual StepScalars step() = 0;
+  // The adaptive step's upper bound from the next step on, seconds, in (0, kDtMax] (policy.h):
+  // kDtMax unless set (Simulation::advance shortens its last steps with it to end on a time); a
+  // fixed time.dt is not affected. Throws std::invalid_argument outside that range.
+  virtual void set_dt_cap(double seconds) = 0;
 
   // The liquid's surface of the live particles as they are now (docs/method.md §3): the iso-kSurfaceIso
   // surface of the volume-fraction field on make_surface_grid(scene, surface.cell_ratio). The GPU

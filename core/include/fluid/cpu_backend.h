@@ -21,6 +21,7 @@ class CpuBackend final : public Backend {
   void emit(const std::vector<Particle>& fresh) override;
   void run_passes(std::size_t begin, std::size_t end) override;
   StepScalars step() override;
+  void set_dt_cap(double seconds) override;
   SurfaceMesh extract_surface() override;
   std::vector<PassTiming> pass_timings() const override { return timings_; }
   void reset_timings() override;
@@ -75,6 +76,7 @@ class CpuBackend final : public Backend {
 
   Plan plan_;
   State state_;
+  double dt_cap_;  // set_dt_cap's, kDtMax until set
 
   std::vector<PassTiming> timings_;
 };

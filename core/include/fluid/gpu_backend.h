@@ -38,6 +38,7 @@ class GpuBackend : public Backend {
   void emit(const std::vector<Particle>& fresh) final;
   void run_passes(std::size_t begin, std::size_t end) final;
   StepScalars step() final;
+  void set_dt_cap(double seconds) final;  // the parameter block's dt_max, uploaded
   SurfaceMesh extract_surface() final;
   std::vector<PassTiming> pass_timings() const final { return timings_; }
   void reset_timings() final;
@@ -88,6 +89,7 @@ class GpuBackend : public Backend {
   std::size_t n_step_passes_ = 0;
   std::vector<PassTiming> timings_;  // one per lowered pass; a device may add its own after them
   std::uint32_t n_active_ = 0;       // host mirror of StepState::n_active
+  double dt_cap_;                    // set_dt_cap's, kDtMax until set
 };
 
 }  // namespace fluid

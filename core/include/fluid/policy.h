@@ -49,6 +49,8 @@ struct DtBound {
   const char* term() const;
 };
 DtBound dt_bounds(const Scene& scene);
+// Backend::set_dt_cap's check: std::invalid_argument unless 0 < seconds <= kDtMax.
+void check_dt_cap(double seconds);
 double dt_bound(const Scene& scene);  // dt_bounds(scene).dt()
 
 // Densities a sane run keeps: rho / rho_0 in [kMinDensityRatio x the density of a particle

@@ -2,6 +2,7 @@
 #include "fluid/gpu_backend.h"
 
 #include "fluid/layout.h"
+#include "fluid/policy.h"
 
 #include <algorithm>
 #include <bit>
@@ -19,7 +20,9 @@ BufferDesc MeshCapacity::held(const Plan& plan, ResourceId id) const {
 }
 
 GpuBackend::GpuBackend(Plan plan)
-    : plan_(std::move(plan)), mesh_{plan_.params.surface.vertex_capacity, plan_.params.surface.triangle_capacity} {
+    : plan_(std::move(plan)),
+      mesh_{plan_.params.surface.vertex_capacity, plan_.params.surface.triangle_capacity},
+      dt_cap_(kDtMax) {
   lowered_ = plan_.passes;
   n_step_passes_ = lowered_.size();
   lowered_.insert(lowered_.end(), plan_.surface_passes.begin(), plan_.surface_passes.end());
@@ -35,8 +38,16 @@ std::vector<std::byte> GpuBackend::packed(ResourceId id, const State& state) con
     sp.vertex_capacity = mesh_.vertices;
     sp.triangle_capacity = mesh_.triangles;
     std::memcpy(bytes.data() + offsetof(gpu::SimParams, surface), &sp, sizeof sp);
+    const auto dt_max = static_cast<float>(dt_cap_);
+    std::memcpy(bytes.data() + offsetof(gpu::SimParams, dt_max), &dt_max, sizeof dt_max);
   }
   return bytes;
+}
+
+void GpuBackend::set_dt_cap(double seconds) {
+  check_dt_cap(seconds);
+  dt_cap_ = seconds;
+  upload(ResourceId::Params, packed(ResourceId::Params, State{}));
 }
 
 void GpuBackend::set_state(const State& state) {

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace fluid {
 
@@ -206,6 +208,12 @@ void set_terrain_params(gpu::SimParams& p, const HeightField& t) {
   // of a horizontal position of magnitude `reach` on the steepest slope of the map (a cliff of
   // slope 100 turns a 3e-8 m error in x into 3e-6 m in height).
   p.terrain_eps = static_cast<float>(kTerrainEpsTexels * tau + 5e-7 * top + 4.0 * 6e-8 * reach * slope);
+}
+
+void check_dt_cap(double seconds) {
+  if (!(seconds > 0.0 && seconds <= kDtMax))
+    throw std::invalid_argument("set_dt_cap: " + std::to_string(seconds) + " s (allowed: (0, " +
+                                std::to_string(kDtMax) + "] s)");
 }
 
 }  // namespace fluid

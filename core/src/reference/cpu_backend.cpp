@@ -36,7 +36,7 @@ void fit(std::vector<T>& v, std::size_t n, const char* what) {
 
 }  // namespace
 
-CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)) {
+CpuBackend::CpuBackend(Plan plan) : plan_(std::move(plan)), dt_cap_(kDtMax) {
   for (const auto& p : plan_.passes) timings_.push_back({p.name, 0.0, 0});
   timings_.push_back({"surface_extract", 0.0, 0});  // the reference extraction, when asked for
   set_state(State{});
@@ -507,7 +507,7 @@ void CpuBackend::timestep() {
     return;
   }
   const double h = sc.h(), lambda = sc.time.cfl;
-  double dt = kDtMax;
+  double dt = dt_cap_;
   std::uint32_t bound = FLUID_DT_MAX;
   const auto bound_by = [&](double b, std::uint32_t which) {
     if (b < dt) dt = b, bound = which;
@@ -586,7 +586,12 @@ gpu::SolveState CpuBackend::solve() const {
 }
 void CpuBackend::set_solve(const gpu::SolveState& s) { std::memcpy(state_.solve.data(), &s, sizeof s); }
 
-double CpuBackend::divergence_dt() const { return state_.step.dt > 0.0 ? state_.step.dt : kDtMax; }
+double CpuBackend::divergence_dt() const { return state_.step.dt > 0.0 ? state_.step.dt : dt_cap_; }
+
+void CpuBackend::set_dt_cap(double seconds) {
+  check_dt_cap(seconds);
+  dt_cap_ = seconds;
+}
 
 template <class F>
 void CpuBackend::for_liquid_pairs(std::uint32_t i, F&& f) const {

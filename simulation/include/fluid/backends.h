@@ -4,7 +4,9 @@
 
 #include "fluid/backend.h"
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ struct BackendOptions {
   // host_context: what the host must know is there); null: a device of the backend's own.
   ID3D11Device* d3d11_device = nullptr;
   ID3D11DeviceContext* d3d11_context = nullptr;
+  // Vulkan, fault injection: VulkanOptions::lose_device_at (fluidsim: the environment variable
+  // FLUID_FAULT_LOSE_DEVICE_AT; docs/tests.md, "Faults").
+  std::optional<std::uint64_t> vulkan_lose_device_at{};
 };
 
 std::vector<std::string> backend_names();

@@ -105,7 +105,10 @@ class Simulation {
   StepScalars step();
   // Steps until time() has advanced by `seconds` (at least one step for seconds > 0); returns
   // the number of steps taken.
-  std::uint64_t advance(double seconds);
+  // With `exact`, an adaptive step is shortened at the end (Backend::set_dt_cap) so that time()
+  // ends on the start plus `seconds` (the CPU reference to the bit, a GPU within 5e-9 s); a fixed
+  // time.dt ends on its first multiple at or past it, as without.
+  std::uint64_t advance(double seconds, bool exact = false);
   double time() const { return clock_->time(); }           // simulated seconds since the initial state
   std::uint64_t steps() const { return clock_->steps(); }  // steps since the initial state
 
