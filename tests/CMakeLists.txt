@@ -195,17 +195,19 @@ endif()
 # errors. Needs python3 and coreutils' timeout and truncate.
 find_program(FLUID_PYTHON3 NAMES python3)
 if(FLUID_PYTHON3)
-  add_test(NAME "app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
-           COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/signal_stop.py $<TARGET_FILE:fluidsim>
-                   ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/signal_stop)
-  set_tests_properties("app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
-                       PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+  # A Python script of tests/apps/ that prints PASS when all its checks hold: fluidsim, the
+  # small resume scene and a work folder test-out/<work> as its arguments.
+  function(fluid_script_test name script work)
+    add_test(NAME "${name}" COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/${script} $<TARGET_FILE:fluidsim>
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/${work})
+    set_tests_properties("${name}" PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+  endfunction()
+  fluid_script_test("app: SIGTERM and SIGINT stop a run with its files complete, saying how to resume, and it resumes"
+                    signal_stop.py signal_stop)
   if(FLUID_BUILD_VULKAN)
-    add_test(NAME "app: a Vulkan device lost mid-run keeps the outputs to its checkpoint, says how to resume, and resumes"
-             COMMAND ${FLUID_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/apps/device_lost.py $<TARGET_FILE:fluidsim>
-                     ${CMAKE_CURRENT_SOURCE_DIR}/data/resume_small.json ${CMAKE_BINARY_DIR}/test-out/device_lost)
-    set_tests_properties("app: a Vulkan device lost mid-run keeps the outputs to its checkpoint, says how to resume, and resumes"
-                         PROPERTIES PASS_REGULAR_EXPRESSION "PASS")
+    fluid_script_test(
+      "app: a Vulkan device lost mid-run keeps the outputs to its checkpoint, says how to resume, and resumes"
+      device_lost.py device_lost)
   endif()
 endif()
 find_program(FLUID_TIMEOUT NAMES timeout)
