@@ -132,6 +132,16 @@ struct D3D11Backend::Impl {
   // ---- buffers (d3d11_resources.cpp) ------------------------------------------------------------
 
   void check_created(HRESULT hr, std::uint64_t bytes, const char* what, const std::string& name, const char* fn) const;
+  // `create()`'s HRESULT, or E_OUTOFMEMORY without calling it where `bytes` would pass
+  // options.memory_budget; counts what was created.
+  template <class Create>
+  HRESULT budgeted(std::uint64_t bytes, Create&& create) {
+    if (options.memory_budget && created_bytes + bytes > *options.memory_budget) return E_OUTOFMEMORY;
+    const HRESULT hr = create();
+    if (SUCCEEDED(hr)) created_bytes += bytes;
+    return hr;
+  }
+  std::uint64_t created_bytes = 0;
   Buffer make_texture(const BufferDesc& d);
   Buffer make_sampler(const BufferDesc& d);
   Buffer make_buffer(const BufferDesc& d);

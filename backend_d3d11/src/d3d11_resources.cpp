@@ -25,7 +25,13 @@ void D3D11Backend::Impl::check_created(HRESULT hr, std::uint64_t bytes, const ch
                                        const char* fn) const {
   if (hr == E_OUTOFMEMORY)
     throw D3D11Error("scene too large for the device '" + adapter_name + "': allocating " + std::to_string(bytes) +
-                     " bytes for " + what + " '" + name + "' failed with " + d3d::hresult_text(hr));
+                         " bytes for " + what + " '" + name + "' failed with " + d3d::hresult_text(hr) + " (" +
+                         std::to_string(created_bytes) + " bytes created already" +
+                         (options.memory_budget ? ", of the memory budget's " + std::to_string(*options.memory_budget) +
+                                                      " (D3D11Options::memory_budget)"
+                                                : std::string()) +
+                         ")",
+                     DeviceError::Kind::Unavailable);
   check(hr, call(fn, name));
 }
 
@@ -42,8 +48,8 @@ D3D11Backend::Impl::Buffer D3D11Backend::Impl::make_texture(const BufferDesc& d)
   td.SampleDesc.Count = 1;
   td.Usage = D3D11_USAGE_DEFAULT;
   td.BindFlags = D3D11_BIND_SHADER_RESOURCE;
-  check_created(device->CreateTexture2D(&td, nullptr, b.texture.put()), b.bytes, "texture", d.name,
-                "ID3D11Device::CreateTexture2D");
+  check_created(budgeted(b.bytes, [&] { return device->CreateTexture2D(&td, nullptr, b.texture.put()); }), b.bytes,
+                "texture", d.name, "ID3D11Device::CreateTexture2D");
   D3D11_SHADER_RESOURCE_VIEW_DESC sd{};
   sd.Format = td.Format;
   sd.ViewDimension = D3D11_SRV_DIMENSION_TEXTURE2D;
@@ -94,8 +100,8 @@ D3D11Backend::Impl::Buffer D3D11Backend::Impl::make_buffer(const BufferDesc& d) 
   bd.BindFlags = D3D11_BIND_SHADER_RESOURCE | D3D11_BIND_UNORDERED_ACCESS;
   bd.MiscFlags = D3D11_RESOURCE_MISC_BUFFER_STRUCTURED;
   bd.StructureByteStride = stride;
-  check_created(device->CreateBuffer(&bd, nullptr, b.buffer.put()), b.bytes, "buffer", d.name,
-                "ID3D11Device::CreateBuffer");
+  check_created(budgeted(b.bytes, [&] { return device->CreateBuffer(&bd, nullptr, b.buffer.put()); }), b.bytes,
+                "buffer", d.name, "ID3D11Device::CreateBuffer");
   D3D11_SHADER_RESOURCE_VIEW_DESC sd{};
   sd.Format = DXGI_FORMAT_UNKNOWN;
   sd.ViewDimension = D3D11_SRV_DIMENSION_BUFFER;
@@ -122,8 +128,8 @@ D3D11Backend::Impl::Buffer D3D11Backend::Impl::make_typed(const BufferDesc& d) {
   bd.ByteWidth = static_cast<UINT>(b.bytes);
   bd.Usage = D3D11_USAGE_DEFAULT;
   bd.BindFlags = D3D11_BIND_SHADER_RESOURCE | D3D11_BIND_UNORDERED_ACCESS;
-  check_created(device->CreateBuffer(&bd, nullptr, b.buffer.put()), b.bytes, "buffer", d.name,
-                "ID3D11Device::CreateBuffer");
+  check_created(budgeted(b.bytes, [&] { return device->CreateBuffer(&bd, nullptr, b.buffer.put()); }), b.bytes,
+                "buffer", d.name, "ID3D11Device::CreateBuffer");
   std::set<TexelFormat> formats{d.format};  // its own, and those its bindings view it in
   for (const auto& pass : lowered)
     for (const Binding& x : pass.bindings)

@@ -27,6 +27,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <unordered_map>
 
@@ -282,6 +283,41 @@ TEST_CASE("D3D11 without surface passes says so", "[d3d11][surface]") {
 }
 
 // ---- errors -------------------------------------------------------------------------------------
+
+TEST_CASE("a D3D11 creation that runs out of memory names the buffer and its size", "[d3d11][errors][faults]") {
+  // Injected through D3D11Options::memory_budget, which fails a creation past it as the device's
+  // own E_OUTOFMEMORY would: at the first buffer and part of the way through (the backend's
+  // resources are COM references, released by their owners on the throw).
+  const Scene scene = small_dam_break();
+  const Plan plan = build_plan(scene, static_cast<std::uint32_t>(seed_particles(scene).size()));
+  const std::uint64_t need = plan.device_bytes();
+  std::set<std::string> failed_at;
+  for (const std::uint64_t budget : {std::uint64_t{0}, need / 3, need * 2 / 3}) {
+    D3D11Options o;
+    o.memory_budget = budget;
+    try {
+      auto b = make_d3d11(plan, o);
+      FAIL("a budget of " << budget << " B held the " << need << " B of the plan");
+    } catch (const D3D11Error& e) {
+      const std::string m = e.what();
+      INFO(m);
+      CHECK(e.unavailable());
+      CHECK_THAT(m, Catch::Contains("scene too large for the device") && Catch::Contains("E_OUTOFMEMORY") &&
+                        Catch::Contains("of the memory budget's " + std::to_string(budget)));
+      const auto at = m.find(" bytes for "), end = m.find("' failed");
+      REQUIRE(at != std::string::npos);
+      REQUIRE(end != std::string::npos);
+      failed_at.insert(m.substr(at + 11, end + 1 - at - 11));
+    }
+  }
+  for (const auto& f : failed_at) UNSCOPED_INFO("failed at " << f);
+  CHECK(failed_at.size() >= 2);  // different places
+  D3D11Options o;
+  o.memory_budget = 2 * need + (16u << 20);
+  auto b = make_d3d11(plan, o);
+  b->set_state(initial_state(seed_particles(scene)));
+  CHECK(std::isfinite(b->step().dt));
+}
 
 TEST_CASE("D3D11 device and shader errors are clear", "[d3d11][errors]") {
   const Scene scene = small_dam_break();

@@ -9,7 +9,9 @@
 #include "fluid/gpu_backend.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -47,6 +49,11 @@ struct D3D11Options {
   // A folder whose <stem>.dxbc files replace the build's (fluidsim --shader-dir): to try a shader
   // compiled by hand (fxc or vkd3d-compiler, as cmake/FluidDxbc.cmake does) without rebuilding.
   std::string shader_dir{};
+  // The bytes of buffers and textures this backend may create, counted as each is created (over
+  // its life: a buffer grown counts again); a creation past it fails as the device's own
+  // E_OUTOFMEMORY would (a D3D11Error, DeviceError::unavailable, naming the buffer and its size).
+  // Default: no bound but the device's. For testing the failure path.
+  std::optional<std::uint64_t> memory_budget{};
   // The host's own device, to run on instead of making one (an engine's renderer device): the
   // backend holds a reference to it (AddRef) for its lifetime and makes every resource on it.
   // Its feature level must be 11_0 or above. With `host_context` null the device's immediate
