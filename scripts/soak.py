@@ -106,7 +106,7 @@ print(f"{name}: {a.time:g} s simulated on {a.backend} in {wall:.0f} s wall, {sum
       f"open files {fd_lo} to {fd_hi}; kinetic energy at the end {rows[-1]['kinetic_energy_J']:.3g} J, "
       f"highest speed {rows[-1]['max_speed_m_s']:.3g} m/s; {nan} NaN")
 if shutil.which("gnuplot"):
-    gp = f"""set terminal pngcairo size 900,600 font 'sans,10'
+    gp = f"""set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 set output '{os.path.join(out, "soak.png")}'
 set datafile separator ','
 set multiplot layout 2,2 title '{name}: {a.time:g} s on {a.backend}'
