@@ -92,12 +92,17 @@ for t in "${targets[@]}"; do
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<< "$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<< "$last")
   corpus=$(find "build-asan/fuzz/corpus/$t" -type f | wc -l)
-  findings=$(find "build-asan/fuzz/findings/$t" -type f | wc -l)
+  # A crash, a leak, a timeout (over -timeout) or running out of memory is a finding; libFuzzer's
+  # slow-unit files (an input over 10 s, e.g. a large picture decoded on a busy machine) are listed
+  # and kept, not counted.
+  findings=$(find "build-asan/fuzz/findings/$t" -type f ! -name 'slow-unit-*' | wc -l)
+  slow=$(find "build-asan/fuzz/findings/$t" -type f -name 'slow-unit-*' | wc -l)
+  [ "$slow" -eq 0 ] || echo "fuzz.sh: $t: $slow slow input(s) kept in build-asan/fuzz/findings/$t (not a finding)" >&2
   printf '%-11s %12s %10s %10s %9s %7s %8s  %s\n' "$t" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corpus" \
     "${rss:-?}" "$findings"
   if [ "$rc" -ne 0 ] || [ "$findings" -gt 0 ]; then
     found=1
-    echo "fuzz.sh: $t: a finding (exit $rc): $(find "build-asan/fuzz/findings/$t" -type f | head -5 | tr '\n' ' ')" >&2
+    echo "fuzz.sh: $t: a finding (exit $rc): $(find "build-asan/fuzz/findings/$t" -type f ! -name 'slow-unit-*' | head -5 | tr '\n' ' ')" >&2
     grep -E "ERROR|SUMMARY|runtime error|terminate|what\(\)" "$log" | head -8 >&2 || true
     echo "  (whole log: $log; replay: build-asan/tests/fuzz/fuzz_$t FILE)" >&2
   fi

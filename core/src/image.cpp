@@ -66,7 +66,37 @@ bool encode(std::string* bytes, std::uint32_t w, std::uint32_t h, const std::uin
   return true;
 }
 
+// Every chunk's declared length against what the file holds after it, before libpng reads
+// any: libpng allocates a text chunk whole before it reads it, and its own bound on that
+// (png_set_chunk_malloc_max) is a benign error, only a warning on read, so a few bytes that
+// declare a 2 GB chunk would take 2 GB. Leaves the file at its start.
+bool chunks_fit(std::FILE* fp, PngError& err) {
+  if (std::fseek(fp, 0, SEEK_END) != 0) return true;  // not seekable: libpng alone
+  const long size = std::ftell(fp);
+  std::rewind(fp);
+  if (size < 8) return true;  // libpng names what is wrong
+  long at = 8;
+  unsigned char head[8];
+  while (at + 8 <= size && std::fseek(fp, at, SEEK_SET) == 0 && std::fread(head, 1, 8, fp) == 8) {
+    const std::uint64_t length = (std::uint64_t{head[0]} << 24) | (std::uint64_t{head[1]} << 16) |
+                                 (std::uint64_t{head[2]} << 8) | std::uint64_t{head[3]};
+    const auto left = static_cast<std::uint64_t>(size - at - 8);
+    if (length + 4 > left) {  // the data and its CRC
+      std::snprintf(err.message, sizeof err.message,
+                    "truncated or corrupt: chunk '%c%c%c%c' declares %llu bytes, the file holds %llu after it", head[4],
+                    head[5], head[6], head[7], static_cast<unsigned long long>(length),
+                    static_cast<unsigned long long>(left));
+      return false;
+    }
+    if (std::memcmp(head + 4, "IEND", 4) == 0) break;  // what follows is not libpng's to read
+    at += static_cast<long>(12 + length);
+  }
+  std::rewind(fp);
+  return true;
+}
+
 bool decode(std::FILE* fp, std::uint32_t& w, std::uint32_t& h, std::vector<std::uint8_t>& out, PngError& err) {
+  if (!chunks_fit(fp, err)) return false;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
