@@ -132,6 +132,7 @@ struct VulkanBackend::Impl {
   // `what` names the buffer or image in the error of an allocation that fails (the device's own
   // out-of-memory, or past options.memory_budget).
   VkDeviceMemory allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags want, const std::string& what);
+  void forget_memory(VkDeviceMemory m);  // out of `allocations` (the memory freed by its owner)
   void free_memory(VkDeviceMemory m);
   Buffer make_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible, const std::string& what);
   void destroy(Buffer& b);

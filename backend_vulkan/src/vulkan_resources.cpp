@@ -51,12 +51,16 @@ VkDeviceMemory VulkanBackend::Impl::allocate(const VkMemoryRequirements& req, Vk
   return memory;
 }
 
-void VulkanBackend::Impl::free_memory(VkDeviceMemory m) {
-  if (!m) return;
-  if (const auto it = allocations.find(m); it != allocations.end()) {
+void VulkanBackend::Impl::forget_memory(VkDeviceMemory m) {
+  if (const auto it = allocations.find(m); m && it != allocations.end()) {
     memory_live -= it->second;
     allocations.erase(it);
   }
+}
+
+void VulkanBackend::Impl::free_memory(VkDeviceMemory m) {
+  if (!m) return;
+  forget_memory(m);
   vkFreeMemory(device, m, alloc);
 }
 
@@ -129,10 +133,7 @@ void VulkanBackend::Impl::make_texture(Texture& img, const BufferDesc& d) {
 }
 
 void VulkanBackend::Impl::destroy(Texture& img) {
-  if (const auto it = allocations.find(img.memory); img.memory && it != allocations.end()) {
-    memory_live -= it->second;
-    allocations.erase(it);
-  }
+  forget_memory(img.memory);
   img.destroy(vk::device_of(*context));  // (frees its memory)
 }
 

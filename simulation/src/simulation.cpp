@@ -68,11 +68,8 @@ std::optional<std::uint64_t> available_host_memory() {
   return std::nullopt;
 #else
   std::ifstream in("/proc/meminfo");
-  std::string key;
-  std::uint64_t kib = 0;
-  std::string unit;
-  while (in >> key >> kib >> unit)
-    if (key == "MemAvailable:") return kib * 1024u;
+  for (std::string line; std::getline(in, line);)  // "MemAvailable:   12345678 kB"
+    if (line.rfind("MemAvailable:", 0) == 0) return std::stoull(line.substr(13)) * 1024u;
   return std::nullopt;
 #endif
 }

@@ -78,9 +78,8 @@ void checkpoint(const std::uint8_t* data, std::size_t size) {
   static const std::string path = scratch_path("checkpoint");
   Simulation& sim = checkpoint_simulation();
   if (size > 0 && (data[0] & 1u) != 0u) {
-    const std::string payload(reinterpret_cast<const char*>(data + 1), size - 1);
-    write_file(path, reinterpret_cast<const std::uint8_t*>(checkpoint_frame(payload).data()),
-               checkpoint_frame(payload).size());
+    const std::string file = checkpoint_frame(std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+    write_file(path, reinterpret_cast<const std::uint8_t*>(file.data()), file.size());
   } else {
     write_file(path, data, size);
   }
